@@ -1,0 +1,47 @@
+"""Input checks shared by the physics modules: one clear error that names the field and range."""
+
+from __future__ import annotations
+
+import math
+
+
+class InputError(ValueError):
+    """A user-supplied value is outside its allowed range (names the field and the range)."""
+
+    def __init__(self, field: str, value: object, allowed: str):
+        self.field = field
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{field} = {value!r} is not allowed: expected {allowed}")
+
+
+class InfeasibleDesignError(ValueError):
+    """The design routines cannot produce a hull for these free variables."""
+
+
+def check_range(
+    field: str,
+    value: float,
+    low: float | None = None,
+    high: float | None = None,
+    *,
+    low_inclusive: bool = True,
+    high_inclusive: bool = True,
+    unit: str = "",
+) -> float:
+    """Return ``float(value)`` if it is a finite number inside [low, high], else raise InputError."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, "a number") from None
+    lo = "-inf" if low is None else f"{low:g}"
+    hi = "inf" if high is None else f"{high:g}"
+    bracket = ("[" if low_inclusive else "(") + f"{lo}, {hi}" + ("]" if high_inclusive else ")")
+    allowed = f"a finite value in {bracket}" + (f" {unit}" if unit else "")
+    if not math.isfinite(number):
+        raise InputError(field, value, allowed)
+    if low is not None and (number < low or (number == low and not low_inclusive)):
+        raise InputError(field, value, allowed)
+    if high is not None and (number > high or (number == high and not high_inclusive)):
+        raise InputError(field, value, allowed)
+    return number

@@ -1,0 +1,73 @@
+"""``python -m pipeline design``: the hull design routines for one design or the paper's grid."""
+
+from __future__ import annotations
+
+from model.hull import design_platform, paper_grid
+from model.validation import InfeasibleDesignError
+
+from ..output import format_table, print_json
+
+TABLE_COLUMNS = [
+    ("spacing", "d [m]", ".1f"),
+    ("heave_plate_height", "h_hp [m]", ".1f"),
+    ("column_radius", "r [m]", ".2f"),
+    ("heave_plate_radius", "r_hp [m]", ".2f"),
+    ("draft", "draft [m]", ".2f"),
+    ("displaced_volume", "V [m3]", ".0f"),
+    ("platform_mass", "m_ptfm [t]", ",.0f"),
+    ("platform_cog_z", "z_G,ptfm [m]", ".2f"),
+    ("ballast_mass", "ballast [t]", ",.0f"),
+    ("tripod_mass", "tripod [t]", ",.0f"),
+    ("c55", "C55 [Nm/rad]", ".4g"),
+    ("material_cost", "cost [MEUR]", ".2f"),
+]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("design", help="hull design routines: draft, masses, hydrostatics, cost")
+    p.add_argument("--spacing", type=float, help="column spacing d from the centreline [m]")
+    p.add_argument("--heave-plate-height", type=float, help="heave-plate height h_hp [m]")
+    p.add_argument("--grid", action="store_true", help="the paper's 30-design grid instead of one design")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)
+
+
+def _row(design) -> dict:
+    return design.to_dict()
+
+
+def _table_row(row: dict) -> dict:
+    scaled = dict(row)
+    for key in ("platform_mass", "ballast_mass", "tripod_mass"):
+        scaled[key] = row[key] / 1e3
+    scaled["material_cost"] = row["material_cost"] / 1e6
+    return scaled
+
+
+def run(args) -> int:
+    if args.grid:
+        rows, failures = [], []
+        for d, h in paper_grid():
+            try:
+                rows.append(_row(design_platform(d, h)))
+            except InfeasibleDesignError as err:
+                failures.append({"spacing": d, "heave_plate_height": h, "error": str(err)})
+        if args.json:
+            print_json(rows + failures)
+        else:
+            print(format_table([_table_row(r) for r in rows], TABLE_COLUMNS))
+            for f in failures:
+                print(f"infeasible: d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m: {f['error']}")
+        return 0  # infeasible designs are results of the design routines, listed above
+    if args.spacing is None or args.heave_plate_height is None:
+        from ..cli import UserError
+
+        raise UserError("give --spacing and --heave-plate-height, or --grid")
+    row = _row(design_platform(args.spacing, args.heave_plate_height))
+    if args.json:
+        print_json(row)
+    else:
+        width = max(len(k) for k in row)
+        for key, value in row.items():
+            print(f"{key.ljust(width)}  {value:.6g}")
+    return 0

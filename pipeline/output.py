@@ -1,0 +1,39 @@
+"""Printing helpers shared by the CLI commands: JSON and aligned tables."""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Iterable, Mapping
+
+
+def _clean(value):
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, Mapping):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
+        try:
+            return _clean(value.item())
+        except (ValueError, AttributeError):
+            pass
+    return value
+
+
+def print_json(obj) -> None:
+    """Print one JSON document (NaN/inf become null so the output stays valid JSON)."""
+    print(json.dumps(_clean(obj), indent=2))
+
+
+def format_table(rows: Iterable[Mapping[str, object]], columns: list[tuple[str, str, str]]) -> str:
+    """Aligned text table; ``columns`` are (key, header, format spec)."""
+    rows = list(rows)
+    cells = [[h for _, h, _ in columns]]
+    for row in rows:
+        cells.append([format(row[k], f) if isinstance(row[k], (int, float)) else str(row[k]) for k, _, f in columns])
+    widths = [max(len(r[i]) for r in cells) for i in range(len(columns))]
+    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,241 @@
+"""Hull design routines against the paper's optimum, its grid and independent hydrostatics."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from model import calibration
+from model.hull import (
+    Cylinder,
+    HullGeometry,
+    _evaluate,
+    column_stack_moments,
+    design_platform,
+    geometry_of,
+    hull_geometry,
+    hydrostatics,
+    paper_grid,
+    pitch_restoring,
+    tripod_design,
+)
+from model.parameters import SOURCES, HullParameters, ORIGINS, describe
+from model.validation import InfeasibleDesignError, InputError
+
+P = HullParameters()
+
+
+@pytest.fixture(scope="module")
+def optimum():
+    return design_platform(24.0, 4.5)
+
+
+@pytest.fixture(scope="module")
+def grid():
+    out = {}
+    for d, h in paper_grid():
+        try:
+            out[(d, h)] = design_platform(d, h)
+        except InfeasibleDesignError as err:
+            out[(d, h)] = err
+    return out
+
+
+def test_optimum_matches_paper(optimum):
+    # Paper Section 6, "Parameters of optimum design".
+    assert optimum.column_radius == pytest.approx(10.81, abs=0.01)
+    assert optimum.heave_plate_radius == pytest.approx(17.4, abs=0.1)
+    assert optimum.draft == pytest.approx(21.94, abs=0.5)
+    assert optimum.platform_mass == pytest.approx(3.115e7, rel=0.03)
+    assert optimum.platform_cog_z == pytest.approx(-13.36, abs=0.7)
+    assert optimum.c55 == pytest.approx(2.255e9, rel=1e-3)
+
+
+def test_calibrated_defaults_are_the_calibration():
+    """freeboard and tower_mass are fitted once to the optimum's draft and platform mass; the
+    committed defaults must be that fit (re-run here), and the platform CoG is the check."""
+    freeboard, tower_mass = calibration.calibrate_freeboard_and_tower_mass(P)
+    assert P.freeboard == pytest.approx(freeboard, rel=1e-3)
+    assert P.tower_mass == pytest.approx(tower_mass, rel=1e-3)
+    assert SOURCES["freeboard"].origin == "calibrated"
+    assert SOURCES["tower_mass"].origin == "calibrated"
+
+
+def test_every_parameter_has_a_source():
+    rows = describe(P)
+    assert {r["name"] for r in rows} == set(SOURCES)
+    assert all(r["origin"] in ORIGINS and r["source"] and r["unit"] for r in rows)
+
+
+def test_tripod_reproduces_table_3_end_points():
+    assert tripod_design(10.0).mass == pytest.approx(447e3, rel=2e-3)
+    assert tripod_design(35.0).mass == pytest.approx(1716e3, rel=2e-3)
+    masses = [tripod_design(d).mass for d in (15, 20, 24)]
+    assert masses == sorted(masses)
+
+
+def test_grid_designs_solve_with_decreasing_draft(grid):
+    solved = {k: v for k, v in grid.items() if not isinstance(v, Exception)}
+    # 29 of the 30 designs solve; d = 15 m, h_hp = 1.0 m is the documented exception below.
+    assert set(grid) - set(solved) == {(15.0, 1.0)}
+    for design in solved.values():
+        assert 0 < design.draft <= 80.0
+        assert design.c55 == pytest.approx(P.target_c55, rel=1e-6)
+        assert design.ballast_mass >= 0
+    for h in (1.0, 4.5, 8.0):
+        drafts = [solved[(d, h)].draft for d in range(15, 25) if (d, h) in solved]
+        assert all(a > b for a, b in zip(drafts, drafts[1:]))
+    assert solved[(15.0, 4.5)].ballast_stabilised
+    assert solved[(15.0, 8.0)].ballast_stabilised
+    assert not solved[(24.0, 4.5)].ballast_stabilised
+
+
+def test_deep_draft_corner_sits_at_the_80m_bound():
+    """Finding (docs/hull.md): with the paper's Table 2 walls and lids, d = 15 m with the thinnest
+    heave plate needs about 80.8 m of draft, 1 % beyond the paper's 80 m bound. The paper chose
+    its d range so that the deepest designs just meet the bound; this test pins the size of the
+    deviation so a change in the structural model that moves it is noticed."""
+    with pytest.raises(InfeasibleDesignError, match="max_draft"):
+        design_platform(15.0, 1.0)
+    p80 = dataclasses.replace(P, max_draft=85.0)
+    assert design_platform(15.0, 1.0, p80).draft == pytest.approx(80.8, abs=0.5)
+
+
+def test_vertical_force_balance_closes(grid):
+    for design in grid.values():
+        if isinstance(design, Exception):
+            continue
+        buoyancy = P.water_density * P.gravity * design.displaced_volume
+        weight = design.system_mass * P.gravity + design.mooring_vertical_load
+        assert abs(buoyancy - weight) <= 1e-6 * buoyancy
+
+
+def test_mass_items_add_up(optimum):
+    assert optimum.platform_mass == pytest.approx(
+        optimum.concrete_mass + optimum.tripod_mass + optimum.ballast_mass, rel=1e-12
+    )
+    assert optimum.system_mass == pytest.approx(optimum.platform_mass + P.tower_mass + P.rna_mass, rel=1e-12)
+    cost = 399 * optimum.concrete_mass / 1e3 + 4500 * optimum.tripod_mass / 1e3
+    assert optimum.material_cost == pytest.approx(cost, rel=1e-12)
+
+
+# --- independent hydrostatics: tilt the real geometry and integrate the submerged volume ----
+
+def _tilted_buoyancy_moment(cylinders_xy, beta, n_r=24, n_phi=96):
+    """Integral of x' dV over the part of the body below still water after a pitch rotation
+    R_y(beta) about the origin (x' = x cos b + z sin b, z' = -x sin b + z cos b), by Gauss-Legendre
+    quadrature over each cylinder's disc and exact integration along its axis; also returns V."""
+    nodes, weights = np.polynomial.legendre.leggauss(n_r)
+    phi = (np.arange(n_phi) + 0.5) * 2 * np.pi / n_phi
+    volume = moment = 0.0
+    for (xc, yc), cyl in cylinders_xy:
+        s = 0.5 * (nodes + 1) * cyl.radius
+        w_r = 0.5 * weights * cyl.radius * s
+        x = xc + s[:, None] * np.cos(phi)[None, :]
+        weight = w_r[:, None] * (2 * np.pi / n_phi)
+        z_surface = x * math.tan(beta)
+        z_top = np.clip(z_surface, cyl.z_bottom, cyl.z_top)
+        length = z_top - cyl.z_bottom
+        volume += float(np.sum(weight * length))
+        moment += float(
+            np.sum(weight * (x * math.cos(beta) * length + math.sin(beta) * (z_top**2 - cyl.z_bottom**2) / 2))
+        )
+    return volume, moment
+
+
+def _fd_c55(cylinders_xy, cog_z, beta=1e-3):
+    """C55 = -dM_y/dbeta from the restoring moment M_y = -rho g int x' dV + rho g V0 z_G sin(beta)
+    (weight rho g V0 at the CoG, paper Eq. 2 convention)."""
+    rho_g = P.water_density * P.gravity
+    v0, _ = _tilted_buoyancy_moment(cylinders_xy, 0.0)
+
+    def moment(b):
+        _, m = _tilted_buoyancy_moment(cylinders_xy, b)
+        return -rho_g * m + rho_g * v0 * cog_z * math.sin(b)
+
+    return -(moment(beta) - moment(-beta)) / (2 * beta), v0
+
+
+def test_single_cylinder_hydrostatics_closed_form():
+    radius, draft = 7.0, 30.0
+    cyl = Cylinder(-draft, 10.0, radius)
+    c55, volume = _fd_c55([((0.0, 0.0), cyl)], cog_z=-20.0)
+    v_exact = math.pi * radius**2 * draft
+    c55_exact = P.water_density * P.gravity * (math.pi * radius**4 / 4 + v_exact * (-draft / 2) - v_exact * (-20.0))
+    assert volume == pytest.approx(v_exact, rel=1e-9)
+    assert c55 == pytest.approx(c55_exact, rel=1e-4)
+
+
+@pytest.mark.parametrize("spacing,height", [(24.0, 4.5), (18.0, 8.0), (15.0, 4.5)])
+def test_c55_equals_finite_difference_of_restoring_moment(spacing, height):
+    design = design_platform(spacing, height)
+    geom = geometry_of(design)
+    parts = [((float(x), float(y)), c) for x, y in geom.column_centres() for c in geom.outer]
+    c55_fd, volume = _fd_c55(parts, design.system_cog_z)
+    assert volume == pytest.approx(design.displaced_volume, rel=1e-9)
+    assert c55_fd == pytest.approx(design.c55, rel=0.01)
+
+
+def test_concrete_mass_of_one_cylinder_shell():
+    outer = [Cylinder(-10.0, 0.0, 5.0)]
+    inner = [Cylinder(-10.0, 0.0, 4.4)]
+    shell = column_stack_moments(outer, 2750.0, 20.0) + column_stack_moments(inner, -2750.0, 20.0)
+    assert shell.mass == pytest.approx(3 * 2750.0 * math.pi * (25 - 4.4**2) * 10, rel=1e-12)
+    assert shell.cog_z == pytest.approx(-5.0)
+
+
+# --- bad input -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize(
+    "spacing,height,field",
+    [(40.0, 4.5, "spacing"), (5.0, 4.5, "spacing"), (20.0, -1.0, "heave_plate_height"), (20.0, float("nan"), "heave_plate_height")],
+)
+def test_bad_free_variables_name_the_field(spacing, height, field):
+    with pytest.raises(InputError, match=field):
+        design_platform(spacing, height)
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "pipeline", *args], capture_output=True, text=True, timeout=300)
+
+
+def test_cli_design_json_keys():
+    out = _cli("design", "--spacing", "24", "--heave-plate-height", "4.5", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    for key in ("column_radius", "heave_plate_radius", "draft", "displaced_volume", "platform_mass",
+                "platform_cog_z", "system_mass", "system_cog_z", "c55", "tripod_mass", "concrete_mass",
+                "ballast_mass", "material_cost"):
+        assert math.isfinite(data[key])
+    assert data["draft"] == pytest.approx(21.94, abs=0.5)
+
+
+def test_cli_design_grid_json():
+    out = _cli("design", "--grid", "--json")
+    assert out.returncode == 0, out.stderr
+    rows = json.loads(out.stdout)
+    assert len(rows) == 30
+    assert all("spacing" in r and "heave_plate_height" in r for r in rows)
+    assert sum("error" in r for r in rows) == 1
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--spacing", "50", "--heave-plate-height", "4.5"], "spacing"),
+        (["--spacing", "20", "--heave-plate-height", "-2"], "heave_plate_height"),
+        (["--spacing", "20", "--heave-plate-height", "nan"], "heave_plate_height"),
+        (["--spacing", "15", "--heave-plate-height", "1.0"], "max_draft"),
+    ],
+)
+def test_cli_bad_input_exits_nonzero_without_traceback(args, needle):
+    out = _cli("design", *args)
+    assert out.returncode != 0
+    assert needle in out.stderr
+    assert "Traceback" not in out.stderr
