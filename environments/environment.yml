@@ -16,4 +16,5 @@ dependencies:
   - pytest>=8,<10
   - pip
   - pip:
+      - moorpy>=1.3,<2
       - -e ..

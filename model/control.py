@@ -1,0 +1,207 @@
+"""Wind turbine controller and its automatic, model-based tuning for every design (paper 3.5).
+
+Below rated wind the generator torque follows the steady schedule (M_g = k Omega^2 with
+k = M_g0 / Omega_0^2 at the operating point) and the blades stay at their scheduled pitch. Above
+rated the generator torque is held constant (constant-torque strategy, chosen because a
+constant-power law adds negative damping to the drivetrain) and a gain-scheduled PI controller
+on the rotor-speed error commands the blade pitch:
+
+    theta_c = theta_0 + K_p (Omega - Omega_r) + K_i int (Omega - Omega_r) dt.
+
+Tuning (per design and operating point, on the coupled linear model of :mod:`model.coupled`,
+not on a rigid rotor): the gains come from pole placement on the rigid-rotor speed loop,
+J dOmega' = dQ/dOmega dOmega + dQ/dtheta dtheta, with closed-loop natural frequency omega_c and
+damping ratio zeta_c = 0.7 (K_p = (2 zeta_c omega_c J + dQ/dOmega) / (-dQ/dtheta),
+K_i = omega_c^2 J / (-dQ/dtheta)). omega_c is the highest value on a grid that the COUPLED
+closed loop tolerates with these robustness margins (:class:`TuningMargins`):
+
+- every closed-loop eigenvalue in the left half-plane with damping ratio >= ``min_damping``;
+- the platform-pitch mode damped at least ``min_pitch_damping`` (the coupling of the pitch loop
+  with the platform's fore-aft motion is what destabilises floating turbines);
+- sensitivity peak of the pitch loop, max |1/(1 + L(jw))| with L = C(jw) G_{Omega, theta_c}(jw)
+  broken at the blade-pitch demand, at most ``max_sensitivity`` (6 dB by default).
+
+Designs with more platform damping tolerate a faster controller, so each design gets its own
+gains. If no omega_c on the grid meets the margins, :class:`TuningError` is raised.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .coupled import LinearModel, Mode, modal_analysis
+
+RHO_SPEED = "rotor_speed"
+
+
+class TuningError(RuntimeError):
+    """The controller cannot be tuned to meet its margins for this design/operating point."""
+
+
+@dataclass(frozen=True)
+class TuningMargins:
+    """Robustness margins of the automatic tuning."""
+
+    max_sensitivity: float = 2.0  # [-] |S|_inf, 6 dB
+    min_damping: float = 0.0  # [-] every closed-loop mode (stability)
+    min_pitch_damping: float = 0.05  # [-] platform-pitch mode
+    loop_damping: float = 0.7  # zeta_c of the rigid-rotor pole placement
+    bandwidth_grid: tuple[float, ...] = tuple(np.geomspace(0.8, 0.02, 60))  # omega_c [rad/s]
+
+
+@dataclass(frozen=True)
+class ControllerGains:
+    """Controller at one operating point.
+
+    region: "below" (torque law, fixed pitch) or "above" (constant torque, PI pitch);
+    kp [rad/(rad/s)], ki [rad/rad], torque_gain dM_g/dOmega [N m s/rad];
+    bandwidth omega_c [rad/s] of the rigid-rotor design; sensitivity_peak of the coupled loop.
+    """
+
+    region: str
+    kp: float
+    ki: float
+    torque_gain: float
+    bandwidth: float = 0.0
+    sensitivity_peak: float = float("nan")
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """x' = A x + Bd d, y = C x + Dd d of the linear model with the controller in the loop."""
+
+    a: np.ndarray
+    bd: np.ndarray
+    c: np.ndarray
+    dd: np.ndarray
+    state_names: tuple[str, ...]
+    disturbance_names: tuple[str, ...]
+    output_names: tuple[str, ...]
+    gains: ControllerGains
+    mass_diagonal: np.ndarray | None = None
+
+    def modes(self) -> list[Mode]:
+        return modal_analysis(self.a, self.state_names, self.mass_diagonal)
+
+    def frequency_response(self, omega: np.ndarray) -> np.ndarray:
+        """H(jw) = C (jwI - A)^-1 Bd + Dd, shape (n_omega, n_outputs, n_disturbances), batched."""
+        return _frequency_response(self.a, self.bd, self.c, self.dd, omega)
+
+
+def _frequency_response(a, b, c, d, omega):
+    n = a.shape[0]
+    jw = 1j * np.asarray(omega, float)[:, None, None]
+    resolvent = np.linalg.solve(jw * np.eye(n)[None] - a[None], np.broadcast_to(b, (jw.shape[0],) + b.shape))
+    return c[None] @ resolvent + d[None]
+
+
+def region_of(lin: LinearModel, rated_rotor_speed: float, rated_torque: float) -> str:
+    """'above' when the operating point runs at rated speed with the blades pitched, else 'below'."""
+    x0 = lin.operating.state
+    omega0, torque0 = x0[8], lin.operating.inputs[0]
+    return "above" if omega0 >= rated_rotor_speed * (1 - 1e-6) and torque0 >= rated_torque * (1 - 1e-3) else "below"
+
+
+def feedback_matrix(lin: LinearModel, gains: ControllerGains) -> np.ndarray:
+    """u = F [x, int dOmega] for the region (F: 2 x (n_x + 1))."""
+    n = lin.a.shape[0]
+    speed = lin.state_names.index(RHO_SPEED)
+    f = np.zeros((2, n + 1))
+    f[0, speed] = gains.torque_gain
+    if gains.region == "above":
+        f[1, speed] = gains.kp
+        f[1, n] = gains.ki
+    return f
+
+
+def closed_loop(lin: LinearModel, gains: ControllerGains) -> ClosedLoop:
+    """Close the loop; above rated an integrator of the speed error is appended to the states."""
+    n = lin.a.shape[0]
+    speed = lin.state_names.index(RHO_SPEED)
+    f = feedback_matrix(lin, gains)
+    if gains.region == "above":
+        a = np.zeros((n + 1, n + 1))
+        a[:n, :n] = lin.a + lin.b @ f[:, :n]
+        a[:n, n] = lin.b @ f[:, n]
+        a[n, speed] = 1.0
+        bd = np.vstack([lin.bd, np.zeros((1, lin.bd.shape[1]))])
+        c = np.hstack([lin.c + lin.d @ f[:, :n], (lin.d @ f[:, n])[:, None]])
+        names = lin.state_names + ("speed_error_integral",)
+    else:
+        a = lin.a + lin.b @ f[:, :n]
+        bd = lin.bd
+        c = lin.c + lin.d @ f[:, :n]
+        names = lin.state_names
+    return ClosedLoop(a, bd, c, lin.dd, names, lin.disturbance_names, lin.output_names, gains, lin.mass_diagonal)
+
+
+def pole_placement_gains(dq_domega: float, dq_dpitch: float, inertia: float, bandwidth: float, damping: float):
+    """(K_p, K_i) of the rigid-rotor PI design for closed-loop natural frequency ``bandwidth``
+    [rad/s] and damping ratio ``damping`` (module docstring)."""
+    if dq_dpitch >= 0:
+        raise TuningError(f"dQ/dtheta = {dq_dpitch:.3g} N m/rad must be negative above rated")
+    kp = (2 * damping * bandwidth * inertia + dq_domega) / (-dq_dpitch)
+    ki = bandwidth**2 * inertia / (-dq_dpitch)
+    return kp, ki
+
+
+def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray) -> float:
+    """max |1 / (1 + L(jw))| of the pitch loop broken at the blade-pitch demand."""
+    n = lin.a.shape[0]
+    speed = lin.state_names.index(RHO_SPEED)
+    torque_only = ControllerGains("below", 0.0, 0.0, gains.torque_gain)
+    f = feedback_matrix(lin, torque_only)
+    a = lin.a + lin.b @ f[:, :n]
+    b = lin.b[:, 1:2]
+    c = np.zeros((1, n))
+    c[0, speed] = 1.0
+    plant = _frequency_response(a, b, c, np.zeros((1, 1)), omega)[:, 0, 0]
+    controller = gains.kp + gains.ki / (1j * omega)
+    return float(np.max(np.abs(1.0 / (1.0 + controller * plant))))
+
+
+def _pitch_mode_damping(modes: list[Mode]) -> float:
+    pitch = [m for m in modes if m.name.startswith("pitch")]
+    return min((m.damping_ratio for m in pitch), default=float("inf"))
+
+
+def tune_controller(
+    lin: LinearModel,
+    dq_domega: float,
+    dq_dpitch: float,
+    inertia: float,
+    region: str,
+    margins: TuningMargins = TuningMargins(),
+) -> ControllerGains:
+    """Tune the controller for one operating point on the coupled linear model (module docstring)."""
+    x0, u0 = lin.operating.state, lin.operating.inputs
+    torque_gain = u0[0] / x0[8] ** 2 * 2 * x0[8] if region == "below" else 0.0
+    if region == "below":
+        gains = ControllerGains("below", 0.0, 0.0, torque_gain)
+        cl = closed_loop(lin, gains)
+        if np.max(np.linalg.eigvals(cl.a).real) >= 0:
+            raise TuningError("the below-rated torque law does not stabilise this operating point")
+        return gains
+    omega = np.geomspace(1e-3, 20.0, 600)
+    reasons = []
+    for bandwidth in margins.bandwidth_grid:
+        kp, ki = pole_placement_gains(dq_domega, dq_dpitch, inertia, bandwidth, margins.loop_damping)
+        gains = ControllerGains("above", kp, ki, torque_gain, bandwidth)
+        cl = closed_loop(lin, gains)
+        modes = cl.modes()
+        worst = min(m.damping_ratio for m in modes)
+        if worst <= margins.min_damping:
+            reasons.append(f"omega_c={bandwidth:.3g}: unstable/undamped (zeta_min={worst:.3g})")
+            continue
+        if _pitch_mode_damping(modes) < margins.min_pitch_damping:
+            reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {_pitch_mode_damping(modes):.3g}")
+            continue
+        ms = sensitivity_peak(lin, gains, omega)
+        if ms > margins.max_sensitivity:
+            reasons.append(f"omega_c={bandwidth:.3g}: sensitivity peak {ms:.3g}")
+            continue
+        return ControllerGains("above", kp, ki, torque_gain, bandwidth, ms)
+    raise TuningError("no controller bandwidth meets the margins; last tries: " + "; ".join(reasons[-3:]))

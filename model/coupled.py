@@ -1,0 +1,333 @@
+"""Assembly of the coupled model, static equilibrium, linearisation and modal analysis.
+
+Builds :class:`model.structure.FloatingTurbine` for a hull design from the hull module, the
+hydrodynamic coefficients, the turbine's tower mode and rotor surfaces, finds the static
+equilibrium at an operating point (mean offset, pitch, tower deflection) and linearises the
+nonlinear equations by central differences to a state-space model (paper Section 4: "the
+nonlinear equations of motion are linearized about all operating points").
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import fsolve
+
+from .structure import (
+    DISTURBANCE_NAMES,
+    INPUT_NAMES,
+    N_Q,
+    STATE_NAMES,
+    FloatingTurbine,
+    hub_kinematics,
+    mass_matrix_and_convective,
+    state_derivative,
+    tower_base_moment,
+)
+
+OUTPUT_NAMES = (
+    "surge", "heave", "pitch", "tower_deflection", "tower_top_displacement", "tower_top_acceleration",
+    "hub_displacement", "rotor_speed", "blade_pitch", "generator_torque", "electrical_power",
+    "tower_base_moment", "rotor_thrust",
+)
+OUTPUT_UNITS = {
+    "surge": "m", "heave": "m", "pitch": "rad", "tower_deflection": "m", "tower_top_displacement": "m",
+    "tower_top_acceleration": "m/s^2", "hub_displacement": "m", "rotor_speed": "rad/s", "blade_pitch": "rad",
+    "generator_torque": "N m", "electrical_power": "W", "tower_base_moment": "N m", "rotor_thrust": "N",
+}
+
+
+def lump_tower(heights_above_base, mass_per_length, phi):
+    """Lump a distributed tower (node heights [m], mass per length [kg/m], mode shape) to node
+    masses by the trapezoidal rule (half of each adjacent element on each node)."""
+    s = np.asarray(heights_above_base, float)
+    mu = np.asarray(mass_per_length, float)
+    seg = np.diff(s)
+    seg_mass = 0.5 * (mu[1:] + mu[:-1]) * seg
+    nodes = np.zeros_like(s)
+    nodes[:-1] += 0.5 * seg_mass
+    nodes[1:] += 0.5 * seg_mass
+    return nodes
+
+
+def p_delta_stiffness(heights_above_base, node_mass, slope, top_mass, gravity):
+    """Geometric (P-delta) generalised stiffness -int N(s) phi'(s)^2 ds [N/m] with N(s) the weight
+    carried at s (tower above s plus the RNA); negative, it softens the tower mode."""
+    s = np.asarray(heights_above_base, float)
+    carried = gravity * (top_mass + np.cumsum(np.asarray(node_mass)[::-1])[::-1] - 0.5 * np.asarray(node_mass))
+    integrand = carried * np.asarray(slope) ** 2
+    return -float(np.sum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(s)))
+
+
+@dataclass(frozen=True)
+class OperatingState:
+    """A static equilibrium: state x0 [STATE_NAMES], inputs u0, disturbances d0."""
+
+    state: np.ndarray
+    inputs: np.ndarray
+    disturbances: np.ndarray
+
+    @property
+    def mean_surge(self) -> float:
+        return float(self.state[0])
+
+    @property
+    def mean_heave(self) -> float:
+        return float(self.state[1])
+
+    @property
+    def mean_pitch(self) -> float:
+        return float(self.state[2])
+
+    @property
+    def mean_tower_deflection(self) -> float:
+        return float(self.state[3])
+
+
+def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: float, blade_pitch: float, generator_torque: float) -> OperatingState:
+    """Mean offsets (surge, heave, pitch, tower) where all generalised accelerations vanish for a
+    steady wind, rotor speed and blade pitch (no waves, no velocities)."""
+
+    def residual(q):
+        x = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
+        return state_derivative(model, x, [generator_torque, blade_pitch], [wind_speed, 0.0, 0.0, 0.0])[N_Q : 2 * N_Q]
+
+    q, info, ier, msg = fsolve(residual, np.zeros(N_Q), full_output=True, xtol=1e-12)
+    if ier != 1 or np.max(np.abs(residual(q))) > 1e-6:
+        raise RuntimeError(f"static equilibrium not found: {msg}")
+    x0 = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
+    return OperatingState(x0, np.array([generator_torque, blade_pitch]), np.array([wind_speed, 0.0, 0.0, 0.0]))
+
+
+def outputs(model: FloatingTurbine, x, u, d) -> np.ndarray:
+    """Output vector (OUTPUT_NAMES) of the nonlinear model."""
+    x = np.asarray(x, float)
+    q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
+    xdot = state_derivative(model, x, u, d)
+    qdd = xdot[N_Q : 2 * N_Q]
+    c, s = math.cos(q[2]), math.sin(q[2])
+    top = model.tower_top_z
+    tower_top = q[0] + q[3] * c + top * s
+    # Absolute fore-aft acceleration of the tower top (d^2 X/dt^2 of the point xi = x_t, zeta = top).
+    jx = np.array([1.0, 0.0, -q[3] * s + top * c, c])
+    gx = -qd[2] ** 2 * (q[3] * c + top * s) - 2 * qd[3] * qd[2] * s
+    hub, hub_velocity, _ = hub_kinematics(model, q, qd)
+    thrust, _ = model.aero_loads(d[0] - hub_velocity, x[8], x[9])
+    return np.array([
+        q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub,
+        x[8], x[9], u[0], model.generator_efficiency * u[0] * x[8],
+        tower_base_moment(model, x, u, d), float(thrust),
+    ])
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """x' = A x + B u + Bd d, y = C x + D u + Dd d about an operating state (deviations)."""
+
+    a: np.ndarray
+    b: np.ndarray
+    bd: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    dd: np.ndarray
+    operating: OperatingState
+    output_at_operating: np.ndarray
+    mass_diagonal: np.ndarray | None = None
+    state_names: tuple[str, ...] = STATE_NAMES
+    input_names: tuple[str, ...] = INPUT_NAMES
+    disturbance_names: tuple[str, ...] = DISTURBANCE_NAMES
+    output_names: tuple[str, ...] = OUTPUT_NAMES
+
+    def output_index(self, name: str) -> int:
+        return self.output_names.index(name)
+
+    def to_control(self):
+        """python-control StateSpace with inputs [u, d] and named signals."""
+        import control
+
+        return control.ss(
+            self.a, np.hstack([self.b, self.bd]), self.c, np.hstack([self.d, self.dd]),
+            states=list(self.state_names), inputs=list(self.input_names + self.disturbance_names),
+            outputs=list(self.output_names),
+        )
+
+
+def _jacobian(fun, x0, steps):
+    f0 = fun(x0)
+    jac = np.empty((f0.size, x0.size))
+    for j, h in enumerate(steps):
+        e = np.zeros_like(x0)
+        e[j] = h
+        jac[:, j] = (fun(x0 + e) - fun(x0 - e)) / (2 * h)
+    return jac
+
+
+STATE_STEPS = np.array([1e-3, 1e-3, 1e-5, 1e-4, 1e-3, 1e-3, 1e-5, 1e-4, 1e-4, 1e-5, 1e-5])
+
+
+def linearize(model: FloatingTurbine, op: OperatingState) -> LinearModel:
+    """Central-difference linearisation of f and of the outputs about ``op``; the quadratic drag
+    must be replaced by its linearisation (``FloatingTurbine.viscous_damping``) beforehand, since
+    |u| u has no derivative at zero velocity."""
+    if model.drag_nodes is not None:
+        raise ValueError("linearize: use the Borgman-linearised drag (drag_nodes=None, viscous_damping set)")
+    x0, u0, d0 = op.state, op.inputs, op.disturbances
+    u_steps = np.array([max(1.0, 1e-5 * abs(u0[0])), 1e-5])
+    d_steps = np.array([1e-3, 1e2, 1e2, 1e3])
+    fx = lambda x: state_derivative(model, x, u0, d0)
+    fu = lambda u: state_derivative(model, x0, u, d0)
+    fd = lambda d: state_derivative(model, x0, u0, d)
+    gx = lambda x: outputs(model, x, u0, d0)
+    gu = lambda u: outputs(model, x0, u, d0)
+    gd = lambda d: outputs(model, x0, u0, d)
+    return LinearModel(
+        _jacobian(fx, x0, STATE_STEPS), _jacobian(fu, u0, u_steps), _jacobian(fd, d0, d_steps),
+        _jacobian(gx, x0, STATE_STEPS), _jacobian(gu, u0, u_steps), _jacobian(gd, d0, d_steps),
+        op, outputs(model, x0, u0, d0), mass_diagonal(model, op),
+    )
+
+
+# Typical amplitudes used to compare eigenvector components of different units when naming a
+# mode: 1 m surge, 0.5 m heave, 1 deg pitch, 0.2 m tower-top deflection, 0.05 rad/s rotor speed,
+# 1 deg blade pitch (velocity states are compared through |lambda| times the position scale).
+MODE_SCALES = {
+    "surge": 1.0, "heave": 0.5, "pitch": math.radians(1.0), "tower": 0.2,
+    "rotor_speed": 0.05, "blade_pitch": math.radians(1.0), "speed_error_integral": 0.05 * 10.0,
+}
+MODE_LABELS = {"rotor_speed": "rotor", "blade_pitch": "actuator", "speed_error_integral": "controller"}
+
+
+@dataclass(frozen=True)
+class Mode:
+    name: str
+    frequency_hz: float  # undamped natural frequency |lambda| / 2 pi
+    damping_ratio: float
+    eigenvalue: complex
+
+
+def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: np.ndarray | None = None) -> list[Mode]:
+    """Eigenfrequencies (undamped, |lambda|/2 pi) and damping ratios (-Re lambda/|lambda|) of
+    x' = A x; a complex pair counts once.
+
+    Naming: with ``mass_diagonal`` (diag of the 4x4 mass matrix of surge, heave, pitch, tower) a
+    mode is named by the DoF with the largest kinetic energy |v_i|^2 M_ii, unless the rotor-speed
+    or actuator states dominate by their typical amplitudes (MODE_SCALES); without it, by the
+    largest component relative to MODE_SCALES. Repeated names get a suffix."""
+    eigvals, eigvecs = np.linalg.eig(a)
+    index = {name: state_names.index(name) for name in MODE_SCALES if name in state_names}
+    positions = ("surge", "heave", "pitch", "tower")
+    modes, used = [], {}
+    for lam, vec in zip(eigvals, eigvecs.T):
+        if lam.imag < -1e-12:
+            continue
+        score = {name: abs(vec[i]) / MODE_SCALES[name] for name, i in index.items()}
+        name = max(score, key=score.get)
+        if mass_diagonal is not None and name in positions:
+            energy = np.abs(vec[:N_Q]) ** 2 * np.asarray(mass_diagonal)
+            name = positions[int(np.argmax(energy))]
+        name = MODE_LABELS.get(name, name)
+        count = used.get(name, 0)
+        used[name] = count + 1
+        wn = abs(lam)
+        zeta = -lam.real / wn if wn > 0 else 1.0
+        modes.append(Mode(name if count == 0 else f"{name}_{count + 1}", wn / (2 * math.pi), zeta, complex(lam)))
+    return sorted(modes, key=lambda m: m.frequency_hz)
+
+
+def mass_diagonal(model: FloatingTurbine, op: OperatingState) -> np.ndarray:
+    """Diagonal of the 4x4 mass matrix (incl. added mass) at the operating state."""
+    mass, _ = mass_matrix_and_convective(model, op.state[:N_Q], np.zeros(N_Q))
+    return np.diag(mass).copy()
+
+
+def with_viscous_damping(model: FloatingTurbine, damping: np.ndarray) -> FloatingTurbine:
+    """The model with quadratic drag replaced by a linear 3x3 damping on surge/heave/pitch."""
+    return replace(model, drag_nodes=None, linear_damping=model.linear_damping + np.asarray(damping))
+
+
+@dataclass(frozen=True)
+class TowerInput:
+    """Distributed tower for the assembly: heights above the tower base [m], mass per length
+    [kg/m], first fore-aft mode shape (1 at the top) and slope [1/m], modal (elastic) stiffness
+    [N/m] and structural damping ratio [-]."""
+
+    heights: np.ndarray
+    mass_per_length: np.ndarray
+    phi: np.ndarray
+    slope: np.ndarray
+    modal_stiffness: float
+    damping_ratio: float = 0.01
+
+
+ACTUATOR_FREQUENCY = 2 * math.pi * 1.0  # [rad/s] estimate: blade-pitch servo bandwidth ~1 Hz
+ACTUATOR_DAMPING = 0.7  # [-] estimate
+
+
+def build_floating_turbine(
+    design,
+    added_mass: np.ndarray,
+    tower: TowerInput,
+    aero_loads,
+    turbine=None,
+    params=None,
+    mooring=None,
+    radiation_damping: np.ndarray | None = None,
+    drag_nodes=None,
+) -> FloatingTurbine:
+    """Assemble the coupled model of a hull ``design`` (:class:`model.hull.PlatformDesign`).
+
+    added_mass: (3,3) surge/heave/pitch added mass about the still-water origin [kg, kg m, kg m^2]
+    (constant, paper Section 4); tower: the floating tower; aero_loads(v, Omega, theta) ->
+    (thrust, torque); turbine: :class:`model.turbine.DTU10MW`; radiation_damping: optional 3x3
+    constant damping (the paper neglects it)."""
+    from .parameters import HullParameters
+    from .mooring import MooringDesign
+    from .turbine import DTU10MW
+
+    turbine = DTU10MW() if turbine is None else turbine
+    params = HullParameters() if params is None else params
+    rho_g = params.water_density * params.gravity
+    nodes = lump_tower(tower.heights, tower.mass_per_length, tower.phi)
+    top_z = params.tower_base_z + float(tower.heights[-1])
+    rna_dx = turbine.rna_cog_downwind
+    rna_dz = turbine.rna_cog_above_tower_top
+    rna_inertia = turbine.rna_pitch_inertia_tower_top - turbine.rna_mass * (rna_dx**2 + rna_dz**2)
+    modal_mass = float(nodes @ tower.phi**2) + turbine.rna_mass
+    k_geo = p_delta_stiffness(tower.heights, nodes, tower.slope, turbine.rna_mass, params.gravity)
+    damping = 2 * tower.damping_ratio * math.sqrt(tower.modal_stiffness * modal_mass)
+    return FloatingTurbine(
+        platform_mass=design.platform_mass,
+        platform_cog_z=design.platform_cog_z,
+        platform_pitch_inertia=design.platform_pitch_inertia,
+        buoyancy=rho_g * design.displaced_volume,
+        heave_stiffness=design.c33,
+        pitch_buoyancy_stiffness=rho_g * (design.waterplane_inertia + design.displaced_volume * design.buoyancy_centre_z),
+        added_mass=np.asarray(added_mass, float),
+        linear_damping=np.zeros((3, 3)) if radiation_damping is None else np.asarray(radiation_damping, float),
+        tower_node_z=params.tower_base_z + np.asarray(tower.heights, float),
+        tower_node_mass=nodes,
+        tower_node_phi=np.asarray(tower.phi, float),
+        tower_modal_stiffness=float(tower.modal_stiffness),
+        tower_geometric_stiffness=k_geo,
+        tower_modal_damping=damping,
+        tower_top_slope=float(tower.slope[-1]),
+        tower_top_z=top_z,
+        tower_base_z=params.tower_base_z,
+        rna_mass=turbine.rna_mass,
+        rna_offset_x=rna_dx,
+        rna_offset_z=rna_dz,
+        rna_pitch_inertia=rna_inertia,
+        hub_offset_x=-turbine.overhang * math.cos(turbine.shaft_tilt),
+        hub_z=turbine.hub_height,
+        drivetrain_inertia=turbine.drivetrain_inertia,
+        actuator_frequency=ACTUATOR_FREQUENCY,
+        actuator_damping=ACTUATOR_DAMPING,
+        aero_loads=aero_loads,
+        drag_nodes=drag_nodes,
+        mooring=MooringDesign() if mooring is None else mooring,
+        generator_efficiency=turbine.generator_efficiency,
+        gravity=params.gravity,
+        water_density=params.water_density,
+    )

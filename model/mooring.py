@@ -1,0 +1,147 @@
+"""Quasi-static catenary mooring of the semi-submersible (paper Section 3.1.3, 4).
+
+Three chain lines (two upwind, one downwind) with fairleads 8.7 m above still water and 26 m
+from the centreline (paper); the line itself is an estimate after the public LIFES50+ 10 MW
+proxy (facts.md: studless chain, 3200.6 N/m submerged weight, EA 1.506e9 N) in the site's 130 m
+of water. Line length and anchor radius are chosen (estimate) so that each line hangs about
+1.0 MN at the fairlead (the 3.0 MN of ``HullParameters.mooring_vertical_load``) with about
+0.9 MN horizontal pretension, which puts the surge natural frequency near 0.005-0.006 Hz.
+
+Each line is solved by MoorPy's quasi-static catenary (elastic, with seabed contact). The
+fairlead forces over a grid of fairlead-to-anchor spans are tabulated once with smooth bicubic
+splines, so the nonlinear model can evaluate the mooring thousands of times per second; the
+tabulation error is checked against direct MoorPy solves in the tests.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from moorpy.Catenary import catenary
+from scipy.interpolate import RectBivariateSpline
+
+from .hull import COLUMN_AZIMUTHS_DEG
+from .parameters import HullParameters
+
+
+@dataclass(frozen=True)
+class MooringDesign:
+    """Catenary mooring system [SI]. Line azimuths follow the columns (0 deg downwind)."""
+
+    water_depth: float = 130.0  # [m] LIFES50+ Gulf of Maine site (facts.md)
+    fairlead_z: float = HullParameters.fairlead_z  # [m] paper
+    fairlead_radius: float = HullParameters.fairlead_radius  # [m] paper
+    anchor_radius: float = 583.6  # [m] estimate, see module docstring
+    line_length: float = 600.0  # [m] unstretched, estimate
+    weight_per_length: float = 3200.6  # [N/m] submerged, facts.md (OO-Star chain proxy)
+    axial_stiffness: float = 1.506e9  # [N] EA, facts.md
+    azimuths_deg: tuple[float, ...] = COLUMN_AZIMUTHS_DEG
+
+    @property
+    def neutral_span(self) -> float:
+        """Horizontal fairlead-to-anchor distance with the platform at rest [m]."""
+        return self.anchor_radius - self.fairlead_radius
+
+    @property
+    def neutral_height(self) -> float:
+        """Fairlead height above the anchor with the platform at rest [m]."""
+        return self.water_depth + self.fairlead_z
+
+
+def line_fairlead_forces(mooring: MooringDesign, span: float, height: float) -> tuple[float, float]:
+    """Horizontal and vertical tension (H, V) [N] a line exerts on its fairlead, pulling towards
+    the anchor and downwards, for a fairlead ``span`` [m] from the anchor and ``height`` [m]
+    above it (MoorPy catenary, seabed contact without friction)."""
+    out = catenary(
+        span, height, mooring.line_length, mooring.axial_stiffness, mooring.weight_per_length, CB=0.0
+    )
+    # MoorPy returns (fAH, fAV, fBH, fBV): end A at the anchor, B at the fairlead; fB* are the
+    # line's end forces at B, i.e. minus the pull on the fairlead.
+    return -float(out[2]), -float(out[3])
+
+
+@dataclass(frozen=True)
+class MooringTable:
+    """Bicubic splines of a line's (H, V) over (span, height) around the neutral position."""
+
+    horizontal: RectBivariateSpline
+    vertical: RectBivariateSpline
+    span_range: tuple[float, float]
+    height_range: tuple[float, float]
+
+
+@lru_cache(maxsize=8)
+def mooring_table(
+    mooring: MooringDesign = MooringDesign(), span_margin: float = 60.0, height_margin: float = 25.0
+) -> MooringTable:
+    """Tabulate one line's fairlead forces for spans within +-``span_margin`` [m] and heights
+    within +-``height_margin`` [m] of the neutral position (once per process)."""
+    spans = np.linspace(mooring.neutral_span - span_margin, mooring.neutral_span + span_margin, 49)
+    heights = np.linspace(mooring.neutral_height - height_margin, mooring.neutral_height + height_margin, 21)
+    h_grid = np.empty((spans.size, heights.size))
+    v_grid = np.empty_like(h_grid)
+    for i, s in enumerate(spans):
+        for j, z in enumerate(heights):
+            h_grid[i, j], v_grid[i, j] = line_fairlead_forces(mooring, s, z)
+    return MooringTable(
+        RectBivariateSpline(spans, heights, h_grid),
+        RectBivariateSpline(spans, heights, v_grid),
+        (float(spans[0]), float(spans[-1])),
+        (float(heights[0]), float(heights[-1])),
+    )
+
+
+def mooring_loads(
+    surge: float, heave: float, pitch: float, mooring: MooringDesign = MooringDesign()
+) -> np.ndarray:
+    """Mooring force and moment on the platform [Fx (N), Fz (N), My (N m)] for platform surge [m],
+    heave [m] and pitch [rad] (2D, rotation R_y(pitch)); the moment is about the platform's
+    reference point (the still-water origin carried with the platform), i.e. the generalised
+    forces conjugate to (surge, heave, pitch).
+
+    Raises ValueError if a fairlead leaves the tabulated range (an excursion beyond ~60 m)."""
+    table = mooring_table(mooring)
+    c, s = math.cos(pitch), math.sin(pitch)
+    force = np.zeros(3)
+    for az in mooring.azimuths_deg:
+        ca, sa = math.cos(math.radians(az)), math.sin(math.radians(az))
+        bx, by, bz = mooring.fairlead_radius * ca, mooring.fairlead_radius * sa, mooring.fairlead_z
+        fx = surge + bx * c + bz * s  # fairlead position after the motion
+        fy = by
+        fz = heave - bx * s + bz * c
+        ax, ay = mooring.anchor_radius * ca, mooring.anchor_radius * sa
+        dx, dy = ax - fx, ay - fy
+        span = math.hypot(dx, dy)
+        height = fz + mooring.water_depth
+        if not (table.span_range[0] <= span <= table.span_range[1] and table.height_range[0] <= height <= table.height_range[1]):
+            raise ValueError(
+                f"mooring: fairlead span {span:.1f} m / height {height:.1f} m outside the tabulated "
+                f"range {table.span_range} / {table.height_range} (platform excursion too large)"
+            )
+        h = float(table.horizontal(span, height)[0, 0])
+        v = float(table.vertical(span, height)[0, 0])
+        f_x, f_z = h * dx / span, -v
+        force[0] += f_x
+        force[1] += f_z
+        # Moment about the platform reference point (the generalised force conjugate to pitch):
+        # M_y = z F_x - x F_z with the lever arm of the displaced body.
+        force[2] += (fz - heave) * f_x - (fx - surge) * f_z
+    return force
+
+
+def mooring_stiffness(
+    surge: float = 0.0, heave: float = 0.0, pitch: float = 0.0, mooring: MooringDesign = MooringDesign()
+) -> np.ndarray:
+    """Linear mooring stiffness K = -d(Fx, Fz, My)/d(surge, heave, pitch) [N/m, N, N m/rad]
+    about the given offset, by central differences (1 cm, 1 mrad)."""
+    steps = np.array([0.01, 0.01, 1e-3])
+    q0 = np.array([surge, heave, pitch], dtype=float)
+    k = np.empty((3, 3))
+    for j in range(3):
+        dq = np.zeros(3)
+        dq[j] = steps[j]
+        k[:, j] = -(mooring_loads(*(q0 + dq), mooring) - mooring_loads(*(q0 - dq), mooring)) / (2 * steps[j])
+    return k

@@ -1,0 +1,235 @@
+"""Nonlinear planar (2D) equations of motion of the floating wind turbine (paper Section 4, SLOW).
+
+Six degrees of freedom: platform surge x_p, heave z_p and pitch beta (rigid body), the first
+tower fore-aft mode x_t (generalised coordinate, tower-top modal deflection), the rotor speed
+Omega and the blade-pitch actuator theta (second-order). The state vector is
+
+    x = [x_p, z_p, beta, x_t, x_p', z_p', beta', x_t', Omega, theta, theta']
+
+with inputs u = [M_g (generator torque, low-speed side), theta_c (blade-pitch demand)] and
+disturbances d = [v (rotor-effective wind speed), F_1, F_3, F_5 (first-order wave forces on
+surge, heave, pitch), plus optionally the water velocity at every drag node].
+
+Kinematics (flexible multibody, planar): a material point at body coordinates (xi, zeta), with
+xi = xi_0 + phi(zeta) x_t for the tower, sits at
+X = x_p + xi cos(beta) + zeta sin(beta), Z = z_p - xi sin(beta) + zeta cos(beta)  (rotation R_y).
+The equations follow from d'Alembert's principle projected on the generalised coordinates q =
+[x_p, z_p, beta, x_t]: sum_i m_i J_i^T (J_i q'' + gamma_i) = sum_i J_i^T F_i, where J_i = dr_i/dq
+and gamma_i = J_i' q' holds the centrifugal and Coriolis terms of the large rigid-body rotation
+coupled with tower bending. Gravity acts on every mass point (so the moments of the tilted tower
+and RNA are exact); the tower's geometric softening under its own weight and the RNA enters as
+the P-delta stiffness -int N(s) phi'(s)^2 ds. The RNA carries its own pitch inertia, rotating
+with beta + phi'(top) x_t. Gyroscopic moments of the spinning rotor act about yaw, outside the
+plane, and are absent in 2D.
+
+Hydrodynamics: constant added mass (paper: frequency-independent), linear hydrostatics of the
+buoyancy (C33 heave, rho g (I_wp + V z_B) pitch; the weight's part of C55 comes from gravity on
+the mass points), optional constant radiation damping, Morison drag (quadratic on nodal relative
+velocities or its Borgman linearisation), quasi-static catenary mooring (:mod:`model.mooring`).
+
+Aerodynamics (quasi-static, :mod:`model.rotor` surfaces): thrust and torque at the relative wind
+v - X'_hub seen by the moving hub; the thrust acts horizontally at the hub (rotor tilt and the
+cosine of the platform pitch on the load direction are neglected, a < 0.2 % effect at 3 deg).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from .drag import DragNodes
+from .mooring import MooringDesign, mooring_loads
+from .parameters import GRAVITY, WATER_DENSITY
+
+STATE_NAMES = (
+    "surge", "heave", "pitch", "tower", "surge_rate", "heave_rate", "pitch_rate", "tower_rate",
+    "rotor_speed", "blade_pitch", "blade_pitch_rate",
+)
+INPUT_NAMES = ("generator_torque", "blade_pitch_demand")
+DISTURBANCE_NAMES = ("wind_speed", "wave_force_surge", "wave_force_heave", "wave_moment_pitch")
+N_Q = 4  # generalised coordinates x_p, z_p, beta, x_t
+
+
+@dataclass(frozen=True)
+class FloatingTurbine:
+    """Everything the equations of motion need, in SI units, body coordinates (z up from still
+    water, x downwind). Tower arrays are lumped nodal values along the tower (base to top)."""
+
+    platform_mass: float  # [kg] hull + tripod + ballast
+    platform_cog_z: float  # [m]
+    platform_pitch_inertia: float  # [kg m^2] about the platform CoG
+    buoyancy: float  # rho g V0 [N]
+    heave_stiffness: float  # C33 = rho g A_wp [N/m]
+    pitch_buoyancy_stiffness: float  # rho g (I_wp + V z_B) [N m/rad]
+    added_mass: np.ndarray  # (3,3) surge/heave/pitch [kg, kg m, kg m^2]
+    linear_damping: np.ndarray  # (3,3) radiation (optional, zero in the paper) + Borgman drag
+    tower_node_z: np.ndarray  # (n,) node heights above still water [m]
+    tower_node_mass: np.ndarray  # (n,) lumped masses [kg]
+    tower_node_phi: np.ndarray  # (n,) mode shape, 1 at the top
+    tower_modal_stiffness: float  # elastic generalised stiffness [N/m]
+    tower_geometric_stiffness: float  # P-delta term (negative) [N/m]
+    tower_modal_damping: float  # structural damping [N s/m]
+    tower_top_slope: float  # phi'(top) [1/m]
+    tower_top_z: float  # [m]
+    tower_base_z: float  # [m]
+    rna_mass: float  # [kg]
+    rna_offset_x: float  # RNA CoG downwind of the tower axis [m]
+    rna_offset_z: float  # RNA CoG above the tower top [m]
+    rna_pitch_inertia: float  # about the RNA CoG [kg m^2]
+    hub_offset_x: float  # hub downwind of the tower axis (negative: upwind overhang) [m]
+    hub_z: float  # [m]
+    drivetrain_inertia: float  # low-speed side [kg m^2]
+    actuator_frequency: float  # [rad/s]
+    actuator_damping: float  # [-]
+    aero_loads: Callable  # (v_rel, Omega, theta) -> (thrust, torque)
+    drag_nodes: DragNodes | None = None
+    mooring: MooringDesign | None = field(default_factory=MooringDesign)
+    generator_efficiency: float = 0.94
+    gravity: float = GRAVITY
+    water_density: float = WATER_DENSITY
+
+    @property
+    def total_mass(self) -> float:
+        return self.platform_mass + float(self.tower_node_mass.sum()) + self.rna_mass
+
+
+def _point_kinematics(xi, zeta, phi, q, qd):
+    """Jacobians (rows of dX/dq and dZ/dq, shape (..., 4)) and convective accelerations of points
+    at body coordinates (xi, zeta) whose xi grows with phi * x_t."""
+    beta, xt_rate, beta_rate = q[2], qd[3], qd[2]
+    c, s = math.cos(beta), math.sin(beta)
+    xi = np.asarray(xi, float)
+    zeta = np.asarray(zeta, float)
+    phi = np.asarray(phi, float)
+    ones, zeros = np.ones_like(xi), np.zeros_like(xi)
+    jx = np.stack([ones, zeros, -xi * s + zeta * c, phi * c], axis=-1)
+    jz = np.stack([zeros, ones, -xi * c - zeta * s, -phi * s], axis=-1)
+    gx = -beta_rate**2 * (xi * c + zeta * s) - 2 * phi * xt_rate * beta_rate * s
+    gz = beta_rate**2 * (xi * s - zeta * c) - 2 * phi * xt_rate * beta_rate * c
+    return jx, jz, gx, gz
+
+
+@dataclass(frozen=True)
+class MassPoints:
+    """Point masses (platform CoG, tower nodes, RNA) with their body coordinates at a state."""
+
+    mass: np.ndarray
+    xi: np.ndarray
+    zeta: np.ndarray
+    phi: np.ndarray
+
+
+def mass_points(model: FloatingTurbine, tower_deflection: float) -> MassPoints:
+    """Platform CoG, the tower nodes and the RNA as point masses at the current tower deflection."""
+    phi_t = model.tower_node_phi
+    mass = np.concatenate([[model.platform_mass], model.tower_node_mass, [model.rna_mass]])
+    phi = np.concatenate([[0.0], phi_t, [1.0]])
+    xi0 = np.concatenate([[0.0], np.zeros_like(phi_t), [model.rna_offset_x]])
+    zeta = np.concatenate([[model.platform_cog_z], model.tower_node_z, [model.tower_top_z + model.rna_offset_z]])
+    return MassPoints(mass, xi0 + phi * tower_deflection, zeta, phi)
+
+
+def _rotation_row(model: FloatingTurbine) -> np.ndarray:
+    """d(rotation of the RNA)/dq: beta + phi'(top) x_t."""
+    return np.array([0.0, 0.0, 1.0, model.tower_top_slope])
+
+
+def mass_matrix_and_convective(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
+    """Mass matrix M(q) (4x4, incl. added mass) and convective forces h(q, q') with
+    M q'' + h = Q."""
+    pts = mass_points(model, q[3])
+    jx, jz, gx, gz = _point_kinematics(pts.xi, pts.zeta, pts.phi, q, qd)
+    m = pts.mass
+    mass = (jx * m[:, None]).T @ jx + (jz * m[:, None]).T @ jz
+    h = jx.T @ (m * gx) + jz.T @ (m * gz)
+    mass[2, 2] += model.platform_pitch_inertia
+    r = _rotation_row(model)
+    mass += model.rna_pitch_inertia * np.outer(r, r)
+    mass[:3, :3] += model.added_mass
+    return mass, h
+
+
+def hub_kinematics(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
+    """Hub fore-aft position [m] and velocity [m/s] in the world frame, and dX_hub/dq."""
+    xi = model.hub_offset_x + q[3]
+    zeta = model.hub_z
+    c, s = math.cos(q[2]), math.sin(q[2])
+    x_hub = q[0] + xi * c + zeta * s
+    jx = np.array([1.0, 0.0, -xi * s + zeta * c, c])
+    return x_hub, float(jx @ qd), jx
+
+
+def generalised_forces(model: FloatingTurbine, q, qd, rotor_speed, blade_pitch, wind, wave_force, node_water_velocity=None):
+    """Generalised forces Q on q = [x_p, z_p, beta, x_t] and the aerodynamic torque [N m].
+
+    wave_force: (3,) first-order wave forces on surge, heave, pitch; node_water_velocity: water
+    velocity along each drag node's direction (None: still water)."""
+    g = model.gravity
+    pts = mass_points(model, q[3])
+    jx, jz, _, _ = _point_kinematics(pts.xi, pts.zeta, pts.phi, q, np.zeros(4))
+    force = -g * (jz.T @ pts.mass)  # gravity on every point
+    # Hydrostatics of the buoyancy (linear about the upright, zero-heave position).
+    force[1] += model.buoyancy - model.heave_stiffness * q[1]
+    force[2] -= model.pitch_buoyancy_stiffness * math.sin(q[2])
+    force[:3] -= model.linear_damping @ qd[:3]
+    force[:3] += np.asarray(wave_force, float)
+    # Tower elasticity, P-delta softening and structural damping.
+    force[3] -= (model.tower_modal_stiffness + model.tower_geometric_stiffness) * q[3] + model.tower_modal_damping * qd[3]
+    if model.mooring is not None:
+        force[:3] += mooring_loads(q[0], q[1], q[2], model.mooring)
+    if model.drag_nodes is not None:
+        from .drag import quadratic_drag_forces
+
+        body = model.drag_nodes.jacobian() @ qd[:3]
+        water = 0.0 if node_water_velocity is None else node_water_velocity
+        force[:3] += quadratic_drag_forces(model.drag_nodes, water - body, model.water_density)
+    _, hub_velocity, hub_jac = hub_kinematics(model, q, qd)
+    thrust, torque = model.aero_loads(wind - hub_velocity, rotor_speed, blade_pitch)
+    force += hub_jac * thrust
+    return force, float(torque), float(thrust)
+
+
+def state_derivative(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.ndarray:
+    """x' = f(x, u, d) of the nonlinear model (the time integrator and the linearisation share it).
+
+    x: (11,) state (STATE_NAMES); u: (2,) [M_g, theta_c]; d: (4,) [v, F_1, F_3, F_5]."""
+    x = np.asarray(x, float)
+    q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
+    rotor_speed, blade_pitch, blade_pitch_rate = x[8], x[9], x[10]
+    mass, h = mass_matrix_and_convective(model, q, qd)
+    force, torque, _ = generalised_forces(model, q, qd, rotor_speed, blade_pitch, d[0], d[1:4], node_water_velocity)
+    qdd = np.linalg.solve(mass, force - h)
+    rotor_acc = (torque - u[0]) / model.drivetrain_inertia
+    w, z = model.actuator_frequency, model.actuator_damping
+    pitch_acc = w * w * (u[1] - blade_pitch) - 2 * z * w * blade_pitch_rate
+    return np.concatenate([qd, qdd, [rotor_acc, blade_pitch_rate, pitch_acc]])
+
+
+def tower_base_moment(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> float:
+    """Tower-base fore-aft bending moment [N m] from the equilibrium of everything above the tower
+    base (tower nodes, RNA with its rotary inertia, rotor thrust); positive when the tower bends
+    downwind. M = sum (Z_i - Z_b)(F_x,i - m a_x,i) - (X_i - X_b)(F_z,i - m a_z,i) - J_RNA alpha."""
+    x = np.asarray(x, float)
+    q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
+    qdd = state_derivative(model, x, u, d, node_water_velocity)[N_Q : 2 * N_Q]
+    pts = mass_points(model, q[3])
+    above = slice(1, None)  # all but the platform
+    jx, jz, gx, gz = _point_kinematics(pts.xi[above], pts.zeta[above], pts.phi[above], q, qd)
+    ax, az = jx @ qdd + gx, jz @ qdd + gz
+    c, s = math.cos(q[2]), math.sin(q[2])
+    xb, zb = q[0] + model.tower_base_z * s, q[1] + model.tower_base_z * c
+    X = q[0] + pts.xi[above] * c + pts.zeta[above] * s
+    Z = q[1] - pts.xi[above] * s + pts.zeta[above] * c
+    m = pts.mass[above]
+    fx = -m * ax
+    fz = -m * (az + model.gravity)
+    moment = float(np.sum((Z - zb) * fx - (X - xb) * fz))
+    moment -= model.rna_pitch_inertia * float(_rotation_row(model) @ qdd)
+    _, hub_velocity, _ = hub_kinematics(model, q, qd)
+    thrust, _ = model.aero_loads(d[0] - hub_velocity, x[8], x[9])
+    z_hub = q[1] - (model.hub_offset_x + q[3]) * s + model.hub_z * c
+    moment += float(thrust) * (z_hub - zb)  # horizontal thrust: no lever arm in x
+    return moment

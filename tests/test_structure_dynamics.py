@@ -1,0 +1,91 @@
+"""Nonlinear equations of motion: energy conservation, static offsets, linearisation accuracy."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from model.coupled import linearize, static_equilibrium
+from model.mooring import mooring_stiffness
+from model.structure import N_Q, mass_matrix_and_convective, mass_points, state_derivative
+
+from fixtures_structure import uniform_tower_model
+
+
+def _energy(model, x):
+    q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
+    mass, _ = mass_matrix_and_convective(model, q, qd)
+    kinetic = 0.5 * qd @ mass @ qd + 0.5 * model.drivetrain_inertia * x[8] ** 2
+    pts = mass_points(model, q[3])
+    c, s = math.cos(q[2]), math.sin(q[2])
+    z = q[1] - pts.xi * s + pts.zeta * c
+    gravity = model.gravity * float(pts.mass @ z)
+    hydro = -model.buoyancy * q[1] + 0.5 * model.heave_stiffness * q[1] ** 2 + model.pitch_buoyancy_stiffness * (1 - c)
+    tower = 0.5 * (model.tower_modal_stiffness + model.tower_geometric_stiffness) * q[3] ** 2
+    return kinetic + gravity + hydro + tower
+
+
+def test_free_decay_conserves_energy():
+    """Aerodynamics, drag, mooring and control off: the free motion after a large initial pitch,
+    heave and tower deflection keeps its total energy (tests the convective terms)."""
+    model = uniform_tower_model(mooring=None)
+    x0 = np.zeros(11)
+    x0[:4] = [2.0, 0.5, math.radians(8.0), 0.4]
+    x0[4:8] = [0.3, 0.2, 0.02, 0.5]
+    u = np.zeros(2)
+    d = np.zeros(4)
+    sol = solve_ivp(lambda t, x: state_derivative(model, x, u, d), (0, 120), x0, method="DOP853", rtol=1e-10, atol=1e-10, dense_output=False, t_eval=np.linspace(0, 120, 61))
+    energies = np.array([_energy(model, x) for x in sol.y.T])
+    swing = float(_energy(model, x0) - _energy(model, np.concatenate([np.zeros(8), [0, 0, 0]])))
+    assert np.max(np.abs(energies - energies[0])) < 1e-6 * abs(swing)
+
+
+def test_static_offset_under_horizontal_force_matches_mooring_stiffness():
+    """A small constant horizontal force at the still-water origin displaces the platform so that
+    the mooring's linear stiffness balances it: K11 dx + K13 dbeta = F (the hydrostatics carry
+    no surge force)."""
+    from scipy.optimize import fsolve
+
+    model = uniform_tower_model(mooring="default")
+
+    def rest(force):
+        def residual(q):
+            x = np.concatenate([q, np.zeros(7)])
+            return state_derivative(model, x, [0.0, 0.0], [0.0, force, 0.0, 0.0])[N_Q : 2 * N_Q]
+
+        return fsolve(residual, np.zeros(4), xtol=1e-13)
+
+    force = 1.0e3
+    q0, q1 = rest(0.0), rest(force)
+    k = mooring_stiffness(q0[0], q0[1], q0[2])
+    delta = q1 - q0
+    assert delta[0] == pytest.approx(force / k[0, 0], rel=0.2)  # mostly surge
+    assert k[0, 0] * delta[0] + k[0, 1] * delta[1] + k[0, 2] * delta[2] == pytest.approx(force, rel=2e-3)
+
+
+def _pitch_step_models():
+    aero = lambda v, w, th: (1.0e5 * v, 0.0)
+    model = uniform_tower_model(aero=aero, mooring="default", damping=np.diag([2e5, 5e5, 2e8]))
+    op = static_equilibrium(model, wind_speed=5.0, rotor_speed=0.0, blade_pitch=0.0, generator_torque=0.0)
+    return model, op
+
+
+def test_linear_and_nonlinear_step_responses_agree():
+    """A small wind step: linear and nonlinear responses agree to 1 % of the peak over several
+    platform periods."""
+    model, op = _pitch_step_models()
+    lin = linearize(model, op)
+    dv = 0.2
+    t = np.linspace(0, 150, 601)
+    d_step = op.disturbances + np.array([dv, 0, 0, 0])
+    nl = solve_ivp(lambda _t, x: state_derivative(model, x, op.inputs, d_step), (0, 150), op.state, t_eval=t, rtol=1e-9, atol=1e-12, method="DOP853")
+    ln = solve_ivp(lambda _t, x: lin.a @ x + lin.bd @ np.array([dv, 0, 0, 0]), (0, 150), np.zeros(11), t_eval=t, rtol=1e-9, atol=1e-12, method="DOP853")
+    for i in (0, 2, 3):  # surge, pitch, tower
+        nonlinear = nl.y[i] - op.state[i]
+        linear = ln.y[i]
+        peak = np.max(np.abs(nonlinear))
+        assert peak > 0
+        assert np.max(np.abs(nonlinear - linear)) < 0.01 * peak
