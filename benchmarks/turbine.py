@@ -1,0 +1,63 @@
+"""Speed of the turbine model: prints ONE JSON line of medians over repeated runs.
+
+- ``surface_s``: full BEM Cp/Ct/Cq surface on the default grid (57 TSR x 71 pitch x 50 elements);
+- ``operating_table_s``: the 23-point steady operating table with gradients (cached surfaces);
+- ``aero_loads_10k_s``: one vectorised ``aero_loads`` call on 10,000 points;
+- ``tower_modes_s``: onshore + floating tower modes.
+
+Usage: ``.venv/bin/python benchmarks/turbine.py [--repeat N]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import numpy as np  # noqa: E402
+
+from model import rotor, tower  # noqa: E402
+
+
+def _median_time(fn, repeat: int) -> float:
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser()
+    p.add_argument("--repeat", type=int, default=5)
+    n = p.parse_args().repeat
+    model = rotor.default_rotor()
+    s = rotor.default_surfaces()
+    rng = np.random.default_rng(0)
+    v = rng.uniform(4, 25, 10_000)
+    w = rng.uniform(0.6, 1.05, 10_000)
+    th = rng.uniform(0, 0.4, 10_000)
+
+    def table():
+        rotor._optimum.cache_clear()
+        rotor.operating_table(surfaces=s)
+
+    figures = {
+        "surface_s": _median_time(lambda: rotor.compute_surfaces(model), n),
+        "surface_grid": [int(rotor.DEFAULT_TSR.size), int(rotor.DEFAULT_PITCH_DEG.size), int(model.r.size)],
+        "operating_table_s": _median_time(table, n),
+        "aero_loads_10k_s": _median_time(lambda: rotor.aero_loads(s, v, w, th), n),
+        "tower_modes_s": _median_time(lambda: (tower.onshore_tower_mode(), tower.floating_tower_mode()), n),
+        "repeat": n,
+    }
+    print(json.dumps(figures))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,93 @@
+"""``python -m pipeline turbine``: DTU 10 MW steady operation, tower frequencies, Cp table."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from model import rotor, tower
+from model.turbine import get_turbine
+
+from ..output import format_table, print_json
+
+POINT_KEYS = (
+    "wind_speed", "pitch_deg", "rotor_speed_rpm", "power", "thrust", "cp", "ct",
+    "dthrust_dwind", "dthrust_drotor_speed", "dthrust_dpitch",
+    "dtorque_dwind", "dtorque_drotor_speed", "dtorque_dpitch",
+)
+TABLE_COLUMNS = [
+    ("wind_speed", "v [m/s]", ".2f"),
+    ("pitch_deg", "pitch [deg]", ".2f"),
+    ("rotor_speed_rpm", "rotor [rpm]", ".3f"),
+    ("power_mw", "P [MW]", ".3f"),
+    ("thrust_kn", "T [kN]", ".0f"),
+    ("cp", "Cp", ".4f"),
+    ("ct", "Ct", ".4f"),
+]
+
+
+def register(sub) -> None:
+    p = sub.add_parser("turbine", help="DTU 10 MW: BEM rotor, steady operation, tower mode, drivetrain")
+    p.add_argument("--turbine", default="DTU10MW", help="turbine data set (DTU10MW)")
+    p.add_argument("--wind-speed", type=float, action="append", help="wind speed(s) [m/s], 3..25 (repeatable)")
+    p.add_argument("--cp-table", type=Path, metavar="FILE", help="write the Cp/Ct/Cq surfaces in ROSCO format")
+    p.add_argument("--read-cp-table", type=Path, metavar="FILE", help="use a ROSCO Cp/Ct/Cq file instead of the default")
+    p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.set_defaults(func=run)
+
+
+def point_dict(point: rotor.OperatingPoint) -> dict:
+    """The CLI/JSON view of an operating point (SI; pitch in deg and rotor speed in rpm too)."""
+    d = {k: getattr(point, k) for k in POINT_KEYS if hasattr(point, k)}
+    d["pitch_deg"] = math.degrees(point.pitch)
+    d["rotor_speed_rpm"] = point.rotor_speed * 60.0 / (2.0 * math.pi)
+    d["pitch"] = point.pitch
+    d["rotor_speed"] = point.rotor_speed
+    d["generator_torque"] = point.generator_torque
+    d["torque"] = point.torque
+    return {k: d[k] for k in POINT_KEYS + ("pitch", "rotor_speed", "generator_torque", "torque")}
+
+
+def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None) -> dict:
+    turbine = get_turbine(turbine_name)
+    s = rotor.default_surfaces() if surfaces is None else surfaces
+    table = rotor.operating_table(wind_speeds, s, turbine)
+    floating = tower.floating_tower_mode(turbine)
+    onshore = tower.onshore_tower_mode(turbine)
+    return {
+        "turbine": turbine.name,
+        "operating_points": [point_dict(p) for p in table.points],
+        "rated_wind_speed": table.rated_wind_speed,
+        "max_cp": table.max_cp,
+        "optimal_tsr": table.optimal_tsr,
+        "optimal_pitch": table.optimal_pitch,
+        "tower_frequency_hz": floating.frequency,
+        "onshore_tower_frequency_hz": onshore.frequency,
+        "floating_tower_mass": floating.tower_mass,
+        "floating_tower_cog_height_above_base": floating.tower_cog_height,
+        "drivetrain_inertia": turbine.drivetrain_inertia,
+        "air_density": s.air_density,
+        "rotor_radius": s.radius,
+    }
+
+
+def run(args) -> int:
+    turbine = get_turbine(args.turbine)
+    surfaces = None
+    if args.read_cp_table is not None:
+        surfaces = rotor.parse_rosco_table(args.read_cp_table.read_text(), str(args.read_cp_table), turbine.rotor_radius)
+    if args.cp_table is not None:
+        s = rotor.default_surfaces() if surfaces is None else surfaces
+        args.cp_table.write_text(rotor.format_rosco_table(s))
+        print(f"wrote {args.cp_table} ({s.tsr.size} TSR x {s.pitch.size} pitch)")
+        return 0
+    result = summary(turbine.name, args.wind_speed, surfaces)
+    if args.json:
+        print_json(result)
+        return 0
+    rows = [dict(p, power_mw=p["power"] / 1e6, thrust_kn=p["thrust"] / 1e3) for p in result["operating_points"]]
+    print(format_table(rows, TABLE_COLUMNS))
+    for key in ("rated_wind_speed", "max_cp", "optimal_tsr", "tower_frequency_hz", "onshore_tower_frequency_hz",
+                "floating_tower_mass", "floating_tower_cog_height_above_base", "drivetrain_inertia"):
+        print(f"{key}: {result[key]:.6g}")
+    return 0

@@ -1,0 +1,124 @@
+"""BEM solver: momentum balance of the converged elements, light-loading limit, surface shape."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from model import rotor
+from model.validation import InputError
+
+
+@pytest.fixture(scope="module")
+def model():
+    return rotor.default_rotor()
+
+
+@pytest.fixture(scope="module")
+def surfaces():
+    return rotor.default_surfaces()
+
+
+def _prandtl(model, phi):
+    s = np.abs(np.sin(phi))
+    f_tip = 0.5 * model.n_blades * (model.tip_radius - model.r) / (model.r * s)
+    f_hub = 0.5 * model.n_blades * (model.r - model.hub_radius) / (model.hub_radius * s)
+    return (2 / math.pi) ** 2 * np.arccos(np.exp(-f_tip)) * np.arccos(np.exp(-f_hub))
+
+
+@pytest.mark.parametrize("tsr, pitch_deg", [(7.3, 0.0), (9.0, 2.0), (5.0, 8.0)])
+def test_elements_satisfy_momentum_balance(model, tsr, pitch_deg):
+    """Blade-element thrust and torque per annulus equal Glauert's momentum values
+    dT = 4 pi r rho V_x^2 a (1 - a) F dr and dQ = 4 pi r^3 rho V_x Omega' a' (1 - a) F dr."""
+    res = rotor.bem_coefficients(model, tsr, math.radians(pitch_deg))
+    phi, a, ap = res["phi"], res["a"], res["ap"]
+    cg = math.cos(model.precone)
+    vx = math.cos(model.tilt) * cg
+    vy = tsr * model.r / model.tip_radius * cg
+    alpha = phi - (math.radians(pitch_deg) + model.twist)
+    cl = np.array([np.interp(al, model.alpha, c) for al, c in zip(alpha, model.cl)])
+    cd = np.array([np.interp(al, model.alpha, c) for al, c in zip(alpha, model.cd)])
+    w2 = (vx * (1 - a)) ** 2 + (vy * (1 + ap)) ** 2
+    cn = cl * np.cos(phi) + cd * np.sin(phi)
+    ct = cl * np.sin(phi) - cd * np.cos(phi)
+    F = _prandtl(model, phi)
+    glauert = (a > 0.01) & (a < 0.39) & (F > 0.05)  # k <= 2/3: a = k / (1 + k)
+    assert glauert.sum() > 20
+    blade_thrust = model.n_blades * 0.5 * w2 * model.chord * cn
+    momentum_thrust = 4 * math.pi * model.r * vx**2 * a * (1 - a) * F
+    np.testing.assert_allclose(blade_thrust[glauert], momentum_thrust[glauert], rtol=1e-6)
+    blade_torque = model.n_blades * 0.5 * w2 * model.chord * ct * model.r
+    momentum_torque = 4 * math.pi * model.r**2 * vx * vy * ap * (1 - a) * F
+    np.testing.assert_allclose(blade_torque[glauert], momentum_torque[glauert], rtol=1e-6)
+    # velocity triangle: tan(phi) = V_x (1 - a) / (V_y (1 + a'))
+    np.testing.assert_allclose(np.tan(phi), vx * (1 - a) / (vy * (1 + ap)), rtol=1e-6)
+
+
+def test_light_loading_limit_is_blade_element_theory(model):
+    """Chord -> 0: induction vanishes and Cp is the blade-element integral with the free-stream
+    velocity triangle (no induction), computed here independently."""
+    thin = dataclasses.replace(model, chord=model.chord * 1e-5)
+    tsr, pitch = 7.0, math.radians(1.0)
+    res = rotor.bem_coefficients(thin, tsr, pitch)
+    assert np.max(np.abs(res["a"])) < 1e-4 and np.max(np.abs(res["ap"])) < 1e-4
+    cg = math.cos(model.precone)
+    vx = math.cos(model.tilt) * cg
+    vy = tsr * model.r / model.tip_radius * cg
+    phi = np.arctan2(vx, vy)
+    alpha = phi - pitch - model.twist
+    cl = np.array([np.interp(al, model.alpha, c) for al, c in zip(alpha, model.cl)])
+    cd = np.array([np.interp(al, model.alpha, c) for al, c in zip(alpha, model.cd)])
+    torque = np.sum(3 * 0.5 * (vx**2 + vy**2) * thin.chord * (cl * np.sin(phi) - cd * np.cos(phi)) * model.r * cg * model.dr)
+    cp = torque * tsr / model.tip_radius / (0.5 * math.pi * model.tip_radius**2)
+    assert res["cp"] == pytest.approx(cp, rel=2e-4)
+
+
+def test_surface_physical_limits_and_shape(surfaces):
+    assert np.all(surfaces.cp < 16 / 27)  # Betz
+    # table values are rounded to 1e-6: |Cp - TSR Cq| <= 5e-7 (1 + TSR)
+    assert np.all(np.abs(surfaces.cp - surfaces.cq * surfaces.tsr[:, None]) <= 5e-7 * (1 + surfaces.tsr[:, None]) + 1e-12)
+    assert 0.46 <= surfaces.cp.max() <= 0.50
+    j0 = int(np.argmin(np.abs(surfaces.pitch)))
+    i7 = int(np.argmin(np.abs(surfaces.tsr - 7.25)))
+    # Ct falls monotonically when pitching towards feather from 0 deg at design TSR ...
+    assert np.all(np.diff(surfaces.ct[i7, j0:]) < 0)
+    # ... and rises with TSR at fine pitch over the operating range
+    band = (surfaces.tsr >= 3) & (surfaces.tsr <= 10)
+    assert np.all(np.diff(surfaces.ct[band, j0]) > 0)
+    # Cp at fixed TSR has one maximum in pitch (unimodal around the optimum)
+    d = np.sign(np.diff(surfaces.cp[i7, :]))
+    assert np.count_nonzero(np.diff(d)) == 1
+
+
+def test_aero_loads_matches_definitions(surfaces):
+    R, rho = surfaces.radius, surfaces.air_density
+    i, j = 21, 10  # a grid node: the spline interpolates it exactly
+    v = 9.0
+    omega = surfaces.tsr[i] * v / R
+    thrust, torque = rotor.aero_loads(surfaces, v, omega, surfaces.pitch[j])
+    assert thrust == pytest.approx(0.5 * rho * math.pi * R**2 * v**2 * surfaces.ct[i, j], rel=1e-9)
+    assert torque == pytest.approx(0.5 * rho * math.pi * R**3 * v**2 * surfaces.cq[i, j], rel=1e-9)
+    # vectorised call equals scalar calls
+    vs = np.linspace(5, 20, 7)
+    t_vec, q_vec = rotor.aero_loads(surfaces, vs, 0.9, 0.05)
+    for k, vk in enumerate(vs):
+        tk, qk = rotor.aero_loads(surfaces, vk, 0.9, 0.05)
+        assert (t_vec[k], q_vec[k]) == pytest.approx((tk, qk), rel=1e-12)
+
+
+def test_rosco_round_trip_and_malformed_input(surfaces):
+    text = rotor.format_rosco_table(surfaces)
+    back = rotor.parse_rosco_table(text)
+    np.testing.assert_allclose(back.cp, surfaces.cp, atol=5.1e-7)
+    np.testing.assert_allclose(back.pitch, surfaces.pitch, atol=1e-9)
+    np.testing.assert_allclose(back.tsr, surfaces.tsr)
+    broken = text.replace("#  Thrust coefficient", "#  nothing here")
+    with pytest.raises(InputError, match="ct"):
+        rotor.parse_rosco_table(broken, "broken.txt")
+    lines = text.splitlines()
+    lines[13] = lines[13].replace("0.", "x.", 1)
+    with pytest.raises(InputError, match="line 14"):
+        rotor.parse_rosco_table("\n".join(lines), "bad.txt")

@@ -1,0 +1,106 @@
+"""Steady operation against the HAWCStab2 schedule (shared/reference) and gradient checks."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model import rotor
+from model.turbine import DTU10MW
+from model.validation import InputError
+
+REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "dtu10mw_steady_operation.csv"
+RPM = 2 * math.pi / 60
+
+
+@pytest.fixture(scope="module")
+def reference():
+    if not REFERENCE.exists():
+        pytest.skip(f"{REFERENCE} not present")
+    return np.loadtxt(REFERENCE, delimiter=",", skiprows=2)
+
+
+@pytest.fixture(scope="module")
+def table():
+    return rotor.operating_table()
+
+
+def _by_speed(table, v):
+    return next(p for p in table.points if abs(p.wind_speed - v) < 1e-9)
+
+
+def test_cp_max_and_rated_wind_speed(table):
+    assert 0.46 <= table.max_cp <= 0.50
+    assert table.rated_wind_speed == pytest.approx(11.4, abs=0.4)
+    rated = _by_speed(table, table.rated_wind_speed)
+    assert rated.power == pytest.approx(DTU10MW().rated_power, rel=1e-6)
+
+
+def test_above_rated_matches_hawcstab2(table, reference):
+    for v, pitch_deg, rpm in reference[reference[:, 0] >= 12.0]:
+        p = _by_speed(table, v)
+        assert math.degrees(p.pitch) == pytest.approx(pitch_deg, abs=1.0), v
+        assert p.rotor_speed == pytest.approx(rpm * RPM, rel=0.02), v
+        assert p.power == pytest.approx(10e6, rel=1e-6)
+
+
+def test_min_speed_region_rotor_speed_matches(table, reference):
+    for v, _, rpm in reference[reference[:, 0] <= 6.0]:
+        assert _by_speed(table, v).rotor_speed == pytest.approx(rpm * RPM, rel=0.02)
+
+
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/turbine.md: the HAWCStab2 schedule tracks "
+                   "TSR 8.50 (not the rigid-BEM Cp optimum 7.30) and its elastic blade twists towards feather")
+def test_below_rated_matches_hawcstab2(table, reference):
+    for v, pitch_deg, rpm in reference[reference[:, 0] < 12.0]:
+        p = _by_speed(table, v)
+        assert math.degrees(p.pitch) == pytest.approx(pitch_deg, abs=1.0), v
+        assert p.rotor_speed == pytest.approx(rpm * RPM, rel=0.02), v
+
+
+def test_gradients_are_spline_derivatives(table):
+    s = rotor.default_surfaces()
+    R, q = s.radius, 0.5 * s.air_density * math.pi * s.radius**2
+    for v in (8.0, 15.0, 22.0):
+        p = _by_speed(table, v)
+        tsr = p.rotor_speed * R / v
+        dct_dth = float(s.coefficient("ct", tsr, p.pitch, dpitch=1))
+        dcq_dl = float(s.coefficient("cq", tsr, p.pitch, dtsr=1))
+        assert p.dthrust_dpitch == pytest.approx(q * v**2 * dct_dth, rel=1e-4)
+        assert p.dtorque_drotor_speed == pytest.approx(q * R * v**2 * dcq_dl * R / v, rel=1e-4)
+        ct, cq = (float(s.coefficient(k, tsr, p.pitch)) for k in ("ct", "cq"))
+        dct_dl = float(s.coefficient("ct", tsr, p.pitch, dtsr=1))
+        # d/dv of 1/2 rho A v^2 C(Omega R / v): 2 v C - C' Omega R
+        assert p.dthrust_dwind == pytest.approx(q * (2 * v * ct - dct_dl * p.rotor_speed * R), rel=1e-4)
+        assert p.dtorque_dwind == pytest.approx(q * R * (2 * v * cq - dcq_dl * p.rotor_speed * R), rel=1e-4)
+    above = [p for p in table.points if p.wind_speed > 12.5]
+    assert all(p.dthrust_dpitch < 0 and p.dtorque_dpitch < 0 and p.dthrust_dwind > 0 for p in above)
+    assert all(p.dtorque_drotor_speed < 0 for p in table.points)
+
+
+def test_bad_wind_speed_names_the_value():
+    for bad in (2.0, 26.0, float("nan"), "x"):
+        with pytest.raises(InputError, match="wind_speed"):
+            rotor.steady_operation(bad)
+
+
+def test_cli_json_schema():
+    out = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--json"], capture_output=True, text=True,
+                         check=True, cwd=Path(__file__).resolve().parents[1])
+    data = json.loads(out.stdout)
+    points = data["operating_points"]
+    assert len(points) == 23 and points[0]["wind_speed"] == 4.0 and points[-1]["wind_speed"] == 25.0
+    keys = {"wind_speed", "pitch_deg", "rotor_speed_rpm", "power", "thrust", "cp", "ct", "dthrust_dwind",
+            "dthrust_drotor_speed", "dthrust_dpitch", "dtorque_dwind", "dtorque_drotor_speed", "dtorque_dpitch"}
+    assert keys <= set(points[0])
+    for k in ("rated_wind_speed", "tower_frequency_hz", "onshore_tower_frequency_hz", "drivetrain_inertia"):
+        assert isinstance(data[k], float)
+    bad = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--wind-speed", "30"], capture_output=True,
+                         text=True, cwd=Path(__file__).resolve().parents[1])
+    assert bad.returncode == 2 and "wind_speed = 30.0" in bad.stderr
