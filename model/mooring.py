@@ -1,11 +1,16 @@
 """Quasi-static catenary mooring of the semi-submersible (paper Section 3.1.3, 4).
 
 Three chain lines (two upwind, one downwind) with fairleads 8.7 m above still water and 26 m
-from the centreline (paper); the line itself is an estimate after the public LIFES50+ 10 MW
-proxy (facts.md: studless chain, 3200.6 N/m submerged weight, EA 1.506e9 N) in the site's 130 m
-of water. Line length and anchor radius are chosen (estimate) so that each line hangs about
-1.0 MN at the fairlead (the 3.0 MN of ``HullParameters.mooring_vertical_load``) with about
-0.9 MN horizontal pretension, which puts the surge natural frequency near 0.005-0.006 Hz.
+from the centreline (paper) in the site's 130 m of water. The line is an estimate: the paper's
+mooring (TripleSpar, Lemmer 2016) is not public. The optimum's buoyancy surplus leaves
+``HullParameters.mooring_vertical_load`` = 1.706 MN for the three lines (model.calibration),
+0.569 MN each. The public LIFES50+ proxy chain (facts.md: 3200.6 N/m) cannot hang that little at
+a useful pretension (0.57 MN is 178 m of it, a nearly slack line), so a lighter studless chain
+is used: nominal 84 mm, 1195 N/m submerged (0.0199 d^2 kg/m in air, 13 % buoyancy loss),
+EA = 8.54e10 d^2 = 6.0e8 N, 726 m long, anchors 725.75 m from the centreline: each line then
+carries 0.569 MN vertically with 0.895 MN horizontal pretension and the surge stiffness is about
+9.7e4 N/m (surge natural period ~120-140 s). ``tests/test_mooring.py`` checks the vertical load
+against the hull's mass balance.
 
 Each line is solved by MoorPy's quasi-static catenary (elastic, with seabed contact). The
 fairlead forces over a grid of fairlead-to-anchor spans are tabulated once with smooth bicubic
@@ -34,10 +39,10 @@ class MooringDesign:
     water_depth: float = 130.0  # [m] LIFES50+ Gulf of Maine site (facts.md)
     fairlead_z: float = HullParameters.fairlead_z  # [m] paper
     fairlead_radius: float = HullParameters.fairlead_radius  # [m] paper
-    anchor_radius: float = 583.6  # [m] estimate, see module docstring
-    line_length: float = 600.0  # [m] unstretched, estimate
-    weight_per_length: float = 3200.6  # [N/m] submerged, facts.md (OO-Star chain proxy)
-    axial_stiffness: float = 1.506e9  # [N] EA, facts.md
+    anchor_radius: float = 725.75  # [m] estimate, see module docstring
+    line_length: float = 726.0  # [m] unstretched, estimate
+    weight_per_length: float = 1195.0  # [N/m] submerged, 84 mm studless chain (estimate)
+    axial_stiffness: float = 6.0e8  # [N] EA of that chain (estimate)
     azimuths_deg: tuple[float, ...] = COLUMN_AZIMUTHS_DEG
 
     @property

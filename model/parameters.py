@@ -55,7 +55,7 @@ class HullParameters:
     column_top_lid_thickness: float = 0.4
     column_radius_fraction: float = 0.52
     heave_plate_radius_ratio_initial: float = 2.0
-    freeboard: float = 9.652
+    freeboard: float = 9.3843
     target_c55: float = 2.255e9
     max_draft: float = 80.0
     # Tripod (paper Table 3 end points) as three thin-walled square box struts, width and wall
@@ -71,11 +71,11 @@ class HullParameters:
     # Turbine masses carried by the platform (DTU 10 MW, floating tower).
     rna_mass: float = 676.7e3
     rna_cog_z: float = 118.39
-    tower_mass: float = 721.2e3
+    tower_mass: float = 853.1e3
     tower_base_z: float = 10.0
-    tower_cog_height_above_base: float = 47.5
+    tower_cog_height_above_base: float = 40.84
     # Mooring: total vertical pull of the three lines at the fairleads in still water.
-    mooring_vertical_load: float = 3.0e6
+    mooring_vertical_load: float = 1.7063e6
     fairlead_z: float = 8.7
     fairlead_radius: float = 26.0
 
@@ -119,8 +119,8 @@ SOURCES: dict[str, Source] = {
     "heave_plate_radius_ratio_initial": Source("-", _P, "Section 2: r_hp,in / r = 2"),
     "freeboard": Source(
         "m", _C,
-        "column top above still water; with tower_mass fitted to the optimum's draft 21.94 m "
-        "and platform mass 3.115e7 kg (paper Section 6)",
+        "column top above still water; fitted with mooring_vertical_load to the optimum's draft "
+        "21.94 m and platform mass 3.115e7 kg (paper Section 6), model.calibration",
     ),
     "target_c55": Source("N m/rad", _P, "Section 3.2, C55* = 2.255e9 Nm/rad for every design"),
     "max_draft": Source("m", _P, "Section 2, upper draft limit"),
@@ -141,19 +141,16 @@ SOURCES: dict[str, Source] = {
         "tower top; mass-weighted",
     ),
     "tower_mass": Source(
-        "kg", _C, "floating (stiffened, shortened) DTU tower; closes the optimum's vertical balance "
-        "(platform mass 3.115e7 kg at draft 21.94 m, paper Section 6) for the estimated mooring "
-        "pull; between the onshore tower (628 t) and comparable 10 MW floaters (0.9-1.3 kt)",
+        "kg", _E, "floating tower of model.tower (DTU onshore st data on 105.63 m, diameter x1.6 at "
+        "the base to x1.15 at the top, wall x1.05; 0.50 Hz clamped, clear of 3P; docs/turbine.md)",
     ),
     "tower_base_z": Source(
         "m", _E, "tower base above still water; comparable 10 MW floaters use 8-11 m (facts.md)"
     ),
-    "tower_cog_height_above_base": Source(
-        "m", _E, "comparable 10 MW floating towers: 47-50 m above base (facts.md)"
-    ),
+    "tower_cog_height_above_base": Source("m", _E, "floating tower of model.tower, see tower_mass"),
     "mooring_vertical_load": Source(
-        "N", _E, "three catenary chains (3200.6 N/m submerged, 130 m depth, fairleads at 8.7 m) "
-        "with ~1 MN horizontal pretension each hang ~1 MN vertical each (facts.md)",
+        "N", _C, "total vertical pull of the three lines in still water; closes the optimum's "
+        "vertical balance (model.calibration); model.mooring sizes the chain to carry it",
     ),
     "fairlead_z": Source("m", _P, "Section 3.1.3, fairleads 8.7 m above still water"),
     "fairlead_radius": Source("m", _P, "Section 3.1.3, fairleads 26 m from the centreline"),

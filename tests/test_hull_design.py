@@ -58,13 +58,22 @@ def test_optimum_matches_paper(optimum):
 
 
 def test_calibrated_defaults_are_the_calibration():
-    """freeboard and tower_mass are fitted once to the optimum's draft and platform mass; the
-    committed defaults must be that fit (re-run here), and the platform CoG is the check."""
-    freeboard, tower_mass = calibration.calibrate_freeboard_and_tower_mass(P)
+    """freeboard and mooring_vertical_load are fitted once to the optimum's draft and platform
+    mass; the committed defaults must be that fit (re-run here), and the platform CoG is the check."""
+    freeboard, mooring_load = calibration.calibrate_freeboard_and_mooring_load(P)
     assert P.freeboard == pytest.approx(freeboard, rel=1e-3)
-    assert P.tower_mass == pytest.approx(tower_mass, rel=1e-3)
+    assert P.mooring_vertical_load == pytest.approx(mooring_load, rel=1e-3)
     assert SOURCES["freeboard"].origin == "calibrated"
-    assert SOURCES["tower_mass"].origin == "calibrated"
+    assert SOURCES["mooring_vertical_load"].origin == "calibrated"
+
+
+def test_hull_tower_is_the_tower_model():
+    from model.tower import floating_tower_mode
+
+    tower = floating_tower_mode()
+    assert P.tower_mass == pytest.approx(tower.tower_mass, rel=2e-3)
+    assert P.tower_cog_height_above_base == pytest.approx(tower.tower_cog_height, abs=0.05)
+    assert P.tower_base_z + tower.length == pytest.approx(115.63, abs=0.01)
 
 
 def test_every_parameter_has_a_source():

@@ -1,0 +1,48 @@
+"""Quasi-static mooring: MoorPy catenary lines, the tabulated forces and the stiffness."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from model.mooring import MooringDesign, line_fairlead_forces, mooring_loads, mooring_stiffness, mooring_table
+from model.parameters import HullParameters
+
+M = MooringDesign()
+
+
+def test_vertical_pull_matches_the_hull_mass_balance():
+    fx, fz, my = mooring_loads(0.0, 0.0, 0.0)
+    assert -fz == pytest.approx(HullParameters().mooring_vertical_load, rel=5e-3)
+    assert abs(fx) < 1.0 and abs(my) < 10.0  # symmetric spread
+
+
+def test_table_matches_direct_catenary_solves():
+    table = mooring_table(M)
+    for span, height in [(M.neutral_span + 17.3, M.neutral_height - 3.1), (M.neutral_span - 41.0, M.neutral_height + 12.0)]:
+        h, v = line_fairlead_forces(M, span, height)
+        assert float(table.horizontal(span, height)[0, 0]) == pytest.approx(h, rel=2e-3)
+        assert float(table.vertical(span, height)[0, 0]) == pytest.approx(v, rel=2e-3)
+
+
+def test_stiffness_is_symmetric_and_restoring():
+    k = mooring_stiffness()
+    assert k[0, 0] > 0 and k[1, 1] > 0 and k[2, 2] > 0
+    assert k[0, 2] == pytest.approx(k[2, 0], rel=1e-2)
+    assert abs(k[0, 1]) < 1e-3 * k[0, 0]
+
+
+def test_single_line_against_inextensible_catenary():
+    """With negligible stretch, a line hanging freely from its touchdown point obeys
+    V^2 = (w h)^2 + 2 w h H (catenary through the touchdown point)."""
+    stiff = MooringDesign(axial_stiffness=1e14)
+    h, v = line_fairlead_forces(stiff, stiff.neutral_span, stiff.neutral_height)
+    w, z = stiff.weight_per_length, stiff.neutral_height
+    assert v**2 == pytest.approx((w * z) ** 2 + 2 * w * z * h, rel=1e-4)
+
+
+def test_excursion_beyond_the_table_is_an_error():
+    with pytest.raises(ValueError, match="outside the tabulated range"):
+        mooring_loads(120.0, 0.0, 0.0)
