@@ -94,7 +94,14 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
         x = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
         return state_derivative(model, x, [generator_torque, blade_pitch], [wind_speed, 0.0, 0.0, 0.0])[N_Q : 2 * N_Q]
 
-    q, info, ier, msg = fsolve(residual, np.zeros(N_Q), full_output=True, xtol=1e-12)
+    if model.locked_platform:  # only the tower deflection is free
+        def tower_residual(xt):
+            return residual(np.array([0.0, 0.0, 0.0, xt[0]]))[3:]
+
+        xt, info, ier, msg = fsolve(tower_residual, np.zeros(1), full_output=True, xtol=1e-12)
+        q = np.array([0.0, 0.0, 0.0, xt[0]])
+    else:
+        q, info, ier, msg = fsolve(residual, np.zeros(N_Q), full_output=True, xtol=1e-12)
     if ier != 1 or np.max(np.abs(residual(q))) > 1e-6:
         raise RuntimeError(f"static equilibrium not found: {msg}")
     x0 = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])

@@ -88,6 +88,7 @@ class FloatingTurbine:
     drag_nodes: DragNodes | None = None
     mooring: MooringDesign | None = field(default_factory=MooringDesign)
     generator_efficiency: float = 0.94
+    locked_platform: bool = False  # onshore turbine: platform DoFs held at zero
     gravity: float = GRAVITY
     water_density: float = WATER_DENSITY
 
@@ -201,7 +202,11 @@ def state_derivative(model: FloatingTurbine, x, u, d, node_water_velocity=None) 
     rotor_speed, blade_pitch, blade_pitch_rate = x[8], x[9], x[10]
     mass, h = mass_matrix_and_convective(model, q, qd)
     force, torque, _ = generalised_forces(model, q, qd, rotor_speed, blade_pitch, d[0], d[1:4], node_water_velocity)
-    qdd = np.linalg.solve(mass, force - h)
+    if model.locked_platform:
+        qdd = np.zeros(N_Q)
+        qdd[3] = (force[3] - h[3]) / mass[3, 3]
+    else:
+        qdd = np.linalg.solve(mass, force - h)
     rotor_acc = (torque - u[0]) / model.drivetrain_inertia
     w, z = model.actuator_frequency, model.actuator_damping
     pitch_acc = w * w * (u[1] - blade_pitch) - 2 * z * w * blade_pitch_rate

@@ -1,0 +1,176 @@
+"""Load-case response of one design: environment on the response grid, drag <-> controller fixed
+point per wind speed, output statistics and the tower-base DEL (paper Sections 3.5 and 5).
+
+Per wind speed the controller is tuned on the linear model with the current drag linearisation;
+each of the wind speed's sea states (three Tp in paper Table 6) is then solved to its own drag
+fixed point with those gains; the controller is retuned with the probability-weighted mean of the
+cases' nodal drag coefficients, and so on until the gains and the drag settle ("the viscous drag
+and the blade pitch controller gains are obtained iteratively", Section 3.5).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import environment, fatigue
+from . import rotor as rotor_module
+from .control import ControllerGains, TuningError, TuningMargins, closed_loop, tune_controller
+from .coupled import LinearModel
+from .drag import DragNodes, borgman_coefficients, wave_particle_velocity
+from .environment import LoadCase
+from .frequency_domain import (
+    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, Response, response_frequency_grid,
+    solve_drag_fixed_point, spectral_response, with_linear_damping,
+)
+from .system import DesignModel, HydroCoefficients, linear_model
+
+WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
+DEL_REFERENCE_DURATION = 3600.0  # [s] one-hour statistics, 1 Hz-equivalent DEL
+NEWMAN_GRID = np.linspace(0.05, 2.5, 246)  # [rad/s] wave-frequency grid of the slow-drift integral
+
+
+def interpolate_complex(x_new, x, values):
+    """Linear interpolation of complex ``values`` (n, ...) along the first axis; zero outside [x0, xn]."""
+    values = np.asarray(values)
+    flat = values.reshape(values.shape[0], -1)
+    out = np.empty((np.size(x_new), flat.shape[1]), complex)
+    for j in range(flat.shape[1]):
+        out[:, j] = np.interp(x_new, x, flat[:, j].real, left=0.0, right=0.0) + 1j * np.interp(
+            x_new, x, flat[:, j].imag, left=0.0, right=0.0
+        )
+    return out.reshape((np.size(x_new),) + values.shape[1:])
+
+
+def sea_and_wind(
+    case: LoadCase, hydro: HydroCoefficients | None, nodes: DragNodes | None, frequency: np.ndarray,
+    *, waves: bool = True, slow_drift: bool = True, rotor_speed: float | None = None,
+    peak_enhancement: float = 1.0,
+) -> SeaAndWind:
+    """Environment of ``case`` on ``frequency`` [Hz]: rotor-effective wind with rotational
+    sampling, JONSWAP waves, first-order forces interpolated from the panel-code grid (zero
+    outside it, where the wave spectrum holds < 1 % of its energy), Airy water velocity at the
+    drag nodes, Newman slow-drift surge force."""
+    f = np.asarray(frequency, float)
+    omega = 2 * math.pi * f
+    n_nodes = 0 if nodes is None else nodes.count
+    wind = environment.rotor_effective_wind_spectrum(f, case.wind_speed, rotor_speed=rotor_speed)
+    if not waves or hydro is None:
+        zeros = np.zeros(f.size)
+        return SeaAndWind(f, wind, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, n_nodes), complex), np.zeros((f.size, 3, 3)))
+    s_omega = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period, peak_enhancement)
+    wave_psd = 2 * math.pi * s_omega  # [m^2/Hz]
+    force = interpolate_complex(omega, hydro.omega, hydro.excitation)
+    velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
+    drift = np.zeros((f.size, 3, 3))
+    if slow_drift:
+        s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement)
+        coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)
+        drift[:, 0, 0] = 2 * math.pi * environment.slow_drift_force_spectrum(omega, NEWMAN_GRID, s_newman, coefficient)
+    return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
+
+
+def mean_drift_force(case: LoadCase, hydro: HydroCoefficients) -> float:
+    """Mean surge drift force 2 int S(w) D(w) dw [N]."""
+    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period)
+    return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift), NEWMAN_GRID))
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """Statistics of one load case: per-output STD and mean (OUTPUT_NAMES order), tower-base DEL
+    (1 Hz-equivalent, m = 4) [N m], the spectra, convergence record."""
+
+    case: LoadCase
+    std: np.ndarray
+    mean: np.ndarray
+    del_tower_base: float
+    frequency: np.ndarray
+    psd: np.ndarray
+    output_names: tuple[str, ...]
+    gains: ControllerGains
+    drag_iterations: int
+    drag_residual: float
+    converged: bool
+    message: str = ""
+
+
+@dataclass(frozen=True)
+class WindSpeedResult:
+    wind_speed: float
+    cases: tuple[CaseResult, ...]
+    gains: ControllerGains
+    outer_iterations: int
+    converged: bool
+
+
+def _region(op: rotor_module.OperatingPoint, rated_wind: float) -> str:
+    return "above" if op.wind_speed > rated_wind and op.pitch > 1e-4 else "below"
+
+
+def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True) -> CaseResult:
+    resp = sol.response
+    mean = lin.output_at_operating.copy()
+    if hydro is not None:
+        cl = closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains)
+        dc = -cl.c @ np.linalg.solve(cl.a, cl.bd) + cl.dd
+        mean = mean + dc[:, FORCE_INPUTS][:, 0] * mean_drift_force(case, hydro)
+    k = resp.output_names.index("tower_base_moment")
+    del_tb = float(fatigue.dirlik_del(resp.frequency, resp.psd[:, k], WOHLER_EXPONENT, duration=DEL_REFERENCE_DURATION))
+    stable = bool(np.max(np.linalg.eigvals(closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains).a).real) < 0)
+    converged = sol.converged and stable and settled
+    if not stable:
+        message = (message + "; " if message else "") + "closed loop unstable with the fixed-point drag"
+    elif not sol.converged:
+        message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
+    return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
+                      sol.iterations, sol.residual, converged, message)
+
+
+def solve_wind_speed(
+    dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
+    margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
+    max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True,
+) -> WindSpeedResult:
+    """Solve all ``cases`` of one wind speed with the drag <-> controller iteration."""
+    speeds = {c.wind_speed for c in cases}
+    if len(speeds) != 1:
+        raise ValueError(f"solve_wind_speed needs cases of one wind speed, got {sorted(speeds)}")
+    v = speeds.pop()
+    f = response_frequency_grid() if frequency is None else np.asarray(frequency, float)
+    lin, op = linear_model(dm, v)
+    rated = rotor_module.rated_wind_speed()
+    region = _region(op, rated)
+    inertia = dm.turbine.drivetrain_inertia
+    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore) for c in cases]
+    weights = np.array([c.probability for c in cases], float)
+    weights = weights / weights.sum() if weights.sum() > 0 else np.full(len(cases), 1 / len(cases))
+
+    if dm.nodes is None:  # onshore: no drag, one tuning
+        gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        results = []
+        for c, env in zip(cases, envs):
+            resp = spectral_response(closed_loop(lin, gains), env, None, None)
+            sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
+            results.append(_case_result(c, lin, sol, None))
+        return WindSpeedResult(v, tuple(results), gains, 1, True)
+
+    jac = dm.nodes.jacobian()
+    b_tune = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, drag.initial_velocity_std))
+    previous = None
+    starts = [None] * len(cases)
+    for outer in range(1, max_outer + 1):
+        damping = jac.T @ (b_tune[:, None] * jac)
+        gains = tune_controller(with_linear_damping(lin, damping), op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start) for env, start in zip(envs, starts)]
+        starts = [s.node_damping for s in sols]
+        b_new = np.einsum("c,cn->n", weights, np.array(starts))
+        settled = previous is not None and abs(gains.kp - previous.kp) <= gain_tolerance * max(abs(previous.kp), 1e-12) and abs(
+            gains.ki - previous.ki) <= gain_tolerance * max(abs(previous.ki), 1e-12)
+        if region == "below" or settled:
+            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro) for c, s in zip(cases, sols)), gains, outer, True)
+        previous, b_tune = gains, b_new
+    msg = f"drag <-> controller iteration not settled after {max_outer} passes"
+    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False) for c, s in zip(cases, sols)), gains, max_outer, False)

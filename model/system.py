@@ -1,0 +1,149 @@
+"""One design's complete low-order model: hull, hydrodynamics, floating tower, rotor, drag nodes.
+
+:func:`design_model` turns a hull design and its hydrodynamic Dataset (:mod:`model.hydrodynamics`)
+into the inputs of the coupled model; :func:`linear_model` gives the linearised model at a wind
+speed; :func:`onshore_design_model` is the same DTU 10 MW on a fixed foundation (platform
+locked, onshore tower, no waves) for the paper's normalisation of loads.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from functools import lru_cache
+
+import numpy as np
+
+from . import rotor as rotor_module
+from .coupled import LinearModel, TowerInput, build_floating_turbine, linearize, static_equilibrium
+from .drag import DragNodes, drag_nodes
+from .hull import PlatformDesign, geometry_of
+from .parameters import HullParameters
+from .structure import FloatingTurbine
+from .tower import TowerMode, floating_tower_mode, onshore_tower_mode
+from .turbine import DTU10MW
+from .validation import check_range
+
+HEAD_SEA_DOFS = ("Surge", "Heave", "Pitch")
+
+
+@dataclass(frozen=True, eq=False)
+class HydroCoefficients:
+    """Head-sea (surge, heave, pitch) hydrodynamic coefficients in the Laplace convention.
+
+    omega [rad/s]; reference_added_mass (3,3) [kg, kg m, kg m^2]; added_mass, radiation_damping
+    (n_w,3,3); excitation (n_w,3) complex per unit wave amplitude [N/m, N m/m];
+    mean_drift (n_w,) surge drift coefficient [N/m^2]; water_depth [m]."""
+
+    omega: np.ndarray
+    reference_added_mass: np.ndarray
+    added_mass: np.ndarray
+    radiation_damping: np.ndarray
+    excitation: np.ndarray
+    mean_drift: np.ndarray
+    water_depth: float
+
+    @classmethod
+    def from_dataset(cls, ds) -> "HydroCoefficients":
+        """From a :func:`model.hydrodynamics.solve_hydrodynamics` Dataset (Capytaine layout)."""
+        dofs = list(HEAD_SEA_DOFS)
+        sel = dict(influenced_dof=dofs, radiating_dof=dofs)
+        exc = ds["excitation_force"]
+        if "wave_direction" in exc.dims:
+            exc = exc.isel(wave_direction=0)
+        drift = ds["mean_drift_force"]
+        if "drift_dof" in drift.dims:
+            drift = drift.sel(drift_dof="Surge")
+        return cls(
+            omega=np.asarray(ds["omega"].values, float),
+            reference_added_mass=np.asarray(ds["reference_added_mass"].sel(**sel).values, float),
+            added_mass=np.asarray(ds["added_mass"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values, float),
+            radiation_damping=np.asarray(ds["radiation_damping"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values, float),
+            # Capytaine's time factor is e^{-i w t}; the linear model uses e^{+i w t}.
+            excitation=np.conj(np.asarray(exc.sel(influenced_dof=dofs).transpose("omega", "influenced_dof").values)),
+            mean_drift=np.asarray(drift.values, float),
+            water_depth=float(ds.attrs.get("water_depth", ds.coords["water_depth"].values if "water_depth" in ds.coords else 130.0)),
+        )
+
+
+def tower_input(mode: TowerMode, damping_ratio: float = 0.01) -> TowerInput:
+    """The coupled model's tower from a :class:`model.tower.TowerMode` (structural damping ratio
+    estimate: 1 % of critical for the welded steel tower)."""
+    return TowerInput(mode.heights, mode.mass_per_length, mode.phi, mode.slope, mode.elastic_stiffness, damping_ratio)
+
+
+@lru_cache(maxsize=1)
+def default_floating_tower() -> TowerMode:
+    return floating_tower_mode()
+
+
+@lru_cache(maxsize=1)
+def default_onshore_tower() -> TowerMode:
+    return onshore_tower_mode()
+
+
+def default_aero_loads():
+    """(v, Omega, theta) -> (thrust, torque) on the default DTU 10 MW surfaces."""
+    surfaces = rotor_module.default_surfaces()
+    return lambda v, w, th: rotor_module.aero_loads(surfaces, v, w, th)
+
+
+@dataclass(frozen=True, eq=False)
+class DesignModel:
+    """Everything needed to linearise one design at any wind speed."""
+
+    design: PlatformDesign
+    hydro: HydroCoefficients | None
+    turbine: FloatingTurbine  # quadratic drag removed (linear models add Borgman damping)
+    nodes: DragNodes | None
+    tower: TowerMode
+    onshore: bool = False
+
+
+def design_model(
+    design: PlatformDesign, hydro: HydroCoefficients, *, include_radiation_damping: bool = False,
+    params: HullParameters = HullParameters(), turbine: DTU10MW = DTU10MW(),
+) -> DesignModel:
+    """Assemble the coupled model of ``design`` with constant added mass at the hydrodynamic
+    reference frequency; radiation damping neglected as in the paper unless requested (then the
+    reference-frequency value)."""
+    tower = default_floating_tower()
+    damping = None
+    if include_radiation_damping:
+        i = int(np.argmin(np.abs(hydro.omega - 2 * math.pi / 10.0)))
+        damping = hydro.radiation_damping[i]
+    model = build_floating_turbine(design, hydro.reference_added_mass, tower_input(tower), default_aero_loads(), turbine, params, radiation_damping=damping)
+    return DesignModel(design, hydro, model, drag_nodes(geometry_of(design, params)), tower)
+
+
+def onshore_design_model(turbine: DTU10MW = DTU10MW()) -> DesignModel:
+    """The DTU 10 MW on its onshore tower, clamped at the ground (platform locked, no waves)."""
+    tower = default_onshore_tower()
+    params = replace(HullParameters(), tower_base_z=0.0)
+    dummy = _OnshoreFoundation()
+    model = build_floating_turbine(dummy, np.zeros((3, 3)), tower_input(tower), default_aero_loads(), turbine, params)
+    model = replace(model, locked_platform=True, mooring=None, buoyancy=0.0, heave_stiffness=0.0, pitch_buoyancy_stiffness=0.0)
+    return DesignModel(dummy, None, model, None, tower, onshore=True)
+
+
+@dataclass(frozen=True)
+class _OnshoreFoundation:
+    """A rigid ground: the fields build_floating_turbine reads, all inert."""
+
+    platform_mass: float = 1.0
+    platform_cog_z: float = 0.0
+    platform_pitch_inertia: float = 1.0
+    displaced_volume: float = 0.0
+    c33: float = 0.0
+    waterplane_inertia: float = 0.0
+    buoyancy_centre_z: float = 0.0
+    spacing: float = float("nan")
+    heave_plate_height: float = float("nan")
+
+
+def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor_module.OperatingPoint]:
+    """Static equilibrium and linear model at ``wind_speed`` [m/s] (the turbine's 3..25 m/s)."""
+    v = check_range("wind_speed", wind_speed, 3.0, 25.0, unit="m/s")
+    op = rotor_module.steady_operation(v)
+    eq = static_equilibrium(dm.turbine, v, op.rotor_speed, op.pitch, op.generator_torque)
+    return linearize(dm.turbine, eq), op

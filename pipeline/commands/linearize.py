@@ -1,0 +1,81 @@
+"""``python -m pipeline linearize``: static equilibrium, modes and tuned controller at one wind speed."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from model.control import TuningError, closed_loop, tune_controller
+from model.coupled import modal_analysis
+from model.drag import borgman_coefficients
+from model.frequency_domain import DragIteration, with_linear_damping
+from model.hull import design_platform
+from model.load_case import _region
+from model import rotor
+from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
+
+from ..output import print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("linearize", help="equilibrium, modes and tuned PI gains of the coupled linear model")
+    p.add_argument("--spacing", type=float, default=24.0, help="column spacing d [m]")
+    p.add_argument("--heave-plate-height", type=float, default=4.5, help="heave-plate height h_hp [m]")
+    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
+    p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW instead of a floating design")
+    p.add_argument("--drag-velocity-std", type=float, default=DragIteration().initial_velocity_std,
+                   help="nodal relative-velocity STD for the Borgman drag linearisation [m/s] (the load-case "
+                        "command iterates it to a fixed point)")
+    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def model_for(args):
+    if args.onshore:
+        return onshore_design_model()
+    from ..hydro_cache import cached_hydrodynamics
+
+    design = design_platform(args.spacing, args.heave_plate_height)
+    return design_model(design, HydroCoefficients.from_dataset(cached_hydrodynamics(design, cache_dir=args.cache_dir)))
+
+
+def run(args) -> int:
+    dm = model_for(args)
+    lin, op = linear_model(dm, args.wind_speed)
+    if dm.nodes is not None:
+        jac = dm.nodes.jacobian()
+        b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, args.drag_velocity_std))
+        lin = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+    region = _region(op, rotor.rated_wind_speed())
+    open_modes = modal_analysis(lin.a, lin.state_names, lin.mass_diagonal)
+    out = {
+        "spacing": None if args.onshore else args.spacing,
+        "heave_plate_height": None if args.onshore else args.heave_plate_height,
+        "wind_speed": args.wind_speed,
+        "region": region,
+        "mean_pitch_deg": math.degrees(lin.operating.mean_pitch),
+        "mean_surge": lin.operating.mean_surge,
+        "mean_heave": lin.operating.mean_heave,
+        "mean_tower_deflection": lin.operating.mean_tower_deflection,
+        "open_loop": {"frequencies_hz": {m.name: m.frequency_hz for m in open_modes},
+                      "damping_ratios": {m.name: m.damping_ratio for m in open_modes}},
+    }
+    try:
+        gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, region)
+    except TuningError as err:
+        out.update(controller_status="cannot be stabilised with the required margins", controller_error=str(err), kp=None, ki=None)
+        modes = open_modes
+    else:
+        modes = closed_loop(lin, gains).modes()
+        out.update(controller_status="tuned", kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
+                   bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak)
+    out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
+    out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
+    if args.json:
+        print_json(out)
+    else:
+        for key, value in out.items():
+            print(f"{key}: {value}")
+    return 0 if out["controller_status"] == "tuned" else 1
