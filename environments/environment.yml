@@ -17,4 +17,5 @@ dependencies:
   - pip
   - pip:
       - moorpy>=1.3,<2
+      - rainflow>=3.2,<4
       - -e ..

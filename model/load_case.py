@@ -29,7 +29,10 @@ from .system import DesignModel, HydroCoefficients, linear_model
 
 WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
 DEL_REFERENCE_DURATION = 3600.0  # [s] one-hour statistics, 1 Hz-equivalent DEL
-NEWMAN_GRID = np.linspace(0.05, 2.5, 246)  # [rad/s] wave-frequency grid of the slow-drift integral
+# Wave-frequency grid of the slow-drift integral [rad/s]; it reaches 4 rad/s so the spectrum's
+# energy is held (beyond the panel-code grid's 2.5 rad/s the drift coefficient is held at its
+# last value, the short-wave reflection limit) and spectra are scaled by their exact integral.
+NEWMAN_GRID = np.linspace(0.05, 4.0, 396)
 
 
 def interpolate_complex(x_new, x, values):
@@ -66,7 +69,7 @@ def sea_and_wind(
     velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
     drift = np.zeros((f.size, 3, 3))
     if slow_drift:
-        s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement)
+        s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement, normalise_on_grid=False)
         coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)
         drift[:, 0, 0] = 2 * math.pi * environment.slow_drift_force_spectrum(omega, NEWMAN_GRID, s_newman, coefficient)
     return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
@@ -74,7 +77,7 @@ def sea_and_wind(
 
 def mean_drift_force(case: LoadCase, hydro: HydroCoefficients) -> float:
     """Mean surge drift force 2 int S(w) D(w) dw [N]."""
-    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period)
+    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, normalise_on_grid=False)
     return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift), NEWMAN_GRID))
 
 

@@ -1,0 +1,251 @@
+"""Load cases of paper Table 6, wave spectra and Newman's slow-drift approximation."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy import integrate
+
+from model import environment as env
+from model.validation import InputError
+
+OMEGA = np.linspace(0.0, 6.0, 6001)  # [rad/s]
+
+
+# ------------------------------------------------------------------------------- load cases
+
+
+def test_paper_load_cases_reproduce_table_6():
+    cases = env.paper_load_cases()
+    assert len(cases) == 21
+    first = cases[0]
+    assert (first.wind_speed, first.significant_wave_height, first.peak_period) == (5.0, 1.4, 5.0)
+    assert first.probability == pytest.approx(0.148 / 0.929 / 3, rel=1e-12)
+    last = cases[-1]
+    assert (last.wind_speed, last.significant_wave_height, last.peak_period) == (25.0, 8.3, 14.0)
+    speeds = sorted({c.wind_speed for c in cases})
+    assert speeds == [5.0, 7.1, 10.3, 13.9, 17.9, 22.1, 25.0]
+    # Tp1..Tp3 of the 13.9 m/s bin and their equal shares of the bin
+    bin_139 = [c for c in cases if c.wind_speed == 13.9]
+    assert [c.peak_period for c in bin_139] == [7.0, 9.5, 12.0]
+    assert {c.significant_wave_height for c in bin_139} == {3.0}
+    assert all(c.probability == pytest.approx(0.175 / 0.929 / 3, rel=1e-12) for c in bin_139)
+
+
+def test_load_case_normalisation():
+    operational = env.paper_load_cases()
+    raw = env.paper_load_cases("none")
+    assert sum(c.probability for c in operational) == pytest.approx(1.0, rel=1e-12)
+    assert sum(c.probability for c in raw) == pytest.approx(0.929, rel=1e-12)
+    for a, b in zip(operational, raw):
+        assert a.probability == pytest.approx(b.probability / 0.929, rel=1e-12)
+    with pytest.raises(InputError) as err:
+        env.paper_load_cases("weibull")
+    assert err.value.field == "normalisation"
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [
+        ("wind_speed", 0.0),
+        ("wind_speed", 60.0),
+        ("significant_wave_height", 0.0),
+        ("significant_wave_height", -1.0),
+        ("peak_period", 0.0),
+        ("probability", -0.01),
+        ("probability", 1.5),
+        ("probability", float("nan")),
+    ],
+)
+def test_load_case_rejects_bad_values(field, value):
+    good = dict(wind_speed=10.3, significant_wave_height=2.2, peak_period=8.0, probability=0.1)
+    good[field] = value
+    with pytest.raises(InputError) as err:
+        env.LoadCase(**good)
+    assert err.value.field == field
+    case = env.paper_load_cases()[0]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        case.probability = 0.5  # type: ignore[misc]
+
+
+def test_breaking_steepness_limit():
+    # Table 6's steepest case (Hs 8.3 m, Tp 10 s: S_p = 0.053) is admissible ...
+    assert env.check_sea_state(8.3, 10.0) == (8.3, 10.0)
+    # ... a 4 s period for the same height is not (S_p = 0.33 > 1/15).
+    with pytest.raises(InputError) as err:
+        env.LoadCase(25.0, 8.3, 4.0, 0.1)
+    assert err.value.field == "peak_period"
+    assert "steepness" in str(err.value)
+    # the limit interpolates linearly between 1/15 (Tp <= 8 s) and 1/25 (Tp >= 15 s)
+    assert env.max_wave_steepness(8.0) == pytest.approx(1 / 15)
+    assert env.max_wave_steepness(11.5) == pytest.approx(0.5 * (1 / 15 + 1 / 25))
+    assert env.max_wave_steepness(20.0) == pytest.approx(1 / 25)
+
+
+# ------------------------------------------------------------------------------- waves
+
+
+@pytest.mark.parametrize("gamma", [1.0, 3.3, 7.0])
+def test_wave_spectrum_reproduces_hs_on_grid(gamma):
+    for case in env.paper_load_cases():
+        S = env.jonswap_spectrum(OMEGA, case.significant_wave_height, case.peak_period, gamma)
+        assert env.significant_wave_height(OMEGA, S) == pytest.approx(case.significant_wave_height, rel=1e-12)
+
+
+def test_pierson_moskowitz_continuous_normalisation_truncation_is_analytic():
+    # For gamma = 1 the energy below omega is exp(-5/4 (omega_p/omega)^4) exactly.
+    hs, tp = 2.2, 5.0
+    omega_p = 2 * math.pi / tp
+    for omega_max in (3.0, 4.0, 6.0):
+        grid = np.linspace(0.05, omega_max, 40001)
+        S = env.pierson_moskowitz_spectrum(grid, hs, tp, normalise_on_grid=False)
+        expected = hs**2 / 16 * (math.exp(-1.25 * (omega_p / omega_max) ** 4) - math.exp(-1.25 * (omega_p / 0.05) ** 4))
+        assert env.spectral_moment(grid, S) == pytest.approx(expected, rel=2e-6)
+    # and the continuous-normalised JONSWAP (quadrature scale) holds Hs on a wide fine grid
+    grid = np.linspace(0.0, 60.0, 300001)
+    S = env.jonswap_spectrum(grid, 4.3, 10.0, 3.3, normalise_on_grid=False)
+    assert env.significant_wave_height(grid, S) == pytest.approx(4.3, rel=1e-5)
+
+
+def test_pierson_moskowitz_matches_closed_form():
+    hs, tp = 3.0, 9.5
+    wp = 2 * math.pi / tp
+    w = OMEGA[1:]
+    closed = 5 / 16 * hs**2 * wp**4 * w**-5 * np.exp(-1.25 * (wp / w) ** 4)
+    S = env.pierson_moskowitz_spectrum(w, hs, tp, normalise_on_grid=False)
+    np.testing.assert_allclose(S, closed, rtol=1e-12, atol=1e-300)  # atol: subnormals near 0
+
+
+def test_jonswap_amplitude_factor_close_to_dnv_approximation():
+    # DNV-RP-C205 approximates the gamma-normalisation by A = 1 - 0.287 ln(gamma).
+    hs, tp, gamma = 4.3, 10.0, 3.3
+    grid = np.linspace(0.2, 3.0, 2001)
+    exact = env.jonswap_spectrum(grid, hs, tp, gamma, normalise_on_grid=False)
+    pm = env.pierson_moskowitz_spectrum(grid, hs, tp, normalise_on_grid=False)
+    peak = np.argmin(np.abs(grid - 2 * math.pi / tp))
+    a_exact = exact[peak] / (pm[peak] * gamma)
+    assert a_exact == pytest.approx(1 - 0.287 * math.log(gamma), rel=0.01)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 2.0, 3.3, 5.0])
+@pytest.mark.parametrize("tp", [5.0, 8.0, 12.5, 15.0])
+def test_jonswap_peak_at_peak_frequency(gamma, tp):
+    grid = np.linspace(0.01, 4.0, 40000)
+    S = env.jonswap_spectrum(grid, 2.0, tp, gamma)
+    assert grid[np.argmax(S)] == pytest.approx(2 * math.pi / tp, abs=grid[1] - grid[0])
+
+
+def test_default_peak_enhancement():
+    assert env.default_peak_enhancement(8.3, 10.0) == 5.0  # Tp/sqrt(Hs) = 3.47
+    assert env.default_peak_enhancement(1.4, 11.0) == 1.0  # 9.3
+    # continuous at both ends of the interpolation range (the standard's exp(5.75 - 1.15 * 3.6)
+    # is 5.003, a 0.06 % step at Tp/sqrt(Hs) = 3.6)
+    hs = 4.0
+    assert env.default_peak_enhancement(hs, 3.6 * 2 * (1 + 1e-9)) == pytest.approx(5.0, rel=1e-3)
+    assert env.default_peak_enhancement(hs, 5.0 * 2 * (1 - 1e-9)) == pytest.approx(1.0, rel=1e-6)
+    assert env.default_peak_enhancement(hs, 8.6) == pytest.approx(math.exp(5.75 - 1.15 * 4.3))
+
+
+def test_wave_spectrum_rejects_bad_inputs():
+    with pytest.raises(InputError) as err:
+        env.jonswap_spectrum(OMEGA, 2.0, 8.0, 0.5)
+    assert err.value.field == "peak_enhancement"
+    with pytest.raises(InputError) as err:
+        env.jonswap_spectrum(OMEGA[::-1], 2.0, 8.0)
+    assert err.value.field == "omega"
+    with pytest.raises(InputError) as err:
+        env.jonswap_spectrum(OMEGA, -2.0, 8.0)
+    assert err.value.field == "significant_wave_height"
+    with pytest.raises(InputError) as err:
+        env.jonswap_spectrum(np.linspace(5.0, 6.0, 3), 2.0, 300.0)
+    assert err.value.field == "peak_period"
+    with pytest.raises(InputError) as err:  # grid far below the peak: no energy to normalise
+        env.jonswap_spectrum(np.linspace(0.0, 0.05, 10), 2.0, 5.0)
+    assert err.value.field == "omega"
+
+
+def test_spectrum_per_hertz_preserves_variance():
+    S = env.jonswap_spectrum(OMEGA, 3.0, 9.5, 3.3)
+    f, Sf = env.spectrum_per_hertz(OMEGA, S)
+    assert env.spectral_moment(f, Sf) == pytest.approx(env.spectral_moment(OMEGA, S), rel=1e-12)
+    assert env.spectral_moment(OMEGA, S, 2) == pytest.approx((2 * math.pi) ** 2 * env.spectral_moment(f, Sf, 2))
+
+
+# ------------------------------------------------------------------------------- slow drift
+
+
+def _gaussian_band(omega, amplitude, centre, width):
+    return amplitude * np.exp(-((omega - centre) ** 2) / (2 * width**2))
+
+
+def test_newman_constant_drift_matches_analytic_gaussian_band():
+    # S = A exp(-(w - w0)^2 / 2 s^2): integral S(w) S(w + mu) dw = A^2 sqrt(pi) s exp(-mu^2 / 4 s^2)
+    A, w0, s, D = 2.0, 0.8, 0.06, 3.0e5
+    omega = np.linspace(0.3, 1.3, 4001)
+    S = _gaussian_band(omega, A, w0, s)
+    mu = np.linspace(0.0, 0.3, 61)
+    SF = env.slow_drift_force_spectrum(mu, omega, S, np.full_like(omega, D))
+    analytic = 8 * D**2 * A**2 * math.sqrt(math.pi) * s * np.exp(-(mu**2) / (4 * s**2))
+    np.testing.assert_allclose(SF, analytic, rtol=1e-5, atol=1e-9 * analytic[0])
+
+
+def test_newman_forms_agree_for_linear_drift_and_variance_is_analytic():
+    omega = np.linspace(0.05, 4.0, 3000)
+    S = env.jonswap_spectrum(omega, 4.3, 10.0, 3.3)
+    mu = np.linspace(0.0, 4.0, 2001)  # up to the widest difference frequency of the grid
+    D = 1.0e5 + 4.0e5 * omega  # linear: (D_i + D_j)/2 == D((w_i + w_j)/2)
+    a = env.slow_drift_force_spectrum(mu, omega, S, D, form="arithmetic")
+    b = env.slow_drift_force_spectrum(mu, omega, S, D, form="midpoint")
+    np.testing.assert_allclose(a, b, rtol=1e-10)
+    # constant D: variance of the slow-drift force = 4 D^2 m0^2 (exponential envelope^2 law)
+    Dc = 2.0e5
+    SF = env.slow_drift_force_spectrum(mu, omega, S, np.full_like(omega, Dc))
+    m0 = env.spectral_moment(omega, S)
+    assert integrate.trapezoid(SF, mu) == pytest.approx(4 * Dc**2 * m0**2, rel=1e-6)
+    assert float(env.mean_drift_force(omega, S, np.full_like(omega, Dc))) == pytest.approx(2 * Dc * m0, rel=1e-12)
+
+
+def test_newman_cross_spectra_of_several_dofs():
+    omega = np.linspace(0.05, 4.0, 800)
+    S = env.jonswap_spectrum(omega, 3.0, 9.5)
+    D1 = 1.0e5 * (1 + omega**2)
+    D = np.stack([D1, -2.0 * D1], axis=1)  # e.g. surge force and a pitch moment per metre
+    mu = np.linspace(0.0, 0.5, 11)
+    matrix = env.slow_drift_force_spectrum(mu, omega, S, D)
+    single = env.slow_drift_force_spectrum(mu, omega, S, D1)
+    assert matrix.shape == (11, 2, 2)
+    np.testing.assert_allclose(matrix[:, 0, 0], single, rtol=1e-12)
+    np.testing.assert_allclose(matrix[:, 0, 1], -2 * single, rtol=1e-12)
+    np.testing.assert_allclose(matrix[:, 1, 1], 4 * single, rtol=1e-12)
+    np.testing.assert_allclose(env.mean_drift_force(omega, S, D), np.array([1, -2]) * env.mean_drift_force(omega, S, D1))
+
+
+def test_newman_rejects_bad_inputs():
+    omega = np.linspace(0.1, 3.0, 50)
+    S = env.jonswap_spectrum(omega, 2.0, 8.0)
+    with pytest.raises(InputError) as err:
+        env.slow_drift_force_spectrum([0.0, 0.1], omega, S, np.ones(49))
+    assert err.value.field == "drift_coefficient"
+    with pytest.raises(InputError) as err:
+        env.slow_drift_force_spectrum([0.0, 0.1], omega, S, np.ones(50), form="geometric")
+    assert err.value.field == "form"
+    with pytest.raises(InputError) as err:
+        env.slow_drift_force_spectrum([0.1, 0.0], omega, S, np.ones(50))
+    assert err.value.field == "difference_frequency"
+    with pytest.raises(InputError) as err:
+        env.slow_drift_force_spectrum([0.0], omega, -S, np.ones(50))
+    assert err.value.field == "wave_spectrum"
+
+
+def test_spectral_moment_helpers():
+    f = np.linspace(0.0, 2.0, 2001)
+    S = np.where((f >= 0.5) & (f <= 1.5), 2.0, 0.0)
+    assert env.spectral_moment(f, S) == pytest.approx(2.0, rel=2e-3)
+    assert env.spectral_moment(f, S, 1) == pytest.approx(2.0, rel=2e-3)  # mean frequency 1
+    assert env.standard_deviation(f, S) == pytest.approx(math.sqrt(2.0), rel=1e-3)
+    with pytest.raises(InputError) as err:
+        env.spectral_moment(f, S, -1)
+    assert err.value.field == "order"
