@@ -1,0 +1,163 @@
+"""First-order wave loads of a body with Capytaine 3.0, frequency by frequency.
+
+Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
+
+- memory growth on symmetric meshes: ``NestedBlockCirculantMatrix.to_BlockCirculantMatrix`` is an
+  ``lru_cache``-decorated method, so the class-level cache keeps every frequency's influence
+  matrices alive (+66 MB per frequency at 2,100 panels). Each frequency is solved with a fresh
+  ``BEMSolver`` and the cache is cleared after it (:func:`release_capytaine_caches`);
+- finite depth costs ~2.5x the deep-water Green function. For ``k0 h >= DEEP_WATER_KH`` (= 4, i.e.
+  tanh(k h) > 0.9993) the deep-water Green function is used; the physical difference is < 0.1 %,
+  the switch shows a numerical step of about 0.35 % between Capytaine's two Green-function
+  implementations (documented).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import xarray as xr
+
+from ..validation import InputError, check_range
+from .drift import kochin_directions, surge_drift_quadratic_form
+from .mesh import RIGID_BODY_DOFS
+
+DEEP_WATER_KH = 4.0  # [-] k0 h above which the deep-water Green function is used
+DRIFT_TERMS = ("Diffraction",) + RIGID_BODY_DOFS
+
+
+def release_capytaine_caches() -> None:
+    """Drop Capytaine 3.0.0's class-level cache of converted block matrices (memory defect)."""
+    from capytaine.tools.block_circulant_matrices import NestedBlockCirculantMatrix
+
+    NestedBlockCirculantMatrix.to_BlockCirculantMatrix.cache_clear()
+
+
+def capytaine_cache_size() -> int:
+    """Number of block matrices currently held by the defective cache (0 after a solve here)."""
+    from capytaine.tools.block_circulant_matrices import NestedBlockCirculantMatrix
+
+    return NestedBlockCirculantMatrix.to_BlockCirculantMatrix.cache_info().currsize
+
+
+def check_frequencies(omegas) -> np.ndarray:
+    """Validate a frequency grid [rad/s]: 1-D, finite, > 0, strictly increasing."""
+    try:
+        w = np.asarray(omegas, dtype=float).ravel()
+    except (TypeError, ValueError):
+        raise InputError("omegas", omegas, "a sequence of numbers [rad/s]") from None
+    if w.size == 0:
+        raise InputError("omegas", omegas, "at least one frequency [rad/s]")
+    if not np.all(np.isfinite(w)) or np.any(w <= 0.0):
+        raise InputError("omegas", omegas.tolist() if hasattr(omegas, "tolist") else omegas,
+                         "finite frequencies > 0 rad/s (no negative or zero values)")
+    if np.any(np.diff(w) <= 0.0):
+        raise InputError("omegas", w.tolist(), "strictly increasing frequencies [rad/s]")
+    return w
+
+
+def check_water_depth(water_depth) -> float:
+    """Water depth [m]: a finite value > 0, or ``inf`` for deep water."""
+    if isinstance(water_depth, str) and water_depth.strip().lower() in {"inf", "infinity", "deep"}:
+        return math.inf
+    try:
+        if math.isinf(float(water_depth)) and float(water_depth) > 0:
+            return math.inf
+    except (TypeError, ValueError):
+        pass
+    return check_range("water_depth", water_depth, 0.0, None, low_inclusive=False, unit="m (or inf)")
+
+
+def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_directions=(0.0,),
+               kochin: bool = True, n_theta: int | None = None) -> xr.Dataset:
+    """Radiation (all DoFs of ``body``) and diffraction problems at each frequency.
+
+    Returns a Dataset in Capytaine's layout: ``added_mass``, ``radiation_damping``
+    (omega, influenced_dof, radiating_dof), ``Froude_Krylov_force``, ``diffraction_force``,
+    ``excitation_force`` (omega, wave_direction, influenced_dof), the coordinates
+    ``wavenumber``/``period``, and with ``kochin`` the Kochin functions ``kochin_radiation``
+    (omega, radiating_dof, theta) and ``kochin_diffraction`` (omega, wave_direction, theta);
+    ``green_function_depth`` records which depth was used for the Green function.
+    """
+    import capytaine as cpt
+    from capytaine.bem.airy_waves import froude_krylov_force
+    from capytaine.post_pro.kochin import compute_kochin
+
+    omegas = check_frequencies(omegas)
+    depth = check_water_depth(water_depth)
+    dofs = list(body.dofs)
+    betas = [float(b) for b in np.atleast_1d(wave_directions)]
+    theta = kochin_directions() if n_theta is None else kochin_directions(n_theta)
+    nw, nd, nb = omegas.size, len(dofs), len(betas)
+    forces = np.zeros((nw, nd, nd), dtype=complex)
+    fk = np.zeros((nw, nb, nd), dtype=complex)
+    diff = np.zeros((nw, nb, nd), dtype=complex)
+    h_rad = np.zeros((nw, nd, theta.size), dtype=complex)
+    h_diff = np.zeros((nw, nb, theta.size), dtype=complex)
+    k = np.zeros(nw)
+    gf_depth = np.zeros(nw)
+    seconds = np.zeros(nw)
+    for i, w in enumerate(omegas):
+        t0 = time.perf_counter()
+        deep = math.isinf(depth) or (w**2 / g) * depth >= DEEP_WATER_KH
+        gf_depth[i] = math.inf if deep else depth
+        solver = cpt.BEMSolver()  # fresh engine per frequency (no cross-frequency caches)
+        common = dict(body=body, omega=float(w), water_depth=gf_depth[i], rho=rho, g=g)
+        for j, dof in enumerate(dofs):
+            res = solver.solve(cpt.RadiationProblem(radiating_dof=dof, **common), keep_details=kochin,
+                               _check_wavelength=False)
+            forces[i, :, j] = [res.forces[d] for d in dofs]
+            if kochin:
+                h_rad[i, j] = compute_kochin(res, theta)
+            k[i] = res.wavenumber
+        for b, beta in enumerate(betas):
+            pb = cpt.DiffractionProblem(wave_direction=beta, **common)
+            res = solver.solve(pb, keep_details=kochin, _check_wavelength=False)
+            diff[i, b] = [res.forces[d] for d in dofs]
+            fkd = froude_krylov_force(pb)
+            fk[i, b] = [fkd[d] for d in dofs]
+            if kochin:
+                h_diff[i, b] = compute_kochin(res, theta)
+        del solver, res
+        release_capytaine_caches()
+        seconds[i] = time.perf_counter() - t0
+    coords = {
+        "omega": ("omega", omegas, {"units": "rad/s", "long_name": "Angular frequency"}),
+        "period": ("omega", 2 * np.pi / omegas, {"units": "s"}),
+        "wavenumber": ("omega", k, {"units": "rad/m"}),
+        "radiating_dof": ("radiating_dof", dofs),
+        "influenced_dof": ("influenced_dof", dofs),
+        "wave_direction": ("wave_direction", np.asarray(betas), {"units": "rad"}),
+    }
+    ds = xr.Dataset(coords=coords)
+    ds["added_mass"] = (("omega", "influenced_dof", "radiating_dof"), forces.real / omegas[:, None, None] ** 2)
+    ds["radiation_damping"] = (("omega", "influenced_dof", "radiating_dof"), forces.imag / omegas[:, None, None])
+    ds["Froude_Krylov_force"] = (("omega", "wave_direction", "influenced_dof"), fk)
+    ds["diffraction_force"] = (("omega", "wave_direction", "influenced_dof"), diff)
+    ds["excitation_force"] = ds["Froude_Krylov_force"] + ds["diffraction_force"]
+    ds["green_function_depth"] = ("omega", gf_depth, {"units": "m", "long_name": "water depth of the Green function"})
+    ds["solve_seconds"] = ("omega", seconds, {"units": "s"})
+    if kochin:
+        ds.coords["theta"] = ("theta", theta, {"units": "rad"})
+        ds["kochin_radiation"] = (("omega", "radiating_dof", "theta"), h_rad)
+        ds["kochin_diffraction"] = (("omega", "wave_direction", "theta"), h_diff)
+    ds.attrs.update(rho=rho, g=g, water_depth=depth)
+    return ds
+
+
+def drift_quadratic_form(ds: xr.Dataset, wave_direction: float = 0.0) -> xr.DataArray:
+    """Hermitian form Q(omega) of the mean surge drift (``drift.py``) from a :func:`solve_body`
+    dataset with Kochin functions; terms (Diffraction, Surge, ..., Yaw)."""
+    rho = ds.attrs["rho"]
+    depths = ds["green_function_depth"].values  # the Kochin functions were built with this depth
+    theta = ds["theta"].values
+    hd = ds["kochin_diffraction"].sel(wave_direction=wave_direction).values
+    hr = ds["kochin_radiation"].sel(radiating_dof=list(RIGID_BODY_DOFS)).values
+    q = np.stack([
+        surge_drift_quadratic_form(np.vstack([hd[i][None], hr[i]]), theta, float(w), float(kk), float(h), rho, wave_direction)
+        for i, (w, kk, h) in enumerate(zip(ds["omega"].values, ds["wavenumber"].values, depths))
+    ])
+    return xr.DataArray(q, dims=("omega", "drift_term_i", "drift_term_j"),
+                        coords={"omega": ds["omega"], "drift_term_i": list(DRIFT_TERMS), "drift_term_j": list(DRIFT_TERMS)})

@@ -1,0 +1,102 @@
+"""``python -m pipeline hydro``: Capytaine hydrodynamics of one design, written to a netCDF file."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from model.hull import design_platform
+from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_water_depth
+
+from ..output import print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("hydro", help="panel-code hydrodynamics (A, B, X, mean drift) of one design")
+    p.add_argument("--spacing", type=float, required=True, help="column spacing d from the centreline [m]")
+    p.add_argument("--heave-plate-height", type=float, required=True, help="heave-plate height h_hp [m]")
+    p.add_argument("--out", required=True, help="output netCDF file (complex values split into re/im)")
+    p.add_argument("--mesh-size", type=float, default=DEFAULT_MESH_SIZE, help=f"target panel size [m] (default {DEFAULT_MESH_SIZE})")
+    p.add_argument("--water-depth", default=str(SITE_WATER_DEPTH), help="water depth [m] or 'inf' (default 130)")
+    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory (default ~/.cache/fowt-hullshape/hydro)")
+    p.add_argument("--no-cache", action="store_true", help="solve without reading or writing the cache")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=run)
+
+
+def summary(ds) -> dict:
+    """Short summary: A33, A55 at the reference frequency, |X1|, |X3|, |X5| at the 10 s wave."""
+    a = ds["reference_added_mass"]
+    x = ds["reference_excitation_force"].sel(wave_direction=0.0)
+    return {
+        "panels": int(ds.attrs["nb_hull_faces"] + ds.attrs["nb_lid_faces"]),
+        "hull_panels": int(ds.attrs["nb_hull_faces"]),
+        "lid_panels": int(ds.attrs["nb_lid_faces"]),
+        "frequencies": int(ds.sizes["omega"]),
+        "solve_seconds": float(ds.attrs["solve_seconds"]),
+        "reference_omega": float(ds.attrs["reference_omega"]),
+        "A33_ref": float(a.sel(influenced_dof="Heave", radiating_dof="Heave")),
+        "A55_ref": float(a.sel(influenced_dof="Pitch", radiating_dof="Pitch")),
+        "X1_abs_10s": float(abs(x.sel(influenced_dof="Surge"))),
+        "X3_abs_10s": float(abs(x.sel(influenced_dof="Heave"))),
+        "X5_abs_10s": float(abs(x.sel(influenced_dof="Pitch"))),
+        "X3_min_omega": cancellation_frequency(ds, "Heave"),
+        "X5_min_omega": cancellation_frequency(ds, "Pitch"),
+    }
+
+
+WAVE_BAND = (0.2, 1.6)  # [rad/s] wave-frequency band for the cancellation minimum (T = 4..31 s)
+
+
+def cancellation_frequency(ds, dof: str) -> float | None:
+    """Frequency [rad/s] of the first interior local minimum of |X_dof| inside :data:`WAVE_BAND`
+    (paper Secs. 1.1, 6.1), or None if |X| is monotone there."""
+    w = ds["omega"].values
+    x = np.abs(ds["excitation_force"].sel(wave_direction=0.0, influenced_dof=dof).values)
+    for j in range(1, w.size - 1):
+        if WAVE_BAND[0] <= w[j] <= WAVE_BAND[1] and x[j] <= x[j - 1] and x[j] <= x[j + 1]:
+            return float(w[j])
+    return None
+
+
+def run(args) -> int:
+    from ..hydro_cache import cached_hydrodynamics, write_dataset
+
+    depth = check_water_depth(args.water_depth)
+    design = design_platform(args.spacing, args.heave_plate_height)
+    t0 = time.perf_counter()
+    if args.no_cache:
+        from model.hydrodynamics import solve_hydrodynamics
+
+        ds = solve_hydrodynamics(design, None, depth, args.mesh_size)
+        ds.attrs["cache_hit"] = 0
+    else:
+        ds = cached_hydrodynamics(design, None, depth, args.mesh_size, cache_dir=args.cache_dir)
+    wall = time.perf_counter() - t0
+    write_dataset(ds, args.out)
+    info = summary(ds)
+    info["wall_seconds"] = wall
+    info["cache_hit"] = bool(ds.attrs.get("cache_hit", 0))
+    info["out"] = str(args.out)
+    if args.json:
+        print_json(info)
+        return 0
+    depth_txt = "deep water" if math.isinf(depth) else f"{depth:g} m"
+    print(f"design d={design.spacing:g} m, h_hp={design.heave_plate_height:g} m, draft {design.draft:.2f} m, {depth_txt}")
+    print(f"panels: {info['panels']} ({info['hull_panels']} hull + {info['lid_panels']} lid), "
+          f"{ds.attrs['panels_around']} around each column, mesh size {ds.attrs['mesh_size']:g} m")
+    src = "read from cache" if info["cache_hit"] else "solved"
+    print(f"solve time: {info['solve_seconds']:.1f} s for {info['frequencies']} + 1 frequencies ({src}; wall {wall:.1f} s)")
+    print(f"A33(w_ref = {info['reference_omega']:.4f} rad/s) = {info['A33_ref']:.4e} kg")
+    print(f"A55(w_ref) = {info['A55_ref']:.4e} kg m^2")
+    print(f"|X1|, |X3|, |X5| at T = {REFERENCE_PERIOD:g} s: {info['X1_abs_10s']:.4e} N/m, {info['X3_abs_10s']:.4e} N/m, "
+          f"{info['X5_abs_10s']:.4e} N m/m")
+    def fmt(v):
+        return "none" if v is None else f"{v:.3f} rad/s"
+
+    print(f"wave cancellation (first minimum in {WAVE_BAND[0]:g}-{WAVE_BAND[1]:g} rad/s): |X3| at {fmt(info['X3_min_omega'])}, "
+          f"|X5| at {fmt(info['X5_min_omega'])}")
+    print(f"written: {args.out}")
+    return 0

@@ -1,0 +1,175 @@
+"""On-disk cache of :func:`model.hydrodynamics.solve_hydrodynamics` results (netCDF3 files).
+
+Key: SHA-256 of the hull geometry (d, h_hp, draft, r, r_hp, freeboard), the mass properties that
+enter the drift RAO, water depth, frequency grid, mesh size, reference frequency, rho, g, the
+dataset format version and the Capytaine version. Entries are written atomically (temporary file
++ rename) together with a ``.sha256`` digest of the file bytes; an entry whose digest, key or
+content does not check out is recomputed and overwritten, never used.
+
+netCDF3 (scipy backend, no extra dependency) has no complex type: complex variables are stored
+as real arrays with a leading ``complex`` = (re, im) dimension (as Capytaine's
+``separate_complex_values``) and merged back on reading; variable attributes are kept.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from model.hull import PlatformDesign, geometry_of
+from model.hydrodynamics import (
+    DEFAULT_MESH_SIZE, DRIFT_DAMPING_RATIO, FORMAT_VERSION, REFERENCE_OMEGA, SITE_WATER_DEPTH,
+    check_frequencies, check_water_depth, default_frequency_grid, solve_hydrodynamics,
+)
+from model.parameters import GRAVITY, WATER_DENSITY
+
+DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE", Path.home() / ".cache" / "fowt-hullshape" / "hydro"))
+
+
+class CorruptCacheEntry(Exception):
+    """A cache file that cannot be read back or fails its checks."""
+
+
+def _split_complex(ds: xr.Dataset) -> xr.Dataset:
+    out = ds.copy()
+    for name in list(out.data_vars):
+        da = out[name]
+        if np.iscomplexobj(da.values):
+            new = xr.DataArray(np.stack([da.values.real, da.values.imag]), dims=("complex",) + da.dims, attrs=dict(da.attrs))
+            new.attrs["complex_split"] = 1
+            out[name] = new
+    if any("complex" in out[v].dims for v in out.data_vars):
+        out = out.assign_coords(complex=["re", "im"])
+    return out
+
+
+def _merge_complex(ds: xr.Dataset) -> xr.Dataset:
+    out = ds.copy()
+    for name in list(out.data_vars):
+        da = out[name]
+        if "complex" in da.dims:
+            attrs = {k: v for k, v in da.attrs.items() if k != "complex_split"}
+            out[name] = xr.DataArray(da.sel(complex="re").values + 1j * da.sel(complex="im").values,
+                                     dims=[d for d in da.dims if d != "complex"], attrs=attrs)
+    return out.drop_vars("complex") if "complex" in out.coords else out
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` as netCDF3 (complex split into re/im), atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    os.close(fd)
+    try:
+        _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def read_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """Read a file written by :func:`write_dataset` (fully loaded, file closed)."""
+    with xr.open_dataset(path, engine="scipy") as raw:
+        ds = raw.load()
+    ds = _merge_complex(ds)
+    for name in ("radiating_dof", "influenced_dof", "drift_dof", "drift_term_i", "drift_term_j", "space_coordinate"):
+        if name in ds.coords:
+            ds = ds.assign_coords({name: [str(v) for v in ds[name].values]})
+    return ds
+
+
+def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_omega, rho, g,
+              drift_damping_ratio) -> str:
+    """Hex SHA-256 identifying one solve (module docstring)."""
+    import capytaine
+
+    geom = geometry_of(design)
+    depth = check_water_depth(water_depth)
+    payload = {
+        "format_version": FORMAT_VERSION,
+        "capytaine": capytaine.__version__,
+        "geometry": [repr(float(v)) for v in (geom.spacing, geom.heave_plate_height, geom.draft, geom.column_radius,
+                                              geom.heave_plate_radius, geom.freeboard)],
+        "mass": [repr(float(v)) for v in (design.system_mass, design.system_cog_z, design.system_pitch_inertia)],
+        "water_depth": "inf" if math.isinf(depth) else repr(float(depth)),
+        "omegas": [repr(float(w)) for w in check_frequencies(omegas)],
+        "mesh_size": repr(float(mesh_size)),
+        "reference_omega": repr(float(reference_omega)),
+        "rho": repr(float(rho)), "g": repr(float(g)),
+        "drift_damping_ratio": repr(float(drift_damping_ratio)),
+    }
+    return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+def _digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def load_entry(path: Path, key: str) -> xr.Dataset:
+    """Read and check one cache entry; raises :class:`CorruptCacheEntry`."""
+    digest_file = path.with_suffix(path.suffix + ".sha256")
+    try:
+        if digest_file.read_text().strip() != _digest(path):
+            raise CorruptCacheEntry(f"{path}: digest mismatch")
+        ds = read_dataset(path)
+    except CorruptCacheEntry:
+        raise
+    except Exception as err:  # unreadable/truncated netCDF, missing digest, ...
+        raise CorruptCacheEntry(f"{path}: {err}") from err
+    required = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass", "mean_drift_force",
+                "hydrostatic_stiffness")
+    if ds.attrs.get("cache_key") != key or any(v not in ds for v in required):
+        raise CorruptCacheEntry(f"{path}: wrong key or missing variables")
+    if not all(np.all(np.isfinite(ds[v].values)) for v in required):
+        raise CorruptCacheEntry(f"{path}: non-finite values")
+    return ds
+
+
+def cached_hydrodynamics(
+    design: PlatformDesign,
+    omegas=None,
+    water_depth=SITE_WATER_DEPTH,
+    mesh_size: float = DEFAULT_MESH_SIZE,
+    *,
+    cache_dir: str | os.PathLike | None = None,
+    reference_omega: float = REFERENCE_OMEGA,
+    rho: float = WATER_DENSITY,
+    g: float = GRAVITY,
+    drift_damping_ratio: float = DRIFT_DAMPING_RATIO,
+) -> xr.Dataset:
+    """:func:`model.hydrodynamics.solve_hydrodynamics` through the on-disk cache.
+
+    The returned Dataset carries ``attrs['cache_key']`` and ``attrs['cache_hit']`` (1 if read
+    from the cache, 0 if solved now).
+    """
+    if not isinstance(design, PlatformDesign):
+        from model.validation import InputError
+
+        raise InputError("design", type(design).__name__, "a model.hull.PlatformDesign")
+    omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
+    key = cache_key(design, omegas, water_depth, mesh_size, reference_omega, rho, g, drift_damping_ratio)
+    directory = Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
+    path = directory / f"hydro-{key[:32]}.nc"
+    if path.exists():
+        try:
+            ds = load_entry(path, key)
+            ds.attrs["cache_hit"] = 1
+            return ds
+        except CorruptCacheEntry:
+            pass  # recompute below and overwrite
+    ds = solve_hydrodynamics(design, omegas, water_depth, mesh_size, reference_omega=reference_omega, rho=rho, g=g,
+                             drift_damping_ratio=drift_damping_ratio)
+    ds.attrs["cache_key"] = key
+    write_dataset(ds, path)
+    path.with_suffix(path.suffix + ".sha256").write_text(_digest(path) + "\n")
+    ds.attrs["cache_hit"] = 0
+    return ds

@@ -1,0 +1,53 @@
+"""Mesh convergence (slow): default mesh against a mesh twice as fine, optimum and deep-draft hull.
+
+Acceptance: A11, A33, A55, |X1|, |X3|, |X5| within 3 % of the 2x finer mesh. Where a quantity is
+in a cancellation notch (|X3| of the optimum near 0.5 rad/s nearly vanishes), a pointwise relative
+error is meaningless; the error is then measured against the quantity's maximum over the checked
+band (documented in docs/hydrodynamics.md). Deep water: the mesh error does not depend on depth
+and the deep-water Green function is 2.5x cheaper.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from model.hull import design_platform, geometry_of
+from model.hydrodynamics import DEFAULT_MESH_SIZE, hull_body, solve_body
+
+OMEGAS = np.array([0.3, 0.6, 0.9, 1.2, 1.5])
+QUANTITIES = [("A11", "added_mass", "Surge"), ("A33", "added_mass", "Heave"), ("A55", "added_mass", "Pitch"),
+              ("X1", "excitation_force", "Surge"), ("X3", "excitation_force", "Heave"), ("X5", "excitation_force", "Pitch")]
+NOTCH_FRACTION = 0.1  # below 10 % of its band maximum a value is in a notch
+
+
+def _values(ds, var, dof):
+    if var == "added_mass":
+        return ds[var].sel(influenced_dof=dof, radiating_dof=dof).values
+    return np.abs(ds[var].sel(wave_direction=0.0, influenced_dof=dof).values)
+
+
+def convergence_errors(spacing, heave_plate_height):
+    geom = geometry_of(design_platform(spacing, heave_plate_height))
+    out = {}
+    for label, size in (("default", DEFAULT_MESH_SIZE), ("fine", DEFAULT_MESH_SIZE / 2)):
+        body, info = hull_body(geom, size)
+        out[label] = (solve_body(body, OMEGAS, water_depth=math.inf, rho=1025.0, g=9.81, kochin=False), info)
+    errors = {}
+    for name, var, dof in QUANTITIES:
+        coarse, fine = _values(out["default"][0], var, dof), _values(out["fine"][0], var, dof)
+        scale = np.where(np.abs(fine) >= NOTCH_FRACTION * np.abs(fine).max(), np.abs(fine), np.abs(fine).max())
+        errors[name] = (np.abs(coarse - fine) / scale).tolist()
+    return errors, out["default"][1], out["fine"][1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("spacing,heave_plate_height", [(24.0, 4.5), (15.0, 4.5)])
+def test_default_mesh_within_3_percent_of_twice_finer(spacing, heave_plate_height):
+    errors, coarse, fine = convergence_errors(spacing, heave_plate_height)
+    print(json.dumps({"design": [spacing, heave_plate_height], "omegas": OMEGAS.tolist(),
+                      "panels": [coarse.nb_hull_faces + coarse.nb_lid_faces, fine.nb_hull_faces + fine.nb_lid_faces],
+                      "max_error": {k: max(v) for k, v in errors.items()}, "errors": errors}))
+    for name, errs in errors.items():
+        assert max(errs) < 0.03, (name, errs)

@@ -1,0 +1,128 @@
+"""Dataset layout (Capytaine conventions), on-disk cache and CLI of the hydrodynamics (coarse mesh)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from model.hull import design_platform
+from model.hydrodynamics import RIGID_BODY_DOFS, solve_hydrodynamics
+from pipeline.hydro_cache import cached_hydrodynamics, read_dataset, write_dataset
+
+OMEGAS = [0.3, 0.7, 1.2]
+MESH = 4.0
+
+
+@pytest.fixture(scope="module")
+def design():
+    return design_platform(24.0, 4.5)
+
+
+@pytest.fixture(scope="module")
+def cache_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("hydro_cache")
+
+
+@pytest.fixture(scope="module")
+def first(design, cache_dir):
+    return cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir)
+
+
+def test_dataset_follows_capytaine_conventions(first):
+    ds = first
+    assert list(ds.radiating_dof.values) == list(RIGID_BODY_DOFS) == list(ds.influenced_dof.values)
+    assert ds.added_mass.dims == ("omega", "influenced_dof", "radiating_dof")
+    assert ds.radiation_damping.dims == ("omega", "influenced_dof", "radiating_dof")
+    assert ds.excitation_force.dims == ("omega", "wave_direction", "influenced_dof")
+    assert np.iscomplexobj(ds.excitation_force.values)
+    np.testing.assert_allclose(ds.excitation_force, ds.Froude_Krylov_force + ds.diffraction_force)
+    np.testing.assert_allclose(ds.rotation_center.values, [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(ds.omega.values, OMEGAS)
+    assert ds.reference_added_mass.dims == ("influenced_dof", "radiating_dof")
+    assert ds.mean_drift_force.dims == ("omega", "drift_dof") and list(ds.drift_dof.values) == ["Surge"]
+    for name in ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass", "hydrostatic_stiffness",
+                 "mean_drift_force"):
+        assert ds[name].attrs.get("units"), name
+    assert ds.attrs["nb_hull_faces"] > 0 and ds.attrs["mesh_size"] == MESH
+
+
+def test_coefficients_are_physical(first):
+    a = first.added_mass.values
+    np.testing.assert_allclose(a, np.swapaxes(a, 1, 2), atol=1e-3 * np.abs(a).max())  # reciprocity
+    b = first.radiation_damping.values
+    for i in range(b.shape[0]):
+        # Surge, Heave, Pitch: radiated power >= 0. On this 4 m test mesh B15 and B51 differ by ~10 %
+        # at 0.3 rad/s, which leaves an eigenvalue of -2.5e-5 x max; -1e-3 x max still fails for
+        # a sign error in any coupling term.
+        sub = b[i][np.ix_([0, 2, 4], [0, 2, 4])]
+        assert np.all(np.linalg.eigvalsh(0.5 * (sub + sub.T)) > -1e-3 * np.abs(sub).max())
+    x = first.excitation_force.sel(wave_direction=0.0)
+    # head seas on a hull symmetric about x-z: no sway, roll or yaw excitation
+    assert np.abs(x.sel(influenced_dof=["Sway", "Roll", "Yaw"])).max() < 1e-6 * np.abs(x).max()
+    assert np.all(np.isfinite(first.mean_drift_force.values)) and np.all(first.mean_drift_force.values > 0)
+    q = first.mean_drift_quadratic_form.values
+    np.testing.assert_allclose(q, np.conj(np.swapaxes(q, 1, 2)), atol=1e-9 * np.abs(q).max())
+
+
+def test_same_design_is_not_solved_twice(design, cache_dir, first):
+    assert first.attrs["cache_hit"] == 0
+    again = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir)
+    assert again.attrs["cache_hit"] == 1
+    for name in ("added_mass", "excitation_force", "mean_drift_force", "reference_added_mass"):
+        np.testing.assert_allclose(again[name].values, first[name].values, rtol=1e-12)
+    assert list(again.radiating_dof.values) == list(RIGID_BODY_DOFS)
+
+
+def test_corrupt_entry_is_recomputed(design, cache_dir, first):
+    (path,) = [p for p in cache_dir.glob("hydro-*.nc") if first.attrs["cache_key"][:32] in p.name]
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF  # one flipped byte in the middle of the data
+    path.write_bytes(bytes(data))
+    redone = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir)
+    assert redone.attrs["cache_hit"] == 0
+    np.testing.assert_allclose(redone.added_mass.values, first.added_mass.values, rtol=1e-10)
+    path.write_bytes(b"not a netcdf file")
+    assert cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir).attrs["cache_hit"] == 0
+    assert cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir).attrs["cache_hit"] == 1
+
+
+def test_key_depends_on_inputs(design, first):
+    from pipeline.hydro_cache import cache_key
+
+    base = dict(omegas=OMEGAS, water_depth=math.inf, mesh_size=MESH, reference_omega=0.6283, rho=1025.0, g=9.81,
+                drift_damping_ratio=0.05)
+    k0 = cache_key(design, **base)
+    for change in (dict(mesh_size=3.9), dict(water_depth=130.0), dict(omegas=[0.3, 0.7, 1.25])):
+        assert cache_key(design, **{**base, **change}) != k0
+    assert cache_key(design_platform(23.0, 4.5), **base) != k0
+
+
+def test_netcdf_roundtrip(first, tmp_path):
+    path = write_dataset(first, tmp_path / "h.nc")
+    back = read_dataset(path)
+    np.testing.assert_allclose(back.excitation_force.values, first.excitation_force.values)
+    assert back.excitation_force.attrs["units"] == first.excitation_force.attrs["units"]
+
+
+def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
+    from pipeline.cli import main
+
+    out = tmp_path / "cli.nc"
+    # the CLI always solves the default 40-frequency grid (benchmarks/hydro.py times it); here the
+    # user errors and the summary of a solved dataset
+    assert main(["hydro", "--spacing", "15", "--heave-plate-height", "1.0", "--out", str(out)]) == 2
+    assert "d=15" in capsys.readouterr().err
+    assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--mesh-size", "9"]) == 2
+    assert "mesh_size" in capsys.readouterr().err
+    assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--water-depth", "-3"]) == 2
+    assert "water_depth" in capsys.readouterr().err
+    from pipeline.commands.hydro import summary
+
+    s = summary(first)
+    assert s["panels"] == first.attrs["nb_hull_faces"] + first.attrs["nb_lid_faces"]
+    assert s["A33_ref"] > 0 and s["X3_abs_10s"] > 0
+
+
+def test_reference_frequency_is_solved_exactly(design):
+    ds = solve_hydrodynamics(design, [0.5, 0.7], math.inf, 5.0, reference_omega=0.7)
+    np.testing.assert_allclose(ds.reference_added_mass.values, ds.added_mass.sel(omega=0.7).values, rtol=1e-9)

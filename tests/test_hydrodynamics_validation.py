@@ -1,0 +1,187 @@
+"""Validation of the panel model against independent references (coarse meshes, few frequencies).
+
+References: MacCamy-Fuchs surge excitation and the exact mean drift of a bottom-mounted cylinder,
+the eigenfunction solution of its infinite-frequency surge added mass, the Haskind-Newman
+relation, the radiated-energy balance of the Kochin functions, the low-frequency heave
+excitation limit rho g A_wp = C33.
+"""
+
+import math
+
+import numpy as np
+import pytest
+from scipy import special
+
+from model.hull import design_platform, geometry_of
+from model.hydrodynamics import (
+    capytaine_cache_size, cylinder_body, drift_quadratic_form, hull_body, mesh_hydrostatics, solve_body,
+)
+from model.hydrodynamics.drift import damping_from_kochin, drift_from_quadratic_form
+from model.hydrodynamics.references import (
+    cylinder_mean_drift, group_velocity, haskind_damping_axisymmetric, maccamy_fuchs_surge, wavenumber,
+)
+
+RHO, G = 1025.0, 9.81
+
+
+def _omega_for_kh(kh, depth):
+    return math.sqrt(G * kh / depth * math.tanh(kh))
+
+
+# ---------------------------------------------------------------- bottom-mounted cylinder
+A_BM, H_BM = 5.0, 20.0
+KH_BM = (0.5, 1.0, 2.0)
+
+
+@pytest.fixture(scope="module")
+def bottom_mounted():
+    """Solutions on 2 m / 20-around and 1 m / 40-around meshes. The panel error is first order in
+    the panel size here (11.5 %, 5.6 %, 3.7 % drift error at 2, 1, 0.7 m), so the Richardson
+    extrapolation 2 F(1 m) - F(2 m) is the converged panel result."""
+    full = ["Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw"]
+    omegas = [_omega_for_kh(kh, H_BM) for kh in KH_BM]
+    out = {}
+    for size, n_around in ((2.0, 20), (1.0, 40)):
+        body, _ = cylinder_body(A_BM, H_BM, size, n_around=n_around, bottom_mounted=True)
+        ds = solve_body(body.with_only_dofs(["Surge"]), omegas, water_depth=H_BM, rho=RHO, g=G, kochin=True)
+        # only the Surge DoF exists on this fixed body: the missing radiation rows do not enter
+        out[size] = ds.reindex(radiating_dof=full, fill_value=0.0)
+    return out
+
+
+def _x1(ds):
+    return np.abs(ds.excitation_force.sel(wave_direction=0.0, influenced_dof="Surge").values)
+
+
+def test_maccamy_fuchs_surge_excitation(bottom_mounted):
+    omegas = bottom_mounted[1.0].omega.values
+    exact = np.array([maccamy_fuchs_surge(w, A_BM, H_BM, RHO, G) for w in omegas])
+    np.testing.assert_allclose(_x1(bottom_mounted[1.0]), exact, rtol=0.02)
+    np.testing.assert_allclose(2 * _x1(bottom_mounted[1.0]) - _x1(bottom_mounted[2.0]), exact, rtol=0.01)
+
+
+def test_finite_depth_drift_against_exact_cylinder_drift(bottom_mounted):
+    """Corrected finite-depth factors against the exact drift at kh = 0.5, 1, 2 (Capytaine 3.0.0's
+    own factors are far too small at low kh, docs/hydrodynamics.md): the extrapolated panel
+    result within 2 %; the 1 m mesh within 6 % (first-order mesh error, always above)."""
+    drift = {}
+    for size, ds in bottom_mounted.items():
+        drift[size] = drift_from_quadratic_form(drift_quadratic_form(ds).values, np.zeros((ds.sizes["omega"], 6)))
+    exact = np.array([cylinder_mean_drift(w, A_BM, H_BM, RHO, G) for w in bottom_mounted[1.0].omega.values])
+    np.testing.assert_allclose(2 * drift[1.0] - drift[2.0], exact, rtol=0.02)
+    np.testing.assert_allclose(drift[1.0], exact, rtol=0.06)
+    assert np.all(drift[2.0] > drift[1.0]) and np.all(drift[1.0] > exact)  # monotone convergence
+
+
+def test_infinite_frequency_surge_added_mass_against_eigenfunction_solution():
+    """phi = 0 on z = 0, dphi/dz = 0 on the bed: A11 = -(2 pi rho a / h) sum K1(mu a) / (mu^3 K1'(mu a)),
+    mu_n = (n + 1/2) pi / h. Panel results converge at first order; their Richardson extrapolation
+    from 2 m and 1 m panels must be within 1 % and the 1 m mesh within 4 %."""
+    import capytaine as cpt
+
+    n = np.arange(400)
+    mu = (n + 0.5) * np.pi / H_BM
+    exact = -(2 * RHO * np.pi * A_BM / H_BM) * np.sum(special.kv(1, mu * A_BM) / (mu**3 * special.kvp(1, mu * A_BM)))
+    values = {}
+    for size, n_around in ((2.0, 20), (1.0, 40)):
+        body, _ = cylinder_body(A_BM, H_BM, size, n_around=n_around, bottom_mounted=True)
+        pb = cpt.RadiationProblem(body=body, radiating_dof="Surge", omega=np.inf, water_depth=H_BM, rho=RHO, g=G)
+        values[size] = cpt.BEMSolver().solve(pb).added_mass["Surge"]
+    assert values[1.0] == pytest.approx(exact, rel=0.04)
+    assert 2 * values[1.0] - values[2.0] == pytest.approx(exact, rel=0.01)
+
+
+# ---------------------------------------------------------------- floating truncated cylinder
+A_TC, T_TC = 5.0, 10.0
+
+
+@pytest.fixture(scope="module")
+def truncated():
+    body, _ = cylinder_body(A_TC, T_TC, 1.0, n_around=32)
+    return solve_body(body, [0.05, 0.8, 1.3], water_depth=math.inf, rho=RHO, g=G, kochin=True)
+
+
+def test_truncated_cylinder_haskind(truncated):
+    for w in (0.8, 1.3):
+        for dof in ("Heave", "Surge"):
+            x = truncated.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof=dof).item()
+            b = truncated.radiation_damping.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+            assert haskind_damping_axisymmetric(w, x, dof, math.inf, RHO, G) == pytest.approx(b, rel=0.03), (w, dof)
+
+
+def test_truncated_cylinder_kochin_energy_balance(truncated):
+    """Damping from the pressure integral = radiated energy flux of the Kochin function."""
+    for w in (0.8, 1.3):
+        k = wavenumber(w, math.inf, G)
+        for dof in ("Heave", "Surge"):
+            h = truncated.kochin_radiation.sel(omega=w, radiating_dof=dof).values
+            b = truncated.radiation_damping.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+            assert damping_from_kochin(h, w, k, math.inf, RHO) == pytest.approx(b, rel=0.03), (w, dof)
+
+
+def test_truncated_cylinder_low_frequency_limits(truncated):
+    x3 = abs(truncated.excitation_force.sel(omega=0.05, wave_direction=0.0, influenced_dof="Heave").item())
+    assert x3 == pytest.approx(RHO * G * math.pi * A_TC**2, rel=0.01)
+    # surge: the long-wave limit of the inertia force is (rho V + A11) times the particle acceleration
+    # at mid-draft, i.e. X1 -> omega^2 (rho V + A11) exp(-k T / 2) for unit amplitude (G.I. Taylor)
+    a11 = truncated.added_mass.sel(omega=0.05, influenced_dof="Surge", radiating_dof="Surge").item()
+    x1 = abs(truncated.excitation_force.sel(omega=0.05, wave_direction=0.0, influenced_dof="Surge").item())
+    k = wavenumber(0.05, math.inf, G)
+    assert x1 == pytest.approx(0.05**2 * (RHO * math.pi * A_TC**2 * T_TC + a11) * math.exp(-k * T_TC / 2), rel=0.02)
+
+
+# ---------------------------------------------------------------- the hull (coarse mesh)
+@pytest.fixture(scope="module")
+def hull_case():
+    design = design_platform(24.0, 4.5)
+    body, _ = hull_body(geometry_of(design))  # default mesh
+    betas = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    ds = solve_body(body, [0.05, 0.1, 0.7], water_depth=130.0, rho=RHO, g=G, wave_directions=betas, kochin=True)
+    return design, body, ds
+
+
+def test_hull_memory_workaround_in_place(hull_case):
+    """Capytaine 3.0.0 keeps every frequency's block matrices in a class-level lru_cache; the
+    solver clears it after each frequency."""
+    assert capytaine_cache_size() == 0
+
+
+def test_hull_low_frequency_heave_excitation_tends_to_c33(hull_case):
+    design, body, ds = hull_case
+    c33 = mesh_hydrostatics(body, RHO, G).stiffness[2, 2]
+    x3 = np.abs(ds.excitation_force.sel(wave_direction=0.0, influenced_dof="Heave").values)
+    dev = np.abs(x3[:2] / c33 - 1.0)
+    assert dev[0] < 0.02
+    assert dev[0] < 0.4 * dev[1]  # approaches the limit like omega^2
+
+
+def test_hull_haskind_relation(hull_case):
+    """B_jj = k / (8 pi rho g c_g) int |X_j(beta)|^2 dbeta over 12 headings (36 give the same).
+
+    Surge and pitch only: the hull's heave damping is a near-cancellation of the columns' and
+    plates' radiated waves (B33 ~ 1 % of critical) and its Haskind estimate is off by ~20 % at the
+    default mesh (docs/hydrodynamics.md); the heave relation is checked on the single cylinder."""
+    _, _, ds = hull_case
+    for w in (0.7,):
+        k, cg = wavenumber(w, 130.0, G), group_velocity(w, 130.0, G)
+        for dof in ("Surge", "Pitch"):
+            x = ds.excitation_force.sel(omega=w, influenced_dof=dof).values
+            haskind = k / (8 * np.pi * RHO * G * cg) * np.mean(np.abs(x) ** 2) * 2 * np.pi
+            b = ds.radiation_damping.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+            assert haskind == pytest.approx(b, rel=0.05), (w, dof)
+
+
+def test_hull_fixed_body_drift_energy_balance(hull_case):
+    """Lossless fixed body: the interference term of the drift removes exactly the scattered energy
+    (optical theorem), so int |H_D|^2 from the Kochin functions and Im H_D(0) must agree."""
+    _, _, ds = hull_case
+    from model.hydrodynamics.drift import drift_factors
+
+    for w in (0.7,):
+        h = ds.kochin_diffraction.sel(omega=w, wave_direction=0.0).values
+        k = ds.wavenumber.sel(omega=w).item()
+        depth = ds.green_function_depth.sel(omega=w).item()
+        interference, quadratic = drift_factors(w, k, depth)
+        scattered = quadratic / k * np.mean(np.abs(h) ** 2) * 2 * np.pi  # P / (rho c) form
+        removed = -interference / k * np.real(h[0])  # -coef1 Im(i H(0)) / k
+        assert scattered == pytest.approx(removed, rel=0.05), w
