@@ -12,12 +12,14 @@ Tuning (per design and operating point, on the coupled linear model of :mod:`mod
 not on a rigid rotor): the gains come from pole placement on the rigid-rotor speed loop,
 J dOmega' = dQ/dOmega dOmega + dQ/dtheta dtheta, with closed-loop natural frequency omega_c and
 damping ratio zeta_c = 0.7 (K_p = (2 zeta_c omega_c J + dQ/dOmega) / (-dQ/dtheta),
-K_i = omega_c^2 J / (-dQ/dtheta)). omega_c is the highest value on a grid that the COUPLED
+K_i = omega_c^2 J / (-dQ/dtheta), K_p clipped at 0). omega_c is the highest value on a grid that the COUPLED
 closed loop tolerates with these robustness margins (:class:`TuningMargins`):
 
 - every closed-loop eigenvalue in the left half-plane with damping ratio >= ``min_damping``;
-- the platform-pitch mode damped at least ``min_pitch_damping`` (the coupling of the pitch loop
-  with the platform's fore-aft motion is what destabilises floating turbines);
+- the platform-pitch mode damped at least min(``min_pitch_damping``, ``pitch_damping_fraction``
+  x its damping with the blade pitch held): the coupling of the pitch loop with the platform's
+  fore-aft motion is what destabilises floating turbines, and a design whose platform is itself
+  lightly damped may lose at most 40 % of its pitch damping to the controller;
 - sensitivity peak of the pitch loop, max |1/(1 + L(jw))| with L = C(jw) G_{Omega, theta_c}(jw)
   broken at the blade-pitch demand, at most ``max_sensitivity`` (6 dB by default).
 
@@ -48,6 +50,7 @@ class TuningMargins:
     max_sensitivity: float = 2.0  # [-] |S|_inf, 6 dB
     min_damping: float = 0.0  # [-] every closed-loop mode (stability)
     min_pitch_damping: float = 0.05  # [-] platform-pitch mode
+    pitch_damping_fraction: float = 0.6  # [-] of the pitch damping with the blade pitch held
     loop_damping: float = 0.7  # zeta_c of the rigid-rotor pole placement
     bandwidth_grid: tuple[float, ...] = tuple(np.geomspace(0.8, 0.02, 60))  # omega_c [rad/s]
 
@@ -143,7 +146,10 @@ def pole_placement_gains(dq_domega: float, dq_dpitch: float, inertia: float, ban
     [rad/s] and damping ratio ``damping`` (module docstring)."""
     if dq_dpitch >= 0:
         raise TuningError(f"dQ/dtheta = {dq_dpitch:.3g} N m/rad must be negative above rated")
-    kp = (2 * damping * bandwidth * inertia + dq_domega) / (-dq_dpitch)
+    # Where the rotor's own aerodynamic damping (-dQ/dOmega) already exceeds the design's
+    # 2 zeta omega_c J, the formula asks for a negative K_p; a pure integral action is used
+    # instead (the speed loop is then better damped than designed).
+    kp = max((2 * damping * bandwidth * inertia + dq_domega) / (-dq_dpitch), 0.0)
     ki = bandwidth**2 * inertia / (-dq_dpitch)
     return kp, ki
 
@@ -186,6 +192,8 @@ def tune_controller(
             raise TuningError("the below-rated torque law does not stabilise this operating point")
         return gains
     omega = np.geomspace(1e-3, 20.0, 600)
+    held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain)).modes()
+    required_pitch_damping = min(margins.min_pitch_damping, margins.pitch_damping_fraction * _pitch_mode_damping(held))
     reasons = []
     for bandwidth in margins.bandwidth_grid:
         kp, ki = pole_placement_gains(dq_domega, dq_dpitch, inertia, bandwidth, margins.loop_damping)
@@ -196,7 +204,7 @@ def tune_controller(
         if worst <= margins.min_damping:
             reasons.append(f"omega_c={bandwidth:.3g}: unstable/undamped (zeta_min={worst:.3g})")
             continue
-        if _pitch_mode_damping(modes) < margins.min_pitch_damping:
+        if _pitch_mode_damping(modes) < required_pitch_damping:
             reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {_pitch_mode_damping(modes):.3g}")
             continue
         ms = sensitivity_peak(lin, gains, omega)

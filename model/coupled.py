@@ -108,11 +108,11 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
     return OperatingState(x0, np.array([generator_torque, blade_pitch]), np.array([wind_speed, 0.0, 0.0, 0.0]))
 
 
-def outputs(model: FloatingTurbine, x, u, d) -> np.ndarray:
+def outputs(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.ndarray:
     """Output vector (OUTPUT_NAMES) of the nonlinear model."""
     x = np.asarray(x, float)
     q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
-    xdot = state_derivative(model, x, u, d)
+    xdot = state_derivative(model, x, u, d, node_water_velocity)
     qdd = xdot[N_Q : 2 * N_Q]
     c, s = math.cos(q[2]), math.sin(q[2])
     top = model.tower_top_z
@@ -125,7 +125,7 @@ def outputs(model: FloatingTurbine, x, u, d) -> np.ndarray:
     return np.array([
         q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub,
         x[8], x[9], u[0], model.generator_efficiency * u[0] * x[8],
-        tower_base_moment(model, x, u, d), float(thrust),
+        tower_base_moment(model, x, u, d, node_water_velocity), float(thrust),
     ])
 
 
@@ -189,10 +189,25 @@ def linearize(model: FloatingTurbine, op: OperatingState) -> LinearModel:
     gx = lambda x: outputs(model, x, u0, d0)
     gu = lambda u: outputs(model, x0, u, d0)
     gd = lambda d: outputs(model, x0, u0, d)
-    return LinearModel(
+    lin = LinearModel(
         _jacobian(fx, x0, STATE_STEPS), _jacobian(fu, u0, u_steps), _jacobian(fd, d0, d_steps),
         _jacobian(gx, x0, STATE_STEPS), _jacobian(gu, u0, u_steps), _jacobian(gd, d0, d_steps),
         op, outputs(model, x0, u0, d0), mass_diagonal(model, op),
+    )
+    return _without_locked_states(lin) if model.locked_platform else lin
+
+
+LOCKED_STATES = ("surge", "heave", "pitch", "surge_rate", "heave_rate", "pitch_rate")
+
+
+def _without_locked_states(lin: LinearModel) -> LinearModel:
+    """Drop the held platform states of a locked (onshore) model: they have no dynamics and
+    would appear as zero eigenvalues."""
+    keep = [i for i, n in enumerate(lin.state_names) if n not in LOCKED_STATES]
+    return replace(
+        lin, a=lin.a[np.ix_(keep, keep)], b=lin.b[keep], bd=lin.bd[keep], c=lin.c[:, keep],
+        state_names=tuple(lin.state_names[i] for i in keep),
+        mass_diagonal=None,
     )
 
 

@@ -179,8 +179,9 @@ def wave_particle_velocity(nodes: DragNodes, omega: np.ndarray, water_depth: flo
         horizontal = np.exp(k * z)
         vertical = horizontal
     else:
-        kh = k * water_depth
-        horizontal = np.cosh(k * (z + water_depth)) / np.sinh(kh)
-        vertical = np.sinh(k * (z + water_depth)) / np.sinh(kh)
+        # cosh(k(z+h))/sinh(kh) and sinh(k(z+h))/sinh(kh) in a form that cannot overflow.
+        decay = np.exp(-2 * k * water_depth)
+        horizontal = (np.exp(k * z) + np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
+        vertical = (np.exp(k * z) - np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
     w = omega[:, None]
     return np.where(nodes.direction[None, :] == 0, w * horizontal * phase, 1j * w * vertical * phase)

@@ -33,16 +33,17 @@ PLATFORM_VELOCITY_STATES = ("surge_rate", "heave_rate", "pitch_rate")
 FORCE_INPUTS = slice(1, 4)  # disturbance columns of F_1, F_3, F_5
 
 
-def response_frequency_grid(f_min: float = 0.002, f_max: float = 0.6, n: int = 300, rotor_speed: float | None = None) -> np.ndarray:
-    """Frequency grid [Hz]: ``n`` log-spaced points from f_min to f_max plus 81 points within
-    +-10 % of 1P and of 3P of ``rotor_speed`` [rad/s] (default rated 9.6 rpm), so the
-    rotational-sampling peaks are resolved. With n = 300 (462 points) the optimum's tower-base
-    DEL at 13.9 m/s differs by 0.02 % from a 900-point grid (1062 points)."""
-    omega_r = 9.6 * math.pi / 30 if rotor_speed is None else rotor_speed
-    f1p = omega_r / (2 * math.pi)
-    base = np.geomspace(f_min, f_max, n)
-    peaks = [np.linspace(k * f1p * 0.9, k * f1p * 1.1, 81) for k in (1, 3) if k * f1p * 1.1 < f_max]
-    return np.unique(np.concatenate([base, *peaks]))
+def response_frequency_grid(f_min: float = 0.002, f_split: float = 0.08, f_max: float = 1.2, n_low: int = 120, spacing: float = 0.002) -> np.ndarray:
+    """Frequency grid [Hz] shared by every load case: ``n_low`` log-spaced points from f_min to
+    f_split (slow drift, surge and pitch resonances), then a uniform ``spacing`` up to f_max.
+
+    The uniform part resolves 1P, 3P and 6P at any rotor speed of the DTU 10 MW (3P = 0.30 Hz at
+    6 rpm: spacing <= 1 % of 3P, see :func:`check_response_grid`) and reaches 1.2 Hz to cover the
+    floating tower's fore-aft mode (~0.65 Hz coupled) and 6P at rated speed (0.96 Hz), which the
+    tower-base DEL feels. One grid for all cases keeps the spectra of a study on one dimension."""
+    low = np.geomspace(f_min, f_split, n_low, endpoint=False)
+    high = np.arange(f_split, f_max + 0.5 * spacing, spacing)
+    return np.concatenate([low, high])
 
 
 def check_response_grid(frequency: np.ndarray, rotor_speed: float) -> None:
@@ -83,7 +84,10 @@ class SeaAndWind:
 
 
 def with_linear_damping(lin: LinearModel, damping: np.ndarray) -> LinearModel:
-    """The linear model with an added 3x3 linear damping on (surge, heave, pitch) velocities."""
+    """The linear model with an added 3x3 linear damping on (surge, heave, pitch) velocities
+    (unchanged for zero damping, e.g. the onshore turbine without platform states)."""
+    if not np.any(damping):
+        return lin
     idx = [lin.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
     a = lin.a.copy()
     c = lin.c.copy()

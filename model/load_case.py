@@ -22,7 +22,7 @@ from .coupled import LinearModel
 from .drag import DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
 from .frequency_domain import (
-    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, Response, response_frequency_grid,
+    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, Response, check_response_grid, response_frequency_grid,
     solve_drag_fixed_point, spectral_response, with_linear_damping,
 )
 from .system import DesignModel, HydroCoefficients, linear_model
@@ -59,6 +59,8 @@ def sea_and_wind(
     f = np.asarray(frequency, float)
     omega = 2 * math.pi * f
     n_nodes = 0 if nodes is None else nodes.count
+    # Rotational sampling at the operating rotor speed (the paper samples at the nominal speed
+    # of the operating point, so 3P sits where the rotor puts it).
     wind = environment.rotor_effective_wind_spectrum(f, case.wind_speed, rotor_speed=rotor_speed)
     if not waves or hydro is None:
         zeros = np.zeros(f.size)
@@ -98,6 +100,8 @@ class CaseResult:
     drag_residual: float
     converged: bool
     message: str = ""
+    drag_coefficients: np.ndarray | None = None  # C_D per drag node at the fixed point
+    platform_damping: np.ndarray | None = None  # 3x3 Borgman drag damping at the fixed point
 
 
 @dataclass(frozen=True)
@@ -129,7 +133,7 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True) 
     elif not sol.converged:
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
-                      sol.iterations, sol.residual, converged, message)
+                      sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping)
 
 
 def solve_wind_speed(
@@ -142,12 +146,13 @@ def solve_wind_speed(
     if len(speeds) != 1:
         raise ValueError(f"solve_wind_speed needs cases of one wind speed, got {sorted(speeds)}")
     v = speeds.pop()
-    f = response_frequency_grid() if frequency is None else np.asarray(frequency, float)
     lin, op = linear_model(dm, v)
+    f = response_frequency_grid() if frequency is None else np.asarray(frequency, float)
+    check_response_grid(f, op.rotor_speed)
     rated = rotor_module.rated_wind_speed()
     region = _region(op, rated)
     inertia = dm.turbine.drivetrain_inertia
-    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore) for c in cases]
+    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore, rotor_speed=op.rotor_speed) for c in cases]
     weights = np.array([c.probability for c in cases], float)
     weights = weights / weights.sum() if weights.sum() > 0 else np.full(len(cases), 1 / len(cases))
 

@@ -1,0 +1,186 @@
+"""Nonlinear time-domain simulation of one load case (paper Section 5.2: the nonlinear SLOW model).
+
+The nonlinear equations of :mod:`model.structure` (large-angle kinematics, quadratic Morison drag
+on the relative velocity at every node, catenary mooring, aerodynamic surfaces) are driven by
+
+- a rotor-effective wind series with the spectrum of :func:`model.environment.rotor_effective_wind_spectrum`
+  (rotational sampling included), synthesised by random phases (:func:`model.fatigue.synthesize_gaussian`);
+- an irregular sea with the JONSWAP spectrum: random-phase components give the first-order wave
+  forces through the panel-code excitation X(omega) and the water velocity at every drag node
+  (Airy kinematics at the mean node position); the slow-drift surge force follows Newman's
+  time-domain form F(t) = 2 (sum_k a_k s_k sqrt|D_k| cos(omega_k t + phi_k))^2 sign.., which
+  reproduces the mean drift 2 int S D domega and the difference-frequency spectrum;
+
+with the same controller as the frequency domain plus its nonlinear switching: generator
+torque k Omega^2 below rated and rated torque above, the PI blade-pitch loop with the gains of
+the case, blade pitch limited to [theta_fine, 90 deg] (with anti-windup on the integrator) and
+the actuator's rate limit. Integration: classical fixed-step Runge-Kutta 4.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import environment, fatigue
+from .control import ControllerGains
+from .coupled import OUTPUT_NAMES, outputs
+from .drag import wave_particle_velocity
+from .environment import LoadCase
+from .load_case import interpolate_complex
+from .rotor import OperatingPoint
+from .structure import state_derivative
+from .system import DesignModel
+
+
+@dataclass(frozen=True)
+class TimeSeries:
+    """Simulated outputs after the transient: time [s] and (n_t, n_outputs) values."""
+
+    time: np.ndarray
+    values: np.ndarray
+    output_names: tuple[str, ...] = OUTPUT_NAMES
+
+    def std(self) -> np.ndarray:
+        return self.values.std(axis=0)
+
+    def mean(self) -> np.ndarray:
+        return self.values.mean(axis=0)
+
+    def series(self, name: str) -> np.ndarray:
+        return self.values[:, self.output_names.index(name)]
+
+
+@dataclass(frozen=True)
+class WaveComponents:
+    omega: np.ndarray
+    amplitude: np.ndarray
+    phase: np.ndarray
+
+
+def wave_components(case: LoadCase, n: int, seed: int, omega_max: float = 2.5) -> WaveComponents:
+    """Random-phase components of the sea state on an equally spaced grid (deterministic per seed)."""
+    omega = np.linspace(0.05, omega_max, n)
+    d_omega = omega[1] - omega[0]
+    s = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period)
+    rng = np.random.default_rng(seed)
+    return WaveComponents(omega, np.sqrt(2 * s * d_omega), rng.uniform(0, 2 * np.pi, n))
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Nonlinear controller of the time domain (module docstring)."""
+
+    gains: ControllerGains
+    rated_speed: float
+    rated_torque: float
+    torque_constant: float  # k of M_g = k Omega^2 below rated [N m s^2]
+    fine_pitch: float  # [rad]
+    pitch_rate_limit: float  # [rad/s]
+
+    def torque(self, rotor_speed: float) -> float:
+        return min(self.torque_constant * rotor_speed**2, self.rated_torque) if rotor_speed < self.rated_speed else self.rated_torque
+
+
+def simulate(
+    dm: DesignModel, case: LoadCase, op: OperatingPoint, gains: ControllerGains, *, duration: float = 3600.0,
+    transient: float = 300.0, time_step: float = 0.05, seed: int = 1, n_wave_components: int = 400,
+    waves: bool = True, output_step: float = 0.25, initial_state: np.ndarray | None = None,
+    rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
+    drag_coefficients: np.ndarray | None = None,
+) -> TimeSeries:
+    """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
+    sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
+    e.g. the frequency-domain fixed point's KC-dependent values) replace the nodes' defaults."""
+    total = transient + duration
+    n_steps = int(round(total / time_step))
+    # Wind: rotor-effective with rotational sampling, periodic over the total length.
+    f_wind = np.linspace(0.0, 0.5 / time_step * 0.98, 4000)
+    s_wind = environment.rotor_effective_wind_spectrum(f_wind, case.wind_speed, rotor_speed=op.rotor_speed)
+    _, wind = fatigue.synthesize_gaussian(f_wind, s_wind, n_steps * time_step, time_step, seed=seed, allow_truncation=True)
+    wind = case.wind_speed + np.concatenate([wind, wind[:1]])
+    use_waves = waves and dm.hydro is not None and not dm.onshore
+    if use_waves:
+        comp = wave_components(case, n_wave_components, seed + 1000)
+        force = interpolate_complex(comp.omega, dm.hydro.omega, dm.hydro.excitation)  # (n_c, 3)
+        velocity = wave_particle_velocity(dm.nodes, comp.omega, dm.hydro.water_depth)  # (n_c, n_nodes)
+        drift = np.interp(comp.omega, dm.hydro.omega, dm.hydro.mean_drift)
+        drift_root = np.sign(drift) * np.sqrt(np.abs(drift))
+    ctrl = Controller(gains, rated_speed, rated_torque, op.generator_torque / op.rotor_speed**2, fine_pitch, pitch_rate_limit)
+    model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
+
+    def environment_at(t: float):
+        if not use_waves:
+            return np.zeros(3), None
+        phasor = comp.amplitude * np.exp(1j * (comp.omega * t + comp.phase))
+        f_wave = (phasor @ force).real
+        u_nodes = (phasor @ velocity).real
+        slow = 2.0 * float(np.sum(comp.amplitude * drift_root * np.cos(comp.omega * t + comp.phase))) ** 2
+        f_wave[0] += slow
+        return f_wave, u_nodes
+
+    # Augmented state: structural state (11) + speed-error integral.
+    x = np.concatenate([initial_state if initial_state is not None else _start_state(dm, op), [0.0]])
+    integral_min = (fine_pitch - op.pitch) / gains.ki if gains.region == "above" and gains.ki > 0 else -np.inf
+
+    def rhs(t, xa, v):
+        xs = xa[:-1]
+        speed_error = xs[8] - op.rotor_speed
+        if gains.region == "above":
+            demand = op.pitch + gains.kp * speed_error + gains.ki * xa[-1]
+            demand = min(max(demand, fine_pitch), math.radians(90.0))
+            torque = ctrl.rated_torque if xs[8] >= 0.98 * rated_speed or xs[9] > fine_pitch + 1e-3 else ctrl.torque(xs[8])
+        else:
+            demand = op.pitch
+            torque = ctrl.torque(xs[8])
+        f_wave, u_nodes = environment_at(t)
+        dx = state_derivative(model, xs, [torque, demand], [v, *f_wave], u_nodes)
+        dx[10] = np.clip(dx[10], -1e3, 1e3)
+        rate = xs[10]
+        if abs(rate) > pitch_rate_limit:  # actuator rate limit: no further acceleration outwards
+            dx[10] = min(dx[10], 0.0) if rate > 0 else max(dx[10], 0.0)
+        d_int = speed_error
+        if xa[-1] <= integral_min and speed_error < 0:  # anti-windup at fine pitch
+            d_int = 0.0
+        return np.concatenate([dx, [d_int]]), torque, demand
+
+    every = max(1, int(round(output_step / time_step)))
+    first = int(round(transient / time_step))
+    times, values = [], []
+    for k in range(n_steps):
+        t = k * time_step
+        v0, v1 = wind[k], wind[k + 1]
+        vm = 0.5 * (v0 + v1)
+        k1, torque, demand = rhs(t, x, v0)
+        if k >= first and (k - first) % every == 0:
+            times.append(t - transient)
+            f_wave, u_nodes = environment_at(t)
+            values.append(outputs(model, x[:-1], [torque, demand], [v0, *f_wave], u_nodes))
+        k2, _, _ = rhs(t + time_step / 2, x + time_step / 2 * k1, vm)
+        k3, _, _ = rhs(t + time_step / 2, x + time_step / 2 * k2, vm)
+        k4, _, _ = rhs(t + time_step, x + time_step * k3, v1)
+        x = x + time_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not np.all(np.isfinite(x)):
+            raise RuntimeError(f"time-domain simulation diverged at t = {t:.1f} s")
+    return TimeSeries(np.array(times), np.array(values))
+
+
+def _with_drag(dm: DesignModel, drag_coefficients=None):
+    from dataclasses import replace
+
+    nodes = dm.nodes if drag_coefficients is None else dm.nodes.with_drag_coefficients(drag_coefficients)
+    return replace(dm.turbine, drag_nodes=nodes)
+
+
+def _start_state(dm: DesignModel, op: OperatingPoint) -> np.ndarray:
+    from .coupled import static_equilibrium
+
+    return static_equilibrium(dm.turbine, op.wind_speed, op.rotor_speed, op.pitch, op.generator_torque).state
+
+
+def rainflow_del(series: TimeSeries, name: str = "tower_base_moment", wohler_exponent: float = 4.0, time_step: float | None = None) -> float:
+    """1 Hz-equivalent rainflow DEL of an output series."""
+    dt = float(series.time[1] - series.time[0]) if time_step is None else time_step
+    return float(fatigue.rainflow_del(series.series(name), dt, wohler_exponent))

@@ -1,0 +1,101 @@
+"""``python -m pipeline case``: one load case of one design (frequency domain, optional time domain)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from model import rotor
+from model.coupled import OUTPUT_UNITS
+from model.environment import LoadCase, paper_load_cases
+from model.load_case import solve_wind_speed
+
+from ..output import print_json
+from .linearize import model_for
+
+
+def register(sub) -> None:
+    p = sub.add_parser("case", help="one load case: spectra, STDs, means, tower-base DEL")
+    p.add_argument("--spacing", type=float, default=24.0, help="column spacing d [m]")
+    p.add_argument("--heave-plate-height", type=float, default=4.5, help="heave-plate height h_hp [m]")
+    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
+    p.add_argument("--tp", type=float, help="peak period [s] (default: Tp2 of the paper's Table 6 row)")
+    p.add_argument("--hs", type=float, help="significant wave height [m] (default: the paper's Table 6 row)")
+    p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW under the same wind")
+    p.add_argument("--time-domain", action="store_true", help="also run the nonlinear time-domain model")
+    p.add_argument("--duration", type=float, default=3600.0, help="time-domain duration after the transient [s]")
+    p.add_argument("--seed", type=int, default=1, help="random seed of the time-domain wind and waves")
+    p.add_argument("--spectra", metavar="FILE", help="write the output spectra as netCDF")
+    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def load_case_for(args) -> LoadCase:
+    table = [c for c in paper_load_cases() if abs(c.wind_speed - args.wind_speed) < 1e-9]
+    hs = args.hs if args.hs is not None else (table[0].significant_wave_height if table else None)
+    tp = args.tp if args.tp is not None else (table[1].peak_period if table else None)
+    if hs is None or tp is None:
+        from ..cli import UserError
+
+        speeds = ", ".join(f"{c.wind_speed:g}" for c in paper_load_cases()[::3])
+        raise UserError(f"wind_speed = {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
+    return LoadCase(args.wind_speed, hs, tp, 1.0)
+
+
+def run(args) -> int:
+    case = load_case_for(args)
+    dm = model_for(args)
+    result = solve_wind_speed(dm, [case])
+    res = result.cases[0]
+    names = res.output_names
+    out = {
+        "spacing": None if args.onshore else args.spacing,
+        "heave_plate_height": None if args.onshore else args.heave_plate_height,
+        "wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
+        "peak_period": case.peak_period,
+        "std": dict(zip(names, res.std.tolist())),
+        "mean": dict(zip(names, res.mean.tolist())),
+        "units": OUTPUT_UNITS,
+        "del_tower_base": res.del_tower_base,
+        "iterations": {"drag": res.drag_iterations, "drag_controller": result.outer_iterations},
+        "drag_residual": res.drag_residual,
+        "converged": res.converged,
+        "message": res.message,
+        "controller": {"region": res.gains.region, "kp": res.gains.kp, "ki": res.gains.ki},
+    }
+    if args.time_domain:
+        from model import time_domain
+        from model.turbine import DTU10MW
+
+        t = DTU10MW()
+        op = rotor.steady_operation(case.wind_speed)
+        ts = time_domain.simulate(
+            dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
+            rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
+        )
+        out["time_domain"] = {
+            "duration": args.duration, "seed": args.seed,
+            "std": dict(zip(names, ts.std().tolist())), "mean": dict(zip(names, ts.mean().tolist())),
+            "del_tower_base_rainflow": time_domain.rainflow_del(ts),
+        }
+    if args.spectra:
+        ds = xr.Dataset(
+            {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"PSD of {n}"}) for i, n in enumerate(names)},
+            coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
+            attrs={"wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
+                   "peak_period": case.peak_period, "onshore": int(args.onshore)},
+        )
+        ds.to_netcdf(args.spectra)
+    if args.json:
+        print_json(out)
+    else:
+        print(f"wind {case.wind_speed:g} m/s, Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s; "
+              f"converged={res.converged} ({res.drag_iterations} drag iterations)")
+        for n in names:
+            i = names.index(n)
+            print(f"  {n:24s} mean {res.mean[i]: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")
+        print(f"  tower-base DEL (m=4, 1 Hz eq.) {res.del_tower_base:.4g} N m")
+    return 0 if res.converged else 1

@@ -1,0 +1,136 @@
+"""Load-case response in the frequency domain: vectorised solve, drag linearisation, Table 6
+cases on the optimum and the deep-draft design, onshore reference, bad input."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from hydro_fixtures import coarse_design_model
+from model.control import closed_loop
+from model.coupled import linearize, static_equilibrium, with_viscous_damping
+from model.environment import LoadCase, paper_load_cases
+from model.frequency_domain import (
+    _batched_response, _Resolvent, check_response_grid, response_frequency_grid, with_linear_damping,
+)
+from model.load_case import solve_wind_speed
+from model import rotor
+from model.system import linear_model, onshore_design_model
+from model.validation import InputError
+
+CASES = paper_load_cases()
+WIND_SPEEDS = sorted({c.wind_speed for c in CASES})
+
+
+@pytest.fixture(scope="module")
+def optimum():
+    return coarse_design_model(24.0, 4.5)
+
+
+@pytest.fixture(scope="module")
+def deep():
+    return coarse_design_model(15.0, 4.5)
+
+
+def _cases(v):
+    return [c for c in CASES if c.wind_speed == v]
+
+
+@pytest.fixture(scope="module")
+def solved(optimum, deep):
+    """solve_wind_speed for every wind speed of Table 6 on both designs and onshore, once."""
+    onshore = onshore_design_model()
+    return {
+        name: {v: solve_wind_speed(dm, _cases(v)) for v in WIND_SPEEDS}
+        for name, dm in (("optimum", optimum), ("deep", deep), ("onshore", onshore))
+    }
+
+
+def test_linear_drag_update_equals_relinearisation(optimum):
+    """Adding drag damping through the force columns equals linearising a model that carries
+    the same damping in its equations (independent path through structure.py)."""
+    damping = np.array([[2e5, 0, 1e6], [0, 3e6, 0], [1e6, 0, 4e9]])
+    lin, op = linear_model(optimum, 13.9)
+    fast = with_linear_damping(lin, damping)
+    model = with_viscous_damping(optimum.turbine, damping)
+    slow = linearize(model, static_equilibrium(model, 13.9, op.rotor_speed, op.pitch, op.generator_torque))
+    assert np.allclose(fast.a, slow.a, rtol=1e-5, atol=1e-8 * np.abs(slow.a).max())
+    assert np.allclose(fast.c, slow.c, rtol=1e-5, atol=1e-6 * np.abs(slow.c).max())
+
+
+def test_modal_resolvent_equals_batched_solve(optimum):
+    lin, op = linear_model(optimum, 17.9)
+    a, b = lin.a, lin.bd
+    omega = 2 * np.pi * response_frequency_grid()
+    u = np.random.default_rng(0).normal(size=(omega.size, b.shape[1])) + 0j
+    fast = _Resolvent(a, b, omega).apply(u)
+    loop = np.array([np.linalg.solve(1j * w * np.eye(a.shape[0]) - a, b @ uk) for w, uk in zip(omega, u)])
+    assert np.allclose(fast, loop, rtol=1e-8, atol=1e-12 * np.abs(loop).max())
+    assert np.allclose(_batched_response(a, b, omega[:5]) @ np.ones(b.shape[1]), _Resolvent(a, b, omega[:5]).apply(np.ones(b.shape[1])))
+
+
+@pytest.mark.parametrize("which", ["optimum", "deep"])
+def test_every_table6_case_converges_with_physical_spectra(which, request, solved):
+    dm = request.getfixturevalue(which)
+    for v in WIND_SPEEDS:
+        result = solved[which][v]
+        low = 0.03 if which == "optimum" else 0.02
+        lin, _ = linear_model(dm, v)
+        modes = closed_loop(with_linear_damping(lin, result.cases[1].platform_damping), result.gains).modes()
+        pitch = [m for m in modes if m.name == "pitch"]
+        # Finding (docs/response.md): the deep-draft hull's pitch inertia (6.3e10 kg m^2 about its
+        # CoG, 6.8e10 added) puts its pitch mode at 0.023-0.029 Hz, below the paper's ~0.04 Hz.
+        assert pitch and low < pitch[0].frequency_hz < 0.05, (v, modes)
+        assert result.converged, v
+        for res in result.cases:
+            assert res.converged, (v, res.case.peak_period, res.message)
+            assert np.all(np.isfinite(res.std)) and res.del_tower_base > 0
+            names = res.output_names
+            f, pitch_psd = res.frequency, res.psd[:, names.index("pitch")]
+            # Platform-pitch resonance near 0.04 Hz: a spectral peak above rated; below rated the
+            # aerodynamic damping flattens it (docs/response.md), so there the closed-loop pitch
+            # mode is checked instead.
+            if result.gains.region == "above":
+                band = (f > 0.02) & (f < 0.07)
+                f_pitch_peak = f[band][np.argmax(pitch_psd[band])]
+                assert low - 0.005 < f_pitch_peak < 0.06, (v, f_pitch_peak)
+            # First-order wave response around the case's peak frequency.
+            fp = 1.0 / res.case.peak_period
+            wave_band = (f > 0.6 * fp) & (f < 1.6 * fp)
+            f_wave_peak = f[wave_band][np.argmax(pitch_psd[wave_band])]
+            assert abs(f_wave_peak - fp) < 0.35 * fp, (v, res.case.peak_period, f_wave_peak)
+
+
+def test_onshore_del_below_every_floating_del(solved):
+    for v in WIND_SPEEDS:
+        land = solved["onshore"][v].cases
+        for name in ("optimum", "deep"):
+            sea = solved[name][v].cases
+            for a, b in zip(land, sea):
+                assert a.del_tower_base < b.del_tower_base, (v, a.del_tower_base, b.del_tower_base)
+
+
+def test_gains_differ_between_deep_and_shallow(solved):
+    """The paper's point that each design needs its own controller: the tuned bandwidth and
+    gains differ between the deep- and shallow-draft hulls at every above-rated wind speed."""
+    for v in WIND_SPEEDS:
+        g_opt, g_deep = solved["optimum"][v].gains, solved["deep"][v].gains
+        assert g_opt.region == g_deep.region
+        if g_opt.region == "above":
+            assert abs(g_opt.ki - g_deep.ki) > 0.05 * abs(g_opt.ki), v
+            assert g_opt.bandwidth != g_deep.bandwidth
+
+
+def test_bad_sea_state_and_coarse_grid_are_errors(optimum):
+    with pytest.raises(InputError, match="significant_wave_height"):
+        LoadCase(13.9, -1.0, 9.5, 1.0)
+    with pytest.raises(InputError, match="peak_period"):
+        LoadCase(13.9, 3.0, -2.0, 1.0)
+    coarse = np.geomspace(0.002, 1.2, 60)
+    with pytest.raises(InputError, match="frequency"):
+        check_response_grid(coarse, 9.6 * math.pi / 30)
+    with pytest.raises(InputError, match="frequency"):
+        solve_wind_speed(optimum, _cases(13.9), frequency=coarse)

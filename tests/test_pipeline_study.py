@@ -1,0 +1,110 @@
+"""Study definitions (TOML): the shipped workflows and the validation of every field."""
+
+import copy
+import dataclasses
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from model.environment import paper_load_cases
+from model.hull import PlatformDesign, paper_grid
+from pipeline.cube import HULL_UNITS
+from pipeline.study import StudyError, load_study, study_from_dict
+
+ROOT = Path(__file__).resolve().parents[1]
+CI = ROOT / "workflows" / "ci.toml"
+PAPER = ROOT / "workflows" / "paper.toml"
+
+
+def raw(path=CI):
+    return tomllib.loads(path.read_text())
+
+
+def test_paper_study_is_the_paper_grid_and_table_6():
+    s = load_study(PAPER)
+    assert s.designs == paper_grid()
+    cases = paper_load_cases()
+    assert [c.wind_speed for c in cases] == [v for v in s.wind_speed for _ in range(3)]
+    assert [c.peak_period for c in cases] == [t for row in s.peak_period for t in row]
+    assert [c.significant_wave_height for c in cases] == [h for h in s.significant_wave_height for _ in range(3)]
+    np.testing.assert_allclose(s.case_probability().ravel(), [c.probability for c in cases], rtol=1e-14)
+    assert len(s.designs) * s.case_probability().size == 30 * 21
+
+
+def test_ci_study_is_small_and_probabilities_sum_to_one():
+    s = load_study(CI)
+    assert len(s.designs) * s.case_probability().size <= 12
+    assert abs(s.case_probability().sum() - 1) < 1e-12
+
+
+def test_digest_ignores_name_but_not_numbers():
+    r = raw()
+    base = study_from_dict(r).digest()
+    r2 = copy.deepcopy(r)
+    r2["study"]["name"] = "renamed"
+    assert study_from_dict(r2).digest() == base
+    r2["iteration"]["max_outer"] = 11
+    assert study_from_dict(r2).digest() != base
+
+
+def test_every_hull_field_has_a_unit():
+    assert {f.name for f in dataclasses.fields(PlatformDesign)} <= set(HULL_UNITS)
+
+
+BAD = [
+    (lambda r: r["study"].__setitem__("colour", "red"), "study.colour"),
+    (lambda r: r.__setitem__("extra", {}), "extra"),
+    (lambda r: r["load_cases"]["sea_state_probability"][0].__setitem__(0, -0.1), "load_cases.sea_state_probability[0][0]"),
+    (lambda r: r["load_cases"]["sea_state_probability"][1].__setitem__(2, 0.5), "load_cases.sea_state_probability[1]"),
+    (lambda r: r["load_cases"].__setitem__("wind_probability", [0.5, 0.4]), "load_cases.wind_probability"),
+    (lambda r: r["design_grid"].__setitem__("spacing", []), "design_grid.spacing"),
+    (lambda r: r["design_grid"].__setitem__("heave_plate_height", [50.0]), "design_grid.heave_plate_height[0]"),
+    (lambda r: r["load_cases"].__setitem__("significant_wave_height", [1.7]), "load_cases.significant_wave_height"),
+    (lambda r: r["load_cases"]["peak_period"].__setitem__(1, [7.0, 9.5]), "load_cases.peak_period[1]"),
+    (lambda r: r["load_cases"]["peak_period"][0].__setitem__(0, 1.0), "load_cases.peak_period[0][0]"),  # breaking
+    (lambda r: r["load_cases"].__setitem__("turbulence_class", "A"), "load_cases.turbulence_class"),
+    (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 5.0), "hydrodynamics.mesh_size"),
+    (lambda r: r["iteration"].__setitem__("max_outer", 2.5), "iteration.max_outer"),
+    (lambda r: r["iteration"].pop("gain_tolerance"), "iteration.gain_tolerance"),
+    (lambda r: r["spectral"].__setitem__("bogus", 1), "spectral.bogus"),
+]
+
+
+@pytest.mark.parametrize("mutate,field", BAD, ids=[f for _, f in BAD])
+def test_bad_field_is_named(mutate, field):
+    r = raw()
+    mutate(r)
+    with pytest.raises(StudyError) as err:
+        study_from_dict(r, "x.toml")
+    assert err.value.field == field
+    assert field in str(err.value)
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "study.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("edit,field", [
+    (("sea_state_probability = [\n    [0.3333333333333333,", "sea_state_probability = [\n    [-0.3333333333333333,"),
+     "sea_state_probability[0][0]"),
+    (("spacing = [18.0, 24.0]", "spacing = []"), "design_grid.spacing"),
+    (("[spectral]", "[spectral]\nresolution = 3"), "spectral.resolution"),
+    (("[0.3333333333333333, 0.3333333333333333, 0.3333333333333333],\n]",
+      "[0.3333333333333333, 0.3333333333333333, 0.5],\n]"), "sea_state_probability[1]"),
+])
+def test_cli_rejects_bad_study_and_touches_no_store(tmp_path, edit, field):
+    text = CI.read_text()
+    assert edit[0] in text
+    study = _write(tmp_path, text.replace(edit[0], edit[1], 1))
+    store = tmp_path / "out.zarr"
+    p = subprocess.run([sys.executable, "-m", "pipeline", "submit", str(study), "--store", str(store), "--workers", "1"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert field in p.stderr and "Traceback" not in p.stderr
+    assert not store.exists() and not any(tmp_path.glob(".out.zarr*"))
