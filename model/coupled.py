@@ -233,10 +233,12 @@ def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
     """Eigenfrequencies (undamped, |lambda|/2 pi) and damping ratios (-Re lambda/|lambda|) of
     x' = A x; a complex pair counts once.
 
-    Naming: with ``mass_diagonal`` (diag of the 4x4 mass matrix of surge, heave, pitch, tower) a
-    mode is named by the DoF with the largest kinetic energy |v_i|^2 M_ii, unless the rotor-speed
-    or actuator states dominate by their typical amplitudes (MODE_SCALES); without it, by the
-    largest component relative to MODE_SCALES. Repeated names get a suffix."""
+    Naming: with ``mass_diagonal`` ([M11, M22, M33, M44, J]: the mass matrix diagonal of surge,
+    heave, pitch, tower and the drivetrain inertia) a mode is named by the largest kinetic energy
+    |lambda v_i|^2 M_ii of the four positions and J |v_Omega|^2 of the rotor, unless its blade-pitch
+    or controller component dominates by typical amplitudes (MODE_SCALES: actuator/controller
+    modes); without it, by the largest component relative to MODE_SCALES. Repeated names get a
+    suffix."""
     eigvals, eigvecs = np.linalg.eig(a)
     index = {name: state_names.index(name) for name in MODE_SCALES if name in state_names}
     positions = ("surge", "heave", "pitch", "tower")
@@ -246,9 +248,11 @@ def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
             continue
         score = {name: abs(vec[i]) / MODE_SCALES[name] for name, i in index.items()}
         name = max(score, key=score.get)
-        if mass_diagonal is not None and name in positions:
-            energy = np.abs(vec[:N_Q]) ** 2 * np.asarray(mass_diagonal)
-            name = positions[int(np.argmax(energy))]
+        if mass_diagonal is not None and name not in ("blade_pitch", "speed_error_integral"):
+            energy = {p: abs(lam * vec[index[p]]) ** 2 * mass_diagonal[k] for k, p in enumerate(positions) if p in index}
+            if "rotor_speed" in index:
+                energy["rotor_speed"] = abs(vec[index["rotor_speed"]]) ** 2 * mass_diagonal[4]
+            name = max(energy, key=energy.get)
         name = MODE_LABELS.get(name, name)
         count = used.get(name, 0)
         used[name] = count + 1
@@ -259,9 +263,10 @@ def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
 
 
 def mass_diagonal(model: FloatingTurbine, op: OperatingState) -> np.ndarray:
-    """Diagonal of the 4x4 mass matrix (incl. added mass) at the operating state."""
+    """[M11, M22, M33, M44, J]: diagonal of the 4x4 mass matrix (incl. added mass) at the
+    operating state and the drivetrain inertia (for naming modes by kinetic energy)."""
     mass, _ = mass_matrix_and_convective(model, op.state[:N_Q], np.zeros(N_Q))
-    return np.diag(mass).copy()
+    return np.append(np.diag(mass), model.drivetrain_inertia)
 
 
 def with_viscous_damping(model: FloatingTurbine, damping: np.ndarray) -> FloatingTurbine:

@@ -1,0 +1,36 @@
+"""Shared set-up of the benchmarks: a design model with a coarse (fast) panel solve.
+
+The case and linearisation timings do not depend on the panel resolution (the coefficients are
+interpolated onto the response grid), so a 4 m mesh with 16 frequencies is used here."""
+
+from __future__ import annotations
+
+import os
+import statistics
+import time
+
+# One BLAS thread: the small dense algebra of the low-order model is slower when threads
+# oversubscribe the 2 cores (measured ~6x); the pipeline's workers use the same setting.
+for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(var, "1")
+
+import numpy as np  # noqa: E402
+
+from model.hull import design_platform  # noqa: E402
+from model.hydrodynamics import solve_hydrodynamics  # noqa: E402
+from model.system import HydroCoefficients, design_model  # noqa: E402
+
+
+def coarse_model(spacing=24.0, heave_plate_height=4.5):
+    design = design_platform(spacing, heave_plate_height)
+    ds = solve_hydrodynamics(design, np.linspace(0.05, 2.5, 16), mesh_size=4.0)
+    return design_model(design, HydroCoefficients.from_dataset(ds))
+
+
+def median_time(fn, repeat=7):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)

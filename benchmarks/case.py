@@ -1,0 +1,63 @@
+"""Speed of one load case: `python benchmarks/case.py` prints one JSON line.
+
+case_median_s: one load case (drag fixed point included, controller gains and the linear model
+of the wind speed already built), median of repeated runs; loop_ratio: the same case with the
+spectra computed by a per-frequency Python loop of linear solves, divided by it (same run)."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from _common import coarse_model, median_time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from model import frequency_domain as fdm  # noqa: E402
+from model.control import tune_controller  # noqa: E402
+from model.drag import borgman_coefficients  # noqa: E402
+from model.environment import paper_load_cases  # noqa: E402
+from model.load_case import sea_and_wind  # noqa: E402
+from model.system import linear_model  # noqa: E402
+
+
+def main() -> None:
+    dm = coarse_model()
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    lin, op = linear_model(dm, 13.9)
+    f = fdm.response_frequency_grid()
+    env = sea_and_wind(case, dm.hydro, dm.nodes, f, rotor_speed=op.rotor_speed)
+    jac = dm.nodes.jacobian()
+    b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
+    gains = tune_controller(fdm.with_linear_damping(lin, jac.T @ (b[:, None] * jac)), op.dtorque_drotor_speed,
+                            op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    run = lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env)
+    sol = run()
+    vectorised = median_time(run)
+
+    original = fdm._Resolvent
+
+    class LoopResolvent(original):
+        """Per-frequency Python loop of dense solves (the baseline)."""
+
+        def __init__(self, a, b, omega):
+            self.a, self.b, self.omega, self.modal = a, b, omega, None
+            n = a.shape[0]
+            self.full = np.array([np.linalg.solve(1j * w * np.eye(n) - a, b) for w in omega])
+
+    fdm._Resolvent = LoopResolvent
+    try:
+        looped = median_time(run, repeat=3)
+    finally:
+        fdm._Resolvent = original
+    print(json.dumps({
+        "case_median_s": round(vectorised, 5), "loop_median_s": round(looped, 5),
+        "loop_ratio": round(looped / vectorised, 2), "drag_iterations": sol.iterations,
+        "frequencies": int(f.size), "converged": bool(sol.converged),
+    }))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,78 @@
+"""Controller: rigid-rotor pole placement, the coupled tuning and its failure mode, CLI."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hydro_fixtures import coarse_design_model
+from model.control import ControllerGains, TuningError, TuningMargins, closed_loop, pole_placement_gains, tune_controller
+from model.drag import borgman_coefficients
+from model.frequency_domain import with_linear_damping
+from model.system import linear_model
+
+
+def test_pole_placement_places_the_rigid_rotor_poles():
+    """J dW' = dQ/dW dW + dQ/dth dth with the PI law gives s^2 + 2 zeta w s + w^2."""
+    inertia, dq_dw, dq_dth = 1.6e8, -2.0e7, -8.0e7
+    kp, ki = pole_placement_gains(dq_dw, dq_dth, inertia, 0.3, 0.7)
+    poles = np.roots([inertia, -dq_dw - dq_dth * kp, -dq_dth * ki])
+    assert np.allclose(np.sort(np.abs(poles)), [0.3, 0.3], rtol=1e-9)
+    assert np.allclose(-poles.real / np.abs(poles), 0.7, rtol=1e-9)
+
+
+def test_positive_torque_sensitivity_is_rejected():
+    with pytest.raises(TuningError, match="dQ/dtheta"):
+        pole_placement_gains(-1e7, 1e6, 1.6e8, 0.2, 0.7)
+
+
+@pytest.fixture(scope="module")
+def optimum_linear():
+    dm = coarse_design_model(24.0, 4.5)
+    lin, op = linear_model(dm, 17.9)
+    jac = dm.nodes.jacobian()
+    b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
+    return with_linear_damping(lin, jac.T @ (b[:, None] * jac)), op, dm
+
+
+def test_tuned_loop_is_stable_and_meets_its_margins(optimum_linear):
+    lin, op, dm = optimum_linear
+    margins = TuningMargins()
+    gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", margins)
+    modes = closed_loop(lin, gains).modes()
+    assert all(m.damping_ratio > 0 for m in modes)
+    assert gains.sensitivity_peak <= margins.max_sensitivity
+    # The highest admissible bandwidth: one grid step faster violates a margin.
+    grid = list(margins.bandwidth_grid)
+    i = grid.index(gains.bandwidth)
+    if i > 0:
+        faster = TuningMargins(bandwidth_grid=(grid[i - 1],))
+        with pytest.raises(TuningError):
+            tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", faster)
+
+
+def test_unreachable_margins_raise_instead_of_returning_gains(optimum_linear):
+    lin, op, dm = optimum_linear
+    impossible = TuningMargins(max_sensitivity=1.0001, bandwidth_grid=(0.5, 0.3, 0.1))
+    with pytest.raises(TuningError, match="no controller bandwidth"):
+        tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", impossible)
+
+
+def test_linearize_cli_onshore_json():
+    out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "17.9", "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    assert data["controller_status"] == "tuned" and data["kp"] > 0 and data["ki"] > 0
+    assert 0.2 < data["frequencies_hz"]["tower"] < 0.3  # the onshore tower's 0.25 Hz, with the rotor
+
+
+def test_linearize_cli_bad_wind_speed():
+    out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "40", "--json"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and "wind_speed" in out.stderr and "Traceback" not in out.stderr
