@@ -1,0 +1,120 @@
+"""Design indicators of paper Section 6: harmonic centre-line response and the minimum required
+control action.
+
+Harmonic centre-line response (paper Eq. 3): for a sinusoidal disturbance i (wind or waves) the
+fore-aft amplitude along the centre line is
+
+    |Phi_i(z, omega)| = |G_{di,x_p}(omega) + G_{di,beta_p}(omega) z + G_{di,x_t}(omega) phi(z)|,
+
+with the closed-loop transfer functions of surge, pitch and the tower mode, and the tower mode
+shape phi(z) (zero below the tower base). The instantaneous centre of rotation is the elevation
+of minimum amplitude; surge and pitch are "in phase" when the angle of G_xp / G_beta is within
++-90 deg (the hull then rotates about a point below the origin) and in counter-phase otherwise.
+
+Minimum required control action (paper Eq. 4, Skogestad & Postlethwaite 2005): for the square
+open-loop plant G(j omega) from u = [M_g, theta] to y = [Omega, x_t] and the disturbance model
+G_d, the input that cancels a unit disturbance is u = -G^-1 G_d d; it is computed with the SVD of
+the scaled G (the pseudo-inverse, i.e. the most effective input direction) and U*_min is its
+2-norm. Scaling (Skogestad): each signal divided by its largest allowed deviation, so a scaled
+value above 1 exceeds its design limit (:class:`IndicatorScaling`, values documented there; the
+paper's scaling of its reference [Lemmer] is not published).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .control import ClosedLoop
+from .coupled import LinearModel
+from .frequency_domain import FORCE_INPUTS, _Resolvent
+
+STATE_SURGE, STATE_PITCH, STATE_TOWER = "surge", "pitch", "tower"
+
+
+@dataclass(frozen=True)
+class CentreLineResponse:
+    """Harmonic centre-line amplitudes for one disturbance.
+
+    omega [rad/s]; z: elevations [m]; amplitude: (n_omega, n_z) [m per unit disturbance];
+    centre_of_rotation_z: elevation of minimum amplitude per frequency [m]; surge_pitch_phase_deg:
+    angle of G_xp / G_beta [deg]; in_phase: |phase| < 90 deg."""
+
+    omega: np.ndarray
+    z: np.ndarray
+    amplitude: np.ndarray
+    centre_of_rotation_z: np.ndarray
+    surge_pitch_phase_deg: np.ndarray
+    in_phase: np.ndarray
+
+
+def mode_shape_along(z: np.ndarray, tower_base_z: float, node_z: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """Tower mode shape at elevations ``z`` [m] (zero below the base, linear interpolation)."""
+    return np.where(z < tower_base_z, 0.0, np.interp(z, np.concatenate([[tower_base_z], node_z]), np.concatenate([[0.0], phi])))
+
+
+def centre_line_response(
+    cl: ClosedLoop, disturbance: np.ndarray, omega: np.ndarray, z: np.ndarray, tower_shape: np.ndarray
+) -> CentreLineResponse:
+    """|Phi(z, omega)| for a disturbance vector per frequency (n_omega, n_d) on the closed loop.
+
+    ``tower_shape``: phi at the elevations ``z``."""
+    x = _Resolvent(cl.a, cl.bd, omega).apply(disturbance)
+    g_surge = x[:, cl.state_names.index(STATE_SURGE)]
+    g_pitch = x[:, cl.state_names.index(STATE_PITCH)]
+    g_tower = x[:, cl.state_names.index(STATE_TOWER)]
+    phi = g_surge[:, None] + g_pitch[:, None] * z[None, :] + g_tower[:, None] * tower_shape[None, :]
+    amplitude = np.abs(phi)
+    centre = z[np.argmin(amplitude, axis=1)]
+    phase = np.degrees(np.angle(g_surge / g_pitch))
+    return CentreLineResponse(omega, z, amplitude, centre, phase, np.abs(phase) < 90.0)
+
+
+def centre_of_rotation_of_pitch(surge: complex, pitch: complex) -> float:
+    """Elevation [m] where surge + pitch z vanishes for a rigid rotation (real ratio): -x/beta."""
+    return float(-(surge / pitch).real)
+
+
+@dataclass(frozen=True)
+class IndicatorScaling:
+    """Largest allowed deviations used to scale the square plant (estimates, documented):
+
+    generator torque 10 % of rated [N m]; blade pitch 5 deg [rad]; rotor speed 10 % of rated
+    [rad/s] (the overspeed margin of the DTU controller); tower-top deflection 0.5 m; unit
+    disturbances: wind 1 m/s, wave amplitude 1 m (as the paper's d = 1)."""
+
+    generator_torque: float = 0.1 * 10.0e6 / 0.94 / (9.6 * math.pi / 30)
+    blade_pitch: float = math.radians(5.0)
+    rotor_speed: float = 0.1 * 9.6 * math.pi / 30
+    tower_deflection: float = 0.5
+    wind: float = 1.0
+    wave: float = 1.0
+
+
+def square_plant(lin: LinearModel, omega: np.ndarray, wave_force: np.ndarray, scaling: IndicatorScaling = IndicatorScaling()):
+    """Scaled G (n_omega, 2, 2) from u = [M_g, theta_c] to y = [Omega, x_t] and the scaled
+    disturbance columns g_wind, g_wave (n_omega, 2) of the open-loop linear model."""
+    out = [lin.output_names.index("rotor_speed"), lin.output_names.index("tower_deflection")]
+    c = lin.c[out]
+    d_u, d_d = lin.d[out], lin.dd[out]
+    res_u = _Resolvent(lin.a, lin.b, omega)
+    g = np.stack([res_u.apply(np.eye(2)[k]) @ c.T + d_u[:, k] for k in range(2)], axis=-1)  # (n, 2 outputs, 2 inputs)
+    res_d = _Resolvent(lin.a, lin.bd, omega)
+    unit = np.eye(lin.bd.shape[1])
+    g_wind = res_d.apply(unit[0]) @ c.T + d_d[:, 0]
+    wave_in = np.zeros((omega.size, lin.bd.shape[1]), complex)
+    wave_in[:, FORCE_INPUTS] = wave_force
+    g_wave = res_d.apply(wave_in) @ c.T + wave_in @ d_d.T
+    dy = np.diag([1 / scaling.rotor_speed, 1 / scaling.tower_deflection])
+    du = np.diag([scaling.generator_torque, scaling.blade_pitch])
+    return dy @ g @ du, (g_wind @ dy.T) * scaling.wind, (g_wave @ dy.T) * scaling.wave
+
+
+def minimum_control_action(g: np.ndarray, g_d: np.ndarray) -> np.ndarray:
+    """U*_min = ||G^+ g_d||_2 per frequency with G^+ from the SVD (paper Eq. 4)."""
+    u, s, vh = np.linalg.svd(g)
+    inv = np.conj(np.swapaxes(vh, -1, -2)) @ (np.conj(np.swapaxes(u, -1, -2)) / s[..., :, None])
+    action = -inv @ g_d[..., None]
+    return np.linalg.norm(action[..., 0], axis=-1)
