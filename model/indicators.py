@@ -118,3 +118,65 @@ def minimum_control_action(g: np.ndarray, g_d: np.ndarray) -> np.ndarray:
     inv = np.conj(np.swapaxes(vh, -1, -2)) @ (np.conj(np.swapaxes(u, -1, -2)) / s[..., :, None])
     action = -inv @ g_d[..., None]
     return np.linalg.norm(action[..., 0], axis=-1)
+
+
+WAVE_PERIODS = np.linspace(5.0, 20.0, 16)  # [s] paper Fig. HarmonicResponse / Umin range
+WIND_FREQUENCIES = np.geomspace(0.005, 0.2, 40)  # [Hz]
+ELEVATIONS = np.linspace(-80.0, 190.0, 541)  # [m] keel of the deepest design to well above the hub
+
+
+@dataclass(frozen=True)
+class DesignIndicators:
+    """Indicators of one design at one wind speed (paper Section 6).
+
+    wave_periods [s], wind_frequencies [Hz], elevations [m] (NaN amplitude below the keel);
+    centre_of_rotation_z and surge_pitch_phase_deg per wave period; u_min_wave, u_min_wind;
+    wave_amplitude (n_periods, n_z) [m/m] and wind_amplitude (n_freq, n_z) [m/(m/s)]."""
+
+    wave_periods: np.ndarray
+    wind_frequencies: np.ndarray
+    elevations: np.ndarray
+    centre_of_rotation_z: np.ndarray
+    surge_pitch_phase_deg: np.ndarray
+    u_min_wave: np.ndarray
+    wind_centre_of_rotation_z: np.ndarray
+    u_min_wind: np.ndarray
+    wave_amplitude: np.ndarray
+    wind_amplitude: np.ndarray
+
+
+def design_indicators(
+    dm, lin: LinearModel, cl: ClosedLoop, *, wave_periods=WAVE_PERIODS, wind_frequencies=WIND_FREQUENCIES,
+    elevations=ELEVATIONS, scaling: IndicatorScaling = IndicatorScaling(),
+) -> DesignIndicators:
+    """Harmonic centre-line response (closed loop ``cl``) and minimum control action (open-loop
+    ``lin``, both with the design's drag linearisation) of design model ``dm``."""
+    from .load_case import interpolate_complex
+
+    t = dm.turbine
+    z = np.asarray(elevations, float)
+    wet = z >= -dm.design.draft
+    shape = mode_shape_along(z, t.tower_base_z, t.tower_node_z, t.tower_node_phi)
+    omega_wave = 2 * math.pi / np.asarray(wave_periods, float)
+    force = interpolate_complex(omega_wave, dm.hydro.omega, dm.hydro.excitation)
+    n_d = cl.bd.shape[1]
+    wave_in = np.zeros((omega_wave.size, n_d), complex)
+    wave_in[:, FORCE_INPUTS] = force
+    omega_wind = 2 * math.pi * np.asarray(wind_frequencies, float)
+    wind_in = np.zeros((omega_wind.size, n_d), complex)
+    wind_in[:, 0] = 1.0
+    waves = centre_line_response(cl, wave_in, omega_wave, z[wet], shape[wet])
+    wind = centre_line_response(cl, wind_in, omega_wind, z[wet], shape[wet])
+    g, _, g_wave = square_plant(lin, omega_wave, force, scaling)
+    gw, g_wind, _ = square_plant(lin, omega_wind, np.zeros((omega_wind.size, 3), complex), scaling)
+
+    def full(amplitude):
+        out = np.full((amplitude.shape[0], z.size), np.nan)
+        out[:, wet] = amplitude
+        return out
+
+    return DesignIndicators(
+        np.asarray(wave_periods, float), np.asarray(wind_frequencies, float), z,
+        waves.centre_of_rotation_z, waves.surge_pitch_phase_deg, minimum_control_action(g, g_wave),
+        wind.centre_of_rotation_z, minimum_control_action(gw, g_wind), full(waves.amplitude), full(wind.amplitude),
+    )

@@ -29,3 +29,31 @@ def test_centre_of_rotation_of_a_pure_pitch_rotation():
     assert resp.centre_of_rotation_z == pytest.approx([z0] * 3, abs=0.05)
     assert not resp.in_phase.any()
     assert np.allclose(np.abs(resp.surge_pitch_phase_deg), 180.0)
+
+
+def test_optimum_rotates_about_a_high_point_in_counter_phase():
+    """Paper Section 6.1 on the optimum vs the deep-draft hull at 13.9 m/s: counter-phase surge
+    and pitch with the centre of rotation high up (near/above the hub) for wind-sea periods, and
+    the smallest minimum control action for waves."""
+    from hydro_fixtures import coarse_design_model
+    from model.control import closed_loop
+    from model.environment import paper_load_cases
+    from model.frequency_domain import with_linear_damping
+    from model.indicators import design_indicators
+    from model.load_case import solve_wind_speed
+    from model.system import linear_model
+
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    out = {}
+    for d in (24.0, 15.0):
+        dm = coarse_design_model(d, 4.5)
+        res = solve_wind_speed(dm, [case]).cases[0]
+        lin, _ = linear_model(dm, 13.9)
+        lin = with_linear_damping(lin, res.platform_damping)
+        out[d] = design_indicators(dm, lin, closed_loop(lin, res.gains))
+    wind_sea = (out[24.0].wave_periods >= 7) & (out[24.0].wave_periods <= 12)
+    assert np.all(out[24.0].centre_of_rotation_z[wind_sea] > 60.0)  # 81 m at 7 s, above the hub from 8 s
+    assert np.all(np.abs(out[24.0].surge_pitch_phase_deg[wind_sea]) > 90.0)
+    assert np.all(out[15.0].centre_of_rotation_z[wind_sea] < 0.0)
+    assert np.all(np.abs(out[15.0].surge_pitch_phase_deg[wind_sea]) < 90.0)
+    assert np.all(out[24.0].u_min_wave[wind_sea] < out[15.0].u_min_wave[wind_sea])
