@@ -1,0 +1,106 @@
+"""``python -m pipeline query PATH [--var NAME ...] [--sel dim=value ...] [--format table|csv|json]``.
+
+Without --var: the store's variables with their dimensions and units. With --var: the values,
+one row per coordinate combination. ``--sel`` takes dimension or coordinate names: design,
+wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
+and peak_period (with wind_speed). Numeric values match the nearest coordinate within 1e-9
+relative; strings match exactly.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import sys
+
+import numpy as np
+
+from ..cli import UserError
+from ..output import _clean, format_table
+
+
+def register(sub) -> None:
+    p = sub.add_parser("query", help="print variables of a study store as a table, CSV or JSON")
+    p.add_argument("store", help="Zarr store written by `submit`")
+    p.add_argument("--var", action="append", default=[], metavar="NAME", help="variable (repeatable)")
+    p.add_argument("--sel", action="append", default=[], metavar="DIM=VALUE", help="selection (repeatable)")
+    p.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    p.set_defaults(func=run)
+
+
+def _parse_sel(items: list[str]) -> list[tuple[str, str]]:
+    out = []
+    for item in items:
+        if "=" not in item:
+            raise UserError(f"--sel {item!r}: expected DIM=VALUE")
+        k, v = item.split("=", 1)
+        out.append((k.strip(), v.strip()))
+    return out
+
+
+def _match(coord, text: str, name: str) -> np.ndarray:
+    values = np.asarray(coord.values)
+    if values.dtype.kind in "fiu":
+        try:
+            x = float(text)
+        except ValueError:
+            raise UserError(f"--sel {name}={text}: not a number") from None
+        mask = np.isclose(values.astype(float), x, rtol=1e-9, atol=1e-12)
+    else:
+        mask = np.array([str(v) for v in values.ravel()]).reshape(values.shape) == text
+    if not mask.any():
+        shown = ", ".join(map(str, np.unique(values)[:20]))
+        raise UserError(f"--sel {name}={text}: no such value (available: {shown})")
+    return mask
+
+
+def select(ds, sel: list[tuple[str, str]]):
+    for name, text in sel:
+        if name not in ds.coords and name not in ds.dims:
+            raise UserError(f"--sel {name}: unknown; use one of {', '.join(sorted(set(ds.coords) | set(ds.dims)))}")
+        coord = ds[name]
+        mask = _match(coord, text, name)
+        if coord.ndim == 1:
+            ds = ds.isel({coord.dims[0]: np.nonzero(mask)[0]})
+        else:  # e.g. peak_period(wind_speed, sea_state): keep sea states where it matches
+            ds = ds.where(coord.copy(data=mask), drop=True)
+    return ds
+
+
+def run(args) -> int:
+    from ..store import open_dataset, open_store
+
+    open_store(args.store)
+    ds = open_dataset(args.store)
+    if not args.var:
+        rows = [{"variable": n, "dims": ",".join(ds[n].dims) or "()", "units": ds[n].attrs.get("units", ""),
+                 "description": ds[n].attrs.get("long_name", "")} for n in sorted(ds.data_vars)]
+        return _emit(rows, ["variable", "dims", "units", "description"], args.format)
+    for name in args.var:
+        if name not in ds.variables:
+            raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
+    sub = select(ds[args.var], _parse_sel(args.sel))
+    frame = sub.to_dataframe().reset_index() if sub[args.var[0]].ndim else None
+    if frame is None:
+        rows = [{n: _clean(sub[n].values.item()) for n in args.var}]
+    else:
+        keep = [c for c in frame.columns if c in sub[args.var[0]].dims or c in args.var or c in sub.coords]
+        rows = [{k: _clean(v) for k, v in r.items()} for r in frame[keep].to_dict(orient="records")]
+    columns = list(rows[0]) if rows else args.var
+    return _emit(rows, columns, args.format)
+
+
+def _emit(rows: list[dict], columns: list[str], fmt: str) -> int:
+    if fmt == "json":
+        print(json.dumps(rows, indent=2, default=str))
+    elif fmt == "csv":
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=columns, extrasaction="ignore", lineterminator="\n")
+        w.writeheader()
+        w.writerows(rows)
+        sys.stdout.write(buf.getvalue())
+    else:
+        print(format_table([{k: ("" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
+                           [(c, c, ".6g") for c in columns]))
+    return 0

@@ -1,0 +1,70 @@
+"""``python -m pipeline status PATH``: progress of a study store and every failed case."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..output import print_json
+
+
+def register(sub) -> None:
+    p = sub.add_parser("status", help="cases done/failed/pending of a study store, failures with reasons")
+    p.add_argument("store", help="Zarr store written by `submit`")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=run)
+
+
+def collect(path: str) -> dict:
+    """Counts and failure list of a store (reads only the small status/message arrays)."""
+    from .. import cube
+    from ..store import open_store, read_arrays
+
+    study = open_store(path)
+    a = read_arrays(path, ["case_status", "case_message", "design_status", "design_message", "onshore_status",
+                           "onshore_message", "aggregate_status", "onshore_aggregate_status"])
+    cs, os_ = a["case_status"], a["onshore_status"]
+    designs = study.designs
+    failed_designs = [{"design": int(i), "spacing": designs[i][0], "heave_plate_height": designs[i][1],
+                       "message": str(a["design_message"][i])} for i in np.nonzero(a["design_status"] == cube.FAILED)[0]]
+    failed_cases = []
+    for i, j, k in zip(*np.nonzero(cs == cube.FAILED)):
+        failed_cases.append({"design": int(i), "spacing": designs[i][0], "heave_plate_height": designs[i][1],
+                             "wind_speed": study.wind_speed[j], "sea_state": int(k) + 1,
+                             "peak_period": study.peak_period[j][k], "message": str(a["case_message"][i, j, k])})
+    failed_onshore = [{"wind_speed": study.wind_speed[j], "sea_state": int(k) + 1, "peak_period": study.peak_period[j][k],
+                       "message": str(a["onshore_message"][j, k])} for j, k in zip(*np.nonzero(os_ == cube.FAILED))]
+    count = lambda arr, flag: int(np.sum(arr == flag))  # noqa: E731
+    return {
+        "store": str(path), "study": study.name, "study_digest": study.digest(),
+        "cases": {"total": int(cs.size), "done": count(cs, cube.DONE), "failed": count(cs, cube.FAILED),
+                  "pending": count(cs, cube.PENDING)},
+        "onshore_cases": {"total": int(os_.size), "done": count(os_, cube.DONE), "failed": count(os_, cube.FAILED),
+                          "pending": count(os_, cube.PENDING)},
+        "designs": {"total": len(designs), "failed": len(failed_designs),
+                    "aggregated": count(a["aggregate_status"], cube.DONE)},
+        "onshore_aggregated": bool(a["onshore_aggregate_status"] == cube.DONE),
+        "complete": bool(count(cs, cube.PENDING) == 0 and count(os_, cube.PENDING) == 0),
+        "failed_designs": failed_designs, "failed_cases": failed_cases, "failed_onshore_cases": failed_onshore,
+    }
+
+
+def run(args) -> int:
+    info = collect(args.store)
+    if args.json:
+        print_json(info)
+        return 0
+    c, o, d = info["cases"], info["onshore_cases"], info["designs"]
+    print(f"store {info['store']}: study {info['study']!r} (digest {info['study_digest'][:12]})")
+    print(f"cases:   {c['done']} done, {c['failed']} failed, {c['pending']} pending of {c['total']}")
+    print(f"onshore: {o['done']} done, {o['failed']} failed, {o['pending']} pending of {o['total']}")
+    print(f"designs: {d['total']}, {d['failed']} failed, {d['aggregated']} with lifetime aggregates; "
+          f"onshore aggregates {'available' if info['onshore_aggregated'] else 'not available'}")
+    print("complete" if info["complete"] else "incomplete: run `submit` again to resume")
+    for f in info["failed_designs"]:
+        print(f"failed design {f['design']} (d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m): {f['message']}")
+    for f in info["failed_cases"]:
+        print(f"failed case design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
+              f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
+    for f in info["failed_onshore_cases"]:
+        print(f"failed onshore case v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
+    return 0

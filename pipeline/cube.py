@@ -1,0 +1,135 @@
+"""The case cube: the layout of a study's results as an xarray Dataset (no values, no I/O).
+
+Dimensions
+    design (index 0..n-1; coordinates spacing(design), heave_plate_height(design)),
+    wind_speed [m/s], sea_state (1..n; 2-D coordinate peak_period(wind_speed, sea_state),
+    significant_wave_height(wind_speed), probabilities), output (model.coupled.OUTPUT_NAMES,
+    coordinate output_unit), frequency [Hz] (the study's response grid).
+
+Variables (the ``chunks`` column of :data:`VARIABLES` is per dimension; ``None`` = whole axis)
+    design level (written by the design task): design_status/message, hull_* (every field of
+    model.hull.PlatformDesign); wind-speed level (the (design, wind speed) task): controller
+    gains and region, outer iterations, convergence; case level (same task, whole sea_state
+    axis in one chunk): case_status/message, std, mean, del_tower_base, drag iterations and
+    residual, case_converged, psd; onshore reference over (wind_speed, sea_state); aggregates
+    (the aggregation tasks): lifetime_del, weighted_std and their onshore-normalised ratios.
+
+Status flags (int8): 0 pending, 1 done, 2 failed. A case is done when the model returned a
+converged, finite result; failed cases keep whatever payload the model returned (NaN when it
+raised) and the reason in ``case_message``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from model.coupled import OUTPUT_NAMES, OUTPUT_UNITS
+from model.hull import PlatformDesign
+
+PENDING, DONE, FAILED = 0, 1, 2
+STATUS_ATTRS = {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pending done failed"}
+REGION_CODES = {"below": 1, "above": 2}
+REGION_ATTRS = {"flag_values": [0, 1, 2], "flag_meanings": "unknown below_rated above_rated",
+                "long_name": "controller region: torque law (below) or PI pitch (above)"}
+CUBE_FORMAT = 1  # bump when the layout changes
+
+#: Units of model.hull.PlatformDesign's fields (its docstring: masses kg, lengths m, C55 N m/rad,
+#: cost EUR). tests/test_pipeline_study.py checks that every field has one.
+HULL_UNITS = {
+    "spacing": "m", "heave_plate_height": "m", "column_radius": "m", "heave_plate_radius": "m", "draft": "m",
+    "freeboard": "m", "displaced_volume": "m^3", "buoyancy_centre_z": "m", "waterplane_area": "m^2",
+    "waterplane_inertia": "m^4", "c33": "N/m", "c55": "N m/rad", "concrete_mass": "kg", "concrete_cog_z": "m",
+    "tripod_mass": "kg", "tripod_strut_width": "m", "tripod_wall_thickness": "m", "ballast_mass": "kg",
+    "ballast_top_z": "m", "platform_mass": "kg", "platform_cog_z": "m",
+    "platform_pitch_inertia": "kg m^2 (about the platform CoG)", "system_mass": "kg", "system_cog_z": "m",
+    "system_pitch_inertia": "kg m^2 (about the system CoG)", "mooring_vertical_load": "N", "material_cost": "EUR",
+}
+DESIGN_COORDS = ("spacing", "heave_plate_height")
+HULL_FIELDS = tuple(f.name for f in dataclasses.fields(PlatformDesign) if f.name not in DESIGN_COORDS)
+
+D, W, S, O, F = "design", "wind_speed", "sea_state", "output", "frequency"
+CASE = (D, W, S)
+
+
+def _v(dims, dtype, units="", long_name="", **attrs):
+    return {"dims": dims, "dtype": dtype, "attrs": {"units": units, "long_name": long_name, **attrs}}
+
+
+def variables() -> dict[str, dict]:
+    """name -> {dims, dtype, attrs} of every data variable of the cube."""
+    v: dict[str, dict] = {}
+    v["design_status"] = _v((D,), "i1", "", "design task status", **STATUS_ATTRS)
+    v["design_message"] = _v((D,), "str", "", "why the design failed (empty when done)")
+    for name in HULL_FIELDS:
+        v[f"hull_{name}"] = _v((D,), "f8", HULL_UNITS[name], f"model.hull.PlatformDesign.{name}")
+    v["controller_region"] = _v((D, W), "i1", "", **REGION_ATTRS)
+    v["kp"] = _v((D, W), "f8", "rad/(rad/s)", "PI pitch proportional gain")
+    v["ki"] = _v((D, W), "f8", "rad/rad", "PI pitch integral gain")
+    v["torque_gain"] = _v((D, W), "f8", "N m s/rad", "below-rated torque law gain dM_g/dOmega")
+    v["controller_bandwidth"] = _v((D, W), "f8", "rad/s", "rigid-rotor design bandwidth omega_c")
+    v["sensitivity_peak"] = _v((D, W), "f8", "-", "peak of the coupled loop's sensitivity")
+    v["outer_iterations"] = _v((D, W), "i4", "-", "drag <-> controller passes")
+    v["wind_speed_converged"] = _v((D, W), "i1", "-", "drag <-> controller iteration settled (1) or not (0)")
+    v["case_status"] = _v(CASE, "i1", "", "per-case completion flag, written after the payload", **STATUS_ATTRS)
+    v["case_message"] = _v(CASE, "str", "", "model message / failure reason")
+    v["std"] = _v(CASE + (O,), "f8", "see output_unit", "standard deviation of each output")
+    v["mean"] = _v(CASE + (O,), "f8", "see output_unit", "mean of each output (with the mean drift force)")
+    v["del_tower_base"] = _v(CASE, "f8", "N m", "tower-base damage-equivalent load (1 Hz-equivalent, m = 4, 1 h)")
+    v["drag_iterations"] = _v(CASE, "i4", "-", "drag fixed-point iterations")
+    v["drag_residual"] = _v(CASE, "f8", "-", "final relative change of the drag coefficients")
+    v["case_converged"] = _v(CASE, "i1", "-", "model converged flag (1/0)")
+    v["psd"] = _v(CASE + (F, O), "f8", "(output unit)^2/Hz", "one-sided response spectrum")
+    on = (W, S)
+    v["onshore_status"] = _v(on, "i1", "", "onshore reference case status", **STATUS_ATTRS)
+    v["onshore_message"] = _v(on, "str", "", "onshore model message / failure reason")
+    v["onshore_std"] = _v(on + (O,), "f8", "see output_unit", "onshore turbine: standard deviation")
+    v["onshore_mean"] = _v(on + (O,), "f8", "see output_unit", "onshore turbine: mean")
+    v["onshore_del_tower_base"] = _v(on, "f8", "N m", "onshore turbine: tower-base DEL")
+    v["onshore_psd"] = _v(on + (F, O), "f8", "(output unit)^2/Hz", "onshore turbine: response spectrum")
+    v["onshore_controller_region"] = _v((W,), "i1", "", **REGION_ATTRS)
+    v["onshore_kp"] = _v((W,), "f8", "rad/(rad/s)", "onshore turbine: PI pitch proportional gain")
+    v["onshore_ki"] = _v((W,), "f8", "rad/rad", "onshore turbine: PI pitch integral gain")
+    v["onshore_torque_gain"] = _v((W,), "f8", "N m s/rad", "onshore turbine: torque law gain")
+    agg = "lifetime over all cases with probability(wind_speed, sea_state)"
+    v["lifetime_del"] = _v((D,), "f8", "N m", "lifetime tower-base DEL (sum p DEL^m)^(1/m), m = 4; " + agg)
+    v["weighted_std"] = _v((D, O), "f8", "see output_unit", "probability-weighted STD sqrt(sum p std^2); " + agg)
+    v["normalised_lifetime_del"] = _v((D,), "f8", "-", "lifetime_del / onshore_lifetime_del")
+    v["normalised_weighted_std"] = _v((D, O), "f8", "-", "weighted_std / onshore_weighted_std (NaN where onshore is 0)")
+    v["aggregate_status"] = _v((D,), "i1", "", "aggregates computed from all cases done (1) or not available (2)",
+                               **STATUS_ATTRS)
+    v["onshore_lifetime_del"] = _v((), "f8", "N m", "onshore turbine: lifetime tower-base DEL")
+    v["onshore_weighted_std"] = _v((O,), "f8", "see output_unit", "onshore turbine: probability-weighted STD")
+    v["onshore_aggregate_status"] = _v((), "i1", "", "onshore aggregates available (1) or not (2)", **STATUS_ATTRS)
+    return v
+
+
+def chunks_of(dims: tuple[str, ...], sizes: dict[str, int]) -> tuple[int, ...]:
+    """Chunk shape: design = 1 and wind_speed = 1 (one task's region), every other axis whole."""
+    return tuple(1 if d in (D, W) else sizes[d] for d in dims)
+
+
+def fill_value(dtype: str):
+    return {"f8": np.nan, "i1": 0, "i4": 0, "str": ""}[dtype]
+
+
+def coordinates(study) -> dict:
+    """Coordinate arrays (dims, values, attrs) of the cube of ``study`` (a pipeline.study.Study)."""
+    designs = study.designs
+    n_s = study.n_sea_states
+    return {
+        D: ((D,), np.arange(len(designs), dtype="i4"), {"long_name": "design index (h_hp outer, d inner)"}),
+        "spacing": ((D,), np.array([d for d, _ in designs]), {"units": "m", "long_name": "column spacing d"}),
+        "heave_plate_height": ((D,), np.array([h for _, h in designs]), {"units": "m", "long_name": "heave-plate height h_hp"}),
+        W: ((W,), np.array(study.wind_speed), {"units": "m/s", "long_name": "mean hub-height wind speed"}),
+        S: ((S,), np.arange(1, n_s + 1, dtype="i4"), {"long_name": "sea state (peak period) index within a wind speed"}),
+        "peak_period": ((W, S), np.array(study.peak_period), {"units": "s", "long_name": "JONSWAP peak period Tp"}),
+        "significant_wave_height": ((W,), np.array(study.significant_wave_height), {"units": "m", "long_name": "Hs"}),
+        "wind_probability": ((W,), np.array(study.wind_probability), {"units": "-"}),
+        "sea_state_probability": ((W, S), np.array(study.sea_state_probability), {"units": "-"}),
+        "probability": ((W, S), study.case_probability(), {"units": "-", "long_name": "case probability (sums to 1)"}),
+        O: ((O,), np.array(OUTPUT_NAMES, dtype=object), {"long_name": "model.coupled.OUTPUT_NAMES"}),
+        "output_unit": ((O,), np.array([OUTPUT_UNITS[n] for n in OUTPUT_NAMES], dtype=object), {}),
+        F: ((F,), study.frequency(), {"units": "Hz", "long_name": "response frequency grid"}),
+    }

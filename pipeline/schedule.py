@@ -1,0 +1,341 @@
+"""Dask scheduling of a study: tasks that write their own store regions and return small dicts.
+
+Task graph (all submitted at once; dependencies through futures):
+
+- ``design-i`` (:func:`design_task`): hull design routines and the hydrodynamic solve through
+  :func:`pipeline.hydro_cache.cached_hydrodynamics` (cached per geometry on disk, so a resubmit
+  never re-solves); writes the design-level region (design = i). An infeasible design or failed
+  solve writes design_status = failed and marks all its cases failed with the reason.
+- ``wind-i-j`` (:func:`wind_speed_task`, after ``design-i``): the drag <-> controller fixed point
+  and the spectral solves of wind speed j's sea states (model.load_case.solve_wind_speed couples
+  them through the gains, so one task holds all of a wind speed's cases); writes the region
+  (design = i, wind_speed = j): payload first, then the per-case completion flags.
+- ``onshore-j``: the onshore reference at wind speed j (region wind_speed = j).
+- ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
+
+The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
+read; memoised per worker process), so futures never carry arrays.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import uuid
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import cube
+from .store import read_arrays, write_region
+from .study import Study
+
+BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+MESSAGE_LIMIT = 500  # characters kept of a failure message
+_MODELS: dict = {}  # per worker process: (design index, store, cache dir) -> DesignModel
+
+
+def _message(err: BaseException) -> str:
+    return f"{type(err).__name__}: {err}"[:MESSAGE_LIMIT]
+
+
+def _hydro(study: Study, design, cache_dir):
+    from .hydro_cache import cached_hydrodynamics
+
+    return cached_hydrodynamics(design, omegas=study.omegas(), water_depth=study.water_depth,
+                                mesh_size=study.mesh_size, cache_dir=cache_dir)
+
+
+def _fail_design_cases(store: str, study: Study, i: int, message: str) -> None:
+    n_w, n_s = len(study.wind_speed), study.n_sea_states
+    region = (i, slice(None), slice(None))
+    write_region(store, {"case_message": (region, np.full((n_w, n_s), message, dtype=object))})
+    write_region(store, {"case_status": (region, np.full((n_w, n_s), cube.FAILED, dtype="i1"))})
+
+
+def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict:
+    """Design routines + hydrodynamics of design ``i``; writes region design = i."""
+    from model.hull import design_platform
+    from model.validation import InfeasibleDesignError, InputError
+
+    t0 = time.perf_counter()
+    d, h = study.designs[i]
+    try:
+        design = design_platform(d, h)
+        ds = _hydro(study, design, cache_dir)
+    except (InfeasibleDesignError, InputError, RuntimeError, ValueError, np.linalg.LinAlgError) as err:
+        message = _message(err)
+        write_region(store, {"design_message": ((i,), message)})
+        write_region(store, {"design_status": ((i,), cube.FAILED)})
+        _fail_design_cases(store, study, i, f"design failed: {message}")
+        return {"task": "design", "design": i, "ok": False, "message": message, "seconds": time.perf_counter() - t0,
+                "hydro_solved": False}
+    values = {f"hull_{name}": ((i,), float(getattr(design, name))) for name in cube.HULL_FIELDS}
+    values["design_message"] = ((i,), "")
+    write_region(store, values)
+    write_region(store, {"design_status": ((i,), cube.DONE)})
+    return {"task": "design", "design": i, "ok": True, "message": "", "seconds": time.perf_counter() - t0,
+            "hydro_solved": not bool(ds.attrs.get("cache_hit", 0))}
+
+
+def _design_model(study: Study, i: int, cache_dir):
+    from model.hull import design_platform
+    from model.system import HydroCoefficients, design_model
+
+    key = (study.digest(), i, cache_dir)
+    if key not in _MODELS:
+        design = design_platform(*study.designs[i])
+        ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
+        if len(_MODELS) >= 4:
+            _MODELS.pop(next(iter(_MODELS)))
+        _MODELS[key] = design_model(design, HydroCoefficients.from_dataset(ds))
+    return _MODELS[key]
+
+
+def _solve(dm, study: Study, j: int):
+    from model.load_case import solve_wind_speed
+
+    return solve_wind_speed(dm, study.load_cases(j), **study.solver_options())
+
+
+def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]:
+    """Arrays of one wind speed's cases from a WindSpeedResult (or None: all NaN)."""
+    p = {
+        "std": np.full((n_s, n_o), np.nan), "mean": np.full((n_s, n_o), np.nan), "del_tower_base": np.full(n_s, np.nan),
+        "drag_iterations": np.zeros(n_s, "i4"), "drag_residual": np.full(n_s, np.nan),
+        "case_converged": np.zeros(n_s, "i1"), "psd": np.full((n_s, n_f, n_o), np.nan),
+    }
+    status, messages = np.full(n_s, cube.FAILED, "i1"), [""] * n_s
+    if result is not None:
+        for k, c in enumerate(result.cases):
+            p["std"][k] = c.std
+            p["mean"][k] = c.mean
+            p["del_tower_base"][k] = c.del_tower_base
+            p["drag_iterations"][k] = c.drag_iterations
+            p["drag_residual"][k] = c.drag_residual
+            p["case_converged"][k] = int(bool(c.converged))
+            if c.psd.shape != (n_f, n_o):
+                raise ValueError(f"psd shape {c.psd.shape} differs from the store's ({n_f}, {n_o})")
+            p["psd"][k] = c.psd
+            finite = all(np.all(np.isfinite(x)) for x in (c.std, c.mean, c.psd)) and math.isfinite(c.del_tower_base)
+            messages[k] = (c.message or "")[:MESSAGE_LIMIT]
+            if c.converged and finite:
+                status[k] = cube.DONE
+            elif c.converged:
+                messages[k] = (messages[k] + "; " if messages[k] else "") + "non-finite result"
+            elif not messages[k]:
+                messages[k] = "model reported not converged"
+    return p, status, messages
+
+
+def _check_outputs(result) -> None:
+    from model.coupled import OUTPUT_NAMES
+
+    for c in result.cases:
+        if tuple(c.output_names) != tuple(OUTPUT_NAMES):
+            raise ValueError(f"case outputs {c.output_names} differ from model.coupled.OUTPUT_NAMES")
+
+
+def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: int, cache_dir: str | None) -> dict:
+    """All sea states of wind speed ``j`` for design ``i``; writes region (design=i, wind_speed=j)."""
+    from model.control import TuningError
+    from model.validation import InputError
+
+    t0 = time.perf_counter()
+    n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
+    n_f = study.frequency().size
+    if not design_result["ok"]:  # design_task already marked these cases failed
+        return {"task": "wind", "design": i, "wind": j, "done": 0, "failed": n_s, "seconds": 0.0, "skipped": True}
+    result, error = None, ""
+    try:
+        result = _solve(_design_model(study, i, cache_dir), study, j)
+        _check_outputs(result)
+    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        result, error = None, _message(err)
+    payload, status, messages = _case_payload(result, n_s, n_f, n_o)
+    if error:
+        messages = [error] * n_s
+    region = (i, j)
+    values = {name: (region, arr) for name, arr in payload.items()}
+    values["case_message"] = (region, np.array(messages, dtype=object))
+    if result is not None:
+        g = result.gains
+        values.update({
+            "controller_region": (region, cube.REGION_CODES.get(g.region, 0)), "kp": (region, float(g.kp)),
+            "ki": (region, float(g.ki)), "torque_gain": (region, float(g.torque_gain)),
+            "controller_bandwidth": (region, float(g.bandwidth)), "sensitivity_peak": (region, float(g.sensitivity_peak)),
+            "outer_iterations": (region, int(result.outer_iterations)),
+            "wind_speed_converged": (region, int(bool(result.converged))),
+        })
+    else:
+        values.update({"controller_region": (region, 0), "kp": (region, np.nan), "ki": (region, np.nan),
+                       "torque_gain": (region, np.nan), "controller_bandwidth": (region, np.nan),
+                       "sensitivity_peak": (region, np.nan), "outer_iterations": (region, 0),
+                       "wind_speed_converged": (region, 0)})
+    write_region(store, values)
+    write_region(store, {"case_status": (region, status)})  # the completion flag, after the payload
+    done = int(np.sum(status == cube.DONE))
+    return {"task": "wind", "design": i, "wind": j, "done": done, "failed": n_s - done,
+            "seconds": time.perf_counter() - t0, "skipped": False}
+
+
+def onshore_task(study: Study, store: str, j: int) -> dict:
+    """The onshore reference turbine at wind speed ``j`` (waves ignored); region wind_speed = j."""
+    from model.control import TuningError
+    from model.system import onshore_design_model
+    from model.validation import InputError
+
+    t0 = time.perf_counter()
+    n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
+    n_f = study.frequency().size
+    result, error = None, ""
+    try:
+        result = _solve(onshore_design_model(), study, j)
+        _check_outputs(result)
+    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        result, error = None, _message(err)
+    payload, status, messages = _case_payload(result, n_s, n_f, n_o)
+    if error:
+        messages = [error] * n_s
+    values = {
+        "onshore_std": ((j,), payload["std"]), "onshore_mean": ((j,), payload["mean"]),
+        "onshore_del_tower_base": ((j,), payload["del_tower_base"]), "onshore_psd": ((j,), payload["psd"]),
+        "onshore_message": ((j,), np.array(messages, dtype=object)),
+    }
+    g = result.gains if result is not None else None
+    values["onshore_controller_region"] = ((j,), cube.REGION_CODES.get(g.region, 0) if g else 0)
+    values["onshore_kp"] = ((j,), float(g.kp) if g else np.nan)
+    values["onshore_ki"] = ((j,), float(g.ki) if g else np.nan)
+    values["onshore_torque_gain"] = ((j,), float(g.torque_gain) if g else np.nan)
+    write_region(store, values)
+    write_region(store, {"onshore_status": ((j,), status)})
+    done = int(np.sum(status == cube.DONE))
+    return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": time.perf_counter() - t0}
+
+
+# ---- client side -----------------------------------------------------------------------------
+
+@dataclass
+class Plan:
+    """What a submit has to compute, from the store's completion flags."""
+
+    wind_tasks: list[tuple[int, int]]  # (design, wind speed) with any case not done
+    onshore_tasks: list[int]
+    cases_total: int
+    cases_done_before: int
+    onshore_done_before: int
+
+    @property
+    def designs(self) -> list[int]:
+        return sorted({i for i, _ in self.wind_tasks})
+
+
+def plan(study: Study, store: str) -> Plan:
+    """Everything not done (pending or failed) is recomputed; the unit is one wind speed."""
+    a = read_arrays(store, ["case_status", "onshore_status"])
+    case, onshore = a["case_status"], a["onshore_status"]
+    todo = [(int(i), int(j)) for i, j in zip(*np.nonzero(np.any(case != cube.DONE, axis=2)))]
+    on = [int(j) for j in np.nonzero(np.any(onshore != cube.DONE, axis=1))[0]]
+    return Plan(todo, on, int(case.size), int(np.sum(case == cube.DONE)), int(np.sum(onshore == cube.DONE)))
+
+
+@dataclass
+class RunSummary:
+    wall_s: float = 0.0
+    task_compute_s: float = 0.0
+    cases_computed: int = 0
+    cases_done: int = 0
+    cases_failed: int = 0
+    hydro_solved: int = 0
+    designs_failed: int = 0
+    onshore_failed: int = 0
+    results: list = field(default_factory=list)
+
+
+class Progress:
+    """One-line progress on stderr: cases done/failed of those to compute, elapsed, estimate."""
+
+    def __init__(self, total: int, enabled: bool = True, stream=sys.stderr):
+        self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
+        self.t0 = time.perf_counter()
+        self.tty = hasattr(stream, "isatty") and stream.isatty()
+        self._last = 0.0
+
+    def update(self, done: int, failed: int, force: bool = False) -> None:
+        self.done += done
+        self.failed += failed
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not force and not self.tty and now - self._last < 5.0:
+            return
+        self._last = now
+        n = self.done + self.failed
+        elapsed = now - self.t0
+        eta = elapsed / n * (self.total - n) if n else float("nan")
+        width = 30
+        bar = "#" * int(width * n / self.total) if self.total else ""
+        line = (f"[{bar:<{width}}] cases {n}/{self.total} (done {self.done}, failed {self.failed}) "
+                f"elapsed {elapsed:6.1f} s, remaining ~{eta:6.1f} s")
+        self.stream.write(("\r" + line) if self.tty else (line + "\n"))
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            self.stream.write("\n")
+
+
+def run_study(client, study: Study, store: str, *, cache_dir: str | None = None, progress: bool = True,
+              log=print) -> RunSummary:
+    """Submit every unfinished task of ``study`` to ``client`` and wait; returns the summary."""
+    from distributed import as_completed
+
+    from .aggregate import aggregate_design_task, aggregate_onshore_task
+
+    t0 = time.perf_counter()
+    store = os.fspath(store)
+    cache_dir = None if cache_dir is None else os.fspath(cache_dir)
+    p = plan(study, store)
+    n_s = study.n_sea_states
+    to_compute = len(p.wind_tasks) * n_s
+    log(f"study {study.name!r}: {p.cases_total} cases, {p.cases_done_before} already done; computing "
+        f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len(p.designs)} designs; "
+        f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds")
+    run = uuid.uuid4().hex[:8]
+    summary = RunSummary(cases_computed=to_compute)
+    design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)
+                      for i in p.designs}
+    futures = [client.submit(wind_speed_task, design_futures[i], study, store, i, j, cache_dir, key=f"wind-{i}-{j}-{run}")
+               for i, j in p.wind_tasks]
+    futures += [client.submit(onshore_task, study, store, j, key=f"onshore-{j}-{run}", priority=5) for j in p.onshore_tasks]
+    bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress)
+    bar.update(0, 0, force=True)
+    for fut in as_completed(futures + list(design_futures.values())):
+        r = fut.result()
+        summary.results.append(r)
+        summary.task_compute_s += r["seconds"]
+        if r["task"] == "design":
+            summary.hydro_solved += int(r["hydro_solved"])
+            summary.designs_failed += int(not r["ok"])
+            continue
+        if r["task"] == "wind":
+            summary.cases_done += r["done"]
+            summary.cases_failed += r["failed"]
+        else:
+            summary.onshore_failed += r["failed"]
+        bar.update(r["done"], r["failed"])
+        fut.release()
+    bar.update(0, 0, force=True)
+    bar.close()
+    # Aggregates are cheap and always recomputed from the store's current contents.
+    onshore = client.submit(aggregate_onshore_task, study, store, key=f"aggregate-onshore-{run}")
+    aggs = [client.submit(aggregate_design_task, onshore, study, store, i, key=f"aggregate-{i}-{run}")
+            for i in range(len(study.designs))]
+    for fut in as_completed(aggs + [onshore]):
+        r = fut.result()
+        summary.results.append(r)
+        summary.task_compute_s += r["seconds"]
+    summary.wall_s = time.perf_counter() - t0
+    return summary

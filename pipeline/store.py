@@ -1,0 +1,127 @@
+"""The study's Zarr store (zarr v3 format): allocation, identity check, region writes, status.
+
+The store is allocated once by :func:`create_store` with every variable's metadata (written into
+a temporary directory beside PATH and renamed into place, so a killed allocation leaves no half
+store); the data variables are not written then (unwritten chunks read as their fill value: NaN,
+0 = pending, ""). Workers write their own chunk-aligned regions with :func:`write_region` through
+the zarr API (each chunk file is replaced atomically by zarr's LocalStore), never the metadata;
+the store opens with plain ``xarray.open_zarr(PATH)``.
+
+Identity: the store's attributes hold the study's canonical JSON and its SHA-256
+(``study_digest``); :func:`open_store` refuses a store of another study.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import warnings
+from pathlib import Path
+
+import dask.array as da
+import numpy as np
+import xarray as xr
+import zarr
+
+from . import cube
+from .cli import UserError
+from .study import Study, study_from_json
+
+
+def template(study: Study) -> xr.Dataset:
+    """The empty cube of ``study`` (lazy dask arrays of fill values, chunks aligned with tasks)."""
+    coords = {name: xr.Variable(dims, values, attrs) for name, (dims, values, attrs) in cube.coordinates(study).items()}
+    sizes = {name: coords[name].size for name in (cube.D, cube.W, cube.S, cube.O, cube.F)}
+    data = {}
+    for name, spec in cube.variables().items():
+        dims = spec["dims"]
+        shape = tuple(sizes[d] for d in dims)
+        chunks = cube.chunks_of(dims, sizes)
+        fill = cube.fill_value(spec["dtype"])
+        if spec["dtype"] == "str":  # written eagerly (object dtype cannot be lazy); "" chunks are skipped
+            values = np.full(shape, "", dtype=object)
+        else:
+            values = da.full(shape, fill, dtype=spec["dtype"], chunks=chunks)
+        var = xr.Variable(dims, values, spec["attrs"])
+        var.encoding = {"chunks": chunks}
+        if spec["dtype"] != "str":
+            var.encoding["fill_value"] = fill
+        data[name] = var
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs = {
+        "title": f"fowt-hullshape study {study.name!r}",
+        "study_name": study.name,
+        "study_description": study.description,
+        "study_digest": study.digest(),
+        "study_json": json.dumps(study.to_dict(), sort_keys=True),
+        "cube_format": cube.CUBE_FORMAT,
+        "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status)",
+        "weighted_std": "sqrt(sum_cases probability * std^2): the lifetime RMS of the fluctuation about each case's mean",
+        "lifetime_del": "model.fatigue.lifetime_del(del_tower_base, probability, wohler_exponent=4)",
+        "normalisation": "ratios to the onshore DTU 10 MW (model.system.onshore_design_model) under the same winds, no waves",
+    }
+    return ds
+
+
+def create_store(path: str | os.PathLike, study: Study) -> None:
+    """Allocate the store of ``study`` at ``path`` (must not exist)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.allocating-{os.getpid()}")
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    ds = template(study)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Consolidated metadata is currently not part")
+        ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=3, consolidated=True)
+    os.rename(tmp, path)
+
+
+def is_store(path: str | os.PathLike) -> bool:
+    return (Path(path) / "zarr.json").is_file()
+
+
+def store_study(path: str | os.PathLike) -> Study:
+    """The study a store was made from."""
+    g = zarr.open_group(str(path), mode="r")
+    return study_from_json(g.attrs["study_json"], f"{path} (study_json)")
+
+
+def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
+    """Check that ``path`` is a study store (of ``study`` if given); returns the stored study."""
+    path = Path(path)
+    if not is_store(path):
+        raise UserError(f"{path} is not a study store (no zarr.json)")
+    try:
+        g = zarr.open_group(str(path), mode="r")
+        digest = g.attrs["study_digest"]
+        fmt = g.attrs["cube_format"]
+    except (KeyError, ValueError, OSError) as err:
+        raise UserError(f"{path} is not a study store made by `python -m pipeline submit` ({err})") from None
+    if fmt != cube.CUBE_FORMAT:
+        raise UserError(f"{path} has cube format {fmt}, this pipeline writes {cube.CUBE_FORMAT}")
+    if study is not None and digest != study.digest():
+        raise UserError(f"{path} was made from a different study definition (digest {digest[:12]}, this study "
+                        f"{study.digest()[:12]}, stored name {g.attrs.get('study_name')!r}); use another --store")
+    return store_study(path)
+
+
+def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:
+    """Write ``{name: (index, array)}`` into the store (index: a tuple of ints/slices)."""
+    g = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+    for name, (index, value) in values.items():
+        arr = g[name]
+        if arr.dtype.kind in "OTU" or str(arr.dtype).startswith("<U") or "str" in str(arr.dtype).lower():
+            value = np.asarray(value, dtype=object)
+        arr[index] = value
+
+
+def read_arrays(path: str | os.PathLike, names: list[str], index: tuple | None = None) -> dict[str, np.ndarray]:
+    """Read variables (optionally a region) with zarr, without xarray."""
+    g = zarr.open_group(str(path), mode="r", use_consolidated=False)
+    return {n: np.asarray(g[n][index] if index is not None else g[n][...]) for n in names}
+
+
+def open_dataset(path: str | os.PathLike) -> xr.Dataset:
+    """``xarray.open_zarr`` of a study store (lazy)."""
+    return xr.open_zarr(str(path))

@@ -1,0 +1,373 @@
+"""Study definitions: a TOML file (``workflows/*.toml``) read into a validated :class:`Study`.
+
+Schema (every key is required unless a default is given; unknown keys are errors)::
+
+    [study]
+    name = "ci"                          # label, non-empty
+    description = "..."                  # optional
+
+    [design_grid]                        # the designs are the outer product, h_hp outer, d inner
+    spacing = [20.0, 24.0]               # d [m], paper Table 3 range
+    heave_plate_height = [4.5, 8.0]      # h_hp [m]
+
+    [load_cases]                         # one row per wind speed, n_sea_states columns
+    wind_speed = [13.9, 17.9]                            # mean hub wind [m/s], increasing
+    significant_wave_height = [3.0, 4.3]                 # Hs per wind speed [m]
+    peak_period = [[7.0, 9.5, 12.0], [7.5, 10.0, 13.0]]  # Tp per wind speed and sea state [s]
+    wind_probability = [0.75, 0.25]                      # per wind speed, >= 0, sum 1 over the study
+    sea_state_probability = [[0.5, 0.3, 0.2], ...]       # per sea state of a wind speed, >= 0,
+                                                         # sum 1 within each wind speed
+    turbulence_class = "C"                               # IEC 61400-1 class of the model
+
+    [spectral]                           # keyword arguments of
+    f_min = 0.002                        # model.frequency_domain.response_frequency_grid;
+    ...                                  # any subset, the others take the model's defaults
+
+    [hydrodynamics]                      # pipeline.hydro_cache.cached_hydrodynamics
+    mesh_size = 2.5                      # [m] target panel size
+    omega_min = 0.05                     # [rad/s] wave-frequency grid: linspace(min, max, n)
+    omega_max = 2.5
+    n_omega = 40
+    water_depth = 130.0                  # [m]
+
+    [iteration]                          # model.load_case.solve_wind_speed settings
+    drag_relaxation = 0.8                # DragIteration.relaxation [-]
+    drag_tolerance = 1e-3                # DragIteration.tolerance [-]
+    drag_max_iterations = 60             # DragIteration.max_iterations
+    drag_initial_velocity_std = 0.1      # DragIteration.initial_velocity_std [m/s]
+    max_outer = 10                       # drag <-> controller passes
+    gain_tolerance = 1e-3                # relative change of kp, ki that ends them
+
+Probabilities. The probability of case (wind speed i, sea state j) is
+``wind_probability[i] * sea_state_probability[i][j]``; the case probabilities then sum to 1 over
+the study (the distribution given operation, ``paper_load_cases()``'s default normalisation).
+
+Every field is checked with a message that names it (``load_cases.sea_state_probability[2]``);
+the errors are :class:`StudyError` (a :class:`pipeline.cli.UserError`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import inspect
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from model.environment import LoadCase, check_sea_state
+from model.frequency_domain import DragIteration, response_frequency_grid
+from model.hull import check_free_variables, column_radius, heave_plate_radius
+from model.hydrodynamics import check_frequencies, check_water_depth
+from model.hydrodynamics.mesh import MESH_SIZE_MIN
+from model.validation import InputError
+
+from .cli import UserError
+
+PROBABILITY_TOLERANCE = 1e-9  # |sum - 1| allowed for probability sums (TOML decimals)
+SCHEMA_VERSION = 1
+# IEC 61400-1 turbulence classes the model implements: model.environment.TurbulenceParameters is
+# class C (I_ref = 0.12) and model.load_case.solve_wind_speed has no parameter to change it.
+SUPPORTED_TURBULENCE_CLASSES = ("C",)
+
+SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
+    "study": {"name": True, "description": False},
+    "design_grid": {"spacing": True, "heave_plate_height": True},
+    "load_cases": {"wind_speed": True, "significant_wave_height": True, "peak_period": True,
+                   "wind_probability": True, "sea_state_probability": True, "turbulence_class": True},
+    "spectral": {},  # filled from response_frequency_grid's signature, see _spectral_defaults
+    "hydrodynamics": {"mesh_size": True, "omega_min": True, "omega_max": True, "n_omega": True, "water_depth": True},
+    "iteration": {"drag_relaxation": True, "drag_tolerance": True, "drag_max_iterations": True,
+                  "drag_initial_velocity_std": True, "max_outer": True, "gain_tolerance": True},
+}
+
+
+class StudyError(UserError):
+    """A malformed or inconsistent study definition (the message names the field)."""
+
+    def __init__(self, source: str, field: str, problem: str):
+        self.field = field
+        super().__init__(f"{source}: {field}: {problem}")
+
+
+@dataclass(frozen=True)
+class Study:
+    """A validated study definition (all numbers as floats/ints, lists as tuples)."""
+
+    name: str
+    description: str
+    spacing: tuple[float, ...]
+    heave_plate_height: tuple[float, ...]
+    wind_speed: tuple[float, ...]
+    significant_wave_height: tuple[float, ...]
+    peak_period: tuple[tuple[float, ...], ...]
+    wind_probability: tuple[float, ...]
+    sea_state_probability: tuple[tuple[float, ...], ...]
+    turbulence_class: str
+    spectral: tuple[tuple[str, float | int], ...]  # (name, value) of every grid parameter
+    mesh_size: float
+    omega_min: float
+    omega_max: float
+    n_omega: int
+    water_depth: float
+    drag_relaxation: float
+    drag_tolerance: float
+    drag_max_iterations: int
+    drag_initial_velocity_std: float
+    max_outer: int
+    gain_tolerance: float
+
+    # ---- derived -------------------------------------------------------------------------
+    @property
+    def designs(self) -> list[tuple[float, float]]:
+        """(d, h_hp) of every design, h_hp outer and d inner (as model.hull.paper_grid)."""
+        return [(d, h) for h in self.heave_plate_height for d in self.spacing]
+
+    @property
+    def n_sea_states(self) -> int:
+        return len(self.peak_period[0])
+
+    def case_probability(self) -> np.ndarray:
+        """(n_wind, n_sea) probabilities of the cases, summing to 1."""
+        return np.array(self.wind_probability)[:, None] * np.array(self.sea_state_probability)
+
+    def load_cases(self, i_wind: int) -> list[LoadCase]:
+        """The cases of wind speed ``i_wind`` (one per sea state)."""
+        p = self.case_probability()[i_wind]
+        return [LoadCase(self.wind_speed[i_wind], self.significant_wave_height[i_wind], tp, float(pj))
+                for tp, pj in zip(self.peak_period[i_wind], p)]
+
+    def omegas(self) -> np.ndarray:
+        return np.linspace(self.omega_min, self.omega_max, self.n_omega)
+
+    def frequency(self) -> np.ndarray:
+        return response_frequency_grid(**dict(self.spectral))
+
+    def drag_iteration(self) -> DragIteration:
+        return DragIteration(self.drag_relaxation, self.drag_tolerance, self.drag_max_iterations,
+                             self.drag_initial_velocity_std)
+
+    def solver_options(self) -> dict:
+        """Keyword arguments of model.load_case.solve_wind_speed (besides the cases)."""
+        return dict(frequency=self.frequency(), drag=self.drag_iteration(), max_outer=self.max_outer,
+                    gain_tolerance=self.gain_tolerance)
+
+    def to_dict(self) -> dict:
+        """The study as a TOML-shaped dict (sections as in the file)."""
+        return {
+            "study": {"name": self.name, "description": self.description},
+            "design_grid": {"spacing": list(self.spacing), "heave_plate_height": list(self.heave_plate_height)},
+            "load_cases": {
+                "wind_speed": list(self.wind_speed), "significant_wave_height": list(self.significant_wave_height),
+                "peak_period": [list(r) for r in self.peak_period], "wind_probability": list(self.wind_probability),
+                "sea_state_probability": [list(r) for r in self.sea_state_probability],
+                "turbulence_class": self.turbulence_class,
+            },
+            "spectral": dict(self.spectral),
+            "hydrodynamics": {"mesh_size": self.mesh_size, "omega_min": self.omega_min, "omega_max": self.omega_max,
+                              "n_omega": self.n_omega, "water_depth": self.water_depth},
+            "iteration": {"drag_relaxation": self.drag_relaxation, "drag_tolerance": self.drag_tolerance,
+                          "drag_max_iterations": self.drag_max_iterations,
+                          "drag_initial_velocity_std": self.drag_initial_velocity_std,
+                          "max_outer": self.max_outer, "gain_tolerance": self.gain_tolerance},
+        }
+
+    def canonical_json(self) -> str:
+        """Everything that determines the results (name and description excluded), as JSON."""
+        d = self.to_dict()
+        d.pop("study")
+        d["schema_version"] = SCHEMA_VERSION
+        return json.dumps(d, sort_keys=True, separators=(",", ":"))
+
+    def digest(self) -> str:
+        """SHA-256 of :meth:`canonical_json`: a store is tied to it."""
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+
+# ---- validation helpers -------------------------------------------------------------------
+
+class _Checker:
+    def __init__(self, source: str):
+        self.source = source
+
+    def fail(self, field: str, problem: str):
+        raise StudyError(self.source, field, problem)
+
+    def number(self, field: str, value, *, integer: bool = False, low=None, high=None, low_open=False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
+            self.fail(field, f"{value!r} is not {'an integer' if integer else 'a number'}")
+        if not math.isfinite(value):
+            self.fail(field, f"{value!r} is not finite")
+        if low is not None and (value <= low if low_open else value < low):
+            self.fail(field, f"{value!r} must be {'>' if low_open else '>='} {low}")
+        if high is not None and value > high:
+            self.fail(field, f"{value!r} must be <= {high}")
+        return int(value) if integer else float(value)
+
+    def vector(self, field: str, value, *, min_len: int = 1, **kw) -> tuple[float, ...]:
+        if not isinstance(value, list):
+            self.fail(field, f"{value!r} is not a list")
+        if len(value) < min_len:
+            self.fail(field, "is empty" if min_len == 1 and not value else f"needs at least {min_len} values")
+        return tuple(self.number(f"{field}[{i}]", v, **kw) for i, v in enumerate(value))
+
+    def model(self, field: str, fn, *args):
+        """Run a model validator; its InputError becomes a StudyError naming ``field``."""
+        try:
+            return fn(*args)
+        except InputError as err:
+            self.fail(field, str(err))
+
+
+def _spectral_defaults() -> dict[str, float | int]:
+    """Numeric keyword parameters of model.frequency_domain.response_frequency_grid and their defaults."""
+    out = {}
+    for name, par in inspect.signature(response_frequency_grid).parameters.items():
+        if isinstance(par.default, (int, float)) and not isinstance(par.default, bool):
+            out[name] = par.default
+    return out
+
+
+def _check_keys(c: _Checker, raw: dict) -> None:
+    if not isinstance(raw, dict):
+        c.fail("(top level)", "not a TOML table")
+    for section in raw:
+        if section not in SCHEMA:
+            c.fail(section, f"unknown section (allowed: {', '.join(SCHEMA)})")
+    for section, keys in SCHEMA.items():
+        if section not in raw:
+            c.fail(section, "missing section")
+        table = raw[section]
+        if not isinstance(table, dict):
+            c.fail(section, "is not a table")
+        allowed = _spectral_defaults() if section == "spectral" else keys
+        for key in table:
+            if key not in allowed:
+                c.fail(f"{section}.{key}", f"unknown key (allowed: {', '.join(allowed)})")
+        for key, required in keys.items():
+            if required and key not in table:
+                c.fail(f"{section}.{key}", "missing")
+
+
+def _check_unique_increasing(c: _Checker, field: str, values: tuple[float, ...]) -> None:
+    if any(b <= a for a, b in zip(values, values[1:])):
+        c.fail(field, f"{list(values)} must be strictly increasing (no duplicates)")
+
+
+def study_from_dict(raw: dict, source: str = "study") -> Study:
+    """Validate a TOML-shaped dict (see the module docstring) and build the :class:`Study`."""
+    c = _Checker(source)
+    _check_keys(c, raw)
+    s, g, lc, sp, hy, it = (raw[k] for k in ("study", "design_grid", "load_cases", "spectral", "hydrodynamics", "iteration"))
+
+    name = s["name"]
+    if not isinstance(name, str) or not name.strip():
+        c.fail("study.name", "must be a non-empty string")
+    description = s.get("description", "")
+    if not isinstance(description, str):
+        c.fail("study.description", "must be a string")
+
+    spacing = c.vector("design_grid.spacing", g["spacing"])
+    heights = c.vector("design_grid.heave_plate_height", g["heave_plate_height"])
+    _check_unique_increasing(c, "design_grid.spacing", spacing)
+    _check_unique_increasing(c, "design_grid.heave_plate_height", heights)
+    for i, d in enumerate(spacing):
+        for k, h in enumerate(heights):
+            try:
+                check_free_variables(d, h)
+            except InputError as err:
+                which = f"heave_plate_height[{k}]" if err.field == "heave_plate_height" else f"spacing[{i}]"
+                c.fail(f"design_grid.{which}", str(err))
+
+    wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=3.0, high=25.0)  # model.system.linear_model range
+    _check_unique_increasing(c, "load_cases.wind_speed", wind)
+    n_wind = len(wind)
+
+    def rows(field: str, value, length: int, **kw):
+        if not isinstance(value, list) or len(value) != length:
+            c.fail(field, f"needs one entry per wind speed ({length}), got "
+                          f"{len(value) if isinstance(value, list) else repr(value)}")
+        return value
+
+    hs = c.vector("load_cases.significant_wave_height", rows("load_cases.significant_wave_height", lc["significant_wave_height"], n_wind))
+    tp_raw = rows("load_cases.peak_period", lc["peak_period"], n_wind)
+    tp = tuple(c.vector(f"load_cases.peak_period[{i}]", r) for i, r in enumerate(tp_raw))
+    n_sea = len(tp[0])
+    for i, r in enumerate(tp):
+        if len(r) != n_sea:
+            c.fail(f"load_cases.peak_period[{i}]", f"has {len(r)} sea states, the first wind speed has {n_sea}: "
+                                                   "every wind speed needs the same number")
+        _check_unique_increasing(c, f"load_cases.peak_period[{i}]", r)
+        for j, t in enumerate(r):
+            c.model(f"load_cases.peak_period[{i}][{j}]", check_sea_state, hs[i], t)
+    pw = c.vector("load_cases.wind_probability", rows("load_cases.wind_probability", lc["wind_probability"], n_wind), low=0.0, high=1.0)
+    if abs(sum(pw) - 1.0) > PROBABILITY_TOLERANCE:
+        c.fail("load_cases.wind_probability", f"sums to {sum(pw):.12g}, must sum to 1 over the study")
+    ps_raw = rows("load_cases.sea_state_probability", lc["sea_state_probability"], n_wind)
+    ps = []
+    for i, r in enumerate(ps_raw):
+        field = f"load_cases.sea_state_probability[{i}]"
+        row = c.vector(field, r, low=0.0, high=1.0)
+        if len(row) != n_sea:
+            c.fail(field, f"has {len(row)} values, wind speed {wind[i]:g} m/s has {n_sea} sea states")
+        if abs(sum(row) - 1.0) > PROBABILITY_TOLERANCE:
+            c.fail(field, f"sums to {sum(row):.12g}, the sea states of wind speed {wind[i]:g} m/s must sum to 1")
+        ps.append(row)
+    turbulence = lc["turbulence_class"]
+    if turbulence not in SUPPORTED_TURBULENCE_CLASSES:
+        c.fail("load_cases.turbulence_class", f"{turbulence!r} is not supported; the model implements {SUPPORTED_TURBULENCE_CLASSES}")
+
+    spectral = {}
+    for key, default in _spectral_defaults().items():
+        value = sp.get(key, default)
+        spectral[key] = c.number(f"spectral.{key}", value, integer=isinstance(default, int), low=0.0, low_open=True)
+    try:
+        grid = response_frequency_grid(**spectral)
+    except (InputError, ValueError, TypeError) as err:
+        c.fail("spectral", f"response_frequency_grid({spectral}) failed: {err}")
+    if grid.ndim != 1 or grid.size < 10 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0) or grid[0] <= 0:
+        c.fail("spectral", f"gives {grid.size} frequencies, need a strictly increasing positive grid of >= 10")
+
+    mesh = c.number("hydrodynamics.mesh_size", hy["mesh_size"], low=MESH_SIZE_MIN)
+    # model.hydrodynamics.mesh.check_mesh_size: at most the heave-plate overhang r_hp - r, which
+    # depends on d only; the smallest spacing has the smallest overhang.
+    overhang = min(heave_plate_radius(d) - column_radius(d) for d in spacing)
+    if mesh > overhang:
+        c.fail("hydrodynamics.mesh_size", f"{mesh!r} m exceeds the heave-plate overhang r_hp - r = {overhang:.3f} m "
+                                          f"of the smallest spacing {min(spacing):g} m")
+    w_min = c.number("hydrodynamics.omega_min", hy["omega_min"], low=0.0, low_open=True)
+    w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True)
+    n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2)
+    c.model("hydrodynamics.omega_min", check_frequencies, np.linspace(w_min, w_max, n_w))
+    depth = c.number("hydrodynamics.water_depth", hy["water_depth"], low=0.0, low_open=True)
+    c.model("hydrodynamics.water_depth", check_water_depth, depth)
+
+    relax = c.number("iteration.drag_relaxation", it["drag_relaxation"], low=0.0, high=1.0, low_open=True)
+    tol = c.number("iteration.drag_tolerance", it["drag_tolerance"], low=0.0, low_open=True)
+    n_drag = c.number("iteration.drag_max_iterations", it["drag_max_iterations"], integer=True, low=1)
+    v0 = c.number("iteration.drag_initial_velocity_std", it["drag_initial_velocity_std"], low=0.0, low_open=True)
+    n_outer = c.number("iteration.max_outer", it["max_outer"], integer=True, low=1)
+    gtol = c.number("iteration.gain_tolerance", it["gain_tolerance"], low=0.0, low_open=True)
+
+    return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
+                 tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol)
+
+
+def load_study(path: str | Path) -> Study:
+    """Read and validate a study TOML file; raises :class:`StudyError` (names the field)."""
+    path = Path(path)
+    if not path.is_file():
+        raise UserError(f"study file {path} does not exist")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise StudyError(str(path), "(syntax)", str(err)) from None
+    return study_from_dict(raw, str(path))
+
+
+def study_from_json(text: str, source: str = "store") -> Study:
+    """Rebuild a study from the JSON kept in a store's attributes."""
+    return study_from_dict(json.loads(text), source)
