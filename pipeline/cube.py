@@ -27,13 +27,14 @@ import numpy as np
 
 from model.coupled import OUTPUT_NAMES, OUTPUT_UNITS
 from model.hull import PlatformDesign
+from model.indicators import ELEVATIONS, WAVE_PERIODS, WIND_FREQUENCIES
 
 PENDING, DONE, FAILED = 0, 1, 2
 STATUS_ATTRS = {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pending done failed"}
 REGION_CODES = {"below": 1, "above": 2}
 REGION_ATTRS = {"flag_values": [0, 1, 2], "flag_meanings": "unknown below_rated above_rated",
                 "long_name": "controller region: torque law (below) or PI pitch (above)"}
-CUBE_FORMAT = 1  # bump when the layout changes
+CUBE_FORMAT = 2  # bump when the layout changes (2: design indicators)
 
 #: Units of model.hull.PlatformDesign's fields (its docstring: masses kg, lengths m, C55 N m/rad,
 #: cost EUR). tests/test_pipeline_study.py checks that every field has one.
@@ -50,6 +51,7 @@ DESIGN_COORDS = ("spacing", "heave_plate_height")
 HULL_FIELDS = tuple(f.name for f in dataclasses.fields(PlatformDesign) if f.name not in DESIGN_COORDS)
 
 D, W, S, O, F = "design", "wind_speed", "sea_state", "output", "frequency"
+TP, WF, Z = "wave_period", "wind_frequency", "elevation"  # design indicators (model.indicators)
 CASE = (D, W, S)
 
 
@@ -92,6 +94,16 @@ def variables() -> dict[str, dict]:
     v["onshore_kp"] = _v((W,), "f8", "rad/(rad/s)", "onshore turbine: PI pitch proportional gain")
     v["onshore_ki"] = _v((W,), "f8", "rad/rad", "onshore turbine: PI pitch integral gain")
     v["onshore_torque_gain"] = _v((W,), "f8", "N m s/rad", "onshore turbine: torque law gain")
+    ind = "design indicator at the study's analysis wind speed (model.indicators)"
+    v["indicator_status"] = _v((D,), "i1", "", "design indicators computed", **STATUS_ATTRS)
+    v["indicator_message"] = _v((D,), "str", "", "why the indicators failed (empty when done)")
+    v["centre_of_rotation_z"] = _v((D, TP), "f8", "m", "instantaneous centre of rotation under waves (min |Phi|); " + ind)
+    v["surge_pitch_phase"] = _v((D, TP), "f8", "deg", "angle of G_surge / G_pitch under waves (|.| > 90: counter-phase); " + ind)
+    v["u_min_wave"] = _v((D, TP), "f8", "-", "minimum scaled control action cancelling a 1 m wave; " + ind)
+    v["u_min_wind"] = _v((D, WF), "f8", "-", "minimum scaled control action cancelling 1 m/s of wind; " + ind)
+    v["wind_centre_of_rotation_z"] = _v((D, WF), "f8", "m", "centre of rotation under harmonic wind; " + ind)
+    v["wave_centre_line_amplitude"] = _v((D, TP, Z), "f8", "m/m", "|Phi(z)| per unit wave amplitude (NaN below the keel); " + ind)
+    v["wind_centre_line_amplitude"] = _v((D, WF, Z), "f8", "m/(m/s)", "|Phi(z)| per unit wind speed; " + ind)
     agg = "lifetime over all cases with probability(wind_speed, sea_state)"
     v["lifetime_del"] = _v((D,), "f8", "N m", "lifetime tower-base DEL (sum p DEL^m)^(1/m), m = 4; " + agg)
     v["weighted_std"] = _v((D, O), "f8", "see output_unit", "probability-weighted STD sqrt(sum p std^2); " + agg)
@@ -132,4 +144,7 @@ def coordinates(study) -> dict:
         O: ((O,), np.array(OUTPUT_NAMES, dtype=object), {"long_name": "model.coupled.OUTPUT_NAMES"}),
         "output_unit": ((O,), np.array([OUTPUT_UNITS[n] for n in OUTPUT_NAMES], dtype=object), {}),
         F: ((F,), study.frequency(), {"units": "Hz", "long_name": "response frequency grid"}),
+        TP: ((TP,), WAVE_PERIODS, {"units": "s", "long_name": "regular wave period of the indicators"}),
+        WF: ((WF,), WIND_FREQUENCIES, {"units": "Hz", "long_name": "harmonic wind frequency of the indicators"}),
+        Z: ((Z,), ELEVATIONS, {"units": "m", "long_name": "elevation on the centre line above still water"}),
     }

@@ -11,6 +11,9 @@ Task graph (all submitted at once; dependencies through futures):
   them through the gains, so one task holds all of a wind speed's cases); writes the region
   (design = i, wind_speed = j): payload first, then the per-case completion flags.
 - ``onshore-j``: the onshore reference at wind speed j (region wind_speed = j).
+- ``indicators-i`` (after ``design-i``): the design indicators of model.indicators at the
+  study's analysis case (harmonic centre-line response, centre of rotation, minimum control
+  action), region design = i.
 - ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
 
 The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
@@ -215,6 +218,44 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
     return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": time.perf_counter() - t0}
 
 
+def indicators_task(design_result: dict, study: Study, store: str, i: int, cache_dir: str | None) -> dict:
+    """Design indicators of design ``i`` at the study's analysis case; writes region design = i."""
+    from model.control import TuningError, closed_loop
+    from model.frequency_domain import with_linear_damping
+    from model.indicators import design_indicators
+    from model.load_case import solve_wind_speed
+    from model.system import linear_model
+    from model.validation import InputError
+
+    t0 = time.perf_counter()
+    if not design_result["ok"]:
+        write_region(store, {"indicator_message": ((i,), "design failed")})
+        write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+        return {"task": "indicators", "design": i, "ok": False, "seconds": 0.0}
+    case = study.analysis_case()
+    try:
+        dm = _design_model(study, i, cache_dir)
+        opts = study.solver_options()
+        res = solve_wind_speed(dm, [case], **opts).cases[0]
+        lin, _ = linear_model(dm, case.wind_speed)
+        lin = with_linear_damping(lin, res.platform_damping)
+        ind = design_indicators(dm, lin, closed_loop(lin, res.gains))
+    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+        write_region(store, {"indicator_message": ((i,), _message(err))})
+        write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+        return {"task": "indicators", "design": i, "ok": False, "seconds": time.perf_counter() - t0}
+    region = (i,)
+    write_region(store, {
+        "centre_of_rotation_z": (region, ind.centre_of_rotation_z), "surge_pitch_phase": (region, ind.surge_pitch_phase_deg),
+        "u_min_wave": (region, ind.u_min_wave), "u_min_wind": (region, ind.u_min_wind),
+        "wind_centre_of_rotation_z": (region, ind.wind_centre_of_rotation_z),
+        "wave_centre_line_amplitude": (region, ind.wave_amplitude), "wind_centre_line_amplitude": (region, ind.wind_amplitude),
+        "indicator_message": (region, "" if res.converged else res.message),
+    })
+    write_region(store, {"indicator_status": (region, cube.DONE)})
+    return {"task": "indicators", "design": i, "ok": True, "seconds": time.perf_counter() - t0}
+
+
 # ---- client side -----------------------------------------------------------------------------
 
 @dataclass
@@ -223,22 +264,24 @@ class Plan:
 
     wind_tasks: list[tuple[int, int]]  # (design, wind speed) with any case not done
     onshore_tasks: list[int]
+    indicator_tasks: list[int]
     cases_total: int
     cases_done_before: int
     onshore_done_before: int
 
     @property
     def designs(self) -> list[int]:
-        return sorted({i for i, _ in self.wind_tasks})
+        return sorted({i for i, _ in self.wind_tasks} | set(self.indicator_tasks))
 
 
 def plan(study: Study, store: str) -> Plan:
     """Everything not done (pending or failed) is recomputed; the unit is one wind speed."""
-    a = read_arrays(store, ["case_status", "onshore_status"])
+    a = read_arrays(store, ["case_status", "onshore_status", "indicator_status"])
     case, onshore = a["case_status"], a["onshore_status"]
     todo = [(int(i), int(j)) for i, j in zip(*np.nonzero(np.any(case != cube.DONE, axis=2)))]
     on = [int(j) for j in np.nonzero(np.any(onshore != cube.DONE, axis=1))[0]]
-    return Plan(todo, on, int(case.size), int(np.sum(case == cube.DONE)), int(np.sum(onshore == cube.DONE)))
+    ind = [int(i) for i in np.nonzero(a["indicator_status"] != cube.DONE)[0]]
+    return Plan(todo, on, ind, int(case.size), int(np.sum(case == cube.DONE)), int(np.sum(onshore == cube.DONE)))
 
 
 @dataclass
@@ -251,6 +294,7 @@ class RunSummary:
     hydro_solved: int = 0
     designs_failed: int = 0
     onshore_failed: int = 0
+    indicators_failed: int = 0
     results: list = field(default_factory=list)
 
 
@@ -310,6 +354,8 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     futures = [client.submit(wind_speed_task, design_futures[i], study, store, i, j, cache_dir, key=f"wind-{i}-{j}-{run}")
                for i, j in p.wind_tasks]
     futures += [client.submit(onshore_task, study, store, j, key=f"onshore-{j}-{run}", priority=5) for j in p.onshore_tasks]
+    futures += [client.submit(indicators_task, design_futures[i], study, store, i, cache_dir, key=f"indicators-{i}-{run}")
+                for i in p.indicator_tasks]
     bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress)
     bar.update(0, 0, force=True)
     for fut in as_completed(futures + list(design_futures.values())):
@@ -319,6 +365,9 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         if r["task"] == "design":
             summary.hydro_solved += int(r["hydro_solved"])
             summary.designs_failed += int(not r["ok"])
+            continue
+        if r["task"] == "indicators":
+            summary.indicators_failed += int(not r["ok"])
             continue
         if r["task"] == "wind":
             summary.cases_done += r["done"]

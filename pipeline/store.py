@@ -32,7 +32,7 @@ from .study import Study, study_from_json
 def template(study: Study) -> xr.Dataset:
     """The empty cube of ``study`` (lazy dask arrays of fill values, chunks aligned with tasks)."""
     coords = {name: xr.Variable(dims, values, attrs) for name, (dims, values, attrs) in cube.coordinates(study).items()}
-    sizes = {name: coords[name].size for name in (cube.D, cube.W, cube.S, cube.O, cube.F)}
+    sizes = {name: coords[name].size for name in (cube.D, cube.W, cube.S, cube.O, cube.F, cube.TP, cube.WF, cube.Z)}
     data = {}
     for name, spec in cube.variables().items():
         dims = spec["dims"]
@@ -56,7 +56,7 @@ def template(study: Study) -> xr.Dataset:
         "study_digest": study.digest(),
         "study_json": json.dumps(study.to_dict(), sort_keys=True),
         "cube_format": cube.CUBE_FORMAT,
-        "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status)",
+        "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status, indicator_status)",
         "weighted_std": "sqrt(sum_cases probability * std^2): the lifetime RMS of the fluctuation about each case's mean",
         "lifetime_del": "model.fatigue.lifetime_del(del_tower_base, probability, wohler_exponent=4)",
         "normalisation": "ratios to the onshore DTU 10 MW (model.system.onshore_design_model) under the same winds, no waves",

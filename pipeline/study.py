@@ -82,7 +82,12 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
     "hydrodynamics": {"mesh_size": True, "omega_min": True, "omega_max": True, "n_omega": True, "water_depth": True},
     "iteration": {"drag_relaxation": True, "drag_tolerance": True, "drag_max_iterations": True,
                   "drag_initial_velocity_std": True, "max_outer": True, "gain_tolerance": True},
+    # The operating point of the design indicators (paper Section 6: 13.9 m/s); its sea state sets
+    # the drag linearisation and the controller the harmonic response is computed with.
+    "analysis": {"wind_speed": False, "significant_wave_height": False, "peak_period": False},
 }
+OPTIONAL_SECTIONS = {"analysis"}
+ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
 class StudyError(UserError):
@@ -119,6 +124,13 @@ class Study:
     drag_initial_velocity_std: float
     max_outer: int
     gain_tolerance: float
+    analysis_wind_speed: float = ANALYSIS_DEFAULTS["wind_speed"]
+    analysis_significant_wave_height: float = ANALYSIS_DEFAULTS["significant_wave_height"]
+    analysis_peak_period: float = ANALYSIS_DEFAULTS["peak_period"]
+
+    def analysis_case(self) -> LoadCase:
+        """The sea state and wind of the design indicators."""
+        return LoadCase(self.analysis_wind_speed, self.analysis_significant_wave_height, self.analysis_peak_period, 1.0)
 
     # ---- derived -------------------------------------------------------------------------
     @property
@@ -173,6 +185,9 @@ class Study:
                           "drag_max_iterations": self.drag_max_iterations,
                           "drag_initial_velocity_std": self.drag_initial_velocity_std,
                           "max_outer": self.max_outer, "gain_tolerance": self.gain_tolerance},
+            "analysis": {"wind_speed": self.analysis_wind_speed,
+                         "significant_wave_height": self.analysis_significant_wave_height,
+                         "peak_period": self.analysis_peak_period},
         }
 
     def canonical_json(self) -> str:
@@ -238,6 +253,8 @@ def _check_keys(c: _Checker, raw: dict) -> None:
         if section not in SCHEMA:
             c.fail(section, f"unknown section (allowed: {', '.join(SCHEMA)})")
     for section, keys in SCHEMA.items():
+        if section not in raw and section in OPTIONAL_SECTIONS:
+            continue
         if section not in raw:
             c.fail(section, "missing section")
         table = raw[section]
@@ -352,8 +369,15 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     n_outer = c.number("iteration.max_outer", it["max_outer"], integer=True, low=1)
     gtol = c.number("iteration.gain_tolerance", it["gain_tolerance"], low=0.0, low_open=True)
 
+    an = raw.get("analysis", {})
+    a_wind = c.number("analysis.wind_speed", an.get("wind_speed", ANALYSIS_DEFAULTS["wind_speed"]), low=3.0, high=25.0)
+    a_hs = c.number("analysis.significant_wave_height", an.get("significant_wave_height", ANALYSIS_DEFAULTS["significant_wave_height"]), low=0.0, low_open=True)
+    a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True)
+    c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)
+
     return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
-                 tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol)
+                 tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol,
+                 a_wind, a_hs, a_tp)
 
 
 def load_study(path: str | Path) -> Study:

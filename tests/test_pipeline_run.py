@@ -231,3 +231,19 @@ def test_kill_worker_midway_run_still_finishes_identically(reference, tiny, tmp_
     assert proc.returncode == 0, err
     _wait_session_gone(proc.pid)
     assert_identical(reference[0], store)
+
+
+def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
+    """The tiny study has an infeasible design (d = 15 m, h_hp = 1 m) and not the paper's
+    optimum: the report still writes every figure, lists the gap and marks the claims that need
+    the optimum as not available (nothing asserted from constants)."""
+    store, _ = reference
+    out = tmp_path / "report"
+    p = cli("report", store, "--out", out)
+    assert p.returncode == 0, p.stderr
+    for name in ("design_space.png", "weighted_response.png", "spectra.png", "harmonic_response.png", "u_min.png"):
+        assert (out / name).stat().st_size > 10_000, name
+    page = (out / "report.md").read_text()
+    assert "design d = 15 m, h_hp = 1 m: failed" in page
+    assert "| Optimum's lifetime DEL relative to onshore | about 1.5 | optimum or onshore not in the store | not available |" in page
+    assert "| Design with the minimum lifetime tower-base DEL |" in page

@@ -1,0 +1,20 @@
+"""``python -m pipeline report STORE --out DIR``: figures and a claims table from a store."""
+
+from __future__ import annotations
+
+
+def register(sub) -> None:
+    p = sub.add_parser("report", help="the paper's figures and a claims table from a study store")
+    p.add_argument("store", help="Zarr store written by `submit`")
+    p.add_argument("--out", required=True, help="output directory (PNG figures and report.md)")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..report import write_report
+    from ..store import open_dataset
+
+    ds = open_dataset(args.store).load()
+    page = write_report(ds, args.out)
+    print(f"wrote {page} and its figures")
+    return 0

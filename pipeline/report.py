@@ -1,0 +1,323 @@
+"""Report of a study store: the paper's figures (PNG) and a Markdown page with a claims table.
+
+Everything is read from the store (``pipeline.store.open_dataset``); nothing is recomputed.
+Missing or failed cases are NaN in the store: they leave gaps in the curves and are listed on
+the page. Figures (paper numbering in brackets):
+
+- ``design_space.png`` column radius, draft and material cost vs d per h_hp [Fig. 3];
+- ``weighted_response.png`` lifetime tower-base DEL and weighted STDs of rotor speed, platform
+  pitch and blade pitch normalised by the onshore turbine, vs d per h_hp [Fig. BruteForceWeighted];
+- ``spectra.png`` response spectra of the deep- and shallow-draft designs [Fig. d15vsd24];
+- ``harmonic_response.png`` centre-line amplitude under harmonic wind and waves for the deep,
+  medium and shallow designs with the CoM and CoB [Fig. HarmonicResponse];
+- ``u_min.png`` minimum required control action over frequency [Fig. Umin_designspace].
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import cube
+
+PAPER_OPTIMUM = (24.0, 4.5)
+HUB_HEIGHT = 119.0  # [m] DTU 10 MW
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _shades(n: int, cmap: str = "Blues"):
+    plt = _plt()
+    cm = plt.get_cmap(cmap)
+    return [cm(0.35 + 0.6 * k / max(n - 1, 1)) for k in range(n)]
+
+
+def _by_height(ds, values: np.ndarray):
+    """{h_hp: (spacings, values)} sorted by spacing."""
+    out = {}
+    for h in np.unique(ds["heave_plate_height"].values):
+        idx = np.nonzero(ds["heave_plate_height"].values == h)[0]
+        order = idx[np.argsort(ds["spacing"].values[idx])]
+        out[float(h)] = (ds["spacing"].values[order], np.asarray(values)[order])
+    return out
+
+
+def _design_index(ds, spacing: float, height: float) -> int | None:
+    match = np.nonzero(np.isclose(ds["spacing"].values, spacing) & np.isclose(ds["heave_plate_height"].values, height))[0]
+    return int(match[0]) if match.size else None
+
+
+def _reference_designs(ds) -> dict[str, int]:
+    """Deep, medium and shallow draft at the middle heave-plate height present (paper: 4.5 m)."""
+    heights = np.unique(ds["heave_plate_height"].values)
+    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+    idx = np.nonzero(np.isclose(ds["heave_plate_height"].values, h))[0]
+    ok = [i for i in idx if int(ds["design_status"].values[i]) == cube.DONE]
+    if not ok:
+        return {}
+    ok = sorted(ok, key=lambda i: ds["spacing"].values[i])
+    refs = {"deep draft": ok[0], "shallow draft": ok[-1]}
+    if len(ok) > 2:
+        refs["medium draft"] = ok[len(ok) // 2]
+    return dict(sorted(refs.items(), key=lambda kv: ds["spacing"].values[kv[1]]))
+
+
+def figure_design_space(ds, path: Path) -> None:
+    plt = _plt()
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    quantities = [("hull_column_radius", "column radius r [m]", 1.0), ("hull_draft", "draft [m]", 1.0),
+                  ("hull_material_cost", "material cost [MEUR]", 1e-6)]
+    groups = None
+    for ax, (name, label, scale) in zip(axes, quantities):
+        groups = _by_height(ds, ds[name].values * scale)
+        for (h, (d, y)), colour in zip(groups.items(), _shades(len(groups), "Greys")):
+            ax.plot(d, y, "o-", color=colour, label=f"h_hp = {h:g} m")
+        ax.set_xlabel("column spacing d [m]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle("Design space: dependent variables of the hull design routines")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def figure_weighted(ds, path: Path) -> None:
+    plt = _plt()
+    outputs = list(ds["output"].values)
+    panels = [("DEL tower-base moment / onshore [-]", ds["normalised_lifetime_del"].values)]
+    for name, label in (("rotor_speed", "STD rotor speed"), ("pitch", "STD platform pitch"), ("blade_pitch", "STD blade pitch")):
+        k = outputs.index(name)
+        onshore = float(ds["onshore_weighted_std"].values[k])
+        if np.isfinite(onshore) and onshore > 0:
+            panels.append((f"{label} / onshore [-]", ds["normalised_weighted_std"].values[:, k]))
+        else:  # the onshore turbine has no platform motion: show the absolute value
+            panels.append((f"{label} [deg]", np.degrees(ds["weighted_std"].values[:, k])))
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
+    for ax, (label, values) in zip(axes, panels):
+        groups = _by_height(ds, values)
+        for (h, (d, y)), colour in zip(groups.items(), _shades(len(groups))):
+            ax.plot(d, y, "o-", color=colour, label=f"h_hp = {h:g} m")
+        ax.set_xlabel("column spacing d [m]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    fig.suptitle("Lifetime-weighted response (DLC 1.2), normalised by the onshore DTU 10 MW under the same wind")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+SPECTRA_OUTPUTS = (("pitch", "platform pitch [rad^2/Hz]"), ("tower_deflection", "tower-top deflection [m^2/Hz]"),
+                   ("tower_base_moment", "tower-base moment [(N m)^2/Hz]"), ("rotor_speed", "rotor speed [(rad/s)^2/Hz]"),
+                   ("electrical_power", "electrical power [W^2/Hz]"))
+
+
+def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
+    """Spectra of the deep and shallow reference designs at the available wind speeds nearest to
+    ``wind_speeds`` (middle sea state); returns notes on what was substituted."""
+    plt = _plt()
+    refs = _reference_designs(ds)
+    notes = []
+    winds = ds["wind_speed"].values
+    chosen = []
+    for v in wind_speeds:
+        j = int(np.argmin(np.abs(winds - v)))
+        if not math.isclose(winds[j], v):
+            notes.append(f"spectra: {v:g} m/s not in the study, {winds[j]:g} m/s shown")
+        chosen.append(j)
+    chosen = list(dict.fromkeys(chosen))
+    s = ds.sizes["sea_state"] // 2
+    outputs = list(ds["output"].values)
+    f = ds["frequency"].values
+    fig, axes = plt.subplots(len(SPECTRA_OUTPUTS), len(chosen), figsize=(6 * len(chosen), 2.4 * len(SPECTRA_OUTPUTS)), squeeze=False)
+    pick = {k: refs[k] for k in ("deep draft", "shallow draft") if k in refs}
+    colours = {"deep draft": "tab:blue", "shallow draft": "tab:red"}
+    for c, j in enumerate(chosen):
+        for r, (name, label) in enumerate(SPECTRA_OUTPUTS):
+            ax = axes[r, c]
+            for key, i in pick.items():
+                psd = ds["psd"].values[i, j, s, :, outputs.index(name)]
+                d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
+                ax.loglog(f, psd, color=colours[key], label=f"{key}: d = {d:g} m, h_hp = {h:g} m")
+            ax.set_ylabel(label, fontsize=8)
+            ax.grid(alpha=0.3, which="both")
+            if r == 0:
+                tp = float(ds["peak_period"].values[j, s])
+                ax.set_title(f"v = {winds[j]:g} m/s, Tp = {tp:g} s")
+            if r == len(SPECTRA_OUTPUTS) - 1:
+                ax.set_xlabel("frequency [Hz]")
+    axes[0, 0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return notes
+
+
+def figure_harmonic(ds, path: Path) -> None:
+    plt = _plt()
+    refs = _reference_designs(ds)
+    z = ds["elevation"].values
+    fig, axes = plt.subplots(2, max(len(refs), 1), figsize=(4.5 * max(len(refs), 1), 9), squeeze=False, sharey=True)
+    for c, (key, i) in enumerate(refs.items()):
+        for r, (var, coord, fmt, unit) in enumerate((("wind_centre_line_amplitude", "wind_frequency", "{:.3g} Hz", "m/(m/s)"),
+                                                     ("wave_centre_line_amplitude", "wave_period", "{:g} s", "m/m"))):
+            ax = axes[r, c]
+            values = ds[var].values[i]
+            labels = ds[coord].values
+            picks = np.unique(np.linspace(0, len(labels) - 1, 6).astype(int))
+            for k, colour in zip(picks, _shades(len(picks), "viridis")):
+                ax.plot(values[k], z, color=colour, label=fmt.format(labels[k]))
+            ax.axhline(float(ds["hull_system_cog_z"].values[i]), color="k", lw=1.5, label="centre of mass")
+            ax.axhline(float(ds["hull_buoyancy_centre_z"].values[i]), color="k", ls="--", lw=1, label="centre of buoyancy")
+            ax.axhline(HUB_HEIGHT, color="grey", ls=":", lw=1, label="hub")
+            ax.set_xlabel(f"amplitude |Phi| [{unit}]")
+            d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
+            ax.set_title(f"{'wind' if r == 0 else 'waves'}: {key} (d = {d:g} m, h_hp = {h:g} m)", fontsize=9)
+            ax.grid(alpha=0.3)
+            if c == 0:
+                ax.set_ylabel("elevation z [m]")
+            ax.legend(fontsize=7)
+    fig.suptitle("Harmonic centre-line response at the analysis wind speed (closed loop)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def figure_u_min(ds, path: Path) -> None:
+    plt = _plt()
+    heights = np.unique(ds["heave_plate_height"].values)
+    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+    idx = [i for i in np.nonzero(np.isclose(ds["heave_plate_height"].values, h))[0]]
+    idx = sorted(idx, key=lambda i: ds["spacing"].values[i])
+    fig, axes = plt.subplots(2, 1, figsize=(8, 7))
+    for i, colour in zip(idx, _shades(len(idx), "Greys")):
+        d = ds["spacing"].values[i]
+        axes[0].semilogx(ds["wind_frequency"].values, ds["u_min_wind"].values[i], color=colour, label=f"d = {d:g} m")
+        axes[1].plot(1.0 / ds["wave_period"].values, ds["u_min_wave"].values[i], color=colour, label=f"d = {d:g} m")
+    axes[0].set_xlabel("wind frequency [Hz]")
+    axes[0].set_ylabel("U*min, wind [-]")
+    axes[1].set_xlabel("wave frequency [Hz]")
+    axes[1].set_ylabel("U*min, waves [-]")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[1].legend(fontsize=8, ncol=2)
+    fig.suptitle(f"Minimum required control action (scaled; h_hp = {h:g} m; darker = larger d)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+@dataclass(frozen=True)
+class Claim:
+    claim: str
+    paper: str
+    store: str
+    verdict: str  # "reproduced", "not reproduced", "not available"
+
+
+def claims(ds) -> list[Claim]:
+    """The paper's claims and what this store says; every value is read from the store."""
+    out = []
+    del_n = ds["normalised_lifetime_del"].values
+    del_abs = ds["lifetime_del"].values
+    ok = np.isfinite(del_abs)
+    label = lambda i: f"d = {ds['spacing'].values[i]:g} m, h_hp = {ds['heave_plate_height'].values[i]:g} m"
+    opt = _design_index(ds, *PAPER_OPTIMUM)
+    if ok.any():
+        i_min = int(np.nanargmin(np.where(ok, del_abs, np.nan)))
+        verdict = "reproduced" if opt is not None and i_min == opt else "not reproduced"
+        out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", label(i_min), verdict))
+        spread = (np.nanmax(del_abs[ok]) - np.nanmin(del_abs[ok])) / np.nanmin(del_abs[ok])
+        out.append(Claim("Variation of the lifetime DEL across the grid", "more than 30 %", f"{100 * spread:.0f} %",
+                         "reproduced" if spread > 0.30 else "not reproduced"))
+    else:
+        out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", "no complete design", "not available"))
+    if opt is not None and np.isfinite(del_n[opt]):
+        ratio = float(del_n[opt])
+        out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5 (50 % greater)", f"{ratio:.2f}",
+                         "reproduced" if 1.2 <= ratio <= 1.8 else "not reproduced"))
+    else:
+        out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5", "optimum or onshore not in the store", "not available"))
+    if opt is not None and int(ds["indicator_status"].values[opt]) == cube.DONE:
+        tp = ds["wave_period"].values
+        band = (tp >= 7) & (tp <= 12)
+        cor = ds["centre_of_rotation_z"].values[opt][band]
+        phase = ds["surge_pitch_phase"].values[opt][band]
+        out.append(Claim("Optimum's centre of rotation under waves (Tp 7-12 s)", "near the rotor hub (119 m)",
+                         f"{np.min(cor):.0f} to {np.max(cor):.0f} m (grid top 190 m)",
+                         "reproduced" if np.all(cor > 60) else "not reproduced"))
+        out.append(Claim("Optimum's surge and pitch under waves", "counter-phase", f"phase {np.min(np.abs(phase)):.0f}-{np.max(np.abs(phase)):.0f} deg",
+                         "reproduced" if np.all(np.abs(phase) > 90) else "not reproduced"))
+    else:
+        out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub", "not in the store", "not available"))
+    status = ds["indicator_status"].values == cube.DONE
+    if status.any():
+        mean_u = np.where(status, np.nanmean(ds["u_min_wave"].values, axis=1), np.nan)
+        i_u = int(np.nanargmin(mean_u))
+        out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)", label(i_u),
+                         "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
+    return out
+
+
+def gaps(ds) -> list[str]:
+    """Failed or missing designs and cases, one line each."""
+    lines = []
+    for i in range(ds.sizes["design"]):
+        d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
+        if int(ds["design_status"].values[i]) != cube.DONE:
+            lines.append(f"design d = {d:g} m, h_hp = {h:g} m: {'failed' if int(ds['design_status'].values[i]) == cube.FAILED else 'pending'}"
+                         f" - {ds['design_message'].values[i]}")
+            continue
+        status = ds["case_status"].values[i]
+        bad = np.argwhere(status != cube.DONE)
+        for j, s in bad:
+            lines.append(f"case d = {d:g} m, h_hp = {h:g} m, v = {ds['wind_speed'].values[j]:g} m/s, Tp = "
+                         f"{ds['peak_period'].values[j, s]:g} s: {'failed' if status[j, s] == cube.FAILED else 'pending'}"
+                         f" - {ds['case_message'].values[i, j, s]}")
+    bad_on = np.argwhere(ds["onshore_status"].values != cube.DONE)
+    for j, s in bad_on:
+        lines.append(f"onshore v = {ds['wind_speed'].values[j]:g} m/s, sea state {s + 1}: not done - {ds['onshore_message'].values[j, s]}")
+    return lines
+
+
+def write_report(ds, out_dir: str | os.PathLike) -> Path:
+    """Write the figures and ``report.md`` into ``out_dir``; returns the page's path."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    figures = [("Design space", "design_space.png", figure_design_space),
+               ("Lifetime-weighted response", "weighted_response.png", figure_weighted),
+               ("Response spectra, deep vs shallow draft", "spectra.png", figure_spectra),
+               ("Harmonic centre-line response", "harmonic_response.png", figure_harmonic),
+               ("Minimum required control action", "u_min.png", figure_u_min)]
+    notes = []
+    for _, name, fn in figures:
+        result = fn(ds, out / name)
+        if isinstance(result, list):
+            notes += result
+    lines = [f"# Study report: {ds.attrs.get('study_name', '')}", "", ds.attrs.get("study_description", ""), "",
+             f"{ds.sizes['design']} designs x {ds.sizes['wind_speed']} wind speeds x {ds.sizes['sea_state']} sea states.", "",
+             "## The paper's claims", "", "| claim | paper | this store | verdict |", "|---|---|---|---|"]
+    lines += [f"| {c.claim} | {c.paper} | {c.store} | {c.verdict} |" for c in claims(ds)]
+    lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]
+    for title, name, _ in figures:
+        lines += [f"## {title}", "", f"![{title}]({name})", ""]
+    missing = gaps(ds)
+    lines += ["## Gaps (failed or missing results; NaN in the figures)", ""]
+    lines += [f"- {m}" for m in missing] if missing else ["None: every design and case is done."]
+    if notes:
+        lines += ["", "## Notes", ""] + [f"- {n}" for n in notes]
+    page = out / "report.md"
+    page.write_text("\n".join(lines) + "\n")
+    return page
