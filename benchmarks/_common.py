@@ -6,8 +6,6 @@ interpolated onto the response grid), so a 4 m mesh with 16 frequencies is used 
 from __future__ import annotations
 
 import os
-import statistics
-import time
 
 # One BLAS thread: the small dense algebra of the low-order model is slower when threads
 # oversubscribe the 2 cores (measured ~6x); the pipeline's workers use the same setting.
@@ -25,12 +23,4 @@ def coarse_model(spacing=24.0, heave_plate_height=4.5):
     design = design_platform(spacing, heave_plate_height)
     ds = solve_hydrodynamics(design, np.linspace(0.05, 2.5, 16), mesh_size=4.0)
     return design_model(design, HydroCoefficients.from_dataset(ds))
-
-
-def median_time(fn, repeat=7):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+from _timing import median_time  # noqa: E402,F401  (re-exported for the benchmarks)
