@@ -7,7 +7,6 @@ spectra computed by a per-frequency Python loop of linear solves, divided by it 
 from __future__ import annotations
 
 import json
-import math
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])

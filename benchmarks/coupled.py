@@ -18,7 +18,7 @@ from model import rotor  # noqa: E402
 from model.control import tune_controller  # noqa: E402
 from model.drag import borgman_coefficients  # noqa: E402
 from model.frequency_domain import with_linear_damping  # noqa: E402
-from model.load_case import _region  # noqa: E402
+from model.load_case import controller_region  # noqa: E402
 from model.system import linear_model  # noqa: E402
 
 WIND_SPEEDS = (5.0, 7.1, 10.3, 13.9, 17.9, 22.1, 25.0)
@@ -36,7 +36,7 @@ def main() -> None:
 
     def tune_all():
         for lin, op in models:
-            tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, _region(op, rated))
+            tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, controller_region(op, rated))
 
     print(json.dumps({"linearize_median_s": round(lin_t, 4), "tune_schedule_median_s": round(median_time(tune_all, repeat=5), 4),
                       "wind_speeds": len(WIND_SPEEDS)}))

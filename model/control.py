@@ -29,7 +29,6 @@ gains. If no omega_c on the grid meets the margins, :class:`TuningError` is rais
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,13 +98,6 @@ def _frequency_response(a, b, c, d, omega):
     jw = 1j * np.asarray(omega, float)[:, None, None]
     resolvent = np.linalg.solve(jw * np.eye(n)[None] - a[None], np.broadcast_to(b, (jw.shape[0],) + b.shape))
     return c[None] @ resolvent + d[None]
-
-
-def region_of(lin: LinearModel, rated_rotor_speed: float, rated_torque: float) -> str:
-    """'above' when the operating point runs at rated speed with the blades pitched, else 'below'."""
-    x0 = lin.operating.state
-    omega0, torque0 = x0[8], lin.operating.inputs[0]
-    return "above" if omega0 >= rated_rotor_speed * (1 - 1e-6) and torque0 >= rated_torque * (1 - 1e-3) else "below"
 
 
 def feedback_matrix(lin: LinearModel, gains: ControllerGains) -> np.ndarray:

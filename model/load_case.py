@@ -17,12 +17,11 @@ import numpy as np
 
 from . import environment, fatigue
 from . import rotor as rotor_module
-from .control import ControllerGains, TuningError, TuningMargins, closed_loop, tune_controller
-from .coupled import LinearModel
+from .control import ControllerGains, TuningMargins, closed_loop, tune_controller
 from .drag import DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
 from .frequency_domain import (
-    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, Response, check_response_grid, response_frequency_grid,
+    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, check_response_grid, response_frequency_grid,
     solve_drag_fixed_point, spectral_response, with_linear_damping,
 )
 from .system import DesignModel, HydroCoefficients, linear_model
@@ -113,7 +112,8 @@ class WindSpeedResult:
     converged: bool
 
 
-def _region(op: rotor_module.OperatingPoint, rated_wind: float) -> str:
+def controller_region(op: rotor_module.OperatingPoint, rated_wind: float) -> str:
+    """'above' (PI blade pitch) above the rated wind speed with the blades pitched, else 'below'."""
     return "above" if op.wind_speed > rated_wind and op.pitch > 1e-4 else "below"
 
 
@@ -150,7 +150,7 @@ def solve_wind_speed(
     f = response_frequency_grid() if frequency is None else np.asarray(frequency, float)
     check_response_grid(f, op.rotor_speed)
     rated = rotor_module.rated_wind_speed()
-    region = _region(op, rated)
+    region = controller_region(op, rated)
     inertia = dm.turbine.drivetrain_inertia
     envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore, rotor_speed=op.rotor_speed) for c in cases]
     weights = np.array([c.probability for c in cases], float)

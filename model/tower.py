@@ -18,7 +18,7 @@ follow from the same matrices, so they are consistent with the eigenvalue.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import eigh

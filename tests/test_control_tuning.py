@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import subprocess
 import sys
 
@@ -11,7 +10,7 @@ import numpy as np
 import pytest
 
 from hydro_fixtures import coarse_design_model
-from model.control import ControllerGains, TuningError, TuningMargins, closed_loop, pole_placement_gains, tune_controller
+from model.control import TuningError, TuningMargins, closed_loop, pole_placement_gains, tune_controller
 from model.drag import borgman_coefficients
 from model.frequency_domain import with_linear_damping
 from model.system import linear_model

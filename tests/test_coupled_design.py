@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 
-from hydro_fixtures import COARSE_MESH, COARSE_OMEGAS, coarse_design_model
+from hydro_fixtures import COARSE_MESH, coarse_design_model
 from model.coupled import modal_analysis
 from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError

@@ -14,15 +14,10 @@ import pytest
 from model import calibration
 from model.hull import (
     Cylinder,
-    HullGeometry,
-    _evaluate,
     column_stack_moments,
     design_platform,
     geometry_of,
-    hull_geometry,
-    hydrostatics,
     paper_grid,
-    pitch_restoring,
     tripod_design,
 )
 from model.parameters import SOURCES, HullParameters, ORIGINS, describe

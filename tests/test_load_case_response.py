@@ -4,7 +4,6 @@ cases on the optimum and the deep-draft design, onshore reference, bad input."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -17,7 +16,6 @@ from model.frequency_domain import (
     _batched_response, _Resolvent, check_response_grid, response_frequency_grid, with_linear_damping,
 )
 from model.load_case import solve_wind_speed
-from model import rotor
 from model.system import linear_model, onshore_design_model
 from model.validation import InputError
 

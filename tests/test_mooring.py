@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
-import numpy as np
 import pytest
 
 from model.mooring import MooringDesign, line_fairlead_forces, mooring_loads, mooring_stiffness, mooring_table
