@@ -40,7 +40,9 @@ def _plt():
 def _shades(n: int, cmap: str = "Blues"):
     plt = _plt()
     cm = plt.get_cmap(cmap)
-    return [cm(0.35 + 0.6 * k / max(n - 1, 1)) for k in range(n)]
+    if n == 1:
+        return [cm(0.85)]
+    return [cm(0.35 + 0.6 * k / (n - 1)) for k in range(n)]
 
 
 def _by_height(ds, values: np.ndarray):
@@ -208,6 +210,12 @@ def figure_u_min(ds, path: Path) -> None:
         axes[1].plot(1.0 / ds["wave_period"].values, ds["u_min_wave"].values[i], color=colour, label=f"d = {d:g} m")
     axes[0].set_xlabel("wind frequency [Hz]")
     axes[0].set_ylabel("U*min, wind [-]")
+    # Absolute scale from zero: the wind indicator varies little (docs/response.md, finding 4) and
+    # an offset axis would magnify differences of 1e-5.
+    top = np.nanmax(ds["u_min_wind"].values[idx]) if idx else np.nan
+    if np.isfinite(top):
+        axes[0].set_ylim(0.0, 1.2 * top)
+    axes[0].ticklabel_format(axis="y", useOffset=False, style="plain")
     axes[1].set_xlabel("wave frequency [Hz]")
     axes[1].set_ylabel("U*min, waves [-]")
     for ax in axes:
