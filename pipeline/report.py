@@ -218,6 +218,7 @@ def figure_u_min(ds, path: Path) -> None:
     axes[0].ticklabel_format(axis="y", useOffset=False, style="plain")
     axes[1].set_xlabel("wave frequency [Hz]")
     axes[1].set_ylabel("U*min, waves [-]")
+    axes[1].set_yscale("log")
     for ax in axes:
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8, ncol=2)
@@ -245,8 +246,14 @@ def claims(ds) -> list[Claim]:
     opt = _design_index(ds, *PAPER_OPTIMUM)
     if ok.any():
         i_min = int(np.nanargmin(np.where(ok, del_abs, np.nan)))
+        widest = np.isclose(ds["spacing"].values[i_min], np.nanmax(ds["spacing"].values))
+        out.append(Claim("Spacing of the minimum lifetime tower-base DEL", "the largest, d = 24 m", label(i_min),
+                         "reproduced" if widest else "not reproduced"))
         verdict = "reproduced" if opt is not None and i_min == opt else "not reproduced"
-        out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", label(i_min), verdict))
+        detail = label(i_min)
+        if opt is not None and np.isfinite(del_abs[opt]) and i_min != opt:
+            detail += f"; the paper's optimum is {100 * (del_abs[opt] / del_abs[i_min] - 1):.1f} % higher"
+        out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", detail, verdict))
         spread = (np.nanmax(del_abs[ok]) - np.nanmin(del_abs[ok])) / np.nanmin(del_abs[ok])
         out.append(Claim("Variation of the lifetime DEL across the grid", "more than 30 %", f"{100 * spread:.0f} %",
                          "reproduced" if spread > 0.30 else "not reproduced"))
@@ -272,7 +279,9 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub", "not in the store", "not available"))
     status = ds["indicator_status"].values == cube.DONE
     if status.any():
-        mean_u = np.where(status, np.nanmean(ds["u_min_wave"].values, axis=1), np.nan)
+        u = ds["u_min_wave"].values
+        mean_u = np.full(u.shape[0], np.nan)
+        mean_u[status] = np.nanmean(u[status], axis=1)
         i_u = int(np.nanargmin(mean_u))
         out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)", label(i_u),
                          "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
