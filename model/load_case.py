@@ -49,18 +49,23 @@ def interpolate_complex(x_new, x, values):
 def sea_and_wind(
     case: LoadCase, hydro: HydroCoefficients | None, nodes: DragNodes | None, frequency: np.ndarray,
     *, waves: bool = True, slow_drift: bool = True, rotor_speed: float | None = None,
-    peak_enhancement: float = 1.0,
+    peak_enhancement: float = 1.0, wind_psd: np.ndarray | None = None,
 ) -> SeaAndWind:
     """Environment of ``case`` on ``frequency`` [Hz]: rotor-effective wind with rotational
     sampling, JONSWAP waves, first-order forces interpolated from the panel-code grid (zero
     outside it, where the wave spectrum holds < 1 % of its energy), Airy water velocity at the
-    drag nodes, Newman slow-drift surge force."""
+    drag nodes, Newman slow-drift surge force. ``wind_psd`` [(m/s)^2/Hz] on ``frequency`` may be
+    passed in when several sea states share one wind (it depends only on the wind speed and the
+    rotor speed)."""
     f = np.asarray(frequency, float)
     omega = 2 * math.pi * f
     n_nodes = 0 if nodes is None else nodes.count
     # Rotational sampling at the operating rotor speed (the paper samples at the nominal speed
     # of the operating point, so 3P sits where the rotor puts it).
-    wind = environment.rotor_effective_wind_spectrum(f, case.wind_speed, rotor_speed=rotor_speed)
+    if wind_psd is None:
+        wind = environment.rotor_effective_wind_spectrum(f, case.wind_speed, rotor_speed=rotor_speed)
+    else:
+        wind = np.asarray(wind_psd, float)
     if not waves or hydro is None:
         zeros = np.zeros(f.size)
         return SeaAndWind(f, wind, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, n_nodes), complex), np.zeros((f.size, 3, 3)))
@@ -152,7 +157,9 @@ def solve_wind_speed(
     rated = rotor_module.rated_wind_speed()
     region = controller_region(op, rated)
     inertia = dm.turbine.drivetrain_inertia
-    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore, rotor_speed=op.rotor_speed) for c in cases]
+    wind = environment.rotor_effective_wind_spectrum(f, v, rotor_speed=op.rotor_speed)  # shared by the sea states
+    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore,
+                         rotor_speed=op.rotor_speed, wind_psd=wind) for c in cases]
     weights = np.array([c.probability for c in cases], float)
     weights = weights / weights.sum() if weights.sum() > 0 else np.full(len(cases), 1 / len(cases))
 
