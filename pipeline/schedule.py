@@ -97,10 +97,30 @@ def _design_model(study: Study, i: int, cache_dir):
     return _MODELS[key]
 
 
-def _solve(dm, study: Study, j: int):
+def _model_errors() -> tuple[type[BaseException], ...]:
+    """Exceptions by which the model reports a design or case it cannot solve (stored as failed)."""
+    from model.control import TuningError
+    from model.validation import InputError
+
+    return (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError)
+
+
+def _solve_cases(make_model, study: Study, j: int):
+    """Solve wind speed ``j`` with the model ``make_model()`` builds; returns (result or None,
+    payload arrays, case status flags, case messages), a model error becoming failed cases."""
     from model.load_case import solve_wind_speed
 
-    return solve_wind_speed(dm, study.load_cases(j), **study.solver_options())
+    n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
+    result, error = None, ""
+    try:
+        result = solve_wind_speed(make_model(), study.load_cases(j), **study.solver_options())
+        _check_outputs(result)
+    except _model_errors() as err:
+        result, error = None, _message(err)
+    payload, status, messages = _case_payload(result, n_s, study.frequency().size, n_o)
+    if error:
+        messages = [error] * n_s
+    return result, payload, status, messages
 
 
 def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]:
@@ -143,23 +163,11 @@ def _check_outputs(result) -> None:
 
 def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: int, cache_dir: str | None) -> dict:
     """All sea states of wind speed ``j`` for design ``i``; writes region (design=i, wind_speed=j)."""
-    from model.control import TuningError
-    from model.validation import InputError
-
     t0 = time.perf_counter()
-    n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
-    n_f = study.frequency().size
+    n_s = study.n_sea_states
     if not design_result["ok"]:  # design_task already marked these cases failed
         return {"task": "wind", "design": i, "wind": j, "done": 0, "failed": n_s, "seconds": 0.0, "skipped": True}
-    result, error = None, ""
-    try:
-        result = _solve(_design_model(study, i, cache_dir), study, j)
-        _check_outputs(result)
-    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-        result, error = None, _message(err)
-    payload, status, messages = _case_payload(result, n_s, n_f, n_o)
-    if error:
-        messages = [error] * n_s
+    result, payload, status, messages = _solve_cases(lambda: _design_model(study, i, cache_dir), study, j)
     region = (i, j)
     values = {name: (region, arr) for name, arr in payload.items()}
     values["case_message"] = (region, np.array(messages, dtype=object))
@@ -186,22 +194,11 @@ def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: in
 
 def onshore_task(study: Study, store: str, j: int) -> dict:
     """The onshore reference turbine at wind speed ``j`` (waves ignored); region wind_speed = j."""
-    from model.control import TuningError
     from model.system import onshore_design_model
-    from model.validation import InputError
 
     t0 = time.perf_counter()
-    n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
-    n_f = study.frequency().size
-    result, error = None, ""
-    try:
-        result = _solve(onshore_design_model(), study, j)
-        _check_outputs(result)
-    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
-        result, error = None, _message(err)
-    payload, status, messages = _case_payload(result, n_s, n_f, n_o)
-    if error:
-        messages = [error] * n_s
+    n_s = study.n_sea_states
+    result, payload, status, messages = _solve_cases(onshore_design_model, study, j)
     values = {
         "onshore_std": ((j,), payload["std"]), "onshore_mean": ((j,), payload["mean"]),
         "onshore_del_tower_base": ((j,), payload["del_tower_base"]), "onshore_psd": ((j,), payload["psd"]),
@@ -220,12 +217,11 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
 
 def indicators_task(design_result: dict, study: Study, store: str, i: int, cache_dir: str | None) -> dict:
     """Design indicators of design ``i`` at the study's analysis case; writes region design = i."""
-    from model.control import TuningError, closed_loop
+    from model.control import closed_loop
     from model.frequency_domain import with_linear_damping
     from model.indicators import design_indicators
     from model.load_case import solve_wind_speed
     from model.system import linear_model
-    from model.validation import InputError
 
     t0 = time.perf_counter()
     if not design_result["ok"]:
@@ -240,7 +236,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
         lin, _ = linear_model(dm, case.wind_speed)
         lin = with_linear_damping(lin, res.platform_damping)
         ind = design_indicators(dm, lin, closed_loop(lin, res.gains))
-    except (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError) as err:
+    except _model_errors() as err:
         write_region(store, {"indicator_message": ((i,), _message(err))})
         write_region(store, {"indicator_status": ((i,), cube.FAILED)})
         return {"task": "indicators", "design": i, "ok": False, "seconds": time.perf_counter() - t0}
