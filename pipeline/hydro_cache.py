@@ -78,7 +78,9 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
 
 def read_dataset(path: str | os.PathLike) -> xr.Dataset:
     """Read a file written by :func:`write_dataset` (fully loaded, file closed)."""
-    with xr.open_dataset(path, engine="scipy") as raw:
+    # mmap=False: the arrays are read into memory, so closing the file cannot warn about live
+    # memory-mapped views.
+    with xr.open_dataset(path, engine="scipy", mmap=False) as raw:
         ds = raw.load()
     ds = _merge_complex(ds)
     for name in ("radiating_dof", "influenced_dof", "drift_dof", "drift_term_i", "drift_term_j", "space_coordinate"):
