@@ -75,24 +75,32 @@ def _reference_designs(ds) -> dict[str, int]:
     return dict(sorted(refs.items(), key=lambda kv: ds["spacing"].values[kv[1]]))
 
 
+def _plot_vs_spacing(ax, ds, values, label: str, cmap: str) -> None:
+    """One curve per heave-plate height of ``values`` (per design) over the column spacing."""
+    groups = _by_height(ds, values)
+    for (h, (d, y)), colour in zip(groups.items(), _shades(len(groups), cmap)):
+        ax.plot(d, y, "o-", color=colour, label=f"h_hp = {h:g} m")
+    ax.set_xlabel("column spacing d [m]")
+    ax.set_ylabel(label)
+    ax.grid(alpha=0.3)
+
+
+def _save(fig, path: Path, dpi: int = 120) -> None:
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    _plt().close(fig)
+
+
 def figure_design_space(ds, path: Path) -> None:
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
     quantities = [("hull_column_radius", "column radius r [m]", 1.0), ("hull_draft", "draft [m]", 1.0),
                   ("hull_material_cost", "material cost [MEUR]", 1e-6)]
-    groups = None
     for ax, (name, label, scale) in zip(axes, quantities):
-        groups = _by_height(ds, ds[name].values * scale)
-        for (h, (d, y)), colour in zip(groups.items(), _shades(len(groups), "Greys")):
-            ax.plot(d, y, "o-", color=colour, label=f"h_hp = {h:g} m")
-        ax.set_xlabel("column spacing d [m]")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
+        _plot_vs_spacing(ax, ds, ds[name].values * scale, label, "Greys")
     axes[0].legend()
     fig.suptitle("Design space: dependent variables of the hull design routines")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 def figure_weighted(ds, path: Path) -> None:
@@ -108,17 +116,10 @@ def figure_weighted(ds, path: Path) -> None:
             panels.append((f"{label} [deg]", np.degrees(ds["weighted_std"].values[:, k])))
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
     for ax, (label, values) in zip(axes, panels):
-        groups = _by_height(ds, values)
-        for (h, (d, y)), colour in zip(groups.items(), _shades(len(groups))):
-            ax.plot(d, y, "o-", color=colour, label=f"h_hp = {h:g} m")
-        ax.set_xlabel("column spacing d [m]")
-        ax.set_ylabel(label)
-        ax.grid(alpha=0.3)
+        _plot_vs_spacing(ax, ds, values, label, "Blues")
     axes[0].legend()
     fig.suptitle("Lifetime-weighted response (DLC 1.2), normalised by the onshore DTU 10 MW under the same wind")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 SPECTRA_OUTPUTS = (("pitch", "platform pitch [rad^2/Hz]"), ("tower_deflection", "tower-top deflection [m^2/Hz]"),
@@ -161,9 +162,7 @@ def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
             if r == len(SPECTRA_OUTPUTS) - 1:
                 ax.set_xlabel("frequency [Hz]")
     axes[0, 0].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path, dpi=110)
     return notes
 
 
@@ -192,9 +191,7 @@ def figure_harmonic(ds, path: Path) -> None:
                 ax.set_ylabel("elevation z [m]")
             ax.legend(fontsize=7)
     fig.suptitle("Harmonic centre-line response at the analysis wind speed (closed loop)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _save(fig, path, dpi=110)
 
 
 def figure_u_min(ds, path: Path) -> None:
@@ -223,9 +220,7 @@ def figure_u_min(ds, path: Path) -> None:
         ax.grid(alpha=0.3)
     axes[1].legend(fontsize=8, ncol=2)
     fig.suptitle(f"Minimum required control action (scaled; h_hp = {h:g} m; darker = larger d)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _save(fig, path)
 
 
 @dataclass(frozen=True)
