@@ -34,7 +34,7 @@ def main() -> None:
                             op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
     run = lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env)
     sol = run()
-    vectorised = median_time(run)
+    vectorised = median_time(run, repeat=31)  # a few ms each: many repeats steady the median
 
     original = fdm._Resolvent
 

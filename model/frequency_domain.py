@@ -121,17 +121,18 @@ class Response:
     output_names: tuple[str, ...]
 
 
-def _trapz(y, x, axis=0):
-    return np.trapezoid(y, x, axis=axis)
-
-
 def _modal_form(a: np.ndarray, b: np.ndarray):
     """Eigen-decomposition A = V diag(lam) V^-1 and V^-1 B, or None when V is ill-conditioned
     (then the batched solve is used)."""
     lam, vec = np.linalg.eig(a)
-    if np.linalg.cond(vec) > 1e10:
+    try:
+        inverse = np.linalg.inv(vec)
+    except np.linalg.LinAlgError:
         return None
-    return lam, vec, np.linalg.solve(vec, b)
+    # 1-norm condition number: the inverse is needed anyway, an SVD is not.
+    if np.linalg.norm(vec, 1) * np.linalg.norm(inverse, 1) > 1e10:
+        return None
+    return lam, vec, inverse @ b
 
 
 class _Resolvent:
@@ -149,55 +150,112 @@ class _Resolvent:
             lam, self.vec, self.vinv_b = modal
             self.modal = 1.0 / (1j * omega[:, None] - lam[None, :])  # (n_f, n_x)
 
-    def apply(self, u: np.ndarray) -> np.ndarray:
+    def apply(self, u: np.ndarray, states: list[int] | None = None) -> np.ndarray:
+        """State amplitudes (n_f, n_x), or only the columns ``states`` (cheaper in modal form)."""
+        u = np.asarray(u)
         if self.modal is None:
-            return np.einsum("fxb,fb->fx", self.full, np.broadcast_to(u, (self.omega.size, self.b.shape[1])))
-        z = self.modal * (np.broadcast_to(u, (self.omega.size, self.b.shape[1])) @ self.vinv_b.T)
-        return z @ self.vec.T
+            x = np.einsum("fxb,fb->fx", self.full, np.broadcast_to(u, (self.omega.size, self.b.shape[1])))
+            return x if states is None else x[:, states]
+        # One input vector for all frequencies: project it once, not per frequency.
+        projected = self.vinv_b @ u if u.ndim == 1 else u @ self.vinv_b.T
+        z = self.modal * projected
+        vec = self.vec if states is None else self.vec[states]
+        return z @ vec.T
 
 
-def spectral_response(cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, node_damping: np.ndarray | None, *, spectra: bool = True) -> Response:
+def trapezoid_weights(frequency: np.ndarray) -> np.ndarray:
+    """Weights w with w @ y == numpy.trapezoid(y, frequency) for any y on the grid."""
+    f = np.asarray(frequency, float)
+    w = np.zeros_like(f)
+    step = np.diff(f)
+    w[:-1] += 0.5 * step
+    w[1:] += 0.5 * step
+    return w
+
+
+@dataclass(frozen=True)
+class _NodeSpectra:
+    """What the nodal velocity moments of one load case need that the drag iteration does not
+    change: trapezoid weights times f^0 and f^2 (2, n_f), and the moments of the incident
+    water velocity alone, int f^k |u_n|^2 S_wave df (2, n_nodes), and u^T."""
+
+    weights: np.ndarray
+    water_velocity_moments: np.ndarray
+    water_velocity_t: np.ndarray  # (n_nodes, n_f), contiguous for the per-iteration product
+
+    @classmethod
+    def of(cls, env: SeaAndWind) -> "_NodeSpectra":
+        w = trapezoid_weights(env.frequency)
+        weights = np.stack([w, w * env.frequency ** 2])
+        water = (weights * env.wave_psd) @ np.abs(env.node_water_velocity) ** 2
+        return cls(weights, water, np.ascontiguousarray(env.node_water_velocity.T))
+
+
+def _node_moments(jac: np.ndarray, env: SeaAndWind, pre: _NodeSpectra, v_wind, v_wave, v_drift) -> np.ndarray:
+    """Spectral moments m0, m2 (2, n_nodes) of each drag node's relative velocity.
+
+    v_*: platform velocity amplitudes (n_f, 3) per unit wind, wave and drift input. With the
+    relative velocity r_n = u_n - J_n v (waves) or -J_n v (wind, drift) the moments are
+    int f^k |u_n|^2 S_w - 2 Re(J_n . int f^k u_n conj(v) S_w) + J_n G_k J_n^T, with the 3x3
+    weighted velocity cross-spectra G_k: a few (n_f x 3) products instead of (n_f x n_nodes)
+    arrays per iteration."""
+    velocity = np.concatenate([v_wind, v_wave, v_drift])  # (3 n_f, 3)
+    weighted = np.concatenate([pre.weights * env.wind_psd, pre.weights * env.wave_psd, pre.weights * env.drift_psd[:, 0, 0]], axis=1)
+    gram = (velocity.T[None] * weighted[:, None, :]) @ velocity.conj()  # (2, 3, 3)
+    n_f = env.frequency.size
+    wave_weighted = (v_wave.conj()[:, None, :] * (pre.weights * env.wave_psd).T[:, :, None]).reshape(n_f, 6)
+    cross = (pre.water_velocity_t @ wave_weighted).real.reshape(-1, 2, 3)  # (n_nodes, 2, 3)
+    moments = (pre.water_velocity_moments - 2 * np.einsum("nj,nkj->kn", jac, cross)
+               + np.einsum("ni,kij,nj->kn", jac, gram.real, jac))
+    return np.maximum(moments, 0.0)  # round-off can leave a tiny negative where r ~ 0
+
+
+def spectral_response(
+    cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, node_damping: np.ndarray | None, *,
+    spectra: bool = True, node_spectra: _NodeSpectra | None = None,
+) -> Response:
     """Output spectra and nodal relative-velocity statistics of the closed loop ``cl``.
 
     Wave forcing per unit amplitude = first-order force + drag excitation J^T diag(b) u_w; wind,
     waves and slow drift are mutually uncorrelated. With ``spectra=False`` only the nodal
-    statistics are computed (the drag iteration's inner loop)."""
+    statistics are computed (the drag iteration's inner loop); ``node_spectra`` carries the
+    case's iteration-invariant terms (computed here when not given)."""
     f = env.frequency
     omega = 2 * math.pi * f
     n_d = cl.bd.shape[1]
     has_nodes = nodes is not None and nodes.count > 0
     if has_nodes:
         jac = nodes.jacobian()
-        wave_force = env.wave_force + (env.node_water_velocity * node_damping[None, :]) @ jac
+        wave_force = env.wave_force + env.node_water_velocity @ (node_damping[:, None] * jac)
     else:
         wave_force = env.wave_force
     resolvent = _Resolvent(cl.a, cl.bd, omega)
     unit = np.eye(n_d)
     wave_input = np.zeros((f.size, n_d), complex)
     wave_input[:, FORCE_INPUTS] = wave_force
-    x_wind = resolvent.apply(unit[0])
-    x_wave = resolvent.apply(wave_input)
-    x_drift = resolvent.apply(unit[1])  # slow drift acts on surge only
     drift = env.drift_psd[:, 0, 0]
+    # Only the platform velocities are needed for the drag statistics alone.
+    states = None if spectra or not has_nodes else [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
+    x_wind = resolvent.apply(unit[0], states)
+    x_wave = resolvent.apply(wave_input, states)
+    x_drift = resolvent.apply(unit[1], states)  # slow drift acts on surge only
     if spectra:
         h_wind = x_wind @ cl.c.T + cl.dd[:, 0]
         h_wave = x_wave @ cl.c.T + wave_input @ cl.dd.T
         h_drift = x_drift @ cl.c.T + cl.dd[:, 1]
         psd = np.abs(h_wind) ** 2 * env.wind_psd[:, None] + np.abs(h_wave) ** 2 * env.wave_psd[:, None] + np.abs(h_drift) ** 2 * drift[:, None]
-        std = np.sqrt(_trapz(psd, f))
+        std = np.sqrt(trapezoid_weights(f) @ psd)
     else:
         psd = np.zeros((f.size, 0))
         std = np.zeros(0)
     if not has_nodes:
         empty = np.zeros(0)
         return Response(f, psd, std, empty, empty, cl.output_names)
-    vel_idx = [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
-    body_wind = x_wind[:, vel_idx] @ jac.T
-    rel_wave = env.node_water_velocity - x_wave[:, vel_idx] @ jac.T
-    body_drift = x_drift[:, vel_idx] @ jac.T
-    node_psd = np.abs(body_wind) ** 2 * env.wind_psd[:, None] + np.abs(rel_wave) ** 2 * env.wave_psd[:, None] + np.abs(body_drift) ** 2 * drift[:, None]
-    m0 = _trapz(node_psd, f)
-    m2 = _trapz(node_psd * f[:, None] ** 2, f)
+    if states is None:
+        vel = [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
+        x_wind, x_wave, x_drift = x_wind[:, vel], x_wave[:, vel], x_drift[:, vel]
+    pre = node_spectra if node_spectra is not None else _NodeSpectra.of(env)
+    m0, m2 = _node_moments(jac, env, pre, x_wind, x_wave, x_drift)
     period = np.where(m2 > 0, np.sqrt(m0 / np.maximum(m2, 1e-300)), np.inf)
     return Response(f, psd, std, np.sqrt(m0), period, cl.output_names)
 
@@ -205,8 +263,10 @@ def spectral_response(cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, 
 @dataclass(frozen=True)
 class DragIteration:
     """Settings of the drag fixed point: under-relaxation on the nodal coefficients, tolerance
-    on their largest relative change, iteration limit, and the nodal relative-velocity STD that
-    starts the iteration [m/s]."""
+    on their largest relative change, iteration limit, and the uniform nodal relative-velocity
+    STD [m/s] of the drag damping that the controller is first tuned with
+    (:func:`model.load_case.solve_wind_speed`). A fixed point without a warm start begins from
+    the incident flow, the nodal water velocity with the platform at rest."""
 
     relaxation: float = 0.8
     tolerance: float = 1e-3
@@ -249,16 +309,23 @@ def solve_drag_fixed_point(
     under-relaxation, until the coefficients change by less than ``settings.tolerance``
     (relative, max over nodes). ``lin`` must not contain drag damping yet."""
     jac = nodes.jacobian()
-    current = nodes
+    pre = _NodeSpectra.of(env)
     if initial_damping is None:
-        b = borgman_coefficients(nodes, np.full(nodes.count, settings.initial_velocity_std))
+        # Start from the incident flow (platform at rest): closer to the fixed point than a
+        # uniform guess, which saves one or two iterations (measured: 5 instead of 6-7).
+        water_m0, water_m2 = pre.water_velocity_moments
+        water_std = np.sqrt(water_m0)
+        water_period = np.where(water_m2 > 0, np.sqrt(water_m0 / np.maximum(water_m2, 1e-300)), np.inf)
+        current = nodes.with_drag_coefficients(update_drag_coefficients(nodes, water_std, water_period))
+        b = borgman_coefficients(current, np.maximum(water_std, 1e-6))
     else:
+        current = nodes
         b = np.asarray(initial_damping, float)
     residual = np.inf
     for iteration in range(1, settings.max_iterations + 1):
         damping = jac.T @ (b[:, None] * jac)
         cl = closed_loop(with_linear_damping(lin, damping), gains)
-        resp = spectral_response(cl, env, current, b, spectra=False)
+        resp = spectral_response(cl, env, current, b, spectra=False, node_spectra=pre)
         current = current.with_drag_coefficients(update_drag_coefficients(current, resp.node_velocity_std, resp.node_velocity_period))
         target = borgman_coefficients(current, resp.node_velocity_std)
         residual = float(np.max(np.abs(target - b) / np.maximum(np.abs(target), 1e-12)))
@@ -266,8 +333,8 @@ def solve_drag_fixed_point(
         if residual < settings.tolerance:
             damping = jac.T @ (b[:, None] * jac)
             cl = closed_loop(with_linear_damping(lin, damping), gains)
-            resp = spectral_response(cl, env, current, b)
+            resp = spectral_response(cl, env, current, b, node_spectra=pre)
             return CaseSolution(resp, gains, b, current.drag_coefficient, damping, iteration, residual, True)
     damping = jac.T @ (b[:, None] * jac)
-    resp = spectral_response(closed_loop(with_linear_damping(lin, damping), gains), env, current, b)
+    resp = spectral_response(closed_loop(with_linear_damping(lin, damping), gains), env, current, b, node_spectra=pre)
     return CaseSolution(resp, gains, b, current.drag_coefficient, damping, settings.max_iterations, residual, False)

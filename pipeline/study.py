@@ -34,7 +34,7 @@ Schema (every key is required unless a default is given; unknown keys are errors
     drag_relaxation = 0.8                # DragIteration.relaxation [-]
     drag_tolerance = 1e-3                # DragIteration.tolerance [-]
     drag_max_iterations = 60             # DragIteration.max_iterations
-    drag_initial_velocity_std = 0.1      # DragIteration.initial_velocity_std [m/s]
+    drag_initial_velocity_std = 0.1      # nodal velocity STD of the first tuning pass [m/s]
     max_outer = 10                       # drag <-> controller passes
     gain_tolerance = 1e-3                # relative change of kp, ki that ends them
 

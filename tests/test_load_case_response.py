@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 
 from hydro_fixtures import coarse_design_model
-from model.control import closed_loop
+from model.control import closed_loop, tune_controller
 from model.coupled import linearize, static_equilibrium, with_viscous_damping
 from model.environment import LoadCase, paper_load_cases
 from model.frequency_domain import (
-    _batched_response, _Resolvent, check_response_grid, response_frequency_grid, with_linear_damping,
+    PLATFORM_VELOCITY_STATES, _batched_response, _Resolvent, check_response_grid, response_frequency_grid,
+    spectral_response, with_linear_damping,
 )
-from model.load_case import solve_wind_speed
+from model.load_case import sea_and_wind, solve_wind_speed
 from model.system import linear_model, onshore_design_model
 from model.validation import InputError
 
@@ -68,6 +69,35 @@ def test_modal_resolvent_equals_batched_solve(optimum):
     loop = np.array([np.linalg.solve(1j * w * np.eye(a.shape[0]) - a, b @ uk) for w, uk in zip(omega, u)])
     assert np.allclose(fast, loop, rtol=1e-8, atol=1e-12 * np.abs(loop).max())
     assert np.allclose(_batched_response(a, b, omega[:5]) @ np.ones(b.shape[1]), _Resolvent(a, b, omega[:5]).apply(np.ones(b.shape[1])))
+
+
+def test_node_velocity_moments_equal_direct_integration(optimum):
+    """The drag iteration's nodal STD and mean period (expanded into 3x3 weighted cross-spectra)
+    equal a direct trapezoid integration of |u_w - J x_wave|^2 S_w + |J x_wind|^2 S_v +
+    |J x_drift|^2 S_drift per node."""
+    lin, op = linear_model(optimum, 13.9)
+    f = response_frequency_grid()
+    env = sea_and_wind(_cases(13.9)[1], optimum.hydro, optimum.nodes, f, rotor_speed=op.rotor_speed)
+    nodes = optimum.nodes
+    jac = nodes.jacobian()
+    b = np.linspace(1e3, 5e4, nodes.count)
+    damped = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+    gains = tune_controller(damped, op.dtorque_drotor_speed, op.dtorque_dpitch, optimum.turbine.drivetrain_inertia, "above")
+    cl = closed_loop(damped, gains)
+    resp = spectral_response(cl, env, nodes, b, spectra=False)
+    res = _Resolvent(cl.a, cl.bd, 2 * np.pi * f)
+    vel = [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
+    wave_input = np.zeros((f.size, cl.bd.shape[1]), complex)
+    wave_input[:, 1:4] = env.wave_force + (env.node_water_velocity * b) @ jac
+    rel_wave = env.node_water_velocity - res.apply(wave_input)[:, vel] @ jac.T
+    body_wind = res.apply(np.eye(cl.bd.shape[1])[0])[:, vel] @ jac.T
+    body_drift = res.apply(np.eye(cl.bd.shape[1])[1])[:, vel] @ jac.T
+    psd = (np.abs(rel_wave) ** 2 * env.wave_psd[:, None] + np.abs(body_wind) ** 2 * env.wind_psd[:, None]
+           + np.abs(body_drift) ** 2 * env.drift_psd[:, 0, 0][:, None])
+    m0 = np.trapezoid(psd, f, axis=0)
+    m2 = np.trapezoid(psd * f[:, None] ** 2, f, axis=0)
+    assert np.allclose(resp.node_velocity_std, np.sqrt(m0), rtol=1e-9)
+    assert np.allclose(resp.node_velocity_period, np.sqrt(m0 / m2), rtol=1e-9)
 
 
 @pytest.mark.parametrize("which", ["optimum", "deep"])
