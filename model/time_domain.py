@@ -33,6 +33,7 @@ from .load_case import interpolate_complex
 from .rotor import OperatingPoint
 from .structure import state_derivative
 from .system import DesignModel
+from .validation import check_range
 
 
 @dataclass(frozen=True)
@@ -89,18 +90,21 @@ def simulate(
     transient: float = 300.0, time_step: float = 0.05, seed: int = 1, n_wave_components: int = 400,
     waves: bool = True, output_step: float = 0.25, initial_state: np.ndarray | None = None,
     rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
-    drag_coefficients: np.ndarray | None = None,
+    drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
 ) -> TimeSeries:
     """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
-    e.g. the frequency-domain fixed point's KC-dependent values) replace the nodes' defaults."""
+    e.g. the frequency-domain fixed point's KC-dependent values) replace the nodes' defaults.
+    ``turbulence_scale`` multiplies the wind-speed fluctuation (1: the case's turbulence, 0: a
+    steady wind; small values give the linear limit)."""
+    turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     total = transient + duration
     n_steps = int(round(total / time_step))
     # Wind: rotor-effective with rotational sampling, periodic over the total length.
     f_wind = np.linspace(0.0, 0.5 / time_step * 0.98, 4000)
     s_wind = environment.rotor_effective_wind_spectrum(f_wind, case.wind_speed, rotor_speed=op.rotor_speed)
     _, wind = fatigue.synthesize_gaussian(f_wind, s_wind, n_steps * time_step, time_step, seed=seed, allow_truncation=True)
-    wind = case.wind_speed + np.concatenate([wind, wind[:1]])
+    wind = case.wind_speed + turbulence_scale * np.concatenate([wind, wind[:1]])
     use_waves = waves and dm.hydro is not None and not dm.onshore
     if use_waves:
         comp = wave_components(case, n_wave_components, seed + 1000)
