@@ -16,7 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from model.hull import design_platform  # noqa: E402
+from model.hull import design_platform, geometry_of  # noqa: E402
 from model.hydrodynamics import default_frequency_grid, solve_hydrodynamics  # noqa: E402
 
 
@@ -29,7 +29,9 @@ def main() -> None:
     a = p.parse_args()
     design = design_platform(a.spacing, a.heave_plate_height)
     t0 = time.perf_counter()
-    solve_hydrodynamics(design, [0.6], float("inf"), 5.0)  # warm-up: imports, tabulation
+    geometry = geometry_of(design)
+    coarse = min(5.0, geometry.heave_plate_radius - geometry.column_radius)  # coarsest mesh this hull allows
+    solve_hydrodynamics(design, [0.6], float("inf"), coarse)  # warm-up: imports, tabulation
     warm = time.perf_counter() - t0
     walls, ds = [], None
     for _ in range(a.repeat):
