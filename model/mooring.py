@@ -110,30 +110,31 @@ def mooring_loads(
     Raises ValueError if a fairlead leaves the tabulated range (an excursion beyond ~60 m)."""
     table = mooring_table(mooring)
     c, s = math.cos(pitch), math.sin(pitch)
-    force = np.zeros(3)
-    for az in mooring.azimuths_deg:
-        ca, sa = math.cos(math.radians(az)), math.sin(math.radians(az))
-        bx, by, bz = mooring.fairlead_radius * ca, mooring.fairlead_radius * sa, mooring.fairlead_z
-        fx = surge + bx * c + bz * s  # fairlead position after the motion
-        fy = by
-        fz = heave - bx * s + bz * c
-        ax, ay = mooring.anchor_radius * ca, mooring.anchor_radius * sa
-        dx, dy = ax - fx, ay - fy
-        span = math.hypot(dx, dy)
-        height = fz + mooring.water_depth
-        if not (table.span_range[0] <= span <= table.span_range[1] and table.height_range[0] <= height <= table.height_range[1]):
+    azimuth = np.radians(np.asarray(mooring.azimuths_deg, float))
+    ca, sa = np.cos(azimuth), np.sin(azimuth)
+    bx, by, bz = mooring.fairlead_radius * ca, mooring.fairlead_radius * sa, mooring.fairlead_z
+    fx = surge + bx * c + bz * s  # fairlead positions after the motion
+    fy = by
+    fz = heave - bx * s + bz * c
+    dx, dy = mooring.anchor_radius * ca - fx, mooring.anchor_radius * sa - fy
+    span = np.hypot(dx, dy)
+    height = fz + mooring.water_depth
+    for sp, ht in zip(span, height):
+        if not (table.span_range[0] <= sp <= table.span_range[1] and table.height_range[0] <= ht <= table.height_range[1]):
             raise ValueError(
-                f"mooring: fairlead span {span:.1f} m / height {height:.1f} m outside the tabulated "
+                f"mooring: fairlead span {sp:.1f} m / height {ht:.1f} m outside the tabulated "
                 f"range {table.span_range} / {table.height_range} (platform excursion too large)"
             )
-        h = float(table.horizontal(span, height)[0, 0])
-        v = float(table.vertical(span, height)[0, 0])
-        f_x, f_z = h * dx / span, -v
-        force[0] += f_x
-        force[1] += f_z
-        # Moment about the platform reference point (the generalised force conjugate to pitch):
-        # M_y = z F_x - x F_z with the lever arm of the displaced body.
-        force[2] += (fz - heave) * f_x - (fx - surge) * f_z
+    # All lines in one spline evaluation each (per-line calls dominated the cost).
+    h = table.horizontal.ev(span, height)
+    v = table.vertical.ev(span, height)
+    f_x, f_z = h * dx / span, -v
+    force = np.zeros(3)
+    force[0] = f_x.sum()
+    force[1] = f_z.sum()
+    # Moment about the platform reference point (the generalised force conjugate to pitch):
+    # M_y = z F_x - x F_z with the lever arm of the displaced body.
+    force[2] = np.sum((fz - heave) * f_x - (fx - surge) * f_z)
     return force
 
 

@@ -241,6 +241,13 @@ def bem_coefficients(rotor: RotorModel, tsr, pitch, n_iter: int = 60, tol: float
 
 
 # ---------------------------------------------------------------- surfaces
+def _clip(value, low, high):
+    """np.clip, with a plain-float path for scalars (the nonlinear model calls it per step)."""
+    if np.ndim(value) == 0:
+        return min(max(float(value), low), high)
+    return np.clip(value, low, high)
+
+
 @dataclass(frozen=True, eq=False)
 class RotorSurfaces:
     """Cp, Ct, Cq over (TSR, pitch) with bicubic spline interpolants.
@@ -266,8 +273,8 @@ class RotorSurfaces:
 
         Arguments are clipped to the table range (no extrapolation).
         """
-        tsr = np.clip(tsr, self.tsr[0], self.tsr[-1])
-        pitch = np.clip(pitch, self.pitch[0], self.pitch[-1])
+        tsr = _clip(tsr, self.tsr[0], self.tsr[-1])
+        pitch = _clip(pitch, self.pitch[0], self.pitch[-1])
         return self._splines[name].ev(tsr, pitch, dx=dtsr, dy=dpitch)
 
     def to_dataset(self) -> xr.Dataset:

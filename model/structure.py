@@ -105,9 +105,15 @@ def _point_kinematics(xi, zeta, phi, q, qd):
     xi = np.asarray(xi, float)
     zeta = np.asarray(zeta, float)
     phi = np.asarray(phi, float)
-    ones, zeros = np.ones_like(xi), np.zeros_like(xi)
-    jx = np.stack([ones, zeros, -xi * s + zeta * c, phi * c], axis=-1)
-    jz = np.stack([zeros, ones, -xi * c - zeta * s, -phi * s], axis=-1)
+    # Filled column by column: np.stack costs more than the arithmetic for ~20 points.
+    jx = np.zeros(xi.shape + (4,))
+    jz = np.zeros(xi.shape + (4,))
+    jx[..., 0] = 1.0
+    jx[..., 2] = -xi * s + zeta * c
+    jx[..., 3] = phi * c
+    jz[..., 1] = 1.0
+    jz[..., 2] = -xi * c - zeta * s
+    jz[..., 3] = -phi * s
     gx = -beta_rate**2 * (xi * c + zeta * s) - 2 * phi * xt_rate * beta_rate * s
     gz = beta_rate**2 * (xi * s - zeta * c) - 2 * phi * xt_rate * beta_rate * c
     return jx, jz, gx, gz
@@ -138,11 +144,10 @@ def _rotation_row(model: FloatingTurbine) -> np.ndarray:
     return np.array([0.0, 0.0, 1.0, model.tower_top_slope])
 
 
-def mass_matrix_and_convective(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
+def mass_matrix_and_convective(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray, kinematics=None):
     """Mass matrix M(q) (4x4, incl. added mass) and convective forces h(q, q') with
-    M q'' + h = Q."""
-    pts = mass_points(model, q[3])
-    jx, jz, gx, gz = _point_kinematics(pts.xi, pts.zeta, pts.phi, q, qd)
+    M q'' + h = Q. ``kinematics``: (points, jx, jz, gx, gz) already evaluated at (q, q')."""
+    pts, jx, jz, gx, gz = _kinematics(model, q, qd) if kinematics is None else kinematics
     m = pts.mass
     mass = (jx * m[:, None]).T @ jx + (jz * m[:, None]).T @ jz
     h = jx.T @ (m * gx) + jz.T @ (m * gz)
@@ -151,6 +156,12 @@ def mass_matrix_and_convective(model: FloatingTurbine, q: np.ndarray, qd: np.nda
     mass += model.rna_pitch_inertia * np.outer(r, r)
     mass[:3, :3] += model.added_mass
     return mass, h
+
+
+def _kinematics(model: FloatingTurbine, q, qd):
+    """The mass points at q and their Jacobians and convective accelerations at (q, q')."""
+    pts = mass_points(model, q[3])
+    return (pts, *_point_kinematics(pts.xi, pts.zeta, pts.phi, q, qd))
 
 
 def hub_kinematics(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
@@ -163,14 +174,14 @@ def hub_kinematics(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
     return x_hub, float(jx @ qd), jx
 
 
-def generalised_forces(model: FloatingTurbine, q, qd, rotor_speed, blade_pitch, wind, wave_force, node_water_velocity=None):
+def generalised_forces(model: FloatingTurbine, q, qd, rotor_speed, blade_pitch, wind, wave_force, node_water_velocity=None, kinematics=None):
     """Generalised forces Q on q = [x_p, z_p, beta, x_t] and the aerodynamic torque [N m].
 
     wave_force: (3,) first-order wave forces on surge, heave, pitch; node_water_velocity: water
-    velocity along each drag node's direction (None: still water)."""
+    velocity along each drag node's direction (None: still water); ``kinematics`` as in
+    :func:`mass_matrix_and_convective` (only the points and Jacobians, which depend on q, are used)."""
     g = model.gravity
-    pts = mass_points(model, q[3])
-    jx, jz, _, _ = _point_kinematics(pts.xi, pts.zeta, pts.phi, q, np.zeros(4))
+    pts, jx, jz, _, _ = _kinematics(model, q, np.zeros(4)) if kinematics is None else kinematics
     force = -g * (jz.T @ pts.mass)  # gravity on every point
     # Hydrostatics of the buoyancy (linear about the upright, zero-heave position).
     force[1] += model.buoyancy - model.heave_stiffness * q[1]
@@ -200,8 +211,9 @@ def state_derivative(model: FloatingTurbine, x, u, d, node_water_velocity=None) 
     x = np.asarray(x, float)
     q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
     rotor_speed, blade_pitch, blade_pitch_rate = x[8], x[9], x[10]
-    mass, h = mass_matrix_and_convective(model, q, qd)
-    force, torque, _ = generalised_forces(model, q, qd, rotor_speed, blade_pitch, d[0], d[1:4], node_water_velocity)
+    kinematics = _kinematics(model, q, qd)  # shared: the Jacobians depend on q only
+    mass, h = mass_matrix_and_convective(model, q, qd, kinematics)
+    force, torque, _ = generalised_forces(model, q, qd, rotor_speed, blade_pitch, d[0], d[1:4], node_water_velocity, kinematics)
     if model.locked_platform:
         qdd = np.zeros(N_Q)
         qdd[3] = (force[3] - h[3]) / mass[3, 3]
