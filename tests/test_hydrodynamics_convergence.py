@@ -51,3 +51,27 @@ def test_default_mesh_within_3_percent_of_twice_finer(spacing, heave_plate_heigh
                       "max_error": {k: max(v) for k, v in errors.items()}, "errors": errors}))
     for name, errs in errors.items():
         assert max(errs) < 0.03, (name, errs)
+
+
+@pytest.mark.slow
+def test_hull_heave_haskind_gap_closes_with_the_mesh():
+    """The hull's heave damping from the pressure and from Haskind's relation (12 headings, 130 m)
+    differ by +22 % at the default mesh (docs/hydrodynamics.md); both are estimates of the same
+    B33, so the gap must shrink as the mesh is refined (measured +32/+22/+18/+13 % at 4/2.5/1.75/1.25 m)."""
+    from model.hydrodynamics.references import group_velocity, wavenumber
+
+    geom = geometry_of(design_platform(24.0, 4.5))
+    betas = np.linspace(0.0, 2 * np.pi, 12, endpoint=False)
+    w, depth, rho, g = 0.7, 130.0, 1025.0, 9.81
+    k, cg = wavenumber(w, depth, g), group_velocity(w, depth, g)
+    gaps = []
+    for size in (4.0, DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2):
+        body, _ = hull_body(geom, size)
+        ds = solve_body(body, [w], water_depth=depth, rho=rho, g=g, wave_directions=betas, kochin=False)
+        x = ds.excitation_force.sel(omega=w, influenced_dof="Heave").values
+        haskind = k / (8 * np.pi * rho * g * cg) * np.mean(np.abs(x) ** 2) * 2 * np.pi
+        pressure = ds.radiation_damping.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
+        gaps.append(haskind / pressure - 1.0)
+    print(json.dumps({"mesh": [4.0, DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2], "haskind_gap": gaps}))
+    assert gaps[0] > gaps[1] > gaps[2] > 0.0
+    assert gaps[2] < 0.75 * gaps[1]

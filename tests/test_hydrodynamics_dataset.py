@@ -126,3 +126,21 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
 def test_reference_frequency_is_solved_exactly(design):
     ds = solve_hydrodynamics(design, [0.5, 0.7], math.inf, 5.0, reference_omega=0.7)
     np.testing.assert_allclose(ds.reference_added_mass.values, ds.added_mass.sel(omega=0.7).values, rtol=1e-9)
+
+
+def test_half_written_green_function_tabulation_is_recomputed_not_fatal(tmp_path):
+    """A Dask worker that opens Capytaine's tabulation while another worker is still writing it
+    sees a truncated zip; Capytaine 3.0 raises BadZipFile there. The solver recomputes the
+    tabulation in memory (same values) and leaves the file to its writer."""
+    from pathlib import Path
+
+    from model.hydrodynamics.solve import green_function, load_green_function
+
+    shared = green_function()  # ensures the machine's tabulation file exists
+    (source,) = Path(shared.tabulation_cache_dir).glob("tabulation_*.npz")
+    partial = source.read_bytes()[: source.stat().st_size // 2]
+    (tmp_path / source.name).write_bytes(partial)
+    with pytest.warns(RuntimeWarning, match="unreadable"):
+        recomputed = load_green_function(tmp_path)
+    np.testing.assert_array_equal(recomputed.tabulated_integrals, shared.tabulated_integrals)
+    assert (tmp_path / source.name).read_bytes() == partial

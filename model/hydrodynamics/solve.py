@@ -9,13 +9,21 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
 - finite depth costs ~2.5x the deep-water Green function. For ``k0 h >= DEEP_WATER_KH`` (= 4, i.e.
   tanh(k h) > 0.9993) the deep-water Green function is used; the physical difference is < 0.1 %,
   the switch shows a numerical step of about 0.35 % between Capytaine's two Green-function
-  implementations (documented).
+  implementations (documented);
+- the Green-function tabulation cache is written non-atomically (``np.savez_compressed`` to its
+  final path) and the loader does not catch ``zipfile.BadZipFile``: a Dask worker that reads it
+  while another worker is still writing it failed its design on a fresh machine. The Green
+  function is built once per process (:func:`green_function`) and an unreadable tabulation is
+  recomputed in memory (:func:`load_green_function`).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import time
+import warnings
+import zipfile
 
 import numpy as np
 import xarray as xr
@@ -26,6 +34,33 @@ from .mesh import RIGID_BODY_DOFS
 
 DEEP_WATER_KH = 4.0  # [-] k0 h above which the deep-water Green function is used
 DRIFT_TERMS = ("Diffraction",) + RIGID_BODY_DOFS
+
+
+def load_green_function(tabulation_cache_dir: str | None = None):
+    """Capytaine's Delhommeau Green function, its tabulation read from ``tabulation_cache_dir``
+    (default: Capytaine's cache directory) or computed there on first use (~25 s).
+
+    A tabulation that cannot be read (truncated while another process writes it, corrupt) is
+    recomputed in memory with the same parameters (identical values) and nothing is written, so a
+    concurrent writer is not disturbed; a warning names the file's directory.
+    """
+    from capytaine.green_functions.delhommeau import Delhommeau
+    from capytaine.tools.cache_on_disk import cache_directory
+
+    directory = cache_directory() if tabulation_cache_dir is None else str(tabulation_cache_dir)
+    try:
+        return Delhommeau(tabulation_cache_dir=directory)
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError) as exc:
+        warnings.warn(f"Capytaine's Green-function tabulation in {directory} is unreadable "
+                      f"({type(exc).__name__}: {exc}); recomputing it in memory", RuntimeWarning,
+                      stacklevel=2)
+        return Delhommeau(tabulation_cache_dir=None)
+
+
+@functools.lru_cache(maxsize=1)
+def green_function():
+    """The process's shared Green function (tabulation loaded once, not once per frequency)."""
+    return load_green_function()
 
 
 def release_capytaine_caches() -> None:
@@ -103,7 +138,8 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
         t0 = time.perf_counter()
         deep = math.isinf(depth) or (w**2 / g) * depth >= DEEP_WATER_KH
         gf_depth[i] = math.inf if deep else depth
-        solver = cpt.BEMSolver()  # fresh engine per frequency (no cross-frequency caches)
+        # fresh engine per frequency (no cross-frequency caches), shared Green function
+        solver = cpt.BEMSolver(green_function=green_function())
         common = dict(body=body, omega=float(w), water_depth=gf_depth[i], rho=rho, g=g)
         for j, dof in enumerate(dofs):
             res = solver.solve(cpt.RadiationProblem(radiating_dof=dof, **common), keep_details=kochin,
