@@ -20,8 +20,12 @@ closed loop tolerates with these robustness margins (:class:`TuningMargins`):
   x its damping with the blade pitch held): the coupling of the pitch loop with the platform's
   fore-aft motion is what destabilises floating turbines, and a design whose platform is itself
   lightly damped may lose at most 40 % of its pitch damping to the controller;
-- sensitivity peak of the pitch loop, max |1/(1 + L(jw))| with L = C(jw) G_{Omega, theta_c}(jw)
-  broken at the blade-pitch demand, at most ``max_sensitivity`` (6 dB by default).
+- sensitivity peak of the pitch loop broken at the blade-pitch demand, max |1/(1 - C(jw) G(jw))|
+  with G = G_{Omega, theta_c} (torque law closed) and C = K_p + K_i/(jw), at most
+  ``max_sensitivity`` (6 dB by default). The law theta_c = +C Omega feeds back with a positive
+  sign (dQ/dtheta < 0 makes G(0) negative), so the loop gain in the usual negative-feedback
+  convention is L = -C G; it equals the input sensitivity 1 + F (jwI - A_cl)^-1 B_theta of the
+  closed-loop state space (tests/test_control_tuning.py).
 
 Designs with more platform damping tolerate a faster controller, so each design gets its own
 gains. If no omega_c on the grid meets the margins, :class:`TuningError` is raised.
@@ -147,7 +151,8 @@ def pole_placement_gains(dq_domega: float, dq_dpitch: float, inertia: float, ban
 
 
 def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray) -> float:
-    """max |1 / (1 + L(jw))| of the pitch loop broken at the blade-pitch demand."""
+    """max |1 / (1 - C(jw) G(jw))| of the pitch loop broken at the blade-pitch demand (module
+    docstring: theta_c = +C Omega, so L = -C G)."""
     n = lin.a.shape[0]
     speed = lin.state_names.index(RHO_SPEED)
     torque_only = ControllerGains("below", 0.0, 0.0, gains.torque_gain)
@@ -158,7 +163,7 @@ def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray
     c[0, speed] = 1.0
     plant = _frequency_response(a, b, c, np.zeros((1, 1)), omega)[:, 0, 0]
     controller = gains.kp + gains.ki / (1j * omega)
-    return float(np.max(np.abs(1.0 / (1.0 + controller * plant))))
+    return float(np.max(np.abs(1.0 / (1.0 - controller * plant))))
 
 
 def _pitch_mode_damping(modes: list[Mode]) -> float:

@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 
 from hydro_fixtures import coarse_design_model
-from model.control import TuningError, TuningMargins, closed_loop, pole_placement_gains, tune_controller
+from model.control import (TuningError, TuningMargins, closed_loop, feedback_matrix, pole_placement_gains,
+                           tune_controller)
 from model.drag import borgman_coefficients
 from model.frequency_domain import with_linear_damping
-from model.system import linear_model
+from model.system import linear_model, onshore_design_model
 
 
 def test_pole_placement_places_the_rigid_rotor_poles():
@@ -30,6 +31,28 @@ def test_positive_torque_sensitivity_is_rejected():
         pole_placement_gains(-1e7, 1e6, 1.6e8, 0.2, 0.7)
 
 
+def input_sensitivity_peak(lin, cl, gains, omega=np.geomspace(1e-3, 20.0, 4000)):
+    """max |1 + F (jwI - A_cl)^-1 B_theta| over ``omega`` [rad/s], the loop broken at the pitch demand."""
+    n = lin.a.shape[0]
+    pitch_row = feedback_matrix(lin, gains)[1:2, :]  # over [states, speed-error integral]
+    b_pitch = np.vstack([lin.b[:, 1:2], [[0.0]]])
+    jw = 1j * omega[:, None, None]
+    resolvent = np.linalg.solve(jw * np.eye(n + 1)[None] - cl.a[None], np.broadcast_to(b_pitch, (omega.size, n + 1, 1)))
+    return float(np.max(np.abs(1.0 + (pitch_row[None] @ resolvent)[:, 0, 0])))
+
+
+def test_sensitivity_peak_equals_the_closed_loop_input_sensitivity_onshore():
+    """The tuner's |1/(1 - C G)| against the state-space input sensitivity, onshore at three
+    above-rated wind speeds (a sign error in the loop transfer gives 1.0-1.4 instead of 1.7-2.0)."""
+    dm = onshore_design_model()
+    for wind in (13.9, 17.9, 25.0):
+        lin, op = linear_model(dm, wind)
+        gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+        peak = input_sensitivity_peak(lin, closed_loop(lin, gains), gains)
+        assert gains.sensitivity_peak == pytest.approx(peak, rel=2e-3), wind
+        assert peak <= TuningMargins().max_sensitivity * (1 + 1e-3), wind
+
+
 @pytest.fixture(scope="module")
 def optimum_linear():
     dm = coarse_design_model(24.0, 4.5)
@@ -43,9 +66,13 @@ def test_tuned_loop_is_stable_and_meets_its_margins(optimum_linear):
     lin, op, dm = optimum_linear
     margins = TuningMargins()
     gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", margins)
-    modes = closed_loop(lin, gains).modes()
-    assert all(m.damping_ratio > 0 for m in modes)
-    assert gains.sensitivity_peak <= margins.max_sensitivity
+    cl = closed_loop(lin, gains)
+    assert all(m.damping_ratio > 0 for m in cl.modes())
+    # Independent of the tuner's loop-transfer formula: the input sensitivity at the blade-pitch
+    # demand from the closed-loop state space, u = F z + d  ->  u/d = 1 + F (jwI - A_cl)^-1 B.
+    peak = input_sensitivity_peak(lin, cl, gains)
+    assert peak <= margins.max_sensitivity * (1 + 1e-3)
+    assert gains.sensitivity_peak == pytest.approx(peak, rel=2e-3)
     # The highest admissible bandwidth: one grid step faster violates a margin.
     grid = list(margins.bandwidth_grid)
     i = grid.index(gains.bandwidth)
