@@ -146,11 +146,17 @@ class DesignIndicators:
 
 
 def design_indicators(
-    dm, lin: LinearModel, cl: ClosedLoop, *, wave_periods=WAVE_PERIODS, wind_frequencies=WIND_FREQUENCIES,
-    elevations=ELEVATIONS, scaling: IndicatorScaling = IndicatorScaling(),
+    dm, lin: LinearModel, cl: ClosedLoop, *, node_damping: np.ndarray | None = None, wave_periods=WAVE_PERIODS,
+    wind_frequencies=WIND_FREQUENCIES, elevations=ELEVATIONS, scaling: IndicatorScaling = IndicatorScaling(),
 ) -> DesignIndicators:
     """Harmonic centre-line response (closed loop ``cl``) and minimum control action (open-loop
-    ``lin``, both with the design's drag linearisation) of design model ``dm``."""
+    ``lin``, both with the design's drag linearisation) of design model ``dm``.
+
+    The wave disturbance is the one of the frequency-domain response (:func:`spectral_response`):
+    first-order force plus, with ``node_damping`` (Borgman coefficient per drag node [N s/m], the
+    case's fixed point), the linearised drag excitation J^T diag(b) u_w of the water velocity at
+    the nodes. Without it the drag only damps (first-order excitation alone)."""
+    from .drag import wave_particle_velocity
     from .load_case import interpolate_complex
 
     t = dm.turbine
@@ -159,6 +165,12 @@ def design_indicators(
     shape = mode_shape_along(z, t.tower_base_z, t.tower_node_z, t.tower_node_phi)
     omega_wave = 2 * math.pi / np.asarray(wave_periods, float)
     force = interpolate_complex(omega_wave, dm.hydro.omega, dm.hydro.excitation)
+    if node_damping is not None and dm.nodes is not None and dm.nodes.count:
+        b = np.asarray(node_damping, float)
+        if b.shape != (dm.nodes.count,):
+            raise ValueError(f"node_damping has shape {b.shape}, the design has {dm.nodes.count} drag nodes")
+        water_velocity = wave_particle_velocity(dm.nodes, omega_wave, dm.hydro.water_depth)
+        force = force + water_velocity @ (b[:, None] * dm.nodes.jacobian())
     n_d = cl.bd.shape[1]
     wave_in = np.zeros((omega_wave.size, n_d), complex)
     wave_in[:, FORCE_INPUTS] = force

@@ -53,8 +53,10 @@ def sea_and_wind(
 ) -> SeaAndWind:
     """Environment of ``case`` on ``frequency`` [Hz]: rotor-effective wind with rotational
     sampling, JONSWAP waves, first-order forces interpolated from the panel-code grid (zero
-    outside it, where the wave spectrum holds < 1 % of its energy), Airy water velocity at the
-    drag nodes, Newman slow-drift surge force. ``wind_psd`` [(m/s)^2/Hz] on ``frequency`` may be
+    outside it: above the default 2.5 rad/s the spectrum holds up to 7.7 % of its energy at
+    Tp = 5 s and < 1 % for Tp >= 8.5 s, but |X| there is <= 9 % (surge) and <= 1 % (heave,
+    pitch) of its maximum on the grid, so the truncated force variance is < 0.1 %), Airy water
+    velocity at the drag nodes, Newman slow-drift surge force. ``wind_psd`` [(m/s)^2/Hz] on ``frequency`` may be
     passed in when several sea states share one wind (it depends only on the wind speed and the
     rotor speed)."""
     f = np.asarray(frequency, float)
@@ -106,6 +108,7 @@ class CaseResult:
     message: str = ""
     drag_coefficients: np.ndarray | None = None  # C_D per drag node at the fixed point
     platform_damping: np.ndarray | None = None  # 3x3 Borgman drag damping at the fixed point
+    node_damping: np.ndarray | None = None  # Borgman coefficient per drag node at the fixed point [N s/m]
 
 
 @dataclass(frozen=True)
@@ -138,7 +141,8 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True) 
     elif not sol.converged:
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
-                      sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping)
+                      sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping,
+                      sol.node_damping)
 
 
 def solve_wind_speed(

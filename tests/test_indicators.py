@@ -50,10 +50,43 @@ def test_optimum_rotates_about_a_high_point_in_counter_phase():
         res = solve_wind_speed(dm, [case]).cases[0]
         lin, _ = linear_model(dm, 13.9)
         lin = with_linear_damping(lin, res.platform_damping)
-        out[d] = design_indicators(dm, lin, closed_loop(lin, res.gains))
+        out[d] = design_indicators(dm, lin, closed_loop(lin, res.gains), node_damping=res.node_damping)
     wind_sea = (out[24.0].wave_periods >= 7) & (out[24.0].wave_periods <= 12)
     assert np.all(out[24.0].centre_of_rotation_z[wind_sea] > 60.0)  # 81 m at 7 s, above the hub from 8 s
     assert np.all(np.abs(out[24.0].surge_pitch_phase_deg[wind_sea]) > 90.0)
     assert np.all(out[15.0].centre_of_rotation_z[wind_sea] < 0.0)
     assert np.all(np.abs(out[15.0].surge_pitch_phase_deg[wind_sea]) < 90.0)
     assert np.all(out[24.0].u_min_wave[wind_sea] < out[15.0].u_min_wave[wind_sea])
+
+
+def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():
+    """The centre-line amplitude at the still-water line is |G_surge| of the waves; it must be the
+    transfer function behind the frequency-domain spectra (first-order force plus the linearised
+    drag excitation), read here from a wave-only spectral solve: |G|^2 = S_surge / S_zeta."""
+    import dataclasses
+
+    from hydro_fixtures import coarse_design_model
+    from model.control import closed_loop
+    from model.environment import paper_load_cases
+    from model.frequency_domain import spectral_response, with_linear_damping
+    from model.indicators import design_indicators
+    from model.load_case import sea_and_wind, solve_wind_speed
+    from model.system import linear_model
+
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    dm = coarse_design_model(24.0, 4.5)
+    res = solve_wind_speed(dm, [case]).cases[0]
+    lin, _ = linear_model(dm, 13.9)
+    cl = closed_loop(with_linear_damping(lin, res.platform_damping), res.gains)
+    ind = design_indicators(dm, with_linear_damping(lin, res.platform_damping), cl, node_damping=res.node_damping)
+    frequency = 1.0 / ind.wave_periods[::-1]
+    env = sea_and_wind(case, dm.hydro, dm.nodes, frequency, slow_drift=False)
+    env = dataclasses.replace(env, wind_psd=np.zeros_like(env.wind_psd))
+    resp = spectral_response(cl, env, dm.nodes, res.node_damping)
+    surge = np.sqrt(resp.psd[:, resp.output_names.index("surge")] / env.wave_psd)[::-1]
+    at_still_water = ind.wave_amplitude[:, np.argmin(np.abs(ind.elevations))]
+    np.testing.assert_allclose(at_still_water, surge, rtol=1e-6)
+    # The drag excitation matters where surge and pitch nearly cancel: it lowers the optimum's
+    # centre of rotation (coarse mesh, 8 s: 122 m without it, 99 m with it).
+    without_drag = design_indicators(dm, with_linear_damping(lin, res.platform_damping), cl)
+    assert np.max(np.abs(without_drag.centre_of_rotation_z - ind.centre_of_rotation_z)) > 10.0

@@ -32,7 +32,7 @@ def run(args) -> int:
     result = solve_wind_speed(dm, [case]).cases[0]
     lin, _ = linear_model(dm, args.wind_speed)
     lin = with_linear_damping(lin, result.platform_damping)
-    ind = design_indicators(dm, lin, closed_loop(lin, result.gains))
+    ind = design_indicators(dm, lin, closed_loop(lin, result.gains), node_damping=result.node_damping)
     out = {
         "spacing": args.spacing, "heave_plate_height": args.heave_plate_height, "wind_speed": args.wind_speed,
         "wave_periods": ind.wave_periods.tolist(),
