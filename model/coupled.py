@@ -109,7 +109,8 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
 
 
 def outputs(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.ndarray:
-    """Output vector (OUTPUT_NAMES) of the nonlinear model."""
+    """Output vector (OUTPUT_NAMES, units OUTPUT_UNITS) of the nonlinear model. Displacements are
+    fore-aft (x, downwind) from the undisplaced position; tower_top_acceleration is absolute."""
     x = np.asarray(x, float)
     q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
     xdot = state_derivative(model, x, u, d, node_water_velocity)
@@ -122,8 +123,11 @@ def outputs(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.nda
     gx = -qd[2] ** 2 * (q[3] * c + top * s) - 2 * qd[3] * qd[2] * s
     hub, hub_velocity, _ = hub_kinematics(model, q, qd)
     thrust, _ = model.aero_loads(d[0] - hub_velocity, x[8], x[9])
+    # Fore-aft hub displacement from its undisplaced position (hub_kinematics gives the position,
+    # which includes the upwind overhang).
+    hub_displacement = hub - model.hub_offset_x
     return np.array([
-        q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub,
+        q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub_displacement,
         x[8], x[9], u[0], model.generator_efficiency * u[0] * x[8],
         tower_base_moment(model, x, u, d, node_water_velocity), float(thrust),
     ])

@@ -33,7 +33,7 @@ from .load_case import interpolate_complex
 from .rotor import OperatingPoint
 from .structure import state_derivative
 from .system import DesignModel
-from .validation import check_range
+from .validation import check_range, check_seed
 
 
 @dataclass(frozen=True)
@@ -98,6 +98,11 @@ def simulate(
     ``turbulence_scale`` multiplies the wind-speed fluctuation (1: the case's turbulence, 0: a
     steady wind; small values give the linear limit)."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
+    duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
+    transient = check_range("transient", transient, 0.0, unit="s")
+    time_step = check_range("time_step", time_step, 0.0, 1.0, low_inclusive=False, unit="s")
+    output_step = check_range("output_step", output_step, time_step, duration, unit="s")
+    seed = check_seed(seed)
     total = transient + duration
     n_steps = int(round(total / time_step))
     # Wind: rotor-effective with rotational sampling, periodic over the total length.

@@ -45,3 +45,14 @@ def check_range(
     if high is not None and (number > high or (number == high and not high_inclusive)):
         raise InputError(field, value, allowed)
     return number
+
+
+def check_seed(value: object, field: str = "seed") -> int:
+    """Return a random seed as ``int`` if it is a whole number >= 0, else raise InputError."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(field, value, "a whole number >= 0") from None
+    if not math.isfinite(number) or number < 0 or number != int(number):
+        raise InputError(field, value, "a whole number >= 0")
+    return int(number)

@@ -112,12 +112,18 @@ def test_deep_draft_corner_sits_at_the_80m_bound():
 
 
 def test_vertical_force_balance_closes(grid):
+    """Buoyancy of the actual geometry (volume integrated column by column, not the hull module's
+    displaced_volume) against the sum of the mass items and the mooring pull."""
     for design in grid.values():
         if isinstance(design, Exception):
             continue
-        buoyancy = P.water_density * P.gravity * design.displaced_volume
-        weight = design.system_mass * P.gravity + design.mooring_vertical_load
-        assert abs(buoyancy - weight) <= 1e-6 * buoyancy
+        geom = geometry_of(design)
+        parts = [((float(x), float(y)), c) for x, y in geom.column_centres() for c in geom.outer]
+        volume, _ = _tilted_buoyancy_moment(parts, 0.0)
+        buoyancy = P.water_density * P.gravity * volume
+        mass = design.concrete_mass + design.tripod_mass + design.ballast_mass + P.tower_mass + P.rna_mass
+        weight = mass * P.gravity + design.mooring_vertical_load
+        assert abs(buoyancy - weight) <= 1e-6 * buoyancy, (design.spacing, design.heave_plate_height)
 
 
 def test_mass_items_add_up(optimum):

@@ -101,13 +101,18 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
         assert ts.std()[i] == pytest.approx(resp.std[i], rel=0.05), name
 
 
-def test_negative_turbulence_scale_is_refused():
+@pytest.mark.parametrize("bad", [dict(turbulence_scale=-0.5), dict(duration=0.0), dict(duration=float("nan")),
+                                 dict(duration=-400.0), dict(transient=-1.0), dict(seed=-1), dict(seed=1.5),
+                                 dict(time_step=0.0)])
+def test_bad_simulation_settings_are_refused_by_name(bad):
     from model.validation import InputError
 
     dm = coarse_design_model(24.0, 4.5)
     case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
     op = rotor.steady_operation(13.9)
     gains = solve_wind_speed(dm, [case]).gains
-    with pytest.raises(InputError, match="turbulence_scale"):
-        time_domain.simulate(dm, case, op, gains, duration=10.0, transient=0.0, turbulence_scale=-0.5,
-                             rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
+    settings = dict(duration=10.0, transient=0.0) | bad
+    (field,) = bad
+    with pytest.raises(InputError, match=field) as err:
+        time_domain.simulate(dm, case, op, gains, **settings, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
+    assert repr(bad[field]) in str(err.value) or str(bad[field]) in str(err.value)

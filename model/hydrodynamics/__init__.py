@@ -1,9 +1,10 @@
 """Hydrodynamics per hull design: Capytaine 3.0 panel model, reference added mass, mean drift.
 
-Entry point :func:`solve_hydrodynamics` (pure: no file I/O, no Dask; the on-disk cache is
-:mod:`pipeline.hydro_cache`). Conventions are Capytaine's: time factor e^{-i w t}, unit wave
-amplitude, waves travelling towards +x (heading beta = 0), rigid-body DoFs
-Surge, Sway, Heave, Roll, Pitch, Yaw about the rotation centre (0, 0, 0) (still water on the
+Entry point :func:`solve_hydrodynamics` (pure: no file I/O of its own, no Dask; the on-disk cache
+is :mod:`pipeline.hydro_cache`; Capytaine itself reads or, once per machine, writes its
+Green-function tabulation in its cache directory, see :mod:`.solve`). Conventions are
+Capytaine's: time factor e^{-i w t}, unit wave amplitude, waves travelling towards +x (heading
+beta = 0), rigid-body DoFs Surge, Sway, Heave, Roll, Pitch, Yaw about the rotation centre (0, 0, 0) (still water on the
 platform centreline), ``added_mass``/``radiation_damping`` dims (omega, influenced_dof,
 radiating_dof), ``excitation_force`` = Froude-Krylov + diffraction, dims (omega,
 wave_direction, influenced_dof). Notes, validation and disagreements: ``docs/hydrodynamics.md``.

@@ -14,6 +14,7 @@ from model.hull import design_platform
 from model.load_case import controller_region
 from model import rotor
 from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
+from model.validation import check_range
 
 from ..output import print_json
 
@@ -42,6 +43,7 @@ def model_for(args):
 
 
 def run(args) -> int:
+    check_range("drag_velocity_std", args.drag_velocity_std, 0.0, low_inclusive=False, unit="m/s")
     dm = model_for(args)
     lin, op = linear_model(dm, args.wind_speed)
     if dm.nodes is not None:
