@@ -2,14 +2,18 @@
 
 Each command lives in its own module under :mod:`pipeline.commands` with ``register(subparsers)``
 that adds its parser and sets ``func``. User errors (bad input, infeasible design) print one
-line naming the problem and exit with status 2, without a traceback.
+line naming the problem and exit with status 2, without a traceback. Output paths are checked
+with :func:`check_output_path` before anything is computed; any other ``OSError`` (a path that is
+a directory, unwritable, missing) is reported the same way.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+from pathlib import Path
 
 from model.validation import InfeasibleDesignError, InputError
 
@@ -22,6 +26,56 @@ class UserError(Exception):
 
 
 USER_ERRORS = (InputError, InfeasibleDesignError, UserError, FileNotFoundError)
+
+
+def existing_ancestor(path: Path) -> Path:
+    """``path`` itself if it exists, else its nearest existing parent."""
+    p = Path(path).absolute()
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def check_output_path(option: str, path, *, create_parents: bool = False) -> Path:
+    """Check before computing that ``path`` can be written as a file: not a directory, its parent
+    an existing writable directory (or, with ``create_parents``, creatable). Raises UserError
+    naming ``option``."""
+    p = Path(path)
+    if str(path).endswith(os.sep) or p.is_dir():
+        raise UserError(f"{option} {path}: is a directory, give a file name")
+    if p.exists() and not os.access(p, os.W_OK):
+        raise UserError(f"{option} {path}: file is not writable")
+    parent = p.absolute().parent
+    if not parent.is_dir():
+        ancestor = existing_ancestor(parent)
+        if not create_parents:
+            raise UserError(f"{option} {path}: directory {parent} does not exist")
+        if not ancestor.is_dir():
+            raise UserError(f"{option} {path}: cannot create directory {parent} ({ancestor} is not a directory)")
+        parent = ancestor
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UserError(f"{option} {path}: directory {parent} is not writable")
+    return p
+
+
+def check_directory(option: str, path) -> Path:
+    """Check before computing that ``path`` is a writable directory or can be created as one."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UserError(f"{option} {path}: exists and is not a directory")
+    ancestor = existing_ancestor(p)
+    if not ancestor.is_dir():
+        raise UserError(f"{option} {path}: cannot create directory ({ancestor} is not a directory)")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UserError(f"{option} {path}: directory {ancestor} is not writable")
+    return p
+
+
+def _os_error_message(err: OSError) -> str:
+    if err.filename is None:
+        return str(err)
+    names = f"{err.filename}" + (f" -> {err.filename2}" if err.filename2 else "")
+    return f"{names}: {err.strerror or err}"
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -52,3 +106,6 @@ def main(argv: list[str] | None = None) -> int:
     except BrokenPipeError:  # output piped into e.g. `head`, which closed early
         sys.stderr.close()
         return 0
+    except OSError as err:  # e.g. an output path that is a directory or not writable
+        print(f"error: {_os_error_message(err)}", file=sys.stderr)
+        return 2

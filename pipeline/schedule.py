@@ -51,11 +51,30 @@ def _hydro(study: Study, design, cache_dir):
                                 mesh_size=study.mesh_size, cache_dir=cache_dir)
 
 
+def _fail_not_done(store: str, status: str, messages: str, region: tuple, message: str) -> int:
+    """Mark the entries of ``region`` whose flag ``status`` is not done as failed with ``message``;
+    done ones (e.g. from an earlier submit, with a valid payload) keep their flag and message.
+    Returns the number done."""
+    a = read_arrays(store, [status, messages], region)
+    keep = a[status] == cube.DONE
+    write_region(store, {messages: (region, np.where(keep, a[messages].astype(object), message).astype(object))})
+    write_region(store, {status: (region, np.where(keep, cube.DONE, cube.FAILED).astype("i1"))})
+    return int(np.sum(keep))
+
+
 def _fail_design_cases(store: str, study: Study, i: int, message: str) -> None:
-    n_w, n_s = len(study.wind_speed), study.n_sea_states
-    region = (i, slice(None), slice(None))
-    write_region(store, {"case_message": (region, np.full((n_w, n_s), message, dtype=object))})
-    write_region(store, {"case_status": (region, np.full((n_w, n_s), cube.FAILED, dtype="i1"))})
+    """Mark the cases of design ``i`` that are not done as failed with ``message``."""
+    _fail_not_done(store, "case_status", "case_message", (i, slice(None), slice(None)), message)
+
+
+def _fail_design(store: str, study: Study, i: int, message: str) -> None:
+    """Design ``i`` failed: its message, hull_* cleared to NaN (no stale values of an earlier run
+    next to a failed flag), design_status failed, its cases not done failed."""
+    values = {f"hull_{name}": ((i,), np.nan) for name in cube.HULL_FIELDS}
+    values["design_message"] = ((i,), message)
+    write_region(store, values)
+    write_region(store, {"design_status": ((i,), cube.FAILED)})
+    _fail_design_cases(store, study, i, f"design failed: {message}")
 
 
 def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict:
@@ -70,9 +89,7 @@ def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict
         ds = _hydro(study, design, cache_dir)
     except (InfeasibleDesignError, InputError, RuntimeError, ValueError, np.linalg.LinAlgError) as err:
         message = _message(err)
-        write_region(store, {"design_message": ((i,), message)})
-        write_region(store, {"design_status": ((i,), cube.FAILED)})
-        _fail_design_cases(store, study, i, f"design failed: {message}")
+        _fail_design(store, study, i, message)
         return {"task": "design", "design": i, "ok": False, "message": message, "seconds": time.perf_counter() - t0,
                 "hydro_solved": False}
     values = {f"hull_{name}": ((i,), float(getattr(design, name))) for name in cube.HULL_FIELDS}
@@ -235,7 +252,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
         res = solve_wind_speed(dm, [case], **opts).cases[0]
         lin, _ = linear_model(dm, case.wind_speed)
         lin = with_linear_damping(lin, res.platform_damping)
-        ind = design_indicators(dm, lin, closed_loop(lin, res.gains))
+        ind = design_indicators(dm, lin, closed_loop(lin, res.gains), node_damping=res.node_damping)
     except _model_errors() as err:
         write_region(store, {"indicator_message": ((i,), _message(err))})
         write_region(store, {"indicator_status": ((i,), cube.FAILED)})
@@ -246,10 +263,11 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
         "u_min_wave": (region, ind.u_min_wave), "u_min_wind": (region, ind.u_min_wind),
         "wind_centre_of_rotation_z": (region, ind.wind_centre_of_rotation_z),
         "wave_centre_line_amplitude": (region, ind.wave_amplitude), "wind_centre_line_amplitude": (region, ind.wind_amplitude),
-        "indicator_message": (region, "" if res.converged else res.message),
+        "indicator_message": (region, "" if res.converged else (res.message or "model reported not converged")[:MESSAGE_LIMIT]),
     })
-    write_region(store, {"indicator_status": (region, cube.DONE)})
-    return {"task": "indicators", "design": i, "ok": True, "seconds": time.perf_counter() - t0}
+    # done = converged (pipeline.cube): a not-converged analysis case keeps its payload but is failed
+    write_region(store, {"indicator_status": (region, cube.DONE if res.converged else cube.FAILED)})
+    return {"task": "indicators", "design": i, "ok": bool(res.converged), "seconds": time.perf_counter() - t0}
 
 
 # ---- client side -----------------------------------------------------------------------------
@@ -291,16 +309,18 @@ class RunSummary:
     designs_failed: int = 0
     onshore_failed: int = 0
     indicators_failed: int = 0
+    task_errors: list = field(default_factory=list)  # "task: message" of tasks that raised
     results: list = field(default_factory=list)
 
 
 class Progress:
     """One-line progress on stderr: cases done/failed of those to compute, elapsed, estimate."""
 
-    def __init__(self, total: int, enabled: bool = True, stream=sys.stderr):
+    def __init__(self, total: int, enabled: bool = True, stream=None):
+        stream = sys.stderr if stream is None else stream  # the current stderr, not the one at import
         self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
         self.t0 = time.perf_counter()
-        self.tty = hasattr(stream, "isatty") and stream.isatty()
+        self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self._last = 0.0
 
     def update(self, done: int, failed: int, force: bool = False) -> None:
@@ -347,15 +367,30 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     summary = RunSummary(cases_computed=to_compute)
     design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)
                       for i in p.designs}
-    futures = [client.submit(wind_speed_task, design_futures[i], study, store, i, j, cache_dir, key=f"wind-{i}-{j}-{run}")
-               for i, j in p.wind_tasks]
-    futures += [client.submit(onshore_task, study, store, j, key=f"onshore-{j}-{run}", priority=5) for j in p.onshore_tasks]
-    futures += [client.submit(indicators_task, design_futures[i], study, store, i, cache_dir, key=f"indicators-{i}-{run}")
-                for i in p.indicator_tasks]
+    tasks = {design_futures[i].key: ("design", i, None) for i in p.designs}  # future key -> (kind, design, wind)
+    futures = []
+    for i, j in p.wind_tasks:
+        futures.append(client.submit(wind_speed_task, design_futures[i], study, store, i, j, cache_dir,
+                                     key=f"wind-{i}-{j}-{run}"))
+        tasks[futures[-1].key] = ("wind", i, j)
+    for j in p.onshore_tasks:
+        futures.append(client.submit(onshore_task, study, store, j, key=f"onshore-{j}-{run}", priority=5))
+        tasks[futures[-1].key] = ("onshore", None, j)
+    for i in p.indicator_tasks:
+        futures.append(client.submit(indicators_task, design_futures[i], study, store, i, cache_dir,
+                                     key=f"indicators-{i}-{run}"))
+        tasks[futures[-1].key] = ("indicators", i, None)
     bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress)
     bar.update(0, 0, force=True)
     for fut in as_completed(futures + list(design_futures.values())):
-        r = fut.result()
+        kind, i, j = tasks[fut.key]
+        try:
+            r = fut.result()
+        except Exception as err:  # noqa: BLE001 - any task error: store its region as failed, carry on
+            r = _record_task_error(store, study, kind, i, j, design_futures, err)
+            if not r.pop("design_raised"):  # a dependent of a design task that raised: the design's error
+                summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
+                log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
         summary.results.append(r)
         summary.task_compute_s += r["seconds"]
         if r["task"] == "design":
@@ -376,11 +411,61 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     bar.close()
     # Aggregates are cheap and always recomputed from the store's current contents.
     onshore = client.submit(aggregate_onshore_task, study, store, key=f"aggregate-onshore-{run}")
-    aggs = [client.submit(aggregate_design_task, onshore, study, store, i, key=f"aggregate-{i}-{run}")
-            for i in range(len(study.designs))]
-    for fut in as_completed(aggs + [onshore]):
-        r = fut.result()
+    aggs = {client.submit(aggregate_design_task, onshore, study, store, i, key=f"aggregate-{i}-{run}"): i
+            for i in range(len(study.designs))}
+    for fut in as_completed(list(aggs) + [onshore]):
+        try:
+            r = fut.result()
+        except Exception as err:  # noqa: BLE001
+            i = aggs.get(fut)
+            r = _record_aggregate_error(store, i, err)
+            if i is None or onshore.status != "error":  # not just the onshore aggregate's error passed on
+                summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
+                log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
         summary.results.append(r)
         summary.task_compute_s += r["seconds"]
     summary.wall_s = time.perf_counter() - t0
     return summary
+
+
+def _record_task_error(store: str, study: Study, kind: str, i: int | None, j: int | None, design_futures: dict,
+                       err: BaseException) -> dict:
+    """A task raised (an error the model does not report as a failed result: e.g. an unwritable
+    cache, a worker lost repeatedly): write its region as failed with the message, on the client,
+    and return the dict the task would have returned (with ``design_raised``: a task whose design
+    task raised gets the same error from Dask; the design's own record covers its cases)."""
+    message = _message(err)
+    n_s = study.n_sea_states
+    design_raised = i is not None and kind != "design" and design_futures[i].status == "error"
+    if kind == "design":
+        _fail_design(store, study, i, f"design task raised {message}")
+        return {"task": "design", "design": i, "ok": False, "message": message, "seconds": 0.0, "hydro_solved": False,
+                "design_raised": False}
+    if kind == "wind":
+        region = (i, j, slice(None))
+        if design_raised:
+            done = int(np.sum(read_arrays(store, ["case_status"], region)["case_status"] == cube.DONE))
+        else:
+            done = _fail_not_done(store, "case_status", "case_message", region, f"wind-speed task raised {message}")
+        return {"task": "wind", "design": i, "wind": j, "done": done, "failed": n_s - done, "seconds": 0.0,
+                "skipped": design_raised, "design_raised": design_raised}
+    if kind == "onshore":
+        done = _fail_not_done(store, "onshore_status", "onshore_message", (j, slice(None)), f"onshore task raised {message}")
+        return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": 0.0, "design_raised": False}
+    # indicators
+    text = f"design task raised {message}" if design_raised else f"indicators task raised {message}"
+    write_region(store, {"indicator_message": ((i,), text)})
+    write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+    return {"task": "indicators", "design": i, "ok": False, "seconds": 0.0, "design_raised": design_raised}
+
+
+def _record_aggregate_error(store: str, i: int | None, err: BaseException) -> dict:
+    """An aggregation task raised: its aggregates NaN and flagged failed (``i`` None: onshore)."""
+    if i is None:
+        write_region(store, {"onshore_lifetime_del": ((), np.nan), "onshore_weighted_std": ((slice(None),), np.nan),
+                             "onshore_aggregate_status": ((), cube.FAILED)})
+        return {"task": "aggregate-onshore", "ok": False, "message": _message(err), "seconds": 0.0}
+    write_region(store, {"lifetime_del": ((i,), np.nan), "weighted_std": ((i, slice(None)), np.nan),
+                         "normalised_lifetime_del": ((i,), np.nan), "normalised_weighted_std": ((i, slice(None)), np.nan),
+                         "aggregate_status": ((i,), cube.FAILED)})
+    return {"task": "aggregate", "design": i, "ok": False, "message": _message(err), "seconds": 0.0}

@@ -5,6 +5,8 @@ Tiny study: designs d = 15/20/24 m x h_hp = 1.0 m (d = 15 m is infeasible: draft
 cache for the session.
 """
 
+import csv
+import io
 import json
 import os
 import signal
@@ -247,3 +249,241 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert "design d = 15 m, h_hp = 1 m: failed" in page
     assert "| Optimum's lifetime DEL relative to onshore | about 1.5 | optimum or onshore not in the store | not available |" in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page
+
+
+# ---- defects fixed: errors stored per task, resume, indicators, query, CLI paths -----------------
+
+def _tiny_study(tiny):
+    from pipeline.study import load_study
+
+    return load_study(tiny[0])
+
+
+def _arrays(store, *names):
+    from pipeline.store import read_arrays
+
+    return read_arrays(str(store), list(names))
+
+
+def test_case_time_domain_uses_the_drag_fixed_point(reference, tiny, monkeypatch, capsys):
+    """`case --time-domain` gives the nonlinear model the frequency domain's fixed-point C_D
+    (KC-dependent heave plates), not the nodes' initial values."""
+    import pipeline.commands.case as case_cmd
+    from model import time_domain
+    from model.environment import LoadCase
+    from model.load_case import solve_wind_speed
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))  # d = 24 m, h_hp = 1 m from the session cache
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    seen, real = {}, time_domain.simulate
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        return real(*args, **{**kwargs, "transient": 5.0})
+
+    monkeypatch.setattr(time_domain, "simulate", spy)
+    rc = main(["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5",
+               "--time-domain", "--duration", "10", "--cache-dir", str(tiny[1]), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc in (0, 1) and "time_domain" in out
+    expected = solve_wind_speed(dm, [LoadCase(13.9, 3.0, 9.5, 1.0)]).cases[0].drag_coefficients
+    assert seen.get("drag_coefficients") is not None
+    np.testing.assert_array_equal(seen["drag_coefficients"], expected)
+    assert not np.array_equal(expected, dm.nodes.drag_coefficient)  # the fixed point moved the plates' C_D
+
+
+def test_task_exception_is_stored_as_failed_and_the_study_carries_on(reference, tiny, tmp_path, monkeypatch):
+    """A task raising an error the model does not report (here the cache write of design 1:
+    NotADirectoryError) marks that design's regions failed with the message; the other designs,
+    the onshore reference and the aggregates still run."""
+    from distributed import Client
+
+    from pipeline import schedule
+    from pipeline.store import create_store
+
+    study, cache = _tiny_study(tiny), str(tiny[1])
+    store = tmp_path / "raised.zarr"
+    create_store(store, study)
+    real = schedule._hydro
+
+    def hydro(s, design, cache_dir):
+        if design.spacing == 20.0:
+            raise NotADirectoryError(20, "Not a directory", "/dev/null/cache/hydro-x.nc")
+        return real(s, design, cache_dir)
+
+    monkeypatch.setattr(schedule, "_hydro", hydro)
+    logs = []
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(store), cache_dir=cache, progress=False, log=logs.append)
+    assert [e.split(":")[0] for e in summary.task_errors] == ["design-1"], summary.task_errors
+    assert any("design-1 raised NotADirectoryError" in m for m in logs)
+    ds = xr.open_zarr(store).load()
+    assert list(ds.design_status.values) == [2, 2, 1]
+    assert "NotADirectoryError" in str(ds.design_message.values[1]) and np.isnan(float(ds.hull_draft[1]))
+    assert bool((ds.case_status[1] == 2).all())
+    assert all("NotADirectoryError" in str(m) for m in ds.case_message.values[1].ravel())
+    assert int(ds.indicator_status[1]) == 2 and "NotADirectoryError" in str(ds.indicator_message.values[1])
+    assert bool((ds.case_status[2] == 1).all()) and int(ds.aggregate_status[2]) == 1
+    ref = xr.open_zarr(reference[0])
+    np.testing.assert_allclose(ds.del_tower_base.values[2], ref.del_tower_base.values[2], rtol=1e-12)
+    info = collect(str(store))
+    assert info["complete"] and info["cases"] == {"total": 18, "done": 6, "failed": 12, "pending": 0}
+
+
+def test_design_failing_on_resume_keeps_done_cases_and_clears_hull_values(reference, tiny, tmp_path, monkeypatch):
+    """Resume with one case of design 2 pending: the design task re-runs and now fails. Cases
+    done earlier stay done (their payload is valid); the pending one fails; hull_* is cleared."""
+    import shutil
+
+    from pipeline import cube, schedule
+    from pipeline.store import write_region
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "resume.zarr"
+    shutil.copytree(reference[0], store)
+    write_region(store, {"case_status": ((2, 0, 1), cube.PENDING)})
+    before = _arrays(store, "case_message")["case_message"][2]
+
+    def broken(*args):
+        raise RuntimeError("solver crashed")
+
+    monkeypatch.setattr(schedule, "_hydro", broken)
+    r = schedule.design_task(study, str(store), 2, str(tiny[1]))
+    assert not r["ok"]
+    a = _arrays(store, "case_status", "case_message", "design_status", "design_message",
+                *(f"hull_{n}" for n in cube.HULL_FIELDS))
+    assert a["case_status"][2].tolist() == [[1, 2, 1], [1, 1, 1]]
+    assert a["case_message"][2, 0, 1] == "design failed: RuntimeError: solver crashed"
+    done = a["case_status"][2] == 1
+    assert [str(m) for m in a["case_message"][2][done]] == [str(m) for m in before[done]]
+    assert int(a["design_status"][2]) == 2 and "solver crashed" in str(a["design_message"][2])
+    assert all(np.isnan(a[f"hull_{n}"][2]) for n in cube.HULL_FIELDS)
+    assert all(np.isfinite(a[f"hull_{n}"][1]) for n in cube.HULL_FIELDS)  # other designs untouched
+
+
+def test_indicators_not_converged_are_stored_failed(reference, tiny, tmp_path, monkeypatch):
+    """indicator_status is done only for a converged analysis case (done = converged)."""
+    import dataclasses
+
+    import model.load_case
+    from pipeline import schedule
+    from pipeline.store import create_store
+
+    assert int(xr.open_zarr(reference[0]).indicator_status[2]) == 1  # converged in the reference run
+    study = _tiny_study(tiny)
+    store = tmp_path / "indicators.zarr"
+    create_store(store, study)
+    real = model.load_case.solve_wind_speed
+
+    def unstable(*args, **kwargs):
+        r = real(*args, **kwargs)
+        cases = tuple(dataclasses.replace(c, converged=False, message="closed loop unstable with the fixed-point drag")
+                      for c in r.cases)
+        return dataclasses.replace(r, cases=cases, converged=False)
+
+    monkeypatch.setattr(model.load_case, "solve_wind_speed", unstable)
+    r = schedule.indicators_task({"ok": True}, study, str(store), 2, str(tiny[1]))
+    a = _arrays(store, "indicator_status", "indicator_message", "centre_of_rotation_z")
+    assert not r["ok"] and int(a["indicator_status"][2]) == 2
+    assert "closed loop unstable" in str(a["indicator_message"][2])
+    assert np.isfinite(a["centre_of_rotation_z"][2]).any()  # payload kept, flagged failed
+
+
+@pytest.fixture()
+def shared_tp_store(tmp_path):
+    """A store (no solves) whose two wind speeds share Tp = 8 s at different sea-state indices,
+    with synthetic case values: del_tower_base = 100 i + 10 j + k, case_status done."""
+    from pipeline.store import create_store, write_region
+    from pipeline.study import load_study
+
+    study_path = tmp_path / "shared_tp.toml"
+    study_path.write_text(TINY.replace("peak_period = [[5.0, 8.0, 11.0], [7.0, 9.5, 12.0]]",
+                                       "peak_period = [[5.0, 8.0, 11.0], [8.0, 9.5, 12.0]]"))
+    study = load_study(study_path)
+    store = tmp_path / "shared_tp.zarr"
+    create_store(store, study)
+    i, j, k = np.meshgrid(np.arange(3), np.arange(2), np.arange(3), indexing="ij")
+    write_region(store, {"del_tower_base": ((slice(None),) * 3, (100.0 * i + 10 * j + k)),
+                         "case_status": ((slice(None),) * 3, np.ones((3, 2, 3), "i1"))})
+    return store
+
+
+def test_query_sel_peak_period_prints_only_matching_rows(shared_tp_store):
+    p = cli("query", shared_tp_store, "--var", "del_tower_base", "--sel", "peak_period=8", "--format", "json")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    assert [(r["design"], r["wind_speed"], r["sea_state"]) for r in rows] == [
+        (i, w, s) for i in range(3) for w, s in ((7.1, 2), (13.9, 1))]
+    assert all(r["peak_period"] == 8.0 for r in rows)
+    assert [r["del_tower_base"] for r in rows] == [100.0 * i + 10 * j + k for i in range(3) for j, k in ((0, 1), (1, 0))]
+    p = cli("query", shared_tp_store, "--var", "case_status", "--sel", "peak_period=8", "--sel", "design=1",
+            "--format", "csv")
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader(io.StringIO(p.stdout)))
+    assert [(r["wind_speed"], r["sea_state"], r["peak_period"], r["case_status"]) for r in rows] == [
+        ("7.1", "2", "8.0", "1"), ("13.9", "1", "8.0", "1")]  # only the matching rows; ints stay ints
+
+
+def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store):
+    p = cli("query", shared_tp_store, "--var", "onshore_lifetime_del", "--sel", "design=0")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+    assert p.stderr.strip() == ("error: --sel design: onshore_lifetime_del has no dimension or coordinate 'design' "
+                                "(dimensions: none, a scalar)")
+    p = cli("query", shared_tp_store, "--var", "onshore_std", "--sel", "spacing=24")
+    assert p.returncode == 2 and "has no dimension or coordinate 'spacing' (dimensions: wind_speed, sea_state, output)" in p.stderr
+    p = cli("query", shared_tp_store, "--var", "std", "--sel", "colour=red")
+    assert p.returncode == 2 and "unknown; use one of" in p.stderr and "design" in p.stderr
+
+
+def _no_compute(*args, **kwargs):
+    raise AssertionError("computed before the output path was checked")
+
+
+@pytest.mark.parametrize("argv,expected", [
+    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}"], "--spectra {tmp}: is a directory, give a file name"),
+    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}/no/x.nc"],
+     "--spectra {tmp}/no/x.nc: directory {tmp}/no does not exist"),
+    (["case", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
+     "--cache-dir /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
+    (["turbine", "--cp-table", "{tmp}"], "--cp-table {tmp}: is a directory, give a file name"),
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}", "--cache-dir", "{tmp}/h"],
+     "--out {tmp}: is a directory, give a file name"),
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "/dev/null/x.nc", "--cache-dir", "{tmp}/h"],
+     "--out /dev/null/x.nc: cannot create directory /dev/null (/dev/null is not a directory)"),
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--cache-dir", "/dev/null/c"],
+     "--cache-dir /dev/null/c: cannot create directory (/dev/null is not a directory)"),
+])
+def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypatch, capsys, argv, expected):
+    import model.hydrodynamics
+    import pipeline.commands.case as case_cmd
+    import pipeline.hydro_cache
+    from model import rotor
+    from pipeline.cli import main
+
+    for module, name in ((case_cmd, "solve_wind_speed"), (case_cmd, "model_for"), (pipeline.hydro_cache, "cached_hydrodynamics"),
+                         (model.hydrodynamics, "solve_hydrodynamics"), (rotor, "default_surfaces")):
+        monkeypatch.setattr(module, name, _no_compute)
+    assert main([a.format(tmp=tmp_path) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert err == f"error: {expected.format(tmp=tmp_path)}\n"
+
+
+def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):
+    """An OSError past the checks (here a read-only file system at the write) is one line, status 2."""
+    from model import rotor
+    from pipeline.cli import main
+
+    target = tmp_path / "cp.txt"
+
+    def read_only(*args):
+        raise OSError(30, "Read-only file system", str(target))
+
+    monkeypatch.setattr(rotor, "format_rosco_table", read_only)
+    assert main(["turbine", "--cp-table", str(target)]) == 2
+    assert capsys.readouterr().err == f"error: {target}: Read-only file system\n"
+    p = cli("turbine", "--read-cp-table", tmp_path)
+    assert p.returncode == 2 and p.stderr == f"error: --read-cp-table {tmp_path}: is a directory, give a file name\n"
+    p = cli("case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", tmp_path)  # the reported command
+    assert p.returncode == 2 and p.stderr == f"error: --spectra {tmp_path}: is a directory, give a file name\n"

@@ -108,3 +108,33 @@ def test_cli_rejects_bad_study_and_touches_no_store(tmp_path, edit, field):
     assert p.returncode == 2, p.stderr
     assert field in p.stderr and "Traceback" not in p.stderr
     assert not store.exists() and not any(tmp_path.glob(".out.zarr*"))
+
+
+def _closed_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--hydro-cache", "/dev/null/cache", "--workers", "1"],
+     "error: --hydro-cache /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
+    (["--workers", "0"], "error: --workers 0: need at least 1"),
+    (["--scheduler", "tcp://127.0.0.1:{port}"], "error: --scheduler tcp://127.0.0.1:{port}: cannot connect"),
+    (["--scheduler", "{tmp}/missing.json"], "error: --scheduler {tmp}/missing.json: no such scheduler file"),
+    (["--store", "/dev/null/x.zarr", "--workers", "1"], "error: --store /dev/null/x.zarr: cannot create it (/dev/null is not"),
+], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store"])
+def test_submit_checks_arguments_before_allocating_the_store(tmp_path, args, message):
+    """A cache directory that cannot be created, --workers < 1 or an unreachable scheduler is a
+    one-line error (status 2) before any store is allocated or anything is computed."""
+    port = _closed_port()
+    store = tmp_path / "out.zarr"
+    args = [a.format(port=port, tmp=tmp_path) for a in args]
+    p = subprocess.run([sys.executable, "-m", "pipeline", "submit", str(CI), "--store", str(store), "--no-progress", *args],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert p.stderr.startswith(message.format(port=port, tmp=tmp_path)), p.stderr
+    assert not store.exists() and not any(tmp_path.glob(".out.zarr*"))

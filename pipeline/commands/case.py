@@ -43,7 +43,15 @@ def load_case_for(args) -> LoadCase:
 
 
 def run(args) -> int:
+    from ..cli import check_directory, check_output_path
+
     case = load_case_for(args)
+    if args.spectra:
+        check_output_path("--spectra", args.spectra)  # before the solve
+    if not args.onshore:
+        from ..hydro_cache import DEFAULT_CACHE_DIR
+
+        check_directory("--cache-dir", DEFAULT_CACHE_DIR if args.cache_dir is None else args.cache_dir)
     dm = model_for(args)
     result = solve_wind_speed(dm, [case])
     res = result.cases[0]
@@ -72,6 +80,7 @@ def run(args) -> int:
         ts = time_domain.simulate(
             dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
+            drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
         )
         out["time_domain"] = {
             "duration": args.duration, "seed": args.seed,

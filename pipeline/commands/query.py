@@ -3,8 +3,10 @@
 Without --var: the store's variables with their dimensions and units. With --var: the values,
 one row per coordinate combination. ``--sel`` takes dimension or coordinate names: design,
 wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
-and peak_period (with wind_speed). Numeric values match the nearest coordinate within 1e-9
-relative; strings match exactly.
+and peak_period (with wind_speed; only the matching (wind speed, sea state) rows are printed).
+Numeric values match the nearest coordinate within 1e-9 relative; strings match exactly. A
+dimension the selected variables do not have (e.g. ``design`` of ``onshore_lifetime_del``) is
+an error naming the variables' dimensions.
 """
 
 from __future__ import annotations
@@ -55,17 +57,46 @@ def _match(coord, text: str, name: str) -> np.ndarray:
     return mask
 
 
-def select(ds, sel: list[tuple[str, str]]):
-    for name, text in sel:
+MASK = "__sel_mask_{}"  # coordinate names of the row masks of 2-D selections (dropped from the output)
+
+
+def select(ds, sel: list[tuple[str, str]], full=None, names: list[str] | None = None):
+    """Apply ``--sel`` items to ``ds`` (the selected variables). 1-D coordinates select by index;
+    a 2-D coordinate (peak_period over wind_speed x sea_state) keeps the wind speeds and sea
+    states where it matches anywhere and adds a boolean row mask (coordinate ``MASK``) that
+    :func:`rows_of` applies, so only matching (wind speed, sea state) rows are printed."""
+    full = ds if full is None else full
+    names = list(ds.data_vars) if names is None else names
+    for k, (name, text) in enumerate(sel):
         if name not in ds.coords and name not in ds.dims:
-            raise UserError(f"--sel {name}: unknown; use one of {', '.join(sorted(set(ds.coords) | set(ds.dims)))}")
+            if name in full.coords or name in full.dims:
+                dims = ", ".join(dict.fromkeys(d for n in names for d in ds[n].dims)) or "none, a scalar"
+                raise UserError(f"--sel {name}: {', '.join(names)} has no dimension or coordinate {name!r} "
+                                f"(dimensions: {dims})")
+            raise UserError(f"--sel {name}: unknown; use one of {', '.join(sorted(set(full.coords) | set(full.dims)))}")
         coord = ds[name]
         mask = _match(coord, text, name)
         if coord.ndim == 1:
             ds = ds.isel({coord.dims[0]: np.nonzero(mask)[0]})
-        else:  # e.g. peak_period(wind_speed, sea_state): keep sea states where it matches
-            ds = ds.where(coord.copy(data=mask), drop=True)
+        else:  # e.g. peak_period(wind_speed, sea_state): keep the rows where it matches
+            keep = {d: np.nonzero(mask.any(axis=tuple(a for a in range(mask.ndim) if a != n)))[0]
+                    for n, d in enumerate(coord.dims)}
+            mask = mask[np.ix_(*keep.values())]
+            ds = ds.isel(keep).assign_coords({MASK.format(k): (coord.dims, mask)})
     return ds
+
+
+def rows_of(sub, names: list[str]) -> list[dict]:
+    """One dict per coordinate combination of the selected variables (rows masked out by a 2-D
+    selection dropped)."""
+    if not sub[names[0]].ndim:
+        return [{n: _clean(sub[n].values.item()) for n in names}]
+    frame = sub.to_dataframe().reset_index()
+    masks = [c for c in frame.columns if str(c).startswith(MASK.format(""))]
+    if masks:
+        frame = frame[frame[masks].astype(bool).all(axis=1)]
+    keep = [c for c in frame.columns if c not in masks and (c in sub[names[0]].dims or c in names or c in sub.coords)]
+    return [{k: _clean(v) for k, v in r.items()} for r in frame[keep].to_dict(orient="records")]
 
 
 def run(args) -> int:
@@ -80,13 +111,8 @@ def run(args) -> int:
     for name in args.var:
         if name not in ds.variables:
             raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
-    sub = select(ds[args.var], _parse_sel(args.sel))
-    frame = sub.to_dataframe().reset_index() if sub[args.var[0]].ndim else None
-    if frame is None:
-        rows = [{n: _clean(sub[n].values.item()) for n in args.var}]
-    else:
-        keep = [c for c in frame.columns if c in sub[args.var[0]].dims or c in args.var or c in sub.coords]
-        rows = [{k: _clean(v) for k, v in r.items()} for r in frame[keep].to_dict(orient="records")]
+    sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var)
+    rows = rows_of(sub, args.var)
     columns = list(rows[0]) if rows else args.var
     return _emit(rows, columns, args.format)
 

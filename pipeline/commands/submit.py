@@ -4,6 +4,13 @@ Runs (or resumes) a study into a Zarr store on a Dask cluster: a LocalCluster of
 threaded worker processes by default, or an existing scheduler (``tcp://host:port`` or a
 scheduler file written by ``dask scheduler --scheduler-file``). On an existing store it checks
 the study digest and recomputes only cases that are not done.
+
+Before a store is allocated or a worker started, the study, ``--store`` (an existing store must be
+this study's; otherwise its parent directory must be creatable), ``--workers`` (>= 1), the
+hydrodynamics cache directory (creatable and writable) and the scheduler (its file exists or its
+address accepts a connection) are checked; a bad one exits with status 2 and one line. A task
+that raises an unexpected error is stored as failed (its region, with the message) and the study
+carries on; submit then exits with status 1.
 """
 
 from __future__ import annotations
@@ -35,6 +42,32 @@ def log(message: str) -> None:
     print(f"[submit] {message}", file=sys.stderr, flush=True)
 
 
+def check_scheduler(scheduler: str) -> None:
+    """Fail fast (before any store is allocated) on a scheduler that is not there: a missing
+    scheduler file, or a tcp:// address nobody listens on."""
+    import socket
+    from urllib.parse import urlparse
+
+    if Path(scheduler).is_file():
+        return
+    if scheduler.endswith(".json") or ("://" not in scheduler and ":" not in scheduler):
+        raise UserError(f"--scheduler {scheduler}: no such scheduler file")
+    url = urlparse(scheduler if "://" in scheduler else f"tcp://{scheduler}")
+    if url.scheme not in ("tcp", "tls"):
+        return  # other comms (ucx, inproc, ws): left to distributed
+    try:
+        host, port = url.hostname, url.port
+    except ValueError as err:
+        raise UserError(f"--scheduler {scheduler}: {err}") from None
+    if not host or not port:
+        raise UserError(f"--scheduler {scheduler}: expected tcp://HOST:PORT or a scheduler JSON file")
+    try:
+        with socket.create_connection((host, port), timeout=10):
+            pass
+    except OSError as err:
+        raise UserError(f"--scheduler {scheduler}: cannot connect ({err.strerror or err})") from None
+
+
 @contextlib.contextmanager
 def dask_client(workers: int | None = None, scheduler: str | None = None):
     """A distributed Client on a new LocalCluster (single-threaded workers, BLAS threads = 1) or
@@ -50,7 +83,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             else:
                 client = Client(scheduler, timeout=30)
         except (OSError, TimeoutError, ValueError) as err:
-            raise UserError(f"cannot connect to the Dask scheduler {scheduler!r}: {err}") from None
+            raise UserError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler: {err}") from None
         try:
             yield client
         finally:
@@ -70,9 +103,10 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
         cluster.close()
 
 
-def prepare_store(study_path: str, store: str):
-    """Validate the study and allocate or check the store (no store is touched on a bad study)."""
-    from ..store import create_store, is_store, open_store
+def check_store(study_path: str, store: str):
+    """Validate the study and, if the store exists, that it is this study's (nothing is written)."""
+    from ..cli import existing_ancestor
+    from ..store import is_store, open_store
     from ..study import load_study
 
     study = load_study(study_path)
@@ -81,21 +115,54 @@ def prepare_store(study_path: str, store: str):
         if not is_store(path):
             raise UserError(f"--store {store} exists and is not a study store")
         open_store(path, study)
-        log(f"resuming store {store}")
-    else:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        create_store(path, study)
-        log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
-            f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
+    else:  # allocate_store creates the parents
+        ancestor = existing_ancestor(path.absolute().parent)
+        if not ancestor.is_dir():
+            raise UserError(f"--store {store}: cannot create it ({ancestor} is not a directory)")
+        if not os.access(ancestor, os.W_OK | os.X_OK):
+            raise UserError(f"--store {store}: directory {ancestor} is not writable")
     return study
+
+
+def allocate_store(study, store: str) -> None:
+    """Allocate the store unless it exists (then it is resumed)."""
+    from ..store import create_store
+
+    path = Path(store)
+    if path.exists():
+        log(f"resuming store {store}")
+        return
+    path.parent.mkdir(parents=True, exist_ok=True)
+    create_store(path, study)
+    log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
+        f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
+
+
+def check_arguments(args) -> None:
+    """Everything that can be checked on the client before a store is allocated or a worker
+    started: --workers, the hydrodynamics cache directory, the scheduler's reachability."""
+    from ..cli import check_directory
+
+    if args.workers is not None and args.workers < 1:
+        raise UserError(f"--workers {args.workers}: need at least 1")
+    if args.hydro_cache is not None:
+        check_directory("--hydro-cache", args.hydro_cache)
+    elif not args.scheduler:  # local workers inherit this process's default; remote ones have their own
+        from ..hydro_cache import DEFAULT_CACHE_DIR
+
+        check_directory("--hydro-cache (default)", DEFAULT_CACHE_DIR)
+    if args.scheduler:
+        check_scheduler(args.scheduler)
 
 
 def run(args) -> int:
     from ..schedule import run_study
 
-    study = prepare_store(args.study, args.store)
+    study = check_store(args.study, args.store)
+    check_arguments(args)
     t0 = time.perf_counter()
     with dask_client(args.workers, args.scheduler) as client:
+        allocate_store(study, args.store)
         n = len(client.scheduler_info().get("workers", {}))
         log(f"dask: {client.scheduler.address} with {n} workers")
         summary = run_study(client, study, args.store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
@@ -103,4 +170,9 @@ def run(args) -> int:
         f"({summary.cases_done} done, {summary.cases_failed} failed), {summary.hydro_solved} hydrodynamic solves, "
         f"{summary.designs_failed} designs failed, {summary.onshore_failed} onshore cases failed; "
         f"task compute {summary.task_compute_s:.1f} s")
+    if summary.task_errors:
+        log(f"{len(summary.task_errors)} tasks raised an unexpected error (their regions are stored as failed, "
+            f"`status` lists them; submit again to retry): " + "; ".join(summary.task_errors[:3])
+            + (" ..." if len(summary.task_errors) > 3 else ""))
+        return 1
     return 0

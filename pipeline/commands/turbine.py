@@ -72,6 +72,15 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None) -> d
 
 
 def run(args) -> int:
+    from ..cli import check_output_path
+
+    if args.cp_table is not None:
+        check_output_path("--cp-table", args.cp_table)
+    if args.read_cp_table is not None and not args.read_cp_table.is_file():
+        from ..cli import UserError
+
+        what = "is a directory, give a file name" if args.read_cp_table.is_dir() else "no such file"
+        raise UserError(f"--read-cp-table {args.read_cp_table}: {what}")
     turbine = get_turbine(args.turbine)
     surfaces = None
     if args.read_cp_table is not None:
