@@ -83,9 +83,11 @@ def sea_and_wind(
     return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
 
 
-def mean_drift_force(case: LoadCase, hydro: HydroCoefficients) -> float:
-    """Mean surge drift force 2 int S(w) D(w) dw [N]."""
-    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, normalise_on_grid=False)
+def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement: float = 1.0) -> float:
+    """Mean surge drift force 2 int S(w) D(w) dw [N] (JONSWAP with ``peak_enhancement``, as in
+    :func:`sea_and_wind`)."""
+    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
+                                     normalise_on_grid=False)
     return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift), NEWMAN_GRID))
 
 

@@ -7,9 +7,15 @@ on the relative velocity at every node, catenary mooring, aerodynamic surfaces) 
   (rotational sampling included), synthesised by random phases (:func:`model.fatigue.synthesize_gaussian`);
 - an irregular sea with the JONSWAP spectrum: random-phase components give the first-order wave
   forces through the panel-code excitation X(omega) and the water velocity at every drag node
-  (Airy kinematics at the mean node position); the slow-drift surge force follows Newman's
-  time-domain form F(t) = 2 (sum_k a_k s_k sqrt|D_k| cos(omega_k t + phi_k))^2 sign.., which
-  reproduces the mean drift 2 int S D domega and the difference-frequency spectrum;
+  (Airy kinematics at the mean node position); the slow-drift surge force is Newman's
+  difference-frequency sum F(t) = sum_ij a_i a_j (D_i + D_j)/2 cos(theta_i - theta_j)
+  = Re[(sum_i a_i D_i e^{i theta_i}) (sum_j a_j e^{i theta_j})^*], theta = omega t + phi: the
+  arithmetic-mean QTF of the frequency domain (:func:`model.environment.slow_drift_force_spectrum`),
+  mean 2 int S D domega, valid for D < 0, no sum-frequency part. The components are spaced at
+  most 2 pi / (transient + duration) apart, so the sea does not repeat within the run and the
+  difference frequencies resolve the lightly damped surge resonance; their amplitudes follow
+  the spectrum normalised on (0, inf), as the frequency domain's (no energy folded into the
+  truncated band);
 
 with the same controller as the frequency domain plus its nonlinear switching: generator
 torque k Omega^2 below rated and rated torque above, the PI blade-pitch loop with the gains of
@@ -61,13 +67,34 @@ class WaveComponents:
     phase: np.ndarray
 
 
+WAVE_OMEGA_MIN = 0.05  # [rad/s] lowest wave component (no energy below it for Tp <= 20 s)
+
+
+MIN_WAVE_COMPONENTS = 400  # resolves the spectrum's shape in short runs
+
+
+def wave_component_count(record_length: float, omega_max: float = 2.5) -> int:
+    """Components on [WAVE_OMEGA_MIN, omega_max] spaced at most 2 pi / record_length [rad/s]
+    (record_length [s]), so the random-phase sea does not repeat within the record, and at least
+    MIN_WAVE_COMPONENTS."""
+    return max(MIN_WAVE_COMPONENTS, int(math.ceil((omega_max - WAVE_OMEGA_MIN) * record_length / (2 * math.pi))) + 1)
+
+
 def wave_components(case: LoadCase, n: int, seed: int, omega_max: float = 2.5) -> WaveComponents:
-    """Random-phase components of the sea state on an equally spaced grid (deterministic per seed)."""
-    omega = np.linspace(0.05, omega_max, n)
+    """Random-phase components of the sea state on an equally spaced grid (deterministic per
+    seed); amplitudes sqrt(2 S d omega) from the spectrum normalised on (0, inf)."""
+    omega = np.linspace(WAVE_OMEGA_MIN, omega_max, n)
     d_omega = omega[1] - omega[0]
-    s = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period)
+    s = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period, normalise_on_grid=False)
     rng = np.random.default_rng(seed)
     return WaveComponents(omega, np.sqrt(2 * s * d_omega), rng.uniform(0, 2 * np.pi, n))
+
+
+def newman_slow_drift(phasor: np.ndarray, drift: np.ndarray) -> np.ndarray:
+    """Newman's slow-drift force [N] with the arithmetic-mean QTF (module docstring):
+    Re[(sum_i p_i D_i) conj(sum_j p_j)] for component phasors p = a e^{i(omega t + phi)} [m]
+    (last axis: components; leading axes e.g. time) and mean drift coefficients D [N/m^2]."""
+    return (np.tensordot(phasor, drift, axes=(-1, 0)) * np.conj(phasor.sum(axis=-1))).real
 
 
 @dataclass(frozen=True)
@@ -87,7 +114,7 @@ class Controller:
 
 def simulate(
     dm: DesignModel, case: LoadCase, op: OperatingPoint, gains: ControllerGains, *, duration: float = 3600.0,
-    transient: float = 300.0, time_step: float = 0.05, seed: int = 1, n_wave_components: int = 400,
+    transient: float = 300.0, time_step: float = 0.05, seed: int = 1, n_wave_components: int | None = None,
     waves: bool = True, output_step: float = 0.25, initial_state: np.ndarray | None = None,
     rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
     drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
@@ -96,7 +123,8 @@ def simulate(
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
     e.g. the frequency-domain fixed point's KC-dependent values) replace the nodes' defaults.
     ``turbulence_scale`` multiplies the wind-speed fluctuation (1: the case's turbulence, 0: a
-    steady wind; small values give the linear limit)."""
+    steady wind; small values give the linear limit). ``n_wave_components`` defaults to
+    :func:`wave_component_count` of the whole run."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
@@ -112,11 +140,12 @@ def simulate(
     wind = case.wind_speed + turbulence_scale * np.concatenate([wind, wind[:1]])
     use_waves = waves and dm.hydro is not None and not dm.onshore
     if use_waves:
-        comp = wave_components(case, n_wave_components, seed + 1000)
+        n_c = wave_component_count(total) if n_wave_components is None else int(
+            check_range("n_wave_components", n_wave_components, 2))
+        comp = wave_components(case, n_c, seed + 1000)
         force = interpolate_complex(comp.omega, dm.hydro.omega, dm.hydro.excitation)  # (n_c, 3)
         velocity = wave_particle_velocity(dm.nodes, comp.omega, dm.hydro.water_depth)  # (n_c, n_nodes)
         drift = np.interp(comp.omega, dm.hydro.omega, dm.hydro.mean_drift)
-        drift_root = np.sign(drift) * np.sqrt(np.abs(drift))
     ctrl = Controller(gains, rated_speed, rated_torque, op.generator_torque / op.rotor_speed**2, fine_pitch, pitch_rate_limit)
     model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
 
@@ -126,8 +155,7 @@ def simulate(
         phasor = comp.amplitude * np.exp(1j * (comp.omega * t + comp.phase))
         f_wave = (phasor @ force).real
         u_nodes = (phasor @ velocity).real
-        slow = 2.0 * float(np.sum(comp.amplitude * drift_root * np.cos(comp.omega * t + comp.phase))) ** 2
-        f_wave[0] += slow
+        f_wave[0] += float(newman_slow_drift(phasor, drift))
         return f_wave, u_nodes
 
     # Augmented state: structural state (11) + speed-error integral.

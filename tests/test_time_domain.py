@@ -116,3 +116,32 @@ def test_bad_simulation_settings_are_refused_by_name(bad):
     with pytest.raises(InputError, match=field) as err:
         time_domain.simulate(dm, case, op, gains, **settings, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
     assert repr(bad[field]) in str(err.value) or str(bad[field]) in str(err.value)
+
+
+def test_newman_slow_drift_series_has_the_frequency_domain_statistics():
+    """The time-domain slow-drift force against the frequency domain's Newman spectrum (same
+    arithmetic-mean QTF): mean 2 int S D, variance int S_F, and no sum-frequency content (the
+    squared-sum form 2 (sum a sqrt(D) cos)^2 puts about half its variance near 2 omega_p)."""
+    from model import environment
+    from model.load_case import NEWMAN_GRID
+
+    case = [c for c in paper_load_cases() if c.wind_speed == 17.9][1]
+    drift_of = lambda w: 2.0e5 * np.exp(-(((w - 0.9) / 0.35) ** 2)) + 3.0e4  # [N/m^2], smooth, hull-like size
+    record, dt = 2400.0, 1.0
+    t = np.arange(0.0, record, dt)
+    n = time_domain.wave_component_count(record)
+    forces = []
+    for seed in range(6):
+        comp = time_domain.wave_components(case, n, seed)
+        phasor = comp.amplitude * np.exp(1j * (np.outer(t, comp.omega) + comp.phase))
+        forces.append(time_domain.newman_slow_drift(phasor, drift_of(comp.omega)))
+    forces = np.array(forces)
+    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, normalise_on_grid=False)
+    mean = 2 * np.trapezoid(s * drift_of(NEWMAN_GRID), NEWMAN_GRID)
+    mu = np.linspace(0.0, 1.5, 601)
+    s_f = environment.slow_drift_force_spectrum(mu, NEWMAN_GRID, s, drift_of(NEWMAN_GRID))
+    assert forces.mean() == pytest.approx(mean, rel=0.03)
+    assert forces.var(axis=1).mean() == pytest.approx(np.trapezoid(s_f, mu), rel=0.10)
+    spectrum = np.abs(np.fft.rfft(forces - forces.mean(axis=1, keepdims=True), axis=1)) ** 2
+    omega = 2 * np.pi * np.fft.rfftfreq(t.size, dt)
+    assert spectrum[:, omega > 1.2].sum() < 0.01 * spectrum.sum()
