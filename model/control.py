@@ -150,18 +150,24 @@ def pole_placement_gains(dq_domega: float, dq_dpitch: float, inertia: float, ban
     return kp, ki
 
 
-def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray) -> float:
-    """max |1 / (1 - C(jw) G(jw))| of the pitch loop broken at the blade-pitch demand (module
-    docstring: theta_c = +C Omega, so L = -C G)."""
+def pitch_loop_plant(lin: LinearModel, torque_gain: float, omega: np.ndarray) -> np.ndarray:
+    """G(jw) = Omega / theta_c with the generator-torque law closed (gain ``torque_gain``), at
+    ``omega`` [rad/s]; independent of the PI gains."""
     n = lin.a.shape[0]
     speed = lin.state_names.index(RHO_SPEED)
-    torque_only = ControllerGains("below", 0.0, 0.0, gains.torque_gain)
-    f = feedback_matrix(lin, torque_only)
+    f = feedback_matrix(lin, ControllerGains("below", 0.0, 0.0, torque_gain))
     a = lin.a + lin.b @ f[:, :n]
-    b = lin.b[:, 1:2]
     c = np.zeros((1, n))
     c[0, speed] = 1.0
-    plant = _frequency_response(a, b, c, np.zeros((1, 1)), omega)[:, 0, 0]
+    return _frequency_response(a, lin.b[:, 1:2], c, np.zeros((1, 1)), omega)[:, 0, 0]
+
+
+def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray, plant: np.ndarray | None = None) -> float:
+    """max |1 / (1 - C(jw) G(jw))| of the pitch loop broken at the blade-pitch demand (module
+    docstring: theta_c = +C Omega, so L = -C G); ``plant`` = :func:`pitch_loop_plant` on
+    ``omega`` when already known."""
+    if plant is None:
+        plant = pitch_loop_plant(lin, gains.torque_gain, omega)
     controller = gains.kp + gains.ki / (1j * omega)
     return float(np.max(np.abs(1.0 / (1.0 - controller * plant))))
 
@@ -189,24 +195,25 @@ def tune_controller(
             raise TuningError("the below-rated torque law does not stabilise this operating point")
         return gains
     omega = np.geomspace(1e-3, 20.0, 600)
+    plant = pitch_loop_plant(lin, torque_gain, omega)  # the same for every bandwidth tried
     held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain)).modes()
     required_pitch_damping = min(margins.min_pitch_damping, margins.pitch_damping_fraction * _pitch_mode_damping(held))
     reasons = []
     for bandwidth in margins.bandwidth_grid:
         kp, ki = pole_placement_gains(dq_domega, dq_dpitch, inertia, bandwidth, margins.loop_damping)
         gains = ControllerGains("above", kp, ki, torque_gain, bandwidth)
-        cl = closed_loop(lin, gains)
-        modes = cl.modes()
+        # Cheapest check first (a few hundred complex products); all three must hold.
+        ms = sensitivity_peak(lin, gains, omega, plant)
+        if ms > margins.max_sensitivity:
+            reasons.append(f"omega_c={bandwidth:.3g}: sensitivity peak {ms:.3g}")
+            continue
+        modes = closed_loop(lin, gains).modes()
         worst = min(m.damping_ratio for m in modes)
         if worst <= margins.min_damping:
             reasons.append(f"omega_c={bandwidth:.3g}: unstable/undamped (zeta_min={worst:.3g})")
             continue
         if _pitch_mode_damping(modes) < required_pitch_damping:
             reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {_pitch_mode_damping(modes):.3g}")
-            continue
-        ms = sensitivity_peak(lin, gains, omega)
-        if ms > margins.max_sensitivity:
-            reasons.append(f"omega_c={bandwidth:.3g}: sensitivity peak {ms:.3g}")
             continue
         return ControllerGains("above", kp, ki, torque_gain, bandwidth, ms)
     raise TuningError("no controller bandwidth meets the margins; last tries: " + "; ".join(reasons[-3:]))
