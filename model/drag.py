@@ -135,6 +135,13 @@ def generalised_damping(nodes: DragNodes, coefficients: np.ndarray) -> np.ndarra
     return jac.T @ (coefficients[:, None] * jac)
 
 
+def drag_wave_excitation(nodes: DragNodes, coefficients: np.ndarray, water_velocity: np.ndarray) -> np.ndarray:
+    """Generalised force (surge, heave, pitch) of the linearised drag b u_w per unit wave amplitude,
+    J^T diag(b) u_w, for nodal Borgman coefficients b [N s/m] and the water velocity along each
+    node's direction ``water_velocity`` (n_omega, n_nodes) [m/s per m]; shape (n_omega, 3)."""
+    return water_velocity @ (np.asarray(coefficients, float)[:, None] * nodes.jacobian())
+
+
 def quadratic_drag_forces(nodes: DragNodes, relative_velocity: np.ndarray, water_density: float = WATER_DENSITY) -> np.ndarray:
     """Generalised forces (surge, heave, pitch) of F = 1/2 rho C_D A |u| u for nodal relative
     velocities ``relative_velocity`` (n,) [m/s] along each node's direction (water minus body)."""

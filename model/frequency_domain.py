@@ -26,7 +26,7 @@ import numpy as np
 
 from .control import ClosedLoop, ControllerGains, closed_loop
 from .coupled import LinearModel
-from .drag import DragNodes, borgman_coefficients, heave_plate_drag_coefficient, keulegan_carpenter
+from .drag import DragNodes, borgman_coefficients, drag_wave_excitation, heave_plate_drag_coefficient, keulegan_carpenter
 from .validation import InputError
 
 PLATFORM_VELOCITY_STATES = ("surge_rate", "heave_rate", "pitch_rate")
@@ -226,7 +226,7 @@ def spectral_response(
     has_nodes = nodes is not None and nodes.count > 0
     if has_nodes:
         jac = nodes.jacobian()
-        wave_force = env.wave_force + env.node_water_velocity @ (node_damping[:, None] * jac)
+        wave_force = env.wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
     else:
         wave_force = env.wave_force
     resolvent = _Resolvent(cl.a, cl.bd, omega)

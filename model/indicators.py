@@ -156,7 +156,7 @@ def design_indicators(
     first-order force plus, with ``node_damping`` (Borgman coefficient per drag node [N s/m], the
     case's fixed point), the linearised drag excitation J^T diag(b) u_w of the water velocity at
     the nodes. Without it the drag only damps (first-order excitation alone)."""
-    from .drag import wave_particle_velocity
+    from .drag import drag_wave_excitation, wave_particle_velocity
     from .load_case import interpolate_complex
 
     t = dm.turbine
@@ -169,8 +169,7 @@ def design_indicators(
         b = np.asarray(node_damping, float)
         if b.shape != (dm.nodes.count,):
             raise ValueError(f"node_damping has shape {b.shape}, the design has {dm.nodes.count} drag nodes")
-        water_velocity = wave_particle_velocity(dm.nodes, omega_wave, dm.hydro.water_depth)
-        force = force + water_velocity @ (b[:, None] * dm.nodes.jacobian())
+        force = force + drag_wave_excitation(dm.nodes, b, wave_particle_velocity(dm.nodes, omega_wave, dm.hydro.water_depth))
     n_d = cl.bd.shape[1]
     wave_in = np.zeros((omega_wave.size, n_d), complex)
     wave_in[:, FORCE_INPUTS] = force

@@ -136,6 +136,11 @@ def load_entry(path: Path, key: str) -> xr.Dataset:
     return ds
 
 
+def cache_directory(cache_dir=None) -> Path:
+    """The cache directory: ``cache_dir`` or, if None, DEFAULT_CACHE_DIR ($FOWT_HYDRO_CACHE)."""
+    return Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
+
+
 def cached_hydrodynamics(
     design: PlatformDesign,
     omegas=None,
@@ -159,7 +164,7 @@ def cached_hydrodynamics(
         raise InputError("design", type(design).__name__, "a model.hull.PlatformDesign")
     omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
     key = cache_key(design, omegas, water_depth, mesh_size, reference_omega, rho, g, drift_damping_ratio)
-    directory = Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
+    directory = cache_directory(cache_dir)
     path = directory / f"hydro-{key[:32]}.nc"
     if path.exists():
         try:

@@ -49,9 +49,9 @@ def run(args) -> int:
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
     if not args.onshore:
-        from ..hydro_cache import DEFAULT_CACHE_DIR
+        from ..hydro_cache import cache_directory
 
-        check_directory("--cache-dir", DEFAULT_CACHE_DIR if args.cache_dir is None else args.cache_dir)
+        check_directory("--cache-dir", cache_directory(args.cache_dir))
     dm = model_for(args)
     result = solve_wind_speed(dm, [case])
     res = result.cases[0]

@@ -63,12 +63,12 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 def run(args) -> int:
     from ..cli import check_directory, check_output_path
-    from ..hydro_cache import DEFAULT_CACHE_DIR, cached_hydrodynamics, write_dataset
+    from ..hydro_cache import cache_directory, cached_hydrodynamics, write_dataset
 
     depth = check_water_depth(args.water_depth)
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if not args.no_cache:
-        check_directory("--cache-dir", DEFAULT_CACHE_DIR if args.cache_dir is None else args.cache_dir)
+        check_directory("--cache-dir", cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
     t0 = time.perf_counter()
     if args.no_cache:
