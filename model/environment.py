@@ -811,6 +811,9 @@ def slow_drift_force_spectrum(
     grid = check_frequency_grid("omega", omega)
     S = check_spectrum("wave_spectrum", wave_spectrum, grid)
     D = _drift(drift_coefficient, grid)
+    step = np.diff(grid)
+    if form == "arithmetic" and D.shape[1] == 1 and np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+        return _slow_drift_uniform(mu, step[0], S, D[:, 0])
     shifted = grid[None, :] + mu[:, None]  # (n_mu, n_omega)
     S_shift = np.interp(shifted, grid, S, left=0.0, right=0.0)
     if form == "arithmetic":
@@ -824,6 +827,55 @@ def slow_drift_force_spectrum(
     if np.ndim(drift_coefficient) == 1:
         return spectrum[:, 0, 0]
     return spectrum
+
+
+def _correlations(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """C[k] = sum_i x[i] y[i + k] for k = 0..n-1 (zero beyond the end). Direct sums, not FFT:
+    the spectrum's tails are many decades below its peak and FFT round-off would swamp them."""
+    n = x.size
+    return np.correlate(y, x, mode="full")[n - 1:]
+
+
+def _slow_drift_uniform(mu: np.ndarray, step: float, S: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """The arithmetic-form trapezoid sum of :func:`slow_drift_force_spectrum` on a uniform grid,
+    evaluated as correlations: O(n^2) once instead of O(n_mu n) interpolations (0.02 s -> ~1 ms
+    for the response grid), equal to the direct sum to round-off.
+
+    For mu = (k + t) step the interpolated values at w_i + mu are s_j(t) = (1-t) S_j + t S_{j+1}
+    and d_j(t) = (1-t) D_j + t D_{j+1} with j = i + k, so
+
+        S_F = 2 sum_i w_i S_i s_j (D_i + d_j)^2
+            = 2 sum_i w_i [S_i D_i^2 s_j + 2 S_i D_i (s d)_j + S_i (s d^2)_j],
+
+    and s, s d, s d^2 are Bernstein polynomials in t (degree 1, 2, 3) whose coefficients are
+    sequences in j: each term is a correlation of a sequence in i with one in j.
+    """
+    n = S.size
+    w = np.full(n, step)
+    w[[0, -1]] *= 0.5  # trapezoid weights (i side)
+    # Past the grid S is zero (the direct sum's ``right=0``), so for t > 0 the last j has s_j = 0:
+    # a is zeroed there and the t = 0 term of j = n - 1 is added back below (no cancellation,
+    # which keeps the tails decades below the peak accurate).
+    a, b = np.append(S[:-1], 0.0), np.append(S[1:], 0.0)
+    c, e = D, np.append(D[1:], D[-1])
+    groups = [  # (sequence in i, Bernstein coefficients in j)
+        (w * S * D**2, [a, b]),
+        (2.0 * w * S * D, [a * c, a * e + b * c, b * e]),
+        (w * S, [a * c**2, b * c**2 + 2 * a * c * e, a * e**2 + 2 * b * c * e, b * e**2]),
+    ]
+    index = mu / step
+    k = np.floor(index).astype(int)
+    t = index - k
+    inside = k < n
+    kk = np.where(inside, k, 0)
+    value = np.zeros(mu.size)
+    for left, coefficients in groups:
+        degree = len(coefficients) - 1
+        for m, right in enumerate(coefficients):
+            value += (1 - t) ** (degree - m) * t**m * _correlations(left, right)[kk]
+    i = n - 1 - kk
+    value += np.where(t == 0, w[i] * S[i] * S[-1] * (D[i] + D[-1]) ** 2, 0.0)
+    return np.where(inside, 2.0 * value, 0.0)  # 8 x (1/2)^2 from T = (D_i + D_j) / 2
 
 
 def spectrum_per_hertz(omega: object, spectrum: object) -> tuple[np.ndarray, np.ndarray]:

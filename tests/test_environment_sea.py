@@ -199,7 +199,9 @@ def test_newman_forms_agree_for_linear_drift_and_variance_is_analytic():
     D = 1.0e5 + 4.0e5 * omega  # linear: (D_i + D_j)/2 == D((w_i + w_j)/2)
     a = env.slow_drift_force_spectrum(mu, omega, S, D, form="arithmetic")
     b = env.slow_drift_force_spectrum(mu, omega, S, D, form="midpoint")
-    np.testing.assert_allclose(a, b, rtol=1e-10)
+    # atol: the far tail reaches subnormal numbers (1e-308, 1e-320 of the peak), where the
+    # arithmetic form's correlation sums and the midpoint form's direct sum round differently.
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-30 * b.max())
     # constant D: variance of the slow-drift force = 4 D^2 m0^2 (exponential envelope^2 law)
     Dc = 2.0e5
     SF = env.slow_drift_force_spectrum(mu, omega, S, np.full_like(omega, Dc))
@@ -249,3 +251,18 @@ def test_spectral_moment_helpers():
     with pytest.raises(InputError) as err:
         env.spectral_moment(f, S, -1)
     assert err.value.field == "order"
+
+
+def test_newman_correlation_sum_equals_the_direct_sum():
+    """On a uniform grid the one-DoF arithmetic form is evaluated as correlations; it must equal
+    the direct interpolate-and-integrate sum (the several-DoF path) at any mu, on and off the
+    grid's multiples, including the last interval where S drops to zero past the grid."""
+    omega = np.linspace(0.05, 4.0, 396)
+    mu = np.unique(np.concatenate([np.linspace(0.0, 4.2, 557), [omega[1] - omega[0], 3.9499, 3.95]]))
+    for tp in (5.5, 9.5, 15.0):
+        S = env.jonswap_spectrum(omega, 2.0, tp, 3.3, normalise_on_grid=False)
+        D = -1.0e5 * (1 + np.sin(3 * omega)) ** 2 + 2.0e4 * omega  # changes sign, not linear
+        fast = env.slow_drift_force_spectrum(mu, omega, S, D)
+        direct = env.slow_drift_force_spectrum(mu, omega, S, np.stack([D, D], axis=1))[:, 0, 0]
+        np.testing.assert_allclose(fast, direct, rtol=1e-9, atol=1e-30 * direct.max())
+        assert fast[mu > omega[-1] - omega[0]].max() == 0.0
