@@ -1,8 +1,10 @@
 """Speed of one load case: `python benchmarks/case.py` prints one JSON line.
 
-case_median_s: one load case (drag fixed point included, controller gains and the linear model
-of the wind speed already built), median of repeated runs; loop_ratio: the same case with the
-spectra computed by a per-frequency Python loop of linear solves, divided by it (same run)."""
+case_median_s: one load case (drag fixed point included, with the slow drift re-evaluated from the
+closed-loop RAO every iteration as the study does; controller gains and the linear model of the
+wind speed already built), median of repeated runs; static_drift_median_s: the same with the
+hydrodynamics' fixed drift; loop_ratio: the case with the spectra computed by a per-frequency
+Python loop of linear solves, divided by case_median_s (same run)."""
 
 from __future__ import annotations
 
@@ -18,7 +20,7 @@ from model import frequency_domain as fdm  # noqa: E402
 from model.control import tune_controller  # noqa: E402
 from model.drag import borgman_coefficients  # noqa: E402
 from model.environment import paper_load_cases  # noqa: E402
-from model.load_case import sea_and_wind  # noqa: E402
+from model.load_case import sea_and_wind, slow_drift_following_motion  # noqa: E402
 from model.system import linear_model  # noqa: E402
 
 
@@ -32,9 +34,11 @@ def main() -> None:
     b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
     gains = tune_controller(fdm.with_linear_damping(lin, jac.T @ (b[:, None] * jac)), op.dtorque_drotor_speed,
                             op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
-    run = lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env)
+    drift = slow_drift_following_motion(case, dm.hydro, dm.nodes, f)
+    run = lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env, slow_drift=drift)
     sol = run()
     vectorised = median_time(run, repeat=31)  # a few ms each: many repeats steady the median
+    static = median_time(lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env), repeat=31)
 
     original = fdm._Resolvent
 
@@ -52,7 +56,7 @@ def main() -> None:
     finally:
         fdm._Resolvent = original
     print(json.dumps({
-        "case_median_s": round(vectorised, 5), "loop_median_s": round(looped, 5),
+        "case_median_s": round(vectorised, 5), "static_drift_median_s": round(static, 5), "loop_median_s": round(looped, 5),
         "loop_ratio": round(looped / vectorised, 2), "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
     }))

@@ -813,7 +813,7 @@ def slow_drift_force_spectrum(
     D = _drift(drift_coefficient, grid)
     step = np.diff(grid)
     if form == "arithmetic" and D.shape[1] == 1 and np.allclose(step, step[0], rtol=1e-9, atol=0.0):
-        return _slow_drift_uniform(mu, step[0], S, D[:, 0])
+        return UniformNewmanSum(mu, grid, S)(D[:, 0])
     shifted = grid[None, :] + mu[:, None]  # (n_mu, n_omega)
     S_shift = np.interp(shifted, grid, S, left=0.0, right=0.0)
     if form == "arithmetic":
@@ -836,10 +836,12 @@ def _correlations(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.correlate(y, x, mode="full")[n - 1:]
 
 
-def _slow_drift_uniform(mu: np.ndarray, step: float, S: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """The arithmetic-form trapezoid sum of :func:`slow_drift_force_spectrum` on a uniform grid,
-    evaluated as correlations: O(n^2) once instead of O(n_mu n) interpolations (0.02 s -> ~1 ms
-    for the response grid), equal to the direct sum to round-off.
+class UniformNewmanSum:
+    """The arithmetic-form trapezoid sum of :func:`slow_drift_force_spectrum` on a uniform wave
+    grid, for one wave spectrum and several drift coefficients: ``UniformNewmanSum(mu, omega,
+    S)(D)`` equals the direct sum to round-off, as correlations (O(n^2) per D in numpy's C loop
+    instead of O(n_mu n) interpolations: 0.02 s -> ~0.2 ms on the 681-point response grid), with
+    everything that depends on the spectrum and mu alone computed once.
 
     For mu = (k + t) step the interpolated values at w_i + mu are s_j(t) = (1-t) S_j + t S_{j+1}
     and d_j(t) = (1-t) D_j + t D_{j+1} with j = i + k, so
@@ -849,33 +851,49 @@ def _slow_drift_uniform(mu: np.ndarray, step: float, S: np.ndarray, D: np.ndarra
 
     and s, s d, s d^2 are Bernstein polynomials in t (degree 1, 2, 3) whose coefficients are
     sequences in j: each term is a correlation of a sequence in i with one in j.
+
+    mu [rad/s] (>= 0); omega [rad/s] uniform; S [m^2 s/rad] on omega. Inputs are not checked
+    here (:func:`slow_drift_force_spectrum` does).
     """
-    n = S.size
-    w = np.full(n, step)
-    w[[0, -1]] *= 0.5  # trapezoid weights (i side)
-    # Past the grid S is zero (the direct sum's ``right=0``), so for t > 0 the last j has s_j = 0:
-    # a is zeroed there and the t = 0 term of j = n - 1 is added back below (no cancellation,
-    # which keeps the tails decades below the peak accurate).
-    a, b = np.append(S[:-1], 0.0), np.append(S[1:], 0.0)
-    c, e = D, np.append(D[1:], D[-1])
-    groups = [  # (sequence in i, Bernstein coefficients in j)
-        (w * S * D**2, [a, b]),
-        (2.0 * w * S * D, [a * c, a * e + b * c, b * e]),
-        (w * S, [a * c**2, b * c**2 + 2 * a * c * e, a * e**2 + 2 * b * c * e, b * e**2]),
-    ]
-    index = mu / step
-    k = np.floor(index).astype(int)
-    t = index - k
-    inside = k < n
-    kk = np.where(inside, k, 0)
-    value = np.zeros(mu.size)
-    for left, coefficients in groups:
-        degree = len(coefficients) - 1
-        for m, right in enumerate(coefficients):
-            value += (1 - t) ** (degree - m) * t**m * _correlations(left, right)[kk]
-    i = n - 1 - kk
-    value += np.where(t == 0, w[i] * S[i] * S[-1] * (D[i] + D[-1]) ** 2, 0.0)
-    return np.where(inside, 2.0 * value, 0.0)  # 8 x (1/2)^2 from T = (D_i + D_j) / 2
+
+    def __init__(self, mu: np.ndarray, omega: np.ndarray, S: np.ndarray):
+        n = S.size
+        step = (omega[-1] - omega[0]) / (n - 1)
+        self.n = n
+        self.w = np.full(n, step)
+        self.w[[0, -1]] *= 0.5  # trapezoid weights (i side)
+        self.S = S
+        # Past the grid S is zero (the direct sum's ``right=0``), so for t > 0 the last j has
+        # s_j = 0: a is zeroed there and the t = 0 term of j = n - 1 is added back (no
+        # cancellation, which keeps the tails decades below the peak accurate).
+        self.a, self.b = np.append(S[:-1], 0.0), np.append(S[1:], 0.0)
+        index = np.asarray(mu, float) / step
+        nearest = np.round(index)
+        index = np.where(np.abs(index - nearest) < 1e-9, nearest, index)  # multiples of step, to round-off
+        k = np.floor(index).astype(int)
+        t = index - k
+        self.inside = k < n
+        self.k = np.where(self.inside, k, 0)
+        self.basis = {degree: np.array([(1 - t) ** (degree - m) * t**m for m in range(degree + 1)]) for degree in (1, 2, 3)}
+        self.on_grid = t == 0
+        self.edge_index = n - 1 - self.k
+
+    def __call__(self, D: np.ndarray) -> np.ndarray:
+        """S_F(mu) [N^2 s/rad] for the drift coefficient D [N/m^2] on the wave grid."""
+        w, S, a, b = self.w, self.S, self.a, self.b
+        c, e = D, np.append(D[1:], D[-1])
+        groups = [  # (sequence in i, Bernstein coefficients in j)
+            (w * S * D**2, [a, b]),
+            (2.0 * w * S * D, [a * c, a * e + b * c, b * e]),
+            (w * S, [a * c**2, b * c**2 + 2 * a * c * e, a * e**2 + 2 * b * c * e, b * e**2]),
+        ]
+        value = np.zeros(self.k.size)
+        for left, coefficients in groups:
+            corr = np.array([_correlations(left, right) for right in coefficients])[:, self.k]
+            value += np.einsum("mk,mk->k", self.basis[len(coefficients) - 1], corr)
+        i = self.edge_index
+        value += np.where(self.on_grid, w[i] * S[i] * S[-1] * (D[i] + D[-1]) ** 2, 0.0)
+        return np.where(self.inside, 2.0 * value, 0.0)  # 8 x (1/2)^2 from T = (D_i + D_j) / 2
 
 
 def spectrum_per_hertz(omega: object, spectrum: object) -> tuple[np.ndarray, np.ndarray]:

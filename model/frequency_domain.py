@@ -24,9 +24,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from . import environment
 from .control import ClosedLoop, ControllerGains, closed_loop
 from .coupled import LinearModel
 from .drag import DragNodes, borgman_coefficients, drag_wave_excitation, heave_plate_drag_coefficient, keulegan_carpenter
+from .hydrodynamics.drift import drift_from_quadratic_form
 from .validation import InputError
 
 PLATFORM_VELOCITY_STATES = ("surge_rate", "heave_rate", "pitch_rate")
@@ -140,15 +142,21 @@ class _Resolvent:
     conditioned, batched linear solves otherwise. ``apply(u)`` maps per-frequency input vectors
     (n_f, n_b) or one vector (n_b,) to state amplitudes (n_f, n_x)."""
 
-    def __init__(self, a: np.ndarray, b: np.ndarray, omega: np.ndarray):
+    def __init__(self, a: np.ndarray, b: np.ndarray, omega: np.ndarray, _modal=False):
         self.a, self.b, self.omega = a, b, omega
-        modal = _modal_form(a, b)
-        if modal is None:
+        self._decomposition = _modal_form(a, b) if _modal is False else _modal
+        if self._decomposition is None:
             self.modal = None
             self.full = _batched_response(a, b, omega)  # (n_f, n_x, n_b)
         else:
-            lam, self.vec, self.vinv_b = modal
-            self.modal = 1.0 / (1j * omega[:, None] - lam[None, :])  # (n_f, n_x)
+            self.lam, self.vec, self.vinv_b = self._decomposition
+            self.modal = 1.0 / (1j * omega[:, None] - self.lam[None, :])  # (n_f, n_x)
+
+    def on(self, omega: np.ndarray) -> "_Resolvent":
+        """The same resolvent on another frequency grid, reusing the eigen-decomposition."""
+        if self.modal is None:
+            return type(self)(self.a, self.b, omega)
+        return _Resolvent(self.a, self.b, omega, self._decomposition)
 
     def apply(self, u: np.ndarray, states: list[int] | None = None) -> np.ndarray:
         """State amplitudes (n_f, n_x), or only the columns ``states`` (cheaper in modal form)."""
@@ -212,14 +220,15 @@ def _node_moments(jac: np.ndarray, env: SeaAndWind, pre: _NodeSpectra, v_wind, v
 
 def spectral_response(
     cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, node_damping: np.ndarray | None, *,
-    spectra: bool = True, node_spectra: _NodeSpectra | None = None,
+    spectra: bool = True, node_spectra: _NodeSpectra | None = None, resolvent: _Resolvent | None = None,
 ) -> Response:
     """Output spectra and nodal relative-velocity statistics of the closed loop ``cl``.
 
     Wave forcing per unit amplitude = first-order force + drag excitation J^T diag(b) u_w; wind,
     waves and slow drift are mutually uncorrelated. With ``spectra=False`` only the nodal
     statistics are computed (the drag iteration's inner loop); ``node_spectra`` carries the
-    case's iteration-invariant terms (computed here when not given)."""
+    case's iteration-invariant terms (computed here when not given); ``resolvent`` that of ``cl``
+    on ``env.frequency`` if already built."""
     f = env.frequency
     omega = 2 * math.pi * f
     n_d = cl.bd.shape[1]
@@ -229,7 +238,8 @@ def spectral_response(
         wave_force = env.wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
     else:
         wave_force = env.wave_force
-    resolvent = _Resolvent(cl.a, cl.bd, omega)
+    if resolvent is None:
+        resolvent = _Resolvent(cl.a, cl.bd, omega)
     unit = np.eye(n_d)
     wave_input = np.zeros((f.size, n_d), complex)
     wave_input[:, FORCE_INPUTS] = wave_force
@@ -260,6 +270,71 @@ def spectral_response(
     return Response(f, psd, std, np.sqrt(m0), period, cl.output_names)
 
 
+PLATFORM_STATES = ("surge", "heave", "pitch")
+
+
+@dataclass(frozen=True, eq=False)
+class SlowDrift:
+    """Newman slow drift of one sea state with the closed loop's own motion.
+
+    The mean drift coefficient D(w) = Re(psi^H Q psi), psi = (1, surge, heave, pitch RAO), is a
+    Hermitian form in the motion (far-field momentum, :mod:`model.hydrodynamics.drift`). The
+    hydrodynamics evaluate it for a free-floating hull with 5 % of critical damping in heave
+    and pitch; here the RAO is the closed loop's response to the wave forcing (first-order force
+    plus drag excitation), with the drag, mooring, turbine and controller of the case, so the
+    drift follows the drag fixed point. The slow-drift force spectrum and the mean force then
+    follow from D as in :func:`model.environment.slow_drift_force_spectrum`.
+
+    omega (n_w,) [rad/s] panel-code grid; quadratic_form (n_w, 4, 4) (Capytaine convention);
+    wave_force (n_w, 3) first-order force per unit amplitude (Laplace convention);
+    node_water_velocity (n_w, n_nodes); newman_omega, newman_spectrum: the wave spectrum
+    [m^2 s/rad] on the integration grid of the Newman sums (D held beyond the panel-code grid);
+    response_frequency [Hz], the grid of the force spectrum."""
+
+    omega: np.ndarray
+    quadratic_form: np.ndarray
+    wave_force: np.ndarray
+    node_water_velocity: np.ndarray
+    newman_omega: np.ndarray
+    newman_spectrum: np.ndarray
+    response_frequency: np.ndarray
+
+    def __post_init__(self):
+        # Checked once; the correlation form's spectrum- and mu-only parts are built once too.
+        mu = environment.check_frequency_grid("response_frequency", 2 * math.pi * np.asarray(self.response_frequency, float))
+        grid = environment.check_frequency_grid("newman_omega", self.newman_omega)
+        spectrum = environment.check_spectrum("newman_spectrum", self.newman_spectrum, grid)
+        step = np.diff(grid)
+        if not np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+            raise InputError("newman_omega", "a non-uniform grid", "a uniform wave-frequency grid [rad/s]")
+        object.__setattr__(self, "_newman_sum", environment.UniformNewmanSum(mu, grid, spectrum))
+
+    def coefficient(self, cl: ClosedLoop, nodes: DragNodes | None, node_damping: np.ndarray | None,
+                    resolvent: _Resolvent | None = None) -> np.ndarray:
+        """D(omega) [N/m^2] with the platform RAO of ``cl`` (drag coefficients ``node_damping``);
+        ``resolvent``: one of ``cl`` on any grid, whose eigen-decomposition is reused."""
+        force = self.wave_force
+        if nodes is not None and nodes.count:
+            force = force + drag_wave_excitation(nodes, node_damping, self.node_water_velocity)
+        wave_input = np.zeros((self.omega.size, cl.bd.shape[1]), complex)
+        wave_input[:, FORCE_INPUTS] = force
+        states = [cl.state_names.index(n) for n in PLATFORM_STATES]
+        resolvent = _Resolvent(cl.a, cl.bd, self.omega) if resolvent is None else resolvent.on(self.omega)
+        rao = resolvent.apply(wave_input, states)  # Laplace convention
+        return drift_from_quadratic_form(self.quadratic_form, np.conj(rao))
+
+    def force_psd(self, coefficient: np.ndarray) -> np.ndarray:
+        """Slow-drift generalised-force spectra (n_f, 3, 3) [N^2/Hz] (surge only) on the response grid."""
+        out = np.zeros((self.response_frequency.size, 3, 3))
+        out[:, 0, 0] = 2 * math.pi * self._newman_sum(np.interp(self.newman_omega, self.omega, coefficient))
+        return out
+
+    def mean_force(self, coefficient: np.ndarray) -> float:
+        """Mean surge drift force 2 int S(w) D(w) dw [N]."""
+        d = np.interp(self.newman_omega, self.omega, coefficient)
+        return float(2 * np.trapezoid(self.newman_spectrum * d, self.newman_omega))
+
+
 @dataclass(frozen=True)
 class DragIteration:
     """Settings of the drag fixed point: under-relaxation on the nodal coefficients, tolerance
@@ -286,6 +361,7 @@ class CaseSolution:
     iterations: int
     residual: float
     converged: bool
+    drift_coefficient: np.ndarray | None = None  # D(omega) of the final RAO when the drift follows it
 
 
 def update_drag_coefficients(nodes: DragNodes, velocity_std: np.ndarray, velocity_period: np.ndarray) -> np.ndarray:
@@ -304,10 +380,13 @@ def update_drag_coefficients(nodes: DragNodes, velocity_std: np.ndarray, velocit
 def solve_drag_fixed_point(
     lin: LinearModel, gains: ControllerGains, nodes: DragNodes, env: SeaAndWind,
     settings: DragIteration = DragIteration(), initial_damping: np.ndarray | None = None,
+    slow_drift: SlowDrift | None = None,
 ) -> CaseSolution:
     """Iterate nodal relative-velocity STD -> KC, C_D -> Borgman coefficients -> response, with
     under-relaxation, until the coefficients change by less than ``settings.tolerance``
-    (relative, max over nodes). ``lin`` must not contain drag damping yet."""
+    (relative, max over nodes). ``lin`` must not contain drag damping yet. With ``slow_drift``
+    the slow-drift spectrum of ``env`` is re-evaluated every iteration with the current closed
+    loop's RAO (:class:`SlowDrift`), so drag and drift reach their fixed point together."""
     jac = nodes.jacobian()
     pre = _NodeSpectra.of(env)
     if initial_damping is None:
@@ -322,19 +401,29 @@ def solve_drag_fixed_point(
         current = nodes
         b = np.asarray(initial_damping, float)
     residual = np.inf
+    drift = None
+    omega = 2 * math.pi * env.frequency
+
+    def response(cl, spectra):
+        """Response of ``cl``, with the drift first re-evaluated from its RAO (if it follows)."""
+        nonlocal env, drift
+        resolvent = _Resolvent(cl.a, cl.bd, omega)
+        if slow_drift is not None:
+            drift = slow_drift.coefficient(cl, current, b, resolvent)
+            env = replace(env, drift_psd=slow_drift.force_psd(drift))
+        return spectral_response(cl, env, current, b, spectra=spectra, node_spectra=pre, resolvent=resolvent)
+
     for iteration in range(1, settings.max_iterations + 1):
         damping = jac.T @ (b[:, None] * jac)
         cl = closed_loop(with_linear_damping(lin, damping), gains)
-        resp = spectral_response(cl, env, current, b, spectra=False, node_spectra=pre)
+        resp = response(cl, spectra=False)
         current = current.with_drag_coefficients(update_drag_coefficients(current, resp.node_velocity_std, resp.node_velocity_period))
         target = borgman_coefficients(current, resp.node_velocity_std)
         residual = float(np.max(np.abs(target - b) / np.maximum(np.abs(target), 1e-12)))
         b = (1 - settings.relaxation) * b + settings.relaxation * target
         if residual < settings.tolerance:
-            damping = jac.T @ (b[:, None] * jac)
-            cl = closed_loop(with_linear_damping(lin, damping), gains)
-            resp = spectral_response(cl, env, current, b, node_spectra=pre)
-            return CaseSolution(resp, gains, b, current.drag_coefficient, damping, iteration, residual, True)
+            break
     damping = jac.T @ (b[:, None] * jac)
-    resp = spectral_response(closed_loop(with_linear_damping(lin, damping), gains), env, current, b, node_spectra=pre)
-    return CaseSolution(resp, gains, b, current.drag_coefficient, damping, settings.max_iterations, residual, False)
+    resp = response(closed_loop(with_linear_damping(lin, damping), gains), spectra=True)
+    converged = residual < settings.tolerance
+    return CaseSolution(resp, gains, b, current.drag_coefficient, damping, iteration, residual, converged, drift)

@@ -21,7 +21,7 @@ from .control import ControllerGains, TuningMargins, closed_loop, tune_controlle
 from .drag import DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
 from .frequency_domain import (
-    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, check_response_grid, response_frequency_grid,
+    FORCE_INPUTS, CaseSolution, DragIteration, SeaAndWind, SlowDrift, check_response_grid, response_frequency_grid,
     solve_drag_fixed_point, spectral_response, with_linear_damping,
 )
 from .system import DesignModel, HydroCoefficients, linear_model
@@ -83,12 +83,29 @@ def sea_and_wind(
     return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
 
 
-def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement: float = 1.0) -> float:
+def slow_drift_following_motion(
+    case: LoadCase, hydro: HydroCoefficients, nodes: DragNodes | None, frequency: np.ndarray,
+    peak_enhancement: float = 1.0,
+) -> SlowDrift | None:
+    """The :class:`model.frequency_domain.SlowDrift` of ``case``: its drift re-evaluated with the
+    closed loop's RAO on the panel-code grid (None if ``hydro`` has no drift quadratic form)."""
+    if hydro.drift_quadratic_form is None:
+        return None
+    velocity = wave_particle_velocity(nodes, hydro.omega, hydro.water_depth) if nodes is not None and nodes.count else np.zeros((hydro.omega.size, 0), complex)
+    s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
+                                            normalise_on_grid=False)
+    return SlowDrift(hydro.omega, hydro.drift_quadratic_form, hydro.excitation, velocity, NEWMAN_GRID, s_newman,
+                     np.asarray(frequency, float))
+
+
+def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement: float = 1.0,
+                     drift_coefficient: np.ndarray | None = None) -> float:
     """Mean surge drift force 2 int S(w) D(w) dw [N] (JONSWAP with ``peak_enhancement``, as in
-    :func:`sea_and_wind`)."""
+    :func:`sea_and_wind`); D on ``hydro.omega``, by default the hydrodynamics' ``mean_drift``."""
     s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
                                      normalise_on_grid=False)
-    return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift), NEWMAN_GRID))
+    d = hydro.mean_drift if drift_coefficient is None else drift_coefficient
+    return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, d), NEWMAN_GRID))
 
 
 @dataclass(frozen=True)
@@ -111,6 +128,8 @@ class CaseResult:
     drag_coefficients: np.ndarray | None = None  # C_D per drag node at the fixed point
     platform_damping: np.ndarray | None = None  # 3x3 Borgman drag damping at the fixed point
     node_damping: np.ndarray | None = None  # Borgman coefficient per drag node at the fixed point [N s/m]
+    drift_coefficient: np.ndarray | None = None  # surge drift D(omega) on the panel-code grid [N/m^2]
+    mean_drift_force: float = 0.0  # [N]
 
 
 @dataclass(frozen=True)
@@ -130,10 +149,13 @@ def controller_region(op: rotor_module.OperatingPoint, rated_wind: float) -> str
 def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True) -> CaseResult:
     resp = sol.response
     mean = lin.output_at_operating.copy()
+    drift, drift_force = None, 0.0
     if hydro is not None:
+        drift = hydro.mean_drift if sol.drift_coefficient is None else sol.drift_coefficient
+        drift_force = mean_drift_force(case, hydro, drift_coefficient=drift)
         cl = closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains)
         dc = -cl.c @ np.linalg.solve(cl.a, cl.bd) + cl.dd
-        mean = mean + dc[:, FORCE_INPUTS][:, 0] * mean_drift_force(case, hydro)
+        mean = mean + dc[:, FORCE_INPUTS][:, 0] * drift_force
     k = resp.output_names.index("tower_base_moment")
     del_tb = float(fatigue.dirlik_del(resp.frequency, resp.psd[:, k], WOHLER_EXPONENT, duration=DEL_REFERENCE_DURATION))
     stable = bool(np.max(np.linalg.eigvals(closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains).a).real) < 0)
@@ -144,15 +166,19 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True) 
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
                       sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping,
-                      sol.node_damping)
+                      sol.node_damping, drift, drift_force)
 
 
 def solve_wind_speed(
     dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
     margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
-    max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True,
+    max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True, drift_follows_motion: bool = True,
 ) -> WindSpeedResult:
-    """Solve all ``cases`` of one wind speed with the drag <-> controller iteration."""
+    """Solve all ``cases`` of one wind speed with the drag <-> controller iteration.
+
+    ``drift_follows_motion``: evaluate each case's mean and slow drift with the closed loop's own
+    RAO inside the drag fixed point (:class:`model.frequency_domain.SlowDrift`); False keeps the
+    hydrodynamics' 5 %-damped free-floating drift."""
     speeds = {c.wind_speed for c in cases}
     if len(speeds) != 1:
         raise ValueError(f"solve_wind_speed needs cases of one wind speed, got {sorted(speeds)}")
@@ -164,8 +190,11 @@ def solve_wind_speed(
     region = controller_region(op, rated)
     inertia = dm.turbine.drivetrain_inertia
     wind = environment.rotor_effective_wind_spectrum(f, v, rotor_speed=op.rotor_speed)  # shared by the sea states
-    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore,
-                         rotor_speed=op.rotor_speed, wind_psd=wind) for c in cases]
+    follow = slow_drift and drift_follows_motion and not dm.onshore and dm.hydro is not None
+    drifts = [slow_drift_following_motion(c, dm.hydro, dm.nodes, f) if follow else None for c in cases]
+    # A drift that follows the motion is set by the fixed point's first iteration: no static one.
+    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
+                         rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
     weights = np.array([c.probability for c in cases], float)
     weights = weights / weights.sum() if weights.sum() > 0 else np.full(len(cases), 1 / len(cases))
 
@@ -185,7 +214,8 @@ def solve_wind_speed(
     for outer in range(1, max_outer + 1):
         damping = jac.T @ (b_tune[:, None] * jac)
         gains = tune_controller(with_linear_damping(lin, damping), op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
-        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start) for env, start in zip(envs, starts)]
+        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start, drift)
+                for env, start, drift in zip(envs, starts, drifts)]
         starts = [s.node_damping for s in sols]
         b_new = np.einsum("c,cn->n", weights, np.array(starts))
         settled = previous is not None and abs(gains.kp - previous.kp) <= gain_tolerance * max(abs(previous.kp), 1e-12) and abs(

@@ -33,7 +33,11 @@ class HydroCoefficients:
 
     omega [rad/s]; reference_added_mass (3,3) [kg, kg m, kg m^2]; added_mass, radiation_damping
     (n_w,3,3); excitation (n_w,3) complex per unit wave amplitude [N/m, N m/m];
-    mean_drift (n_w,) surge drift coefficient [N/m^2]; water_depth [m]."""
+    mean_drift (n_w,) surge drift coefficient [N/m^2] of the hydrodynamics' free-floating,
+    5 %-damped RAO; water_depth [m]; drift_quadratic_form (n_w, 4, 4) complex, the surge drift
+    F = Re(psi^H Q psi) over psi = (1, surge, heave, pitch RAO) in Capytaine's e^{-i w t}
+    convention about the still-water origin [N/m^2 per unit of psi^2] (None if the dataset has
+    none), from which the load case re-evaluates the drift with the coupled model's own RAO."""
 
     omega: np.ndarray
     reference_added_mass: np.ndarray
@@ -42,6 +46,7 @@ class HydroCoefficients:
     excitation: np.ndarray
     mean_drift: np.ndarray
     water_depth: float
+    drift_quadratic_form: np.ndarray | None = None
 
     @classmethod
     def from_dataset(cls, ds) -> "HydroCoefficients":
@@ -54,6 +59,11 @@ class HydroCoefficients:
         drift = ds["mean_drift_force"]
         if "drift_dof" in drift.dims:
             drift = drift.sel(drift_dof="Surge")
+        quadratic = None
+        if "mean_drift_quadratic_form" in ds:
+            terms = ["Diffraction", *dofs]
+            quadratic = np.asarray(ds["mean_drift_quadratic_form"].sel(drift_term_i=terms, drift_term_j=terms)
+                                   .transpose("omega", "drift_term_i", "drift_term_j").values, complex)
         return cls(
             omega=np.asarray(ds["omega"].values, float),
             reference_added_mass=np.asarray(ds["reference_added_mass"].sel(**sel).values, float),
@@ -63,6 +73,7 @@ class HydroCoefficients:
             excitation=np.conj(np.asarray(exc.sel(influenced_dof=dofs).transpose("omega", "influenced_dof").values)),
             mean_drift=np.asarray(drift.values, float),
             water_depth=float(ds.attrs.get("water_depth", ds.coords["water_depth"].values if "water_depth" in ds.coords else 130.0)),
+            drift_quadratic_form=quadratic,
         )
 
 

@@ -79,6 +79,7 @@ def variables() -> dict[str, dict]:
     v["std"] = _v(CASE + (O,), "f8", "see output_unit", "standard deviation of each output")
     v["mean"] = _v(CASE + (O,), "f8", "see output_unit", "mean of each output (with the mean drift force)")
     v["del_tower_base"] = _v(CASE, "f8", "N m", "tower-base damage-equivalent load (1 Hz-equivalent, m = 4, 1 h)")
+    v["mean_drift_force"] = _v(CASE, "f8", "N", "mean surge wave drift force (drift with the case's closed-loop RAO)")
     v["drag_iterations"] = _v(CASE, "i4", "-", "drag fixed-point iterations")
     v["drag_residual"] = _v(CASE, "f8", "-", "final relative change of the drag coefficients")
     v["case_converged"] = _v(CASE, "i1", "-", "model converged flag (1/0)")

@@ -144,6 +144,7 @@ def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]
     """Arrays of one wind speed's cases from a WindSpeedResult (or None: all NaN)."""
     p = {
         "std": np.full((n_s, n_o), np.nan), "mean": np.full((n_s, n_o), np.nan), "del_tower_base": np.full(n_s, np.nan),
+        "mean_drift_force": np.full(n_s, np.nan),
         "drag_iterations": np.zeros(n_s, "i4"), "drag_residual": np.full(n_s, np.nan),
         "case_converged": np.zeros(n_s, "i1"), "psd": np.full((n_s, n_f, n_o), np.nan),
     }
@@ -153,6 +154,7 @@ def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]
             p["std"][k] = c.std
             p["mean"][k] = c.mean
             p["del_tower_base"][k] = c.del_tower_base
+            p["mean_drift_force"][k] = c.mean_drift_force
             p["drag_iterations"][k] = c.drag_iterations
             p["drag_residual"][k] = c.drag_residual
             p["case_converged"][k] = int(bool(c.converged))

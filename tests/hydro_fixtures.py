@@ -16,7 +16,11 @@ COARSE_MESH = 4.0
 
 
 @lru_cache(maxsize=4)
+def coarse_hydro_dataset(spacing: float, heave_plate_height: float):
+    return solve_hydrodynamics(design_platform(spacing, heave_plate_height), COARSE_OMEGAS, mesh_size=COARSE_MESH)
+
+
+@lru_cache(maxsize=4)
 def coarse_design_model(spacing: float, heave_plate_height: float):
-    design = design_platform(spacing, heave_plate_height)
-    ds = solve_hydrodynamics(design, COARSE_OMEGAS, mesh_size=COARSE_MESH)
-    return design_model(design, HydroCoefficients.from_dataset(ds))
+    ds = coarse_hydro_dataset(spacing, heave_plate_height)
+    return design_model(design_platform(spacing, heave_plate_height), HydroCoefficients.from_dataset(ds))

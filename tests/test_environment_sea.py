@@ -254,15 +254,25 @@ def test_spectral_moment_helpers():
 
 
 def test_newman_correlation_sum_equals_the_direct_sum():
-    """On a uniform grid the one-DoF arithmetic form is evaluated as correlations; it must equal
-    the direct interpolate-and-integrate sum (the several-DoF path) at any mu, on and off the
-    grid's multiples, including the last interval where S drops to zero past the grid."""
+    """On a uniform grid the one-DoF arithmetic form is evaluated as correlations
+    (env.UniformNewmanSum); it must equal the direct interpolate-and-integrate sum (the
+    several-DoF path) between the grid's multiples, including the last interval where S drops to
+    zero past the grid, and the plain sum 8 sum_i w_i S_i S_i+k ((D_i + D_i+k) / 2)^2 on them
+    (there the direct sum's last term depends on round-off: w_n-1-k + mu lands on w_n-1)."""
     omega = np.linspace(0.05, 4.0, 396)
-    mu = np.unique(np.concatenate([np.linspace(0.0, 4.2, 557), [omega[1] - omega[0], 3.9499, 3.95]]))
+    step = (omega[-1] - omega[0]) / (omega.size - 1)
+    weights = np.full(omega.size, step)
+    weights[[0, -1]] *= 0.5
+    off_grid = np.unique(np.concatenate([(np.arange(0, 420) + 0.37) * step, [3.9499]]))
+    ks = np.array([0, 1, 2, 7, 60, 200, 394, 395])
     for tp in (5.5, 9.5, 15.0):
         S = env.jonswap_spectrum(omega, 2.0, tp, 3.3, normalise_on_grid=False)
         D = -1.0e5 * (1 + np.sin(3 * omega)) ** 2 + 2.0e4 * omega  # changes sign, not linear
-        fast = env.slow_drift_force_spectrum(mu, omega, S, D)
-        direct = env.slow_drift_force_spectrum(mu, omega, S, np.stack([D, D], axis=1))[:, 0, 0]
+        fast = env.slow_drift_force_spectrum(off_grid, omega, S, D)
+        direct = env.slow_drift_force_spectrum(off_grid, omega, S, np.stack([D, D], axis=1))[:, 0, 0]
         np.testing.assert_allclose(fast, direct, rtol=1e-9, atol=1e-30 * direct.max())
-        assert fast[mu > omega[-1] - omega[0]].max() == 0.0
+        assert fast[off_grid > omega[-1] - omega[0]].max() == 0.0
+        on_grid = env.slow_drift_force_spectrum(ks * step, omega, S, D)
+        plain = [8 * np.sum(weights[: omega.size - k] * S[: omega.size - k] * S[k:] * (0.5 * (D[: omega.size - k] + D[k:])) ** 2)
+                 for k in ks]
+        np.testing.assert_allclose(on_grid, plain, rtol=1e-9, atol=1e-30 * max(plain))

@@ -121,9 +121,15 @@ def test_every_table6_case_converges_with_physical_spectra(which, request, solve
             # Platform-pitch resonance near 0.04 Hz: a spectral peak above rated; below rated the
             # aerodynamic damping flattens it (docs/response.md), so there the closed-loop pitch
             # mode is checked instead.
+            # A resonance peak is a local maximum of the spectrum inside the band (not its edge):
+            # in the longest seas (Tp = 14-15 s) the wave response has a peak of its own near
+            # 0.065 Hz that can be higher than the resonance's.
             if result.gains.region == "above":
-                band = (f > 0.02) & (f < 0.07)
-                f_pitch_peak = f[band][np.argmax(pitch_psd[band])]
+                band = np.flatnonzero((f > low - 0.005) & (f < 0.06))
+                inner = band[1:-1]
+                local = inner[(pitch_psd[inner] > pitch_psd[inner - 1]) & (pitch_psd[inner] > pitch_psd[inner + 1])]
+                assert local.size, (v, res.case.peak_period, "no pitch resonance peak")
+                f_pitch_peak = f[local[np.argmax(pitch_psd[local])]]
                 assert low - 0.005 < f_pitch_peak < 0.06, (v, f_pitch_peak)
             # First-order wave response around the case's peak frequency.
             fp = 1.0 / res.case.peak_period
@@ -162,3 +168,57 @@ def test_bad_sea_state_and_coarse_grid_are_errors(optimum):
         check_response_grid(coarse, 9.6 * math.pi / 30)
     with pytest.raises(InputError, match="frequency"):
         solve_wind_speed(optimum, _cases(13.9), frequency=coarse)
+
+
+def test_drift_follows_the_closed_loop_motion(optimum, solved):
+    """Each case's surge drift is re-evaluated with the closed loop's own RAO inside the drag
+    fixed point (model.frequency_domain.SlowDrift). Checks: the stored D is the one of the final
+    closed loop; the closed loop's surge RAO has the phase and size of the hydrodynamics' own
+    free-floating RAO where both are inertia-dominated (a lost conjugation between the Laplace and
+    Capytaine conventions flips its phase); in short waves, where the hull hardly moves, D tends to
+    the hydrodynamics' drift; in long waves, where it moves, it differs."""
+    from hydro_fixtures import coarse_hydro_dataset
+    from model.drag import drag_wave_excitation
+    from model.frequency_domain import FORCE_INPUTS, PLATFORM_STATES, _Resolvent
+    from model.load_case import mean_drift_force, slow_drift_following_motion
+
+    ds = coarse_hydro_dataset(24.0, 4.5)
+    hydro = optimum.hydro
+    free_surge = ds["drift_motion_rao"].sel(radiating_dof="Surge").values  # Capytaine convention
+    for v in (10.3, 13.9, 22.1):
+        lin, _ = linear_model(optimum, v)
+        result = solved["optimum"][v]
+        for res in result.cases:
+            cl = closed_loop(with_linear_damping(lin, res.platform_damping), res.gains)
+            drift = slow_drift_following_motion(res.case, hydro, optimum.nodes, res.frequency)
+            np.testing.assert_allclose(drift.coefficient(cl, optimum.nodes, res.node_damping), res.drift_coefficient,
+                                       rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
+            assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, hydro, drift_coefficient=res.drift_coefficient))
+        force = drift.wave_force + drag_wave_excitation(optimum.nodes, res.node_damping, drift.node_water_velocity)
+        u = np.zeros((hydro.omega.size, cl.bd.shape[1]), complex)
+        u[:, FORCE_INPUTS] = force
+        rao = _Resolvent(cl.a, cl.bd, hydro.omega).apply(u, [cl.state_names.index(n) for n in PLATFORM_STATES])
+        from model.hydrodynamics import drift_from_quadratic_form
+
+        # D is the quadratic form of the RAO in Capytaine's convention (the conjugate of ours).
+        np.testing.assert_allclose(drift_from_quadratic_form(hydro.drift_quadratic_form, np.conj(rao)), res.drift_coefficient,
+                                   rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
+        band = hydro.omega >= 0.7
+        ratio = np.conj(rao[band, 0]) / free_surge[band]
+        assert np.all(np.abs(np.abs(ratio) - 1) < 0.3), np.abs(ratio)
+        assert np.all(np.abs(np.degrees(np.angle(ratio))) < 20), np.degrees(np.angle(ratio))
+        short = hydro.omega >= 2.0
+        np.testing.assert_allclose(res.drift_coefficient[short], hydro.mean_drift[short], rtol=0.03)
+        # Long-period sea states: the drag-damped closed loop lowers the mean drift (measured:
+        # -14 to -36 % at Tp = 11-15 s on the paper grid's hydrodynamics).
+        longest = result.cases[-1]
+        assert longest.mean_drift_force < 0.95 * mean_drift_force(longest.case, hydro)
+
+
+def test_drift_of_the_hydrodynamics_when_asked(optimum):
+    """drift_follows_motion=False keeps the hydrodynamics' free-floating drift."""
+    from model.load_case import mean_drift_force
+
+    res = solve_wind_speed(optimum, _cases(13.9), drift_follows_motion=False).cases[2]
+    np.testing.assert_array_equal(res.drift_coefficient, optimum.hydro.mean_drift)
+    assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, optimum.hydro))

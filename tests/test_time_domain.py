@@ -23,6 +23,7 @@ def _run(duration, transient, seed=1):
     ts = time_domain.simulate(
         dm, fd.case, op, fd.gains, duration=duration, transient=transient, seed=seed,
         rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE, drag_coefficients=fd.drag_coefficients,
+        drift_coefficient=fd.drift_coefficient,
     )
     return fd, ts
 
@@ -118,7 +119,8 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
 
 @pytest.mark.parametrize("bad", [dict(turbulence_scale=-0.5), dict(duration=0.0), dict(duration=float("nan")),
                                  dict(duration=-400.0), dict(transient=-1.0), dict(seed=-1), dict(seed=1.5),
-                                 dict(time_step=0.0)])
+                                 dict(time_step=0.0), dict(drift_coefficient=np.full(3, -1e4)),
+                                 dict(drift_coefficient=np.full(16, np.nan))])
 def test_bad_simulation_settings_are_refused_by_name(bad):
     from model.validation import InputError
 
@@ -130,7 +132,8 @@ def test_bad_simulation_settings_are_refused_by_name(bad):
     (field,) = bad
     with pytest.raises(InputError, match=field) as err:
         time_domain.simulate(dm, case, op, gains, **settings, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
-    assert repr(bad[field]) in str(err.value) or str(bad[field]) in str(err.value)
+    if field != "drift_coefficient":
+        assert repr(bad[field]) in str(err.value) or str(bad[field]) in str(err.value)
 
 
 def test_newman_slow_drift_series_has_the_frequency_domain_statistics():

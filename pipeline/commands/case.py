@@ -65,6 +65,7 @@ def run(args) -> int:
         "mean": dict(zip(names, res.mean.tolist())),
         "units": OUTPUT_UNITS,
         "del_tower_base": res.del_tower_base,
+        "mean_drift_force": res.mean_drift_force,
         "iterations": {"drag": res.drag_iterations, "drag_controller": result.outer_iterations},
         "drag_residual": res.drag_residual,
         "converged": res.converged,
@@ -81,6 +82,7 @@ def run(args) -> int:
             dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
             drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
+            drift_coefficient=res.drift_coefficient,  # and its drift, evaluated with the closed-loop RAO
         )
         out["time_domain"] = {
             "duration": args.duration, "seed": args.seed,
