@@ -7,9 +7,13 @@ fore-aft amplitude along the centre line is
     |Phi_i(z, omega)| = |G_{di,x_p}(omega) + G_{di,beta_p}(omega) z + G_{di,x_t}(omega) phi(z)|,
 
 with the closed-loop transfer functions of surge, pitch and the tower mode, and the tower mode
-shape phi(z) (zero below the tower base). The instantaneous centre of rotation is the elevation
-of minimum amplitude; surge and pitch are "in phase" when the angle of G_xp / G_beta is within
-+-90 deg (the hull then rotates about a point below the origin) and in counter-phase otherwise.
+shape phi(z) (zero below the tower base). The instantaneous centre of rotation ("the vertical
+location on the platform with near-zero amplitude", paper Sec. 6.1) is the elevation where the
+rigid-body part |G_xp + G_beta z| is least, z* = -Re(G_xp / G_beta): exact and not bounded by an
+elevation grid (a grid search returns the grid's end when z* lies beyond it, e.g. below the keel
+for the deep drafts), with the tower's bending left out (it adds deflection above the tower base).
+Surge and pitch are "in phase" when the angle of G_xp / G_beta is within +-90 deg (the hull
+then rotates about a point below the origin) and in counter-phase otherwise.
 
 Minimum required control action (paper Eq. 4, Skogestad & Postlethwaite 2005): for the square
 open-loop plant G(j omega) from u = [M_g, theta] to y = [Omega, x_t] and the disturbance model
@@ -39,8 +43,8 @@ class CentreLineResponse:
     """Harmonic centre-line amplitudes for one disturbance.
 
     omega [rad/s]; z: elevations [m]; amplitude: (n_omega, n_z) [m per unit disturbance];
-    centre_of_rotation_z: elevation of minimum amplitude per frequency [m]; surge_pitch_phase_deg:
-    angle of G_xp / G_beta [deg]; in_phase: |phase| < 90 deg."""
+    centre_of_rotation_z: the rigid-body centre of rotation -Re(G_xp / G_beta) per frequency [m]
+    (module doc); surge_pitch_phase_deg: angle of G_xp / G_beta [deg]; in_phase: |phase| < 90 deg."""
 
     omega: np.ndarray
     z: np.ndarray
@@ -66,15 +70,14 @@ def centre_line_response(
     g_pitch = x[:, cl.state_names.index(STATE_PITCH)]
     g_tower = x[:, cl.state_names.index(STATE_TOWER)]
     phi = g_surge[:, None] + g_pitch[:, None] * z[None, :] + g_tower[:, None] * tower_shape[None, :]
-    amplitude = np.abs(phi)
-    centre = z[np.argmin(amplitude, axis=1)]
     phase = np.degrees(np.angle(g_surge / g_pitch))
-    return CentreLineResponse(omega, z, amplitude, centre, phase, np.abs(phase) < 90.0)
+    return CentreLineResponse(omega, z, np.abs(phi), centre_of_rotation(g_surge, g_pitch), phase, np.abs(phase) < 90.0)
 
 
-def centre_of_rotation_of_pitch(surge: complex, pitch: complex) -> float:
-    """Elevation [m] where surge + pitch z vanishes for a rigid rotation (real ratio): -x/beta."""
-    return float(-(surge / pitch).real)
+def centre_of_rotation(surge, pitch):
+    """Elevation [m] where |surge + pitch z| is least for complex amplitudes (surge [m], pitch
+    [rad] per unit disturbance): z* = -Re(surge conj(pitch)) / |pitch|^2 = -Re(surge / pitch)."""
+    return -np.real(np.asarray(surge) / np.asarray(pitch))
 
 
 @dataclass(frozen=True)

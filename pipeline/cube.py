@@ -98,15 +98,15 @@ def variables() -> dict[str, dict]:
     ind = "design indicator at the study's analysis wind speed (model.indicators)"
     v["indicator_status"] = _v((D,), "i1", "", "design indicators computed", **STATUS_ATTRS)
     v["indicator_message"] = _v((D,), "str", "", "why the indicators failed (empty when done)")
-    v["centre_of_rotation_z"] = _v((D, TP), "f8", "m", "instantaneous centre of rotation under waves (min |Phi|); " + ind)
+    v["centre_of_rotation_z"] = _v((D, TP), "f8", "m", "instantaneous centre of rotation under waves, -Re(G_surge / G_pitch) (rigid body, unbounded); " + ind)
     v["surge_pitch_phase"] = _v((D, TP), "f8", "deg", "angle of G_surge / G_pitch under waves (|.| > 90: counter-phase); " + ind)
     v["u_min_wave"] = _v((D, TP), "f8", "-", "minimum scaled control action cancelling a 1 m wave; " + ind)
     v["u_min_wind"] = _v((D, WF), "f8", "-", "minimum scaled control action cancelling 1 m/s of wind; " + ind)
-    v["wind_centre_of_rotation_z"] = _v((D, WF), "f8", "m", "centre of rotation under harmonic wind; " + ind)
+    v["wind_centre_of_rotation_z"] = _v((D, WF), "f8", "m", "centre of rotation under harmonic wind, -Re(G_surge / G_pitch); " + ind)
     v["wave_centre_line_amplitude"] = _v((D, TP, Z), "f8", "m/m", "|Phi(z)| per unit wave amplitude (NaN below the keel); " + ind)
     v["wind_centre_line_amplitude"] = _v((D, WF, Z), "f8", "m/(m/s)", "|Phi(z)| per unit wind speed; " + ind)
     agg = "lifetime over all cases with probability(wind_speed, sea_state)"
-    v["lifetime_del"] = _v((D,), "f8", "N m", "lifetime tower-base DEL (sum p DEL^m)^(1/m), m = 4; " + agg)
+    v["lifetime_del"] = _v((D,), "f8", "N m", "lifetime tower-base DEL (sum p DEL^m)^(1/m), m = 4, of the cases' 1 Hz-equivalent one-hour DELs (a rate, not a 20-year DEL); " + agg)
     v["weighted_std"] = _v((D, O), "f8", "see output_unit", "probability-weighted STD sqrt(sum p std^2); " + agg)
     v["normalised_lifetime_del"] = _v((D,), "f8", "-", "lifetime_del / onshore_lifetime_del")
     v["normalised_weighted_std"] = _v((D, O), "f8", "-", "weighted_std / onshore_weighted_std (NaN where onshore is 0)")

@@ -22,10 +22,13 @@ from pathlib import Path
 
 import numpy as np
 
+from model.turbine import DTU10MW
+
 from . import cube
 
 PAPER_OPTIMUM = (24.0, 4.5)
-HUB_HEIGHT = 119.0  # [m] DTU 10 MW
+HUB_HEIGHT = DTU10MW().hub_height  # [m]
+NEAR_HUB = 0.25  # "near the rotor hub": within +-25 % of the hub height (89-149 m), this report's reading
 
 
 def _plt():
@@ -250,25 +253,33 @@ def claims(ds) -> list[Claim]:
             detail += f"; the paper's optimum is {100 * (del_abs[opt] / del_abs[i_min] - 1):.1f} % higher"
         out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", detail, verdict))
         spread = (np.nanmax(del_abs[ok]) - np.nanmin(del_abs[ok])) / np.nanmin(del_abs[ok])
-        out.append(Claim("Variation of the lifetime DEL across the grid", "more than 30 %", f"{100 * spread:.0f} %",
+        out.append(Claim("Variation of the lifetime DEL across the grid ((max - min) / min)", "more than 30 % (damage variation)", f"{100 * spread:.0f} %",
                          "reproduced" if spread > 0.30 else "not reproduced"))
     else:
         out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", "no complete design", "not available"))
     if opt is not None and np.isfinite(del_n[opt]):
         ratio = float(del_n[opt])
-        out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5 (50 % greater)", f"{ratio:.2f}",
+        out.append(Claim("Optimum's lifetime DEL relative to onshore (about = 1.2-1.8)", "about 1.5 (50 % greater)", f"{ratio:.2f}",
                          "reproduced" if 1.2 <= ratio <= 1.8 else "not reproduced"))
     else:
         out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5", "optimum or onshore not in the store", "not available"))
     if opt is not None and int(ds["indicator_status"].values[opt]) == cube.DONE:
         tp = ds["wave_period"].values
+        cor_all = ds["centre_of_rotation_z"].values[opt]
+        near = lambda z: bool(np.all(np.abs(z - HUB_HEIGHT) <= NEAR_HUB * HUB_HEIGHT))
+        lo, hi = (1 - NEAR_HUB) * HUB_HEIGHT, (1 + NEAR_HUB) * HUB_HEIGHT
+        centre = (tp >= 8) & (tp <= 10)
+        cor = cor_all[centre]
+        out.append(Claim(f"Optimum's centre of rotation under waves, Tp 8-10 s (near = {lo:.0f}-{hi:.0f} m)",
+                         f"near the rotor hub ({HUB_HEIGHT:.0f} m)", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
+                         "reproduced" if near(cor) else "not reproduced"))
         band = (tp >= 7) & (tp <= 12)
-        cor = ds["centre_of_rotation_z"].values[opt][band]
+        cor = cor_all[band]
+        out.append(Claim(f"Optimum's centre of rotation over Tp 7-12 s (stays within {lo:.0f}-{hi:.0f} m)",
+                         "does not move significantly with the wave period", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
+                         "reproduced" if near(cor) else "not reproduced"))
         phase = ds["surge_pitch_phase"].values[opt][band]
-        out.append(Claim("Optimum's centre of rotation under waves (Tp 7-12 s)", "near the rotor hub (119 m)",
-                         f"{np.min(cor):.0f} to {np.max(cor):.0f} m (grid top 190 m)",
-                         "reproduced" if np.all(cor > 60) else "not reproduced"))
-        out.append(Claim("Optimum's surge and pitch under waves", "counter-phase", f"phase {np.min(np.abs(phase)):.0f}-{np.max(np.abs(phase)):.0f} deg",
+        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", f"phase {np.min(np.abs(phase)):.0f}-{np.max(np.abs(phase)):.0f} deg",
                          "reproduced" if np.all(np.abs(phase) > 90) else "not reproduced"))
     else:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub", "not in the store", "not available"))

@@ -181,7 +181,13 @@ def test_single_blade_sampling_keeps_point_variance():
     weights = np.where(orders == 0, 1.0, 2.0)
     expected = integrate.trapezoid((c @ weights) * env.kaimal_spectrum(f, 11.4), f)
     assert variance == pytest.approx(expected, rel=2e-3)
-    assert variance < env.turbulence_standard_deviation(11.4) ** 2
+    # More modes restore more of the point variance (0.73, 0.80, 0.86 of sigma_u^2 with K = 3,
+    # 6, 12: the high azimuthal modes carry the small-scale turbulence), never more than all of it.
+    sigma2 = env.turbulence_standard_deviation(11.4) ** 2
+    fewer = [integrate.trapezoid(env.rotationally_sampled_spectrum(f, 11.4, np.arange(0, k + 1), radius=P.sampling_radius), f)
+             for k in (3, 6)]
+    assert fewer[0] < fewer[1] < variance < sigma2
+    assert variance > 0.85 * sigma2
 
 
 def test_wind_functions_reject_bad_inputs():

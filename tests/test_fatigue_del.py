@@ -138,17 +138,17 @@ def test_rainflow_of_narrow_band_series_is_close_to_rayleigh():
     assert rainflow == pytest.approx(rayleigh, rel=0.02)
 
 
-def test_dirlik_density_normalised_and_closed_form_moment():
+def test_dirlik_closed_form_moment_equals_the_moment_of_its_density():
+    """Consistency of two code paths (the closed-form E[S^m] through gamma functions against
+    quadrature of the range density); it does not check Dirlik's coefficients themselves, which
+    the rainflow tests above constrain."""
     S = wind_dominated_moment_psd()
     scale = math.sqrt(float(fat.dirlik_parameters(F, S).m0))
     total = integrate.quad(lambda s: float(fat.dirlik_range_density(s, F, S)), 0, 40 * scale, limit=400)[0]
-    assert total == pytest.approx(1.0, rel=1e-8)
+    assert total == pytest.approx(1.0, rel=1e-8)  # a probability density
     for m in (2.0, 4.0, 6.5):
         numeric = integrate.quad(lambda s: s**m * float(fat.dirlik_range_density(s, F, S)), 0, 60 * scale, limit=400)[0]
         assert float(fat.dirlik_range_moment(F, S, m)) == pytest.approx(numeric, rel=1e-7)
-    p = fat.dirlik_parameters(F, S)
-    assert float(p.d1 + p.d2 + p.d3) == pytest.approx(1.0)
-    assert min(float(p.d1), float(p.d2), float(p.d3)) >= 0.0
 
 
 def test_spectral_del_scaling_and_vectorisation():

@@ -27,8 +27,28 @@ def test_centre_of_rotation_of_a_pure_pitch_rotation():
     z = np.linspace(-20.0, 120.0, 1401)
     resp = centre_line_response(cl, np.ones((3, 1)), np.array([0.3, 0.6, 1.2]), z, np.zeros_like(z))
     assert resp.centre_of_rotation_z == pytest.approx([z0] * 3, abs=0.05)
+    assert resp.amplitude[:, np.argmin(np.abs(z - z0))] == pytest.approx([0.0] * 3, abs=0.01 * np.abs(resp.amplitude).max())
     assert not resp.in_phase.any()
     assert np.allclose(np.abs(resp.surge_pitch_phase_deg), 180.0)
+
+
+@pytest.mark.parametrize("z0", [-250.0, 300.0])
+def test_centre_of_rotation_beyond_the_elevation_grid_is_not_clipped(z0):
+    """A centre below the keel (deep drafts nearly in surge) or far above the hub is returned as
+    it is, not as the end of the elevation grid; with a phase lag between surge and pitch it is
+    the point of least amplitude of the rigid line."""
+    names = ("surge", "pitch", "tower")
+    a = -np.diag([1.0, 2.0, 1.0])  # different poles: surge and pitch are not in phase
+    bd = np.array([[-z0], [2.0], [0.0]])
+    cl = ClosedLoop(a, bd, np.eye(3), np.zeros((3, 1)), names, ("d",), names, ControllerGains("below", 0, 0, 0))
+    z = np.linspace(-80.0, 190.0, 541)
+    omega = np.array([0.2, 0.7, 1.5])
+    resp = centre_line_response(cl, np.ones((3, 1)), omega, z, np.zeros_like(z))
+    fine = np.linspace(-2000.0, 2000.0, 400001)
+    for k, w in enumerate(omega):
+        g_surge, g_pitch = -z0 / (1j * w + 1), 2.0 / (1j * w + 2)
+        assert resp.centre_of_rotation_z[k] == pytest.approx(fine[np.argmin(np.abs(g_surge + g_pitch * fine))], abs=0.02)
+    assert np.all((resp.centre_of_rotation_z < z[0]) | (resp.centre_of_rotation_z > z[-1]))
 
 
 def test_optimum_rotates_about_a_high_point_in_counter_phase():
@@ -52,7 +72,7 @@ def test_optimum_rotates_about_a_high_point_in_counter_phase():
         lin = with_linear_damping(lin, res.platform_damping)
         out[d] = design_indicators(dm, lin, closed_loop(lin, res.gains), node_damping=res.node_damping)
     wind_sea = (out[24.0].wave_periods >= 7) & (out[24.0].wave_periods <= 12)
-    assert np.all(out[24.0].centre_of_rotation_z[wind_sea] > 60.0)  # 81 m at 7 s, above the hub from 8 s
+    assert np.all(out[24.0].centre_of_rotation_z[wind_sea] > 60.0)  # coarse hydro: lowest at 7 s, above the hub from 9 s
     assert np.all(np.abs(out[24.0].surge_pitch_phase_deg[wind_sea]) > 90.0)
     assert np.all(out[15.0].centre_of_rotation_z[wind_sea] < 0.0)
     assert np.all(np.abs(out[15.0].surge_pitch_phase_deg[wind_sea]) < 90.0)

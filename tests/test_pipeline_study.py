@@ -138,3 +138,51 @@ def test_submit_checks_arguments_before_allocating_the_store(tmp_path, args, mes
     assert "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
     assert p.stderr.startswith(message.format(port=port, tmp=tmp_path)), p.stderr
     assert not store.exists() and not any(tmp_path.glob(".out.zarr*"))
+
+
+def _claims_store(centre_of_rotation, phase, del_24=6.0e7, onshore_ratio=1.5):
+    """A two-design store with just what pipeline.report.claims reads."""
+    import xarray as xr
+
+    from pipeline import cube
+
+    tp = np.arange(5.0, 21.0)
+    n = tp.size
+    return xr.Dataset(
+        {
+            "lifetime_del": ("design", [9.0e7, del_24]),
+            "normalised_lifetime_del": ("design", [9.0e7 / del_24 * onshore_ratio, onshore_ratio]),
+            "indicator_status": ("design", [cube.DONE, cube.DONE]),
+            "centre_of_rotation_z": (("design", "wave_period"), np.stack([np.full(n, -40.0), centre_of_rotation])),
+            "surge_pitch_phase": (("design", "wave_period"), np.stack([np.full(n, 10.0), phase])),
+            "u_min_wave": (("design", "wave_period"), np.stack([np.full(n, 3.0), np.full(n, 1.5)])),
+        },
+        coords={"spacing": ("design", [15.0, 24.0]), "heave_plate_height": ("design", [4.5, 4.5]), "wave_period": tp},
+    )
+
+
+def test_report_claims_verdicts_follow_the_store():
+    """The claims' verdicts are computed from the store: the optimum's centre of rotation near the
+    hub (89-149 m) at Tp 8-10 s and over 7-12 s, counter-phase, DEL ratios; each flips when the
+    stored value does."""
+    from pipeline.report import claims
+
+    tp = np.arange(5.0, 21.0)
+    at_hub = np.where((tp >= 7) & (tp <= 12), 119.0 + 5.0 * (tp - 9.5), 0.0)
+    verdict = lambda ds: {c.claim.split(" (")[0].split(",")[0]: c.verdict for c in claims(ds)}
+    good = verdict(_claims_store(at_hub, np.full(tp.size, -150.0)))
+    assert good["Optimum's centre of rotation under waves"] == "reproduced"
+    assert good["Optimum's centre of rotation over Tp 7-12 s"] == "reproduced"
+    assert good["Optimum's surge and pitch under waves"] == "reproduced"
+    assert good["Design with the minimum lifetime tower-base DEL"] == "reproduced"
+    assert good["Optimum's lifetime DEL relative to onshore"] == "reproduced"
+    assert good["Design with the smallest wave U*min"] == "reproduced"
+    rising = np.where((tp >= 7) & (tp <= 12), 66.0 + 30.0 * (tp - 7), 0.0)  # 66 -> 216 m, 126 m at 9 s
+    moved = verdict(_claims_store(rising, np.full(tp.size, 150.0), del_24=9.5e7, onshore_ratio=2.5))
+    assert moved["Optimum's centre of rotation under waves"] == "not reproduced"  # 96-156 m at 8-10 s
+    assert moved["Optimum's centre of rotation over Tp 7-12 s"] == "not reproduced"
+    assert moved["Optimum's surge and pitch under waves"] == "reproduced"  # |phase| 150 deg
+    assert moved["Design with the minimum lifetime tower-base DEL"] == "not reproduced"
+    assert moved["Optimum's lifetime DEL relative to onshore"] == "not reproduced"
+    in_phase = verdict(_claims_store(at_hub, np.full(tp.size, 30.0)))
+    assert in_phase["Optimum's surge and pitch under waves"] == "not reproduced"
