@@ -210,7 +210,7 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
         short = hydro.omega >= 2.0
         np.testing.assert_allclose(res.drift_coefficient[short], hydro.mean_drift[short], rtol=0.03)
         # Long-period sea states: the drag-damped closed loop lowers the mean drift (measured:
-        # -14 to -36 % at Tp = 11-15 s on the paper grid's hydrodynamics).
+        # -13 to -30 % at Tp = 11-15 s on the paper grid's hydrodynamics).
         longest = result.cases[-1]
         assert longest.mean_drift_force < 0.95 * mean_drift_force(longest.case, hydro)
 
