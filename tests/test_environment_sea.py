@@ -199,9 +199,9 @@ def test_newman_forms_agree_for_linear_drift_and_variance_is_analytic():
     D = 1.0e5 + 4.0e5 * omega  # linear: (D_i + D_j)/2 == D((w_i + w_j)/2)
     a = env.slow_drift_force_spectrum(mu, omega, S, D, form="arithmetic")
     b = env.slow_drift_force_spectrum(mu, omega, S, D, form="midpoint")
-    # atol: the far tail reaches subnormal numbers (1e-308, 1e-320 of the peak), where the
-    # arithmetic form's correlation sums and the midpoint form's direct sum round differently.
-    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-30 * b.max())
+    # atol: the arithmetic form's correlations are FFTs, whose round-off is relative to the
+    # peak (~1e-15 of it); the far tail, down to subnormal numbers, is below that.
+    np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-13 * b.max())
     # constant D: variance of the slow-drift force = 4 D^2 m0^2 (exponential envelope^2 law)
     Dc = 2.0e5
     SF = env.slow_drift_force_spectrum(mu, omega, S, np.full_like(omega, Dc))
@@ -255,10 +255,11 @@ def test_spectral_moment_helpers():
 
 def test_newman_correlation_sum_equals_the_direct_sum():
     """On a uniform grid the one-DoF arithmetic form is evaluated as correlations
-    (env.UniformNewmanSum); it must equal the direct interpolate-and-integrate sum (the
+    (env.UniformNewmanSum, by FFT); it must equal the direct interpolate-and-integrate sum (the
     several-DoF path) between the grid's multiples, including the last interval where S drops to
     zero past the grid, and the plain sum 8 sum_i w_i S_i S_i+k ((D_i + D_i+k) / 2)^2 on them
-    (there the direct sum's last term depends on round-off: w_n-1-k + mu lands on w_n-1)."""
+    (there the direct sum's last term depends on round-off: w_n-1-k + mu lands on w_n-1), to
+    1e-9 relative and 1e-13 of the peak (FFT round-off is relative to the largest terms)."""
     omega = np.linspace(0.05, 4.0, 396)
     step = (omega[-1] - omega[0]) / (omega.size - 1)
     weights = np.full(omega.size, step)
@@ -270,9 +271,9 @@ def test_newman_correlation_sum_equals_the_direct_sum():
         D = -1.0e5 * (1 + np.sin(3 * omega)) ** 2 + 2.0e4 * omega  # changes sign, not linear
         fast = env.slow_drift_force_spectrum(off_grid, omega, S, D)
         direct = env.slow_drift_force_spectrum(off_grid, omega, S, np.stack([D, D], axis=1))[:, 0, 0]
-        np.testing.assert_allclose(fast, direct, rtol=1e-9, atol=1e-30 * direct.max())
-        assert fast[off_grid > omega[-1] - omega[0]].max() == 0.0
+        np.testing.assert_allclose(fast, direct, rtol=1e-9, atol=1e-13 * direct.max())
+        assert fast[off_grid > omega[-1] - omega[0]].max() <= 1e-13 * direct.max()  # zero to round-off
         on_grid = env.slow_drift_force_spectrum(ks * step, omega, S, D)
         plain = [8 * np.sum(weights[: omega.size - k] * S[: omega.size - k] * S[k:] * (0.5 * (D[: omega.size - k] + D[k:])) ** 2)
                  for k in ks]
-        np.testing.assert_allclose(on_grid, plain, rtol=1e-9, atol=1e-30 * max(plain))
+        np.testing.assert_allclose(on_grid, plain, rtol=1e-9, atol=1e-13 * max(plain))
