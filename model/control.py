@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .coupled import LinearModel, Mode, modal_analysis
+from .coupled import LinearModel, Mode, modal_analysis, platform_pitch_mode
 
 RHO_SPEED = "rotor_speed"
 
@@ -168,13 +168,23 @@ def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray
     ``omega`` when already known."""
     if plant is None:
         plant = pitch_loop_plant(lin, gains.torque_gain, omega)
-    controller = gains.kp + gains.ki / (1j * omega)
-    return float(np.max(np.abs(1.0 / (1.0 - controller * plant))))
+    sensitivity = lambda w, g: np.abs(1.0 / (1.0 - (gains.kp + gains.ki / (1j * w)) * g))
+    coarse = sensitivity(omega, plant)
+    i = int(np.argmax(coarse))
+    # Refine between the grid neighbours of the coarse maximum: a lightly damped peak can fall
+    # between grid points (600 log points: 1.990 against 2.001 on a 20,000-point grid).
+    fine = np.linspace(omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)], 65)
+    return float(max(coarse[i], np.max(sensitivity(fine, pitch_loop_plant(lin, gains.torque_gain, fine)))))
 
 
-def _pitch_mode_damping(modes: list[Mode]) -> float:
-    pitch = [m for m in modes if m.name.startswith("pitch")]
-    return min((m.damping_ratio for m in pitch), default=float("inf"))
+def _pitch_mode_damping(cl: ClosedLoop) -> float:
+    """Damping ratio of the closed loop's platform-pitch mode, found by its kinetic energy (not
+    by its name, which can be "actuator" when the blade pitch dominates the eigenvector)."""
+    if "pitch" not in cl.state_names:
+        return float("inf")  # platform locked (onshore): no platform-pitch margin
+    if cl.mass_diagonal is None:
+        raise TuningError("the linear model has no mass diagonal to find the platform-pitch mode")
+    return platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal).damping_ratio
 
 
 def tune_controller(
@@ -196,7 +206,7 @@ def tune_controller(
         return gains
     omega = np.geomspace(1e-3, 20.0, 600)
     plant = pitch_loop_plant(lin, torque_gain, omega)  # the same for every bandwidth tried
-    held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain)).modes()
+    held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain))
     required_pitch_damping = min(margins.min_pitch_damping, margins.pitch_damping_fraction * _pitch_mode_damping(held))
     reasons = []
     for bandwidth in margins.bandwidth_grid:
@@ -207,13 +217,14 @@ def tune_controller(
         if ms > margins.max_sensitivity:
             reasons.append(f"omega_c={bandwidth:.3g}: sensitivity peak {ms:.3g}")
             continue
-        modes = closed_loop(lin, gains).modes()
-        worst = min(m.damping_ratio for m in modes)
+        cl = closed_loop(lin, gains)
+        worst = min(m.damping_ratio for m in cl.modes())
         if worst <= margins.min_damping:
             reasons.append(f"omega_c={bandwidth:.3g}: unstable/undamped (zeta_min={worst:.3g})")
             continue
-        if _pitch_mode_damping(modes) < required_pitch_damping:
-            reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {_pitch_mode_damping(modes):.3g}")
+        pitch_damping = _pitch_mode_damping(cl)
+        if pitch_damping < required_pitch_damping:
+            reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {pitch_damping:.3g}")
             continue
         return ControllerGains("above", kp, ki, torque_gain, bandwidth, ms)
     raise TuningError("no controller bandwidth meets the margins; last tries: " + "; ".join(reasons[-3:]))

@@ -266,6 +266,32 @@ def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
     return sorted(modes, key=lambda m: m.frequency_hz)
 
 
+def platform_pitch_mode(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: np.ndarray) -> Mode | None:
+    """The mode whose kinetic energy is most in platform pitch, whatever its name.
+
+    Share = |lambda v_pitch|^2 M33 / (sum over surge, heave, pitch, tower of |lambda v_i|^2 M_ii +
+    J |v_Omega|^2). The naming of :func:`modal_analysis` can call the pitch mode "actuator" when
+    the blade pitch dominates its eigenvector by MODE_SCALES (a pitch-controller coupled mode);
+    a margin on the platform-pitch damping must still see it. An overdamped (real) pitch mode
+    has damping ratio 1. None without a pitch state."""
+    if "pitch" not in state_names:
+        return None
+    eigvals, eigvecs = np.linalg.eig(a)
+    positions = [state_names.index(n) for n in ("surge", "heave", "pitch", "tower")]
+    rotor = state_names.index("rotor_speed") if "rotor_speed" in state_names else None
+    best, best_share = None, -1.0
+    for lam, vec in zip(eigvals, eigvecs.T):
+        if lam.imag < -1e-12:
+            continue  # one of each complex pair
+        energy = np.abs(lam * vec[positions]) ** 2 * mass_diagonal[:4]
+        total = energy.sum() + (mass_diagonal[4] * abs(vec[rotor]) ** 2 if rotor is not None else 0.0)
+        share = energy[2] / total if total > 0 else 0.0
+        if share > best_share:
+            wn = abs(lam)
+            best, best_share = Mode("pitch", wn / (2 * math.pi), -lam.real / wn if wn > 0 else 0.0, complex(lam)), share
+    return best
+
+
 def mass_diagonal(model: FloatingTurbine, op: OperatingState) -> np.ndarray:
     """[M11, M22, M33, M44, J]: diagonal of the 4x4 mass matrix (incl. added mass) at the
     operating state and the drivetrain inertia (for naming modes by kinetic energy)."""

@@ -19,7 +19,7 @@ import numpy as np
 
 from .hull import HullGeometry
 from .parameters import WATER_DENSITY
-from .validation import check_range
+from .validation import InputError, check_range
 
 COLUMN_DRAG_COEFFICIENT = 0.4  # [-] paper Section 3.3
 
@@ -84,13 +84,31 @@ class DragNodes:
         return jac
 
 
-def drag_nodes(geometry: HullGeometry, segment_length: float = 2.0, initial_plate_cd: float = 8.0) -> DragNodes:
+PLATE_POINTS = 4  # keel-face nodes per heave plate (see drag_nodes)
+
+
+def drag_nodes(geometry: HullGeometry, segment_length: float = 2.0, initial_plate_cd: float = 8.0,
+               plate_points: int = PLATE_POINTS) -> DragNodes:
     """Drag nodes for the hull: horizontal nodes along each column's submerged part and the
-    heave plate's side (C_D = 0.4, area = diameter x segment), and one vertical node per heave
-    plate at its keel face (area pi r_hp^2, C_D from KC, starting at ``initial_plate_cd``).
+    heave plate's side (C_D = 0.4, area = diameter x segment), and vertical nodes on each heave
+    plate's keel face (together the area pi r_hp^2, C_D from KC with D = 2 r_hp, starting at
+    ``initial_plate_cd``).
+
+    The keel face is a disc of radius a = r_hp: with ``plate_points`` = 4 its nodes sit at
+    radius a / sqrt(2) on the x and y axes through the column centre, a quarter of the area each.
+    That keeps the disc's area, first and second moments (int x^2 dA = A a^2 / 4: the plate's own
+    lever arm in pitch, which a single node at the centre drops) and the average of the wave's
+    phase across it to O((k a)^2) (1 - (k a)^2 / 8, as 2 J1(ka) / (ka)); 1 puts one node at the
+    column centre (the plate's pitch damping is then that of its area at the column's lever arm
+    only, and the wave excitation that of the centre's velocity: at Tp 6-9 s 10-50 % too high for
+    r_hp = 17.4 m).
 
     ``segment_length`` [m] sets the vertical spacing of the horizontal nodes."""
     check_range("segment_length", segment_length, 0.1, 20.0, unit="m")
+    if plate_points not in (1, 4):
+        raise InputError("plate_points", plate_points, "1 or 4 keel-face nodes per heave plate")
+    ring = geometry.heave_plate_radius / math.sqrt(2.0)
+    offsets = [(0.0, 0.0)] if plate_points == 1 else [(ring, 0.0), (0.0, ring), (-ring, 0.0), (0.0, -ring)]
     positions, directions, areas, cds, kc_mask, diameters, members = [], [], [], [], [], [], []
     for index, (xc, yc) in enumerate(geometry.column_centres()):
         for cyl in geometry.submerged():
@@ -105,13 +123,14 @@ def drag_nodes(geometry: HullGeometry, segment_length: float = 2.0, initial_plat
                 kc_mask.append(False)
                 diameters.append(2 * cyl.radius)
                 members.append(f"column{index}")
-        positions.append((xc, yc, geometry.keel_z))
-        directions.append(2)
-        areas.append(math.pi * geometry.heave_plate_radius**2)
-        cds.append(initial_plate_cd)
-        kc_mask.append(True)
-        diameters.append(2 * geometry.heave_plate_radius)
-        members.append(f"heave_plate{index}")
+        for dx, dy in offsets:
+            positions.append((xc + dx, yc + dy, geometry.keel_z))
+            directions.append(2)
+            areas.append(math.pi * geometry.heave_plate_radius**2 / len(offsets))
+            cds.append(initial_plate_cd)
+            kc_mask.append(True)
+            diameters.append(2 * geometry.heave_plate_radius)
+            members.append(f"heave_plate{index}")
     return DragNodes(
         np.array(positions, float),
         np.array(directions, int),

@@ -102,3 +102,55 @@ def test_linearize_cli_bad_wind_speed():
     out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "40", "--json"],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 2 and "wind_speed" in out.stderr and "Traceback" not in out.stderr
+
+
+def test_platform_pitch_mode_is_found_whatever_its_name(optimum_linear):
+    """At 17.9 and 13.9 m/s on the optimum, over bandwidths 0.05-0.5 rad/s the platform-pitch
+    mode (found by its kinetic energy) stays at 0.03-0.04 Hz and equals the mode named "pitch"
+    where there is one; at 13.9 m/s and 0.4-0.5 rad/s the naming calls it "actuator" (the blade
+    pitch dominates its eigenvector) and only the energy finder sees that it is unstable, so the
+    tuner's pitch-damping margin cannot pass by default."""
+    from model.control import ControllerGains, _pitch_mode_damping
+    from model.coupled import platform_pitch_mode
+
+    _, _, dm = optimum_linear
+    jac = dm.nodes.jacobian()
+    b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
+    unnamed = 0
+    for wind in (17.9, 13.9):
+        lin, op = linear_model(dm, wind)
+        lin = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+        for bandwidth in (0.05, 0.1, 0.2, 0.3, 0.4, 0.5):
+            kp, ki = pole_placement_gains(op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, bandwidth, 0.7)
+            cl = closed_loop(lin, ControllerGains("above", kp, ki, 0.0, bandwidth))
+            mode = platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal)
+            assert 0.03 < mode.frequency_hz < 0.04, (wind, bandwidth, mode)
+            assert _pitch_mode_damping(cl) == mode.damping_ratio
+            named = [m for m in cl.modes() if m.name == "pitch"]
+            if named:
+                assert named[0].eigenvalue == pytest.approx(mode.eigenvalue, rel=1e-9)
+            else:
+                unnamed += 1
+                assert mode.damping_ratio < 0  # the unstable pitch-controller mode
+    assert unnamed >= 1
+
+
+def test_sensitivity_peak_resolves_peaks_between_grid_points(optimum_linear):
+    """The tuner's 600-point peak (refined between the neighbours of its maximum) against a
+    40,000-point grid, for loops with peaks from 1.2 to 20."""
+    from model.control import ControllerGains, pitch_loop_plant, sensitivity_peak
+
+    _, _, dm = optimum_linear
+    jac = dm.nodes.jacobian()
+    b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
+    dense = np.geomspace(1e-3, 20.0, 40000)
+    for wind in (13.9, 17.9, 25.0):
+        lin, op = linear_model(dm, wind)
+        lin = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+        plant = pitch_loop_plant(lin, 0.0, dense)
+        for bandwidth in (0.05, 0.1, 0.2, 0.3):
+            kp, ki = pole_placement_gains(op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, bandwidth, 0.7)
+            gains = ControllerGains("above", kp, ki, 0.0, bandwidth)
+            exact = np.max(np.abs(1.0 / (1.0 - (kp + ki / (1j * dense)) * plant)))
+            peak = sensitivity_peak(lin, gains, np.geomspace(1e-3, 20.0, 600))
+            assert peak == pytest.approx(exact, rel=1.5e-3), (wind, bandwidth)  # either may be the higher
