@@ -121,11 +121,11 @@ def outputs(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.nda
     # Absolute fore-aft acceleration of the tower top (d^2 X/dt^2 of the point xi = x_t, zeta = top).
     jx = np.array([1.0, 0.0, -q[3] * s + top * c, c])
     gx = -qd[2] ** 2 * (q[3] * c + top * s) - 2 * qd[3] * qd[2] * s
-    hub, hub_velocity, _ = hub_kinematics(model, q, qd)
-    thrust, _ = model.aero_loads(d[0] - hub_velocity, x[8], x[9])
+    hub = hub_kinematics(model, q, qd)
+    thrust, _ = model.aero_loads(hub.inflow(d[0], model.shaft_tilt), x[8], x[9])
     # Fore-aft hub displacement from its undisplaced position (hub_kinematics gives the position,
     # which includes the upwind overhang).
-    hub_displacement = hub - model.hub_offset_x
+    hub_displacement = hub.x - model.hub_offset_x
     return np.array([
         q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub_displacement,
         x[8], x[9], u[0], model.generator_efficiency * u[0] * x[8],
@@ -352,7 +352,10 @@ def build_floating_turbine(
     rna_dz = turbine.rna_cog_above_tower_top
     rna_inertia = turbine.rna_pitch_inertia_tower_top - turbine.rna_mass * (rna_dx**2 + rna_dz**2)
     modal_mass = float(nodes @ tower.phi**2) + turbine.rna_mass
+    # P-delta of the tower and the overturning of the raised RNA CoG as the top turns (second
+    # order in x_t, which the linear-in-x_t offset kinematics of model.structure leave out).
     k_geo = p_delta_stiffness(tower.heights, nodes, tower.slope, turbine.rna_mass, params.gravity)
+    k_geo -= turbine.rna_mass * params.gravity * rna_dz * float(tower.slope[-1]) ** 2
     damping = 2 * tower.damping_ratio * math.sqrt(tower.modal_stiffness * modal_mass)
     return FloatingTurbine(
         platform_mass=design.platform_mass,
@@ -378,6 +381,7 @@ def build_floating_turbine(
         rna_pitch_inertia=rna_inertia,
         hub_offset_x=-turbine.overhang * math.cos(turbine.shaft_tilt),
         hub_z=turbine.hub_height,
+        shaft_tilt=turbine.shaft_tilt,
         drivetrain_inertia=turbine.drivetrain_inertia,
         actuator_frequency=ACTUATOR_FREQUENCY,
         actuator_damping=ACTUATOR_DAMPING,

@@ -27,9 +27,17 @@ buoyancy (C33 heave, rho g (I_wp + V z_B) pitch; the weight's part of C55 comes 
 the mass points), optional constant radiation damping, Morison drag (quadratic on nodal relative
 velocities or its Borgman linearisation), quasi-static catenary mooring (:mod:`model.mooring`).
 
-Aerodynamics (quasi-static, :mod:`model.rotor` surfaces): thrust and torque at the relative wind
-v - X'_hub seen by the moving hub; the thrust acts horizontally at the hub (rotor tilt and the
-cosine of the platform pitch on the load direction are neglected, a < 0.2 % effect at 3 deg).
+The RNA centre of mass and the hub sit at offsets (dx, dz) from the tower top that turn with
+the tower-top slope phi'(top) x_t, to first order in x_t: xi = dx + x_t (1 + phi' dz),
+zeta = top + dz - phi' dx x_t (the same RNA as the tower mode of :mod:`model.tower`), and the
+second-order overturning of the raised RNA, -m_RNA g dz phi'^2, joins the P-delta stiffness.
+
+Aerodynamics (quasi-static, :mod:`model.rotor` surfaces): the thrust acts along the shaft,
+tilted by chi (5 deg, nose up) plus the platform pitch and the tower-top slope,
+alpha = chi + beta + phi' x_t, at the hub: F = T (cos alpha, -sin alpha). The surfaces are
+functions of the horizontal hub wind of the upright turbine (the steady schedule and its
+HAWCStab2 check), so they are evaluated at the inflow along the shaft divided by cos chi:
+v_eff = ((v - X'_hub) cos alpha + Z'_hub sin alpha) / cos chi, equal to v - X'_hub upright.
 """
 
 from __future__ import annotations
@@ -88,6 +96,7 @@ class FloatingTurbine:
     drag_nodes: DragNodes | None = None
     mooring: MooringDesign | None = field(default_factory=MooringDesign)
     generator_efficiency: float = 0.94
+    shaft_tilt: float = 0.0  # chi, nose up [rad] (DTU 10 MW: 5 deg, set by build_floating_turbine)
     locked_platform: bool = False  # onshore turbine: platform DoFs held at zero
     gravity: float = GRAVITY
     water_density: float = WATER_DENSITY
@@ -97,25 +106,27 @@ class FloatingTurbine:
         return self.platform_mass + float(self.tower_node_mass.sum()) + self.rna_mass
 
 
-def _point_kinematics(xi, zeta, phi, q, qd):
+def _point_kinematics(xi, zeta, phi, psi, q, qd):
     """Jacobians (rows of dX/dq and dZ/dq, shape (..., 4)) and convective accelerations of points
-    at body coordinates (xi, zeta) whose xi grows with phi * x_t."""
+    at body coordinates (xi, zeta) that move with the tower mode as d xi / d x_t = phi,
+    d zeta / d x_t = psi (linear in x_t)."""
     beta, xt_rate, beta_rate = q[2], qd[3], qd[2]
     c, s = math.cos(beta), math.sin(beta)
     xi = np.asarray(xi, float)
     zeta = np.asarray(zeta, float)
     phi = np.asarray(phi, float)
+    psi = np.asarray(psi, float)
     # Filled column by column: np.stack costs more than the arithmetic for ~20 points.
     jx = np.zeros(xi.shape + (4,))
     jz = np.zeros(xi.shape + (4,))
     jx[..., 0] = 1.0
     jx[..., 2] = -xi * s + zeta * c
-    jx[..., 3] = phi * c
+    jx[..., 3] = phi * c + psi * s
     jz[..., 1] = 1.0
     jz[..., 2] = -xi * c - zeta * s
-    jz[..., 3] = -phi * s
-    gx = -beta_rate**2 * (xi * c + zeta * s) - 2 * phi * xt_rate * beta_rate * s
-    gz = beta_rate**2 * (xi * s - zeta * c) - 2 * phi * xt_rate * beta_rate * c
+    jz[..., 3] = -phi * s + psi * c
+    gx = -beta_rate**2 * (xi * c + zeta * s) + 2 * xt_rate * beta_rate * (-phi * s + psi * c)
+    gz = beta_rate**2 * (xi * s - zeta * c) - 2 * xt_rate * beta_rate * (phi * c + psi * s)
     return jx, jz, gx, gz
 
 
@@ -126,17 +137,27 @@ class MassPoints:
     mass: np.ndarray
     xi: np.ndarray
     zeta: np.ndarray
-    phi: np.ndarray
+    phi: np.ndarray  # d xi / d x_t
+    psi: np.ndarray  # d zeta / d x_t
+
+
+def _top_offset_rates(model: FloatingTurbine, dx: float, dz: float) -> tuple[float, float]:
+    """(d xi / d x_t, d zeta / d x_t) of a point at (dx, dz) from the tower top, which turns with
+    the top slope phi': (1 + phi' dz, -phi' dx)."""
+    return 1.0 + model.tower_top_slope * dz, -model.tower_top_slope * dx
 
 
 def mass_points(model: FloatingTurbine, tower_deflection: float) -> MassPoints:
     """Platform CoG, the tower nodes and the RNA as point masses at the current tower deflection."""
     phi_t = model.tower_node_phi
     mass = np.concatenate([[model.platform_mass], model.tower_node_mass, [model.rna_mass]])
-    phi = np.concatenate([[0.0], phi_t, [1.0]])
+    rna_phi, rna_psi = _top_offset_rates(model, model.rna_offset_x, model.rna_offset_z)
+    phi = np.concatenate([[0.0], phi_t, [rna_phi]])
+    psi = np.zeros_like(phi)
+    psi[-1] = rna_psi
     xi0 = np.concatenate([[0.0], np.zeros_like(phi_t), [model.rna_offset_x]])
-    zeta = np.concatenate([[model.platform_cog_z], model.tower_node_z, [model.tower_top_z + model.rna_offset_z]])
-    return MassPoints(mass, xi0 + phi * tower_deflection, zeta, phi)
+    zeta0 = np.concatenate([[model.platform_cog_z], model.tower_node_z, [model.tower_top_z + model.rna_offset_z]])
+    return MassPoints(mass, xi0 + phi * tower_deflection, zeta0 + psi * tower_deflection, phi, psi)
 
 
 def _rotation_row(model: FloatingTurbine) -> np.ndarray:
@@ -161,17 +182,44 @@ def mass_matrix_and_convective(model: FloatingTurbine, q: np.ndarray, qd: np.nda
 def _kinematics(model: FloatingTurbine, q, qd):
     """The mass points at q and their Jacobians and convective accelerations at (q, q')."""
     pts = mass_points(model, q[3])
-    return (pts, *_point_kinematics(pts.xi, pts.zeta, pts.phi, q, qd))
+    return (pts, *_point_kinematics(pts.xi, pts.zeta, pts.phi, pts.psi, q, qd))
 
 
-def hub_kinematics(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray):
-    """Hub fore-aft position [m] and velocity [m/s] in the world frame, and dX_hub/dq."""
-    xi = model.hub_offset_x + q[3]
-    zeta = model.hub_z
+@dataclass(frozen=True)
+class Hub:
+    """Hub position (x, z) [m], velocity (x', z') [m/s], Jacobians dX/dq, dZ/dq, and the shaft
+    angle alpha = chi + beta + phi' x_t [rad] (nose up) in the world frame."""
+
+    x: float
+    z: float
+    velocity_x: float
+    velocity_z: float
+    jx: np.ndarray
+    jz: np.ndarray
+    shaft_angle: float
+
+    def inflow(self, wind: float, shaft_tilt: float) -> float:
+        """Wind speed argument of the rotor surfaces: the relative inflow along the shaft over
+        cos chi (module docstring) [m/s]."""
+        a = self.shaft_angle
+        return ((wind - self.velocity_x) * math.cos(a) + self.velocity_z * math.sin(a)) / math.cos(shaft_tilt)
+
+    def thrust_forces(self, thrust: float) -> np.ndarray:
+        """Generalised forces (4,) of the thrust along the shaft at the hub."""
+        return thrust * (math.cos(self.shaft_angle) * self.jx - math.sin(self.shaft_angle) * self.jz)
+
+
+def hub_kinematics(model: FloatingTurbine, q: np.ndarray, qd: np.ndarray) -> Hub:
+    """The hub (:class:`Hub`): at (hub_offset_x, hub_z - top) from the tower top, turning with it."""
+    dx, dz = model.hub_offset_x, model.hub_z - model.tower_top_z
+    rate_xi, rate_zeta = _top_offset_rates(model, dx, dz)
+    xi = dx + rate_xi * q[3]
+    zeta = model.hub_z + rate_zeta * q[3]
     c, s = math.cos(q[2]), math.sin(q[2])
-    x_hub = q[0] + xi * c + zeta * s
-    jx = np.array([1.0, 0.0, -xi * s + zeta * c, c])
-    return x_hub, float(jx @ qd), jx
+    jx = np.array([1.0, 0.0, -xi * s + zeta * c, rate_xi * c + rate_zeta * s])
+    jz = np.array([0.0, 1.0, -xi * c - zeta * s, -rate_xi * s + rate_zeta * c])
+    angle = model.shaft_tilt + q[2] + model.tower_top_slope * q[3]
+    return Hub(q[0] + xi * c + zeta * s, q[1] - xi * s + zeta * c, float(jx @ qd), float(jz @ qd), jx, jz, angle)
 
 
 def generalised_forces(model: FloatingTurbine, q, qd, rotor_speed, blade_pitch, wind, wave_force, node_water_velocity=None, kinematics=None):
@@ -198,9 +246,9 @@ def generalised_forces(model: FloatingTurbine, q, qd, rotor_speed, blade_pitch, 
         body = model.drag_nodes.jacobian() @ qd[:3]
         water = 0.0 if node_water_velocity is None else node_water_velocity
         force[:3] += quadratic_drag_forces(model.drag_nodes, water - body, model.water_density)
-    _, hub_velocity, hub_jac = hub_kinematics(model, q, qd)
-    thrust, torque = model.aero_loads(wind - hub_velocity, rotor_speed, blade_pitch)
-    force += hub_jac * thrust
+    hub = hub_kinematics(model, q, qd)
+    thrust, torque = model.aero_loads(hub.inflow(wind, model.shaft_tilt), rotor_speed, blade_pitch)
+    force += hub.thrust_forces(float(thrust))
     return force, float(torque), float(thrust)
 
 
@@ -234,7 +282,7 @@ def tower_base_moment(model: FloatingTurbine, x, u, d, node_water_velocity=None)
     qdd = state_derivative(model, x, u, d, node_water_velocity)[N_Q : 2 * N_Q]
     pts = mass_points(model, q[3])
     above = slice(1, None)  # all but the platform
-    jx, jz, gx, gz = _point_kinematics(pts.xi[above], pts.zeta[above], pts.phi[above], q, qd)
+    jx, jz, gx, gz = _point_kinematics(pts.xi[above], pts.zeta[above], pts.phi[above], pts.psi[above], q, qd)
     ax, az = jx @ qdd + gx, jz @ qdd + gz
     c, s = math.cos(q[2]), math.sin(q[2])
     xb, zb = q[0] + model.tower_base_z * s, q[1] + model.tower_base_z * c
@@ -245,8 +293,8 @@ def tower_base_moment(model: FloatingTurbine, x, u, d, node_water_velocity=None)
     fz = -m * (az + model.gravity)
     moment = float(np.sum((Z - zb) * fx - (X - xb) * fz))
     moment -= model.rna_pitch_inertia * float(_rotation_row(model) @ qdd)
-    _, hub_velocity, _ = hub_kinematics(model, q, qd)
-    thrust, _ = model.aero_loads(d[0] - hub_velocity, x[8], x[9])
-    z_hub = q[1] - (model.hub_offset_x + q[3]) * s + model.hub_z * c
-    moment += float(thrust) * (z_hub - zb)  # horizontal thrust: no lever arm in x
+    hub = hub_kinematics(model, q, qd)
+    thrust, _ = model.aero_loads(hub.inflow(d[0], model.shaft_tilt), x[8], x[9])
+    fx_hub, fz_hub = float(thrust) * math.cos(hub.shaft_angle), -float(thrust) * math.sin(hub.shaft_angle)
+    moment += (hub.z - zb) * fx_hub - (hub.x - xb) * fz_hub
     return moment

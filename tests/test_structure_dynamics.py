@@ -89,3 +89,46 @@ def test_linear_and_nonlinear_step_responses_agree():
         peak = np.max(np.abs(nonlinear))
         assert peak > 0
         assert np.max(np.abs(nonlinear - linear)) < 0.01 * peak
+
+
+def test_onshore_tower_mode_of_the_coupled_model_equals_the_tower_fe_mode():
+    """The coupled model's tower mode (generalised coordinate, point masses, the RNA offset
+    turning with the top slope, P-delta) against model.tower's clamped finite-element eigenpair
+    with the same RNA (0.249 Hz): to 0.5 %. Before the RNA and hub turned with the top slope the
+    coupled mode was 0.259 Hz (modal mass 9 % low)."""
+    from model.control import ControllerGains, closed_loop
+    from model.system import default_onshore_tower, linear_model, onshore_design_model
+
+    dm = onshore_design_model()
+    lin, op = linear_model(dm, 5.0)  # below rated: small aerodynamic damping of the fore-aft mode
+    cl = closed_loop(lin, ControllerGains("below", 0.0, 0.0, 2 * op.generator_torque / op.rotor_speed))
+    (tower,) = [m for m in cl.modes() if m.name == "tower"]
+    assert tower.frequency_hz == pytest.approx(default_onshore_tower().frequency, rel=5e-3)
+
+
+def test_thrust_acts_along_the_tilted_shaft():
+    """Upright, at rest: the thrust's generalised forces are T (cos chi, -sin chi) on surge and
+    heave, and on pitch the moment of that force at the hub; the rotor sees the wind unchanged."""
+    from dataclasses import replace
+
+    from model.structure import generalised_forces, hub_kinematics
+
+    seen = []
+
+    def aero(v, w, th):
+        seen.append(v)
+        return 1.0e6, 0.0
+
+    tilt = math.radians(5.0)
+    model = replace(uniform_tower_model(aero=aero), shaft_tilt=tilt, mooring=None)
+    q = np.zeros(N_Q)
+    base, _, _ = generalised_forces(replace(model, aero_loads=lambda v, w, th: (0.0, 0.0)), q, np.zeros(N_Q), 1.0, 0.0, 11.0, np.zeros(3))
+    force, _, thrust = generalised_forces(model, q, np.zeros(N_Q), 1.0, 0.0, 11.0, np.zeros(3))
+    fx, fz = 1.0e6 * math.cos(tilt), -1.0e6 * math.sin(tilt)
+    hub = hub_kinematics(model, q, np.zeros(N_Q))
+    assert seen[-1] == pytest.approx(11.0 / math.cos(tilt) * math.cos(tilt), rel=1e-12)
+    np.testing.assert_allclose((force - base)[:3], [fx, fz, model.hub_z * fx - hub.x * fz], rtol=1e-12)
+    # Pitched by 4 deg the shaft is at 9 deg: less horizontal thrust, and a lower inflow.
+    q[2] = math.radians(4.0)
+    generalised_forces(model, q, np.zeros(N_Q), 1.0, 0.0, 11.0, np.zeros(3))
+    assert seen[-1] == pytest.approx(11.0 * math.cos(math.radians(9.0)) / math.cos(tilt), rel=1e-12)
