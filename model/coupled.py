@@ -261,7 +261,7 @@ def modal_analysis(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
         count = used.get(name, 0)
         used[name] = count + 1
         wn = abs(lam)
-        zeta = -lam.real / wn if wn > 0 else 1.0
+        zeta = -lam.real / wn if wn > 0 else 0.0  # a zero eigenvalue is not damped
         modes.append(Mode(name if count == 0 else f"{name}_{count + 1}", wn / (2 * math.pi), zeta, complex(lam)))
     return sorted(modes, key=lambda m: m.frequency_hz)
 

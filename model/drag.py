@@ -178,6 +178,11 @@ def wave_number(omega: np.ndarray, water_depth: float) -> np.ndarray:
     if math.isinf(water_depth):
         return k
     k = np.maximum(k, omega / math.sqrt(GRAVITY * water_depth))
+    if not np.all(k > 0):  # omega = 0: k = 0 (the Newton step would be 0 / 0)
+        positive = k > 0
+        out = np.zeros_like(k)
+        out[positive] = wave_number(omega[positive], water_depth)
+        return out
     for _ in range(50):
         t = np.tanh(k * water_depth)
         f = GRAVITY * k * t - omega**2

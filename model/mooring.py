@@ -10,7 +10,12 @@ is used: nominal 84 mm, 1195 N/m submerged (0.0199 d^2 kg/m in air, 13 % buoyanc
 EA = 8.54e10 d^2 = 6.0e8 N, 726 m long, anchors 725.75 m from the centreline: each line then
 carries 0.569 MN vertically with 0.895 MN horizontal pretension and the surge stiffness is about
 9.7e4 N/m (surge natural period ~120-140 s). ``tests/test_mooring.py`` checks the vertical load
-against the hull's mass balance.
+against the hull's mass balance. Limitation (found in review): the line is only 12.6 m longer
+than the straight fairlead-anchor line, so it stiffens sharply beyond the operational offsets:
+about 1.0e5 N/m at the 17.5 m mean offset of rated wind, 7.1e5 N/m at 20 m and 8.0e5 N/m at
+30 m, where the downwind line's tension passes ~6 MN, about the breaking load of an 84 mm R3
+chain. Fine for the operational DLC 1.2 cases of the study; an extreme-load case (DLC 6.1)
+needs a real mooring design.
 
 Each line is solved by MoorPy's quasi-static catenary (elastic, with seabed contact). The
 fairlead forces over a grid of fairlead-to-anchor spans are tabulated once with smooth bicubic

@@ -110,3 +110,10 @@ def test_airy_kinematics_and_dispersion(depth, optimum):
         u = w * np.cosh(kk * (z + depth)) / np.sinh(kk * depth) * np.exp(-1j * kk * x)
         v = 1j * w * np.sinh(kk * (z + depth)) / np.sinh(kk * depth) * np.exp(-1j * kk * x)
         np.testing.assert_allclose(vel[i], np.where(nodes.direction == 0, u, v), rtol=1e-10)
+
+
+def test_wave_number_of_zero_frequency_is_zero():
+    """omega = 0 gives k = 0, not the 0/0 of a Newton step (finite and deep water)."""
+    for depth in (130.0, math.inf):
+        k = wave_number(np.array([0.0, 0.5]), depth)
+        assert k[0] == 0.0 and k[1] > 0.0
