@@ -282,8 +282,9 @@ class SlowDrift:
     hydrodynamics evaluate it for a free-floating hull with 5 % of critical damping in heave
     and pitch; here the RAO is the closed loop's response to the wave forcing (first-order force
     plus drag excitation), with the drag, mooring, turbine and controller of the case, so the
-    drift follows the drag fixed point. The slow-drift force spectrum and the mean force then
-    follow from D as in :func:`model.environment.slow_drift_force_spectrum`.
+    drift follows the drag fixed point. The slow-drift force spectrum follows from D as in
+    :func:`model.environment.slow_drift_force_spectrum` (the mean force:
+    :func:`model.load_case.mean_drift_force`).
 
     omega (n_w,) [rad/s] panel-code grid; quadratic_form (n_w, 4, 4) (Capytaine convention);
     wave_force (n_w, 3) first-order force per unit amplitude (Laplace convention);
@@ -328,11 +329,6 @@ class SlowDrift:
         out = np.zeros((self.response_frequency.size, 3, 3))
         out[:, 0, 0] = 2 * math.pi * self._newman_sum(np.interp(self.newman_omega, self.omega, coefficient))
         return out
-
-    def mean_force(self, coefficient: np.ndarray) -> float:
-        """Mean surge drift force 2 int S(w) D(w) dw [N]."""
-        d = np.interp(self.newman_omega, self.omega, coefficient)
-        return float(2 * np.trapezoid(self.newman_spectrum * d, self.newman_omega))
 
 
 @dataclass(frozen=True)
