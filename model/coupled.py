@@ -86,9 +86,11 @@ class OperatingState:
         return float(self.state[3])
 
 
-def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: float, blade_pitch: float, generator_torque: float) -> OperatingState:
+def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: float, blade_pitch: float, generator_torque: float,
+                       initial: np.ndarray | None = None) -> OperatingState:
     """Mean offsets (surge, heave, pitch, tower) where all generalised accelerations vanish for a
-    steady wind, rotor speed and blade pitch (no waves, no velocities)."""
+    steady wind, rotor speed and blade pitch (no waves, no velocities); ``initial``: a guess of
+    the four offsets (default zero)."""
 
     def residual(q):
         x = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
@@ -98,10 +100,12 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
         def tower_residual(xt):
             return residual(np.array([0.0, 0.0, 0.0, xt[0]]))[3:]
 
-        xt, info, ier, msg = fsolve(tower_residual, np.zeros(1), full_output=True, xtol=1e-12)
+        start = np.zeros(1) if initial is None else np.asarray(initial, float)[3:]
+        xt, info, ier, msg = fsolve(tower_residual, start, full_output=True, xtol=1e-12)
         q = np.array([0.0, 0.0, 0.0, xt[0]])
     else:
-        q, info, ier, msg = fsolve(residual, np.zeros(N_Q), full_output=True, xtol=1e-12)
+        start = np.zeros(N_Q) if initial is None else np.asarray(initial, float)
+        q, info, ier, msg = fsolve(residual, start, full_output=True, xtol=1e-12)
     if ier != 1 or np.max(np.abs(residual(q))) > 1e-6:
         raise RuntimeError(f"static equilibrium not found: {msg}")
     x0 = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
@@ -129,7 +133,7 @@ def outputs(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> np.nda
     return np.array([
         q[0], q[1], q[2], q[3], tower_top, float(jx @ qdd + gx), hub_displacement,
         x[8], x[9], u[0], model.generator_efficiency * u[0] * x[8],
-        tower_base_moment(model, x, u, d, node_water_velocity), float(thrust),
+        tower_base_moment(model, x, u, d, node_water_velocity, qdd), float(thrust),
     ])
 
 

@@ -273,13 +273,14 @@ def state_derivative(model: FloatingTurbine, x, u, d, node_water_velocity=None) 
     return np.concatenate([qd, qdd, [rotor_acc, blade_pitch_rate, pitch_acc]])
 
 
-def tower_base_moment(model: FloatingTurbine, x, u, d, node_water_velocity=None) -> float:
+def tower_base_moment(model: FloatingTurbine, x, u, d, node_water_velocity=None, accelerations=None) -> float:
     """Tower-base fore-aft bending moment [N m] from the equilibrium of everything above the tower
     base (tower nodes, RNA with its rotary inertia, rotor thrust); positive when the tower bends
-    downwind. M = sum (Z_i - Z_b)(F_x,i - m a_x,i) - (X_i - X_b)(F_z,i - m a_z,i) - J_RNA alpha."""
+    downwind. M = sum (Z_i - Z_b)(F_x,i - m a_x,i) - (X_i - X_b)(F_z,i - m a_z,i) - J_RNA alpha.
+    ``accelerations``: q'' at this state if already known (from :func:`state_derivative`)."""
     x = np.asarray(x, float)
     q, qd = x[:N_Q], x[N_Q : 2 * N_Q]
-    qdd = state_derivative(model, x, u, d, node_water_velocity)[N_Q : 2 * N_Q]
+    qdd = state_derivative(model, x, u, d, node_water_velocity)[N_Q : 2 * N_Q] if accelerations is None else accelerations
     pts = mass_points(model, q[3])
     above = slice(1, None)  # all but the platform
     jx, jz, gx, gz = _point_kinematics(pts.xi[above], pts.zeta[above], pts.phi[above], pts.psi[above], q, qd)

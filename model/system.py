@@ -153,8 +153,27 @@ class _OnshoreFoundation:
 
 
 def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor_module.OperatingPoint]:
-    """Static equilibrium and linear model at ``wind_speed`` [m/s] (the turbine's 3..25 m/s)."""
+    """Static equilibrium and linear model at the horizontal hub wind ``wind_speed`` [m/s] (the
+    turbine's 3..25 m/s).
+
+    The rotor's operating point (rotor speed, blade pitch, generator torque) is that of the
+    inflow it sees at the equilibrium: the tilted shaft turns with the mean platform pitch and
+    tower-top slope, so the inflow is v cos(alpha) / cos(chi) (:class:`model.structure.Hub`),
+    0.3-0.8 % below v above rated, and the controller holds rated power at that inflow. Found by
+    fixed-point iteration of equilibrium and schedule (to 1e-5 v, 3 passes); without it the
+    linearisation point would not be a torque balance (the rotor would accelerate there)."""
+    from .structure import N_Q, hub_kinematics
+
     v = check_range("wind_speed", wind_speed, 3.0, 25.0, unit="m/s")
     op = rotor_module.steady_operation(v)
-    eq = static_equilibrium(dm.turbine, v, op.rotor_speed, op.pitch, op.generator_torque)
+    guess = None
+    for _ in range(20):
+        eq = static_equilibrium(dm.turbine, v, op.rotor_speed, op.pitch, op.generator_torque, guess)
+        guess = eq.state[:N_Q]
+        inflow = hub_kinematics(dm.turbine, eq.state[:N_Q], np.zeros(N_Q)).inflow(v, dm.turbine.shaft_tilt)
+        if abs(inflow - op.wind_speed) <= 1e-5 * v:
+            break
+        op = rotor_module.steady_operation(inflow)
+    else:
+        raise RuntimeError(f"rotor inflow at the equilibrium did not settle at {v:g} m/s")
     return linearize(dm.turbine, eq), op

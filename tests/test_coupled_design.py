@@ -17,15 +17,16 @@ from model.load_case import solve_wind_speed
 
 def test_mean_pitch_at_rated_wind():
     """Finding (docs/response.md): the paper quotes ~3 deg at rated; with C55 = 2.255e9 N m/rad and
-    the DTU 10 MW's 1.59 MN rated thrust acting ~110 m above the fairleads, the static balance
-    gives 4.1 deg (3 deg would need a thrust moment of 1.18e8 N m, i.e. 1.07 MN, or a mooring
-    pitch stiffness of ~7e8 N m/rad, 16x what the catenary lines give). The test pins the
-    physics: the mean pitch equals the thrust moment over the total pitch stiffness."""
+    the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.545 MN at the 11.30 m/s inflow the
+    tilted rotor sees on the pitched platform) acting ~110 m above the fairleads, the static
+    balance gives 3.96 deg (3 deg would need a thrust moment of 1.18e8 N m, i.e. 1.07 MN, or a
+    mooring pitch stiffness of ~7e8 N m/rad, 16x what the catenary lines give)."""
     dm = coarse_design_model(24.0, 4.5)
     lin, op = linear_model(dm, 11.4)
     beta = lin.operating.mean_pitch
     assert 3.8 < math.degrees(beta) < 4.5
-    assert op.thrust == pytest.approx(1.59e6, rel=0.02)
+    assert op.thrust == pytest.approx(1.545e6, rel=0.02)
+    assert op.wind_speed == pytest.approx(11.4 * math.cos(math.radians(5.0) + beta) / math.cos(math.radians(5.0)), rel=2e-3)
 
 
 def test_platform_modes_of_the_optimum():
@@ -58,3 +59,22 @@ def test_every_grid_design_is_stable_with_its_tuned_controller():
             lin, _ = linear_model(dm, v)
             pitch = [m for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal) if m.name == "pitch"][0]
             assert 0.02 < pitch.frequency_hz < 0.05, (d, h, v, pitch)
+
+
+@pytest.mark.parametrize("wind", [7.1, 13.9, 25.0])
+def test_linearisation_point_is_a_torque_balance(wind):
+    """The operating point of linear_model is the schedule at the inflow the tilted rotor sees at
+    the mean platform pitch, so the rotor does not accelerate there (with the schedule of the
+    horizontal wind the aerodynamic torque would fall short of the generator torque: the inflow
+    is v cos(chi + beta + phi' x_t) / cos chi, 0.3-0.8 % below v)."""
+    from hydro_fixtures import coarse_design_model
+    from model.structure import state_derivative
+    from model.system import linear_model
+
+    dm = coarse_design_model(24.0, 4.5)
+    lin, op = linear_model(dm, wind)
+    eq = lin.operating
+    rotor_acceleration = state_derivative(dm.turbine, eq.state, eq.inputs, eq.disturbances)[8]
+    # generator torque / drivetrain inertia is ~0.06-0.1 rad/s^2: a 1 % imbalance is ~1e-3
+    assert abs(rotor_acceleration) < 1e-6
+    assert op.wind_speed < wind

@@ -6,9 +6,10 @@ import numpy as np
 import pytest
 
 from hydro_fixtures import coarse_design_model
-from model import rotor, time_domain
+from model import time_domain
 from model.environment import paper_load_cases
 from model.load_case import solve_wind_speed
+from model.system import linear_model
 from model.turbine import DTU10MW
 
 T = DTU10MW()
@@ -19,7 +20,7 @@ def _run(duration, transient, seed=1):
     dm = coarse_design_model(24.0, 4.5)
     cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
     fd = solve_wind_speed(dm, cases).cases[1]
-    op = rotor.steady_operation(13.9)
+    _, op = linear_model(dm, 13.9)  # the operating point the frequency domain linearised about
     ts = time_domain.simulate(
         dm, fd.case, op, fd.gains, duration=duration, transient=transient, seed=seed,
         rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE, drag_coefficients=fd.drag_coefficients,
@@ -39,7 +40,7 @@ def test_short_simulation_starts_in_equilibrium_and_stays_finite():
 
 
 def op_speed():
-    return rotor.steady_operation(13.9).rotor_speed
+    return linear_model(coarse_design_model(24.0, 4.5), 13.9)[1].rotor_speed
 
 
 @pytest.fixture(scope="module")
@@ -98,12 +99,11 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
     from model.control import closed_loop
     from model.coupled import with_viscous_damping
     from model.load_case import sea_and_wind
-    from model.system import linear_model
 
     scale, duration, transient = 0.1, 3600.0, 300.0
     dm = coarse_design_model(24.0, 4.5)
     fd = solve_wind_speed(dm, [c for c in paper_load_cases() if c.wind_speed == 13.9]).cases[1]
-    op = rotor.steady_operation(13.9)
+    _, op = linear_model(dm, 13.9)
     linear_drag = replace(dm, turbine=with_viscous_damping(dm.turbine, fd.platform_damping))
     ts = time_domain.simulate(
         linear_drag, fd.case, op, fd.gains, duration=duration, transient=transient, waves=False,
@@ -129,7 +129,7 @@ def test_bad_simulation_settings_are_refused_by_name(bad):
 
     dm = coarse_design_model(24.0, 4.5)
     case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
-    op = rotor.steady_operation(13.9)
+    _, op = linear_model(dm, 13.9)
     gains = solve_wind_speed(dm, [case]).gains
     settings = dict(duration=10.0, transient=0.0) | bad
     (field,) = bad

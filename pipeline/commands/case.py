@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import xarray as xr
 
-from model import rotor
 from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
 from model.load_case import solve_wind_speed
+from model.system import linear_model
 
 from ..output import print_json
 from .linearize import model_for
@@ -77,7 +77,7 @@ def run(args) -> int:
         from model.turbine import DTU10MW
 
         t = DTU10MW()
-        op = rotor.steady_operation(case.wind_speed)
+        _, op = linear_model(dm, case.wind_speed)  # the frequency domain's operating point (inflow at the mean pitch)
         ts = time_domain.simulate(
             dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
