@@ -54,8 +54,8 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
     peak. Measured TD/FD (docs/response.md): seeds 1-4 before the corrections of 2026-12-16
     rotor speed 1.14-1.20, platform pitch 1.22-1.24, tower-base moment 1.23-1.26; seed 1 after
     them (four plate nodes, RNA turning with the tower top, tilted thrust, following drift; the
-    faster controller they allow lowers the FD rotor-speed STD by 16 %) rotor speed 1.24, pitch
-    1.27, moment 1.25. The excess is the nonlinear response to the turbulence (the linear-limit
+    faster controller they allow lowers the FD rotor-speed STD by 16 %) rotor speed 1.22, pitch
+    1.24, moment 1.23. The excess is the nonlinear response to the turbulence (the linear-limit
     test below closes it), which the paper (Sec. 5.2) reports too. So the direction is asserted
     here and the 20 % band is a strict xfail below."""
     fd, ts = one_hour
@@ -73,8 +73,8 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: TD/FD platform pitch 1.27, "
-                   "tower-base moment 1.25 and rotor speed 1.24 (seed 1; 1.22-1.26 and 1.14-1.20 over seeds "
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: TD/FD platform pitch 1.24, "
+                   "tower-base moment 1.23 and rotor speed 1.22 (seed 1; 1.22-1.26 and 1.14-1.20 over seeds "
                    "1-4 before the corrections of 2026-12-16), the nonlinear response to turbulence")
 def test_one_hour_pitch_moment_and_rotor_speed_within_20_percent(one_hour):
     fd, ts = one_hour
@@ -91,7 +91,7 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
     """With the turbulence scaled to 10 % (1 % of its variance), no waves and the drag replaced
     by the case's linearised damping, the nonlinear one-hour simulation is in its linear range:
     its STDs equal the frequency-domain spectra of the same closed loop within 5 % (measured
-    0.98-1.03 for these outputs; surge 1.12, dominated by content below 0.01 Hz that one hour
+    0.98-1.03 for these outputs, 1.007-1.038 after the corrections of 2026-12-16; surge 1.07-1.12, dominated by content below 0.01 Hz that one hour
     samples poorly). This isolates the full-turbulence excess above as nonlinear."""
     from dataclasses import replace
 
