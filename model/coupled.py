@@ -355,11 +355,15 @@ def build_floating_turbine(
     rna_dx = turbine.rna_cog_downwind
     rna_dz = turbine.rna_cog_above_tower_top
     rna_inertia = turbine.rna_pitch_inertia_tower_top - turbine.rna_mass * (rna_dx**2 + rna_dz**2)
-    modal_mass = float(nodes @ tower.phi**2) + turbine.rna_mass
+    top_slope = float(tower.slope[-1])
+    # The structure's M44 upright: tower nodes, the RNA at its offset turning with the top slope
+    # (model.structure.mass_points) and its rotary inertia.
+    modal_mass = (float(nodes @ tower.phi**2) + turbine.rna_mass * ((1 + top_slope * rna_dz) ** 2 + (top_slope * rna_dx) ** 2)
+                  + rna_inertia * top_slope**2)
     # P-delta of the tower and the overturning of the raised RNA CoG as the top turns (second
     # order in x_t, which the linear-in-x_t offset kinematics of model.structure leave out).
     k_geo = p_delta_stiffness(tower.heights, nodes, tower.slope, turbine.rna_mass, params.gravity)
-    k_geo -= turbine.rna_mass * params.gravity * rna_dz * float(tower.slope[-1]) ** 2
+    k_geo -= turbine.rna_mass * params.gravity * rna_dz * top_slope**2
     damping = 2 * tower.damping_ratio * math.sqrt(tower.modal_stiffness * modal_mass)
     return FloatingTurbine(
         platform_mass=design.platform_mass,
@@ -376,7 +380,7 @@ def build_floating_turbine(
         tower_modal_stiffness=float(tower.modal_stiffness),
         tower_geometric_stiffness=k_geo,
         tower_modal_damping=damping,
-        tower_top_slope=float(tower.slope[-1]),
+        tower_top_slope=top_slope,
         tower_top_z=top_z,
         tower_base_z=params.tower_base_z,
         rna_mass=turbine.rna_mass,

@@ -812,7 +812,7 @@ def slow_drift_force_spectrum(
     S = check_spectrum("wave_spectrum", wave_spectrum, grid)
     D = _drift(drift_coefficient, grid)
     step = np.diff(grid)
-    if form == "arithmetic" and D.shape[1] == 1 and np.allclose(step, step[0], rtol=1e-9, atol=0.0):
+    if form == "arithmetic" and np.ndim(drift_coefficient) == 1 and np.allclose(step, step[0], rtol=1e-9, atol=0.0):
         return UniformNewmanSum(mu, grid, S)(D[:, 0])
     shifted = grid[None, :] + mu[:, None]  # (n_mu, n_omega)
     S_shift = np.interp(shifted, grid, S, left=0.0, right=0.0)

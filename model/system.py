@@ -171,6 +171,7 @@ def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor
         eq = static_equilibrium(dm.turbine, v, op.rotor_speed, op.pitch, op.generator_torque, guess)
         guess = eq.state[:N_Q]
         inflow = hub_kinematics(dm.turbine, eq.state[:N_Q], np.zeros(N_Q)).inflow(v, dm.turbine.shaft_tilt)
+        inflow = min(max(inflow, 3.0), 25.0)  # the schedule's range (below cut-in at 3 m/s only)
         if abs(inflow - op.wind_speed) <= 1e-5 * v:
             break
         op = rotor_module.steady_operation(inflow)

@@ -78,3 +78,14 @@ def test_linearisation_point_is_a_torque_balance(wind):
     # generator torque / drivetrain inertia is ~0.06-0.1 rad/s^2: a 1 % imbalance is ~1e-3
     assert abs(rotor_acceleration) < 1e-6
     assert op.wind_speed < wind
+
+
+def test_linear_model_at_the_ends_of_the_wind_range():
+    """At 3 m/s the tilted inflow (2.999 m/s) is held at the schedule's 3 m/s, not refused."""
+    from hydro_fixtures import coarse_design_model
+    from model.system import linear_model, onshore_design_model
+
+    for dm in (coarse_design_model(24.0, 4.5), onshore_design_model()):
+        for wind in (3.0, 25.0):
+            _, op = linear_model(dm, wind)
+            assert 3.0 <= op.wind_speed <= 25.0

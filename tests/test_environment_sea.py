@@ -219,6 +219,7 @@ def test_newman_cross_spectra_of_several_dofs():
     matrix = env.slow_drift_force_spectrum(mu, omega, S, D)
     single = env.slow_drift_force_spectrum(mu, omega, S, D1)
     assert matrix.shape == (11, 2, 2)
+    assert env.slow_drift_force_spectrum(mu, omega, S, D1[:, None]).shape == (11, 1, 1)  # 2-D D keeps its matrix shape
     np.testing.assert_allclose(matrix[:, 0, 0], single, rtol=1e-12)
     np.testing.assert_allclose(matrix[:, 0, 1], -2 * single, rtol=1e-12)
     np.testing.assert_allclose(matrix[:, 1, 1], 4 * single, rtol=1e-12)

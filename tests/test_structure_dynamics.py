@@ -132,3 +132,14 @@ def test_thrust_acts_along_the_tilted_shaft():
     q[2] = math.radians(4.0)
     generalised_forces(model, q, np.zeros(N_Q), 1.0, 0.0, 11.0, np.zeros(3))
     assert seen[-1] == pytest.approx(11.0 * math.cos(math.radians(9.0)) / math.cos(tilt), rel=1e-12)
+
+
+def test_tower_structural_damping_is_one_percent_of_the_modal_mass_used():
+    """The tower's modal damping is sized on the structure's own M44 (RNA offset and rotary
+    inertia included), so the realised damping ratio is the stated 1 %."""
+    from model.system import onshore_design_model
+
+    model = onshore_design_model().turbine
+    mass, _ = mass_matrix_and_convective(model, np.zeros(N_Q), np.zeros(N_Q))
+    zeta = model.tower_modal_damping / (2 * math.sqrt(model.tower_modal_stiffness * mass[3, 3]))
+    assert zeta == pytest.approx(0.01, rel=1e-9)
