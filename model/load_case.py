@@ -34,6 +34,13 @@ DEL_REFERENCE_DURATION = 3600.0  # [s] one-hour statistics, 1 Hz-equivalent DEL
 NEWMAN_GRID = np.linspace(0.05, 4.0, 396)
 
 
+def newman_wave_spectrum(case: LoadCase, peak_enhancement: float = 1.0) -> np.ndarray:
+    """JONSWAP S(omega) [m^2 s/rad] of ``case`` on NEWMAN_GRID, normalised on (0, inf), for the
+    slow-drift and mean-drift sums."""
+    return environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
+                                        normalise_on_grid=False)
+
+
 def interpolate_complex(x_new, x, values):
     """Linear interpolation of complex ``values`` (n, ...) along the first axis; zero outside [x0, xn]."""
     values = np.asarray(values)
@@ -77,7 +84,7 @@ def sea_and_wind(
     velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
     drift = np.zeros((f.size, 3, 3))
     if slow_drift:
-        s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement, normalise_on_grid=False)
+        s_newman = newman_wave_spectrum(case, peak_enhancement)
         coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)
         drift[:, 0, 0] = 2 * math.pi * environment.slow_drift_force_spectrum(omega, NEWMAN_GRID, s_newman, coefficient)
     return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
@@ -92,8 +99,7 @@ def slow_drift_following_motion(
     if hydro.drift_quadratic_form is None:
         return None
     velocity = wave_particle_velocity(nodes, hydro.omega, hydro.water_depth) if nodes is not None and nodes.count else np.zeros((hydro.omega.size, 0), complex)
-    s_newman = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
-                                            normalise_on_grid=False)
+    s_newman = newman_wave_spectrum(case, peak_enhancement)
     return SlowDrift(hydro.omega, hydro.drift_quadratic_form, hydro.excitation, velocity, NEWMAN_GRID, s_newman,
                      np.asarray(frequency, float))
 
@@ -102,8 +108,7 @@ def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement:
                      drift_coefficient: np.ndarray | None = None) -> float:
     """Mean surge drift force 2 int S(w) D(w) dw [N] (JONSWAP with ``peak_enhancement``, as in
     :func:`sea_and_wind`); D on ``hydro.omega``, by default the hydrodynamics' ``mean_drift``."""
-    s = environment.jonswap_spectrum(NEWMAN_GRID, case.significant_wave_height, case.peak_period, peak_enhancement,
-                                     normalise_on_grid=False)
+    s = newman_wave_spectrum(case, peak_enhancement)
     d = hydro.mean_drift if drift_coefficient is None else drift_coefficient
     return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, d), NEWMAN_GRID))
 
