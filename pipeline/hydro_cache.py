@@ -25,7 +25,7 @@ import xarray as xr
 
 from model.hull import PlatformDesign, geometry_of
 from model.hydrodynamics import (
-    DEFAULT_MESH_SIZE, DRIFT_DAMPING_RATIO, FORMAT_VERSION, REFERENCE_OMEGA, SITE_WATER_DEPTH,
+    DEFAULT_MESH_SIZE, DRIFT_DAMPING_RATIO, FORMAT_VERSION, MESH_SCHEME, REFERENCE_OMEGA, SITE_WATER_DEPTH,
     check_frequencies, check_water_depth, default_frequency_grid, solve_hydrodynamics,
 )
 from model.parameters import GRAVITY, WATER_DENSITY
@@ -105,6 +105,7 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "water_depth": "inf" if math.isinf(depth) else repr(float(depth)),
         "omegas": [repr(float(w)) for w in check_frequencies(omegas)],
         "mesh_size": repr(float(mesh_size)),
+        "mesh_scheme": MESH_SCHEME,
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),

@@ -124,3 +124,35 @@ def test_default_mesh_size_is_valid_for_the_paper_grid():
         except InfeasibleDesignError:
             continue
         assert geom.heave_plate_radius - geom.column_radius >= DEFAULT_MESH_SIZE
+
+
+def _column_wall_rows(body, geometry):
+    """Sorted z of the vertex rings on the column wall (rho = r) of the column on the x axis."""
+    v = body.mesh.merged().vertices
+    rho = np.hypot(v[:, 0] - geometry.spacing, v[:, 1])
+    on_wall = (np.abs(rho - geometry.column_radius) < 0.02 * geometry.column_radius) & (v[:, 2] > -geometry.draft + geometry.heave_plate_height + 1e-6)
+    return np.unique(np.round(v[on_wall, 2], 9))
+
+
+def test_panels_are_graded_towards_the_waterline():
+    """Column-wall rows: mesh_size * WATERLINE_PANEL_FRACTION at the waterline, growing with depth up
+    to mesh_size; halving the mesh size halves every spacing (so 'twice as fine' refines everywhere)."""
+    from model.hydrodynamics.mesh import WATERLINE_GRADING_LENGTH, WATERLINE_PANEL_FRACTION
+
+    geometry = geometry_of(design_platform(24.0, 4.5))
+    rows = {}
+    for size in (DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2):
+        z = _column_wall_rows(hull_body(geometry, size)[0], geometry)
+        dz = np.diff(z)
+        assert z[-1] == pytest.approx(0.0, abs=1e-9)
+        assert dz[-1] < 2 * size * WATERLINE_PANEL_FRACTION  # the top row is fine (uniform panels: = size)
+        assert np.all(np.diff(dz) <= 1e-9)  # spacing shrinks towards the waterline
+        assert dz.max() <= size * (1 + 1e-9)
+        # every panel within the spacing rule at its depth (distance from the waterline circle)
+        depth_mid = -0.5 * (z[1:] + z[:-1])
+        bound = size * np.minimum(1.0, WATERLINE_PANEL_FRACTION + (depth_mid + 0.5 * dz) / WATERLINE_GRADING_LENGTH)
+        assert np.all(dz <= bound * (1 + 1e-6))
+        rows[size] = dz
+    coarse, fine = rows[DEFAULT_MESH_SIZE], rows[DEFAULT_MESH_SIZE / 2]
+    assert fine.size >= 2 * coarse.size - 1
+    assert fine[-1] < 0.6 * coarse[-1]

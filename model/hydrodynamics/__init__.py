@@ -23,7 +23,7 @@ from ..parameters import GRAVITY, WATER_DENSITY
 from ..validation import InputError, check_range
 from .drift import drift_from_quadratic_form, motion_rao
 from .mesh import (
-    DEFAULT_MESH_SIZE, RIGID_BODY_DOFS, MeshInfo, check_mesh_size, cylinder_body, hull_body,
+    DEFAULT_MESH_SIZE, MESH_SCHEME, RIGID_BODY_DOFS, MeshInfo, check_mesh_size, cylinder_body, hull_body,
     mesh_hydrostatics, panels_around,
 )
 from .solve import (
@@ -216,7 +216,7 @@ def solve_hydrodynamics(
         capytaine_version=capytaine.__version__,
         spacing=geometry.spacing, heave_plate_height=geometry.heave_plate_height, draft=geometry.draft,
         column_radius=geometry.column_radius, heave_plate_radius=geometry.heave_plate_radius,
-        mesh_size=info.mesh_size, panels_around=info.panels_around,
+        mesh_size=info.mesh_size, mesh_scheme=MESH_SCHEME, panels_around=info.panels_around,
         nb_hull_faces=info.nb_hull_faces, nb_lid_faces=info.nb_lid_faces,
         symmetry="dihedral D3 (3-fold rotation about z + mirror about x-z)",
         reference_omega=w_ref, deep_water_kh=DEEP_WATER_KH,
@@ -230,7 +230,7 @@ def solve_hydrodynamics(
 
 
 __all__ = [
-    "DEFAULT_MESH_SIZE", "SITE_WATER_DEPTH", "REFERENCE_OMEGA", "REFERENCE_PERIOD", "RIGID_BODY_DOFS",
+    "DEFAULT_MESH_SIZE", "MESH_SCHEME", "SITE_WATER_DEPTH", "REFERENCE_OMEGA", "REFERENCE_PERIOD", "RIGID_BODY_DOFS",
     "DRIFT_TERMS", "FORMAT_VERSION", "DEEP_WATER_KH", "MeshInfo", "default_frequency_grid", "solve_hydrodynamics",
     "hull_body", "cylinder_body", "mesh_hydrostatics", "check_mesh_size", "panels_around", "inertia_matrix",
     "solve_body", "drift_quadratic_form", "drift_from_quadratic_form", "motion_rao", "check_frequencies",

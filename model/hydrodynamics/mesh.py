@@ -17,6 +17,15 @@ hull: 3-fold about z and the mirror about the x-z plane), which Capytaine's engi
 block-circulant matrices. The lid carries the same structure (otherwise Capytaine drops the
 symmetry).
 
+Panel grading (hull only): the spacing along the profile grows with the distance ``s`` from the
+waterline circle (``rho = r``, ``z = 0``) as ``h(s) = mesh_size * min(1, WATERLINE_PANEL_FRACTION
++ s / WATERLINE_GRADING_LENGTH)``. The wave potential varies fastest there (decay length g/omega^2
+= 4.4 m at 1.5 rad/s): with uniform 2.5 m panels the optimum's A11 and |X1| were 3.4 % / 5.2 % off a
+mesh twice as fine at 1.2 / 1.5 rad/s; graded, the same comparison is within 2 % with 12 % more
+panels (docs/hydrodynamics.md, "Mesh convergence"). ``h`` scales with ``mesh_size`` everywhere, so
+half the mesh size halves every panel. The lid is graded the same way towards its rim. The
+validation cylinders keep uniform panels (their convergence is documented against closed forms).
+
 Polygon correction: a circle of radius ``rho`` discretised by ``n`` straight panels has the area
 ``(n / 2 pi) sin(2 pi / n) pi rho^2`` (-0.5 % for n = 36). Vertex rings are placed at
 ``rho sqrt(dtheta / sin dtheta)`` so that every polygon has the circle's area; the mesh then has
@@ -36,6 +45,9 @@ from ..validation import InputError, check_range
 DEFAULT_MESH_SIZE = 2.5  # [m] target panel size along the profile and around the heave plate
 MIN_PANELS_AROUND = 24  # panels around each column (full circle) at least
 MESH_SIZE_MIN = 0.3  # [m] below this the dense BEM matrices exceed the 2-core machine's memory
+WATERLINE_PANEL_FRACTION = 0.15  # [-] panel size at the waterline / mesh_size (hull, see docstring)
+WATERLINE_GRADING_LENGTH = 6.0  # [m] distance from the waterline over which panels grow by mesh_size
+MESH_SCHEME = "waterline-graded-1"  # part of the hydrodynamics cache key: change with the hull mesh rule
 
 RIGID_BODY_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 
@@ -62,6 +74,37 @@ def _polyline(corners: list[tuple[float, float]], size: float) -> np.ndarray:
     for a, b in zip(corners[:-1], corners[1:]):
         points += _segment(a, b, size)[1:]
     return np.asarray(points)
+
+
+def _graded_segment(p0, p1, spacing) -> np.ndarray:
+    """Points from p0 to p1 (both included) whose local spacing is at most ``spacing(rho, z)`` [m]:
+    the number of panels is the integral of 1/spacing along the segment (rounded up) and the
+    points are equally spaced in that integral."""
+    length = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
+    t = np.linspace(0.0, 1.0, 2001)
+    rho, z = p0[0] + (p1[0] - p0[0]) * t, p0[1] + (p1[1] - p0[1]) * t
+    inverse = 1.0 / spacing(rho, z)
+    count = np.concatenate([[0.0], np.cumsum(0.5 * (inverse[1:] + inverse[:-1]) * np.diff(t) * length)])
+    n = max(1, int(math.ceil(count[-1] - 1e-9)))
+    s = np.interp(np.linspace(0.0, count[-1], n + 1), count, t)
+    return np.column_stack([p0[0] + (p1[0] - p0[0]) * s, p0[1] + (p1[1] - p0[1]) * s])
+
+
+def _graded_polyline(corners: list[tuple[float, float]], spacing) -> np.ndarray:
+    points = [np.asarray([corners[0]])]
+    for a, b in zip(corners[:-1], corners[1:]):
+        points.append(_graded_segment(a, b, spacing)[1:])
+    return np.concatenate(points)
+
+
+def waterline_spacing(column_radius: float, mesh_size: float):
+    """Target panel size [m] at (rho, z) of a column profile: ``mesh_size`` times
+    ``min(1, WATERLINE_PANEL_FRACTION + s / WATERLINE_GRADING_LENGTH)``, with ``s`` the distance
+    from the waterline circle (rho = column_radius, z = 0)."""
+    def spacing(rho, z):
+        distance = np.hypot(np.asarray(rho) - column_radius, np.asarray(z))
+        return mesh_size * np.minimum(1.0, WATERLINE_PANEL_FRACTION + distance / WATERLINE_GRADING_LENGTH)
+    return spacing
 
 
 def _revolved_half(profile: np.ndarray, n_half: int, x_axis: float):
@@ -139,8 +182,9 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
     geometry : HullGeometry
         From :func:`model.hull.geometry_of` (draft, radii, spacing d [m]).
     mesh_size : float
-        Target panel size [m] along the profile; panels around each column follow from the
-        heave-plate circumference (:func:`panels_around`), the same count on every ring.
+        Target panel size [m] along the profile away from the waterline (finer towards it, see
+        the module docstring); panels around each column follow from the heave-plate
+        circumference (:func:`panels_around`), the same count on every ring.
     lid : bool
         Add the inner-waterplane lids (irregular-frequency removal).
 
@@ -153,8 +197,11 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
     t, r, r_hp, h_hp = geometry.draft, geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
     corners = [(0.0, -t), (r_hp, -t), (r_hp, -t + h_hp), (r, -t + h_hp), (r, 0.0)]
     n_around = panels_around(r_hp, size)
-    half = _revolved_half(_polyline(corners, size), n_around // 2, geometry.spacing)
-    half_lid = _revolved_half(_polyline([(0.0, 0.0), (r, 0.0)], size), n_around // 2, geometry.spacing) if lid else None
+    spacing = waterline_spacing(r, size)
+    half = _revolved_half(_graded_polyline(corners, spacing), n_around // 2, geometry.spacing)
+    half_lid = None
+    if lid:
+        half_lid = _revolved_half(_graded_polyline([(0.0, 0.0), (r, 0.0)], spacing), n_around // 2, geometry.spacing)
     body = _body(half, half_lid, 3, f"hull_d{geometry.spacing:g}_h{h_hp:g}")
     info = MeshInfo(size, n_around, body.mesh.nb_faces, body.lid_mesh.nb_faces if body.lid_mesh is not None else 0)
     return body, info
