@@ -57,7 +57,8 @@ def test_default_mesh_within_3_percent_of_twice_finer(spacing, heave_plate_heigh
 def test_hull_heave_haskind_gap_closes_with_the_mesh():
     """The hull's heave damping from the pressure and from Haskind's relation (12 headings, 130 m)
     differ by +22 % at the default mesh (docs/hydrodynamics.md); both are estimates of the same
-    B33, so the gap must shrink as the mesh is refined (measured +32/+22/+18/+13 % at 4/2.5/1.75/1.25 m)."""
+    B33, so the gap must shrink as the mesh is refined (uniform panels: +32/+22/+18/+13 % at
+    4/2.5/1.75/1.25 m; waterline-graded, since 2026-12-16: +33/+19/+13 % at 4/2.5/1.25 m)."""
     from model.hydrodynamics.references import group_velocity, wavenumber
 
     geom = geometry_of(design_platform(24.0, 4.5))
