@@ -135,8 +135,9 @@ def _column_wall_rows(body, geometry):
 
 
 def test_panels_are_graded_towards_the_waterline():
-    """Column-wall rows: mesh_size * WATERLINE_PANEL_FRACTION at the waterline, growing with depth up
-    to mesh_size; halving the mesh size halves every spacing (so 'twice as fine' refines everywhere)."""
+    """Column-wall rows: about mesh_size * WATERLINE_PANEL_FRACTION at the waterline, growing with
+    depth up to mesh_size, every row within the rule at its far end; half the mesh size gives twice
+    the rows and a finer waterline row (so 'twice as fine' refines there too)."""
     from model.hydrodynamics.mesh import WATERLINE_GRADING_LENGTH, WATERLINE_PANEL_FRACTION
 
     geometry = geometry_of(design_platform(24.0, 4.5))

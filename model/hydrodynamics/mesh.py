@@ -21,9 +21,10 @@ Panel grading (hull only): the spacing along the profile grows with the distance
 waterline circle (``rho = r``, ``z = 0``) as ``h(s) = mesh_size * min(1, WATERLINE_PANEL_FRACTION
 + s / WATERLINE_GRADING_LENGTH)``. The wave potential varies fastest there (decay length g/omega^2
 = 4.4 m at 1.5 rad/s): with uniform 2.5 m panels the optimum's A11 and |X1| were 3.4 % / 5.2 % off a
-mesh twice as fine at 1.2 / 1.5 rad/s; graded, the same comparison is within 2 % with 12 % more
-panels (docs/hydrodynamics.md, "Mesh convergence"). ``h`` scales with ``mesh_size`` everywhere, so
-half the mesh size halves every panel. The lid is graded the same way towards its rim. The
+mesh twice as fine at 1.2 / 1.5 rad/s; graded, the same comparison is within 1.8 % / 1.2 % with
+21 % more panels (A11 is still 3-5 % off in the columns' surge resonance trough at
+1.30-1.40 rad/s: docs/hydrodynamics.md, "Mesh convergence"). ``h`` scales with ``mesh_size``
+everywhere, so half the mesh size halves every panel. The lid is graded the same way towards its rim. The
 validation cylinders keep uniform panels (their convergence is documented against closed forms).
 
 Polygon correction: a circle of radius ``rho`` discretised by ``n`` straight panels has the area
@@ -77,9 +78,9 @@ def _polyline(corners: list[tuple[float, float]], size: float) -> np.ndarray:
 
 
 def _graded_segment(p0, p1, spacing) -> np.ndarray:
-    """Points from p0 to p1 (both included) whose local spacing is at most ``spacing(rho, z)`` [m]:
-    the number of panels is the integral of 1/spacing along the segment (rounded up) and the
-    points are equally spaced in that integral."""
+    """Points from p0 to p1 (both included) with local spacing about ``spacing(rho, z)`` [m]: the
+    number of panels is the integral of 1/spacing along the segment (rounded up) and the points are
+    equally spaced in that integral, so no panel is longer than the largest spacing over it."""
     length = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
     t = np.linspace(0.0, 1.0, 2001)
     rho, z = p0[0] + (p1[0] - p0[0]) * t, p0[1] + (p1[1] - p0[1]) * t
