@@ -21,10 +21,12 @@ Panel grading (hull only): the spacing along the profile grows with the distance
 waterline circle (``rho = r``, ``z = 0``) as ``h(s) = mesh_size * min(1, WATERLINE_PANEL_FRACTION
 + s / WATERLINE_GRADING_LENGTH)``. The wave potential varies fastest there (decay length g/omega^2
 = 4.4 m at 1.5 rad/s): with uniform 2.5 m panels the optimum's A11 and |X1| were 3.4 % / 5.2 % off a
-mesh twice as fine at 1.2 / 1.5 rad/s; graded, the same comparison is within 1.8 % / 1.2 % with
-21 % more panels (A11 is still 3-5 % off in the columns' surge resonance trough at
-1.30-1.40 rad/s: docs/hydrodynamics.md, "Mesh convergence"). ``h`` scales with ``mesh_size``
-everywhere, so half the mesh size halves every panel. The lid is graded the same way towards its rim. The
+mesh twice as fine at 1.2 / 1.5 rad/s; graded, the comparison is within 3 % at 0.3-1.5 rad/s
+except A11 in the columns' surge resonance trough near 1.35 rad/s (docs/hydrodynamics.md, "Mesh
+convergence"). ``h`` scales with ``mesh_size`` everywhere, so half the mesh size halves every
+panel. The lid keeps uniform panels: a lid graded towards its rim too was slower (d = 21 m,
+h_hp = 1 m: 102 s against 68 s per design) and moved A11 in that trough further (5.0 % against
+3.2 % at 1.35 rad/s). The
 validation cylinders keep uniform panels (their convergence is documented against closed forms).
 
 Polygon correction: a circle of radius ``rho`` discretised by ``n`` straight panels has the area
@@ -48,7 +50,7 @@ MIN_PANELS_AROUND = 24  # panels around each column (full circle) at least
 MESH_SIZE_MIN = 0.3  # [m] below this the dense BEM matrices exceed the 2-core machine's memory
 WATERLINE_PANEL_FRACTION = 0.15  # [-] panel size at the waterline / mesh_size (hull, see docstring)
 WATERLINE_GRADING_LENGTH = 6.0  # [m] distance from the waterline over which panels grow by mesh_size
-MESH_SCHEME = "waterline-graded-1"  # part of the hydrodynamics cache key: change with the hull mesh rule
+MESH_SCHEME = "waterline-graded-2"  # part of the hydrodynamics cache key: change with the hull mesh rule
 
 RIGID_BODY_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 
@@ -202,7 +204,7 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
     half = _revolved_half(_graded_polyline(corners, spacing), n_around // 2, geometry.spacing)
     half_lid = None
     if lid:
-        half_lid = _revolved_half(_graded_polyline([(0.0, 0.0), (r, 0.0)], spacing), n_around // 2, geometry.spacing)
+        half_lid = _revolved_half(_polyline([(0.0, 0.0), (r, 0.0)], size), n_around // 2, geometry.spacing)
     body = _body(half, half_lid, 3, f"hull_d{geometry.spacing:g}_h{h_hp:g}")
     info = MeshInfo(size, n_around, body.mesh.nb_faces, body.lid_mesh.nb_faces if body.lid_mesh is not None else 0)
     return body, info
