@@ -205,7 +205,14 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
                                    rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
         band = hydro.omega >= 0.7
         ratio = np.conj(rao[band, 0]) / free_surge[band]
-        assert np.all(np.abs(np.abs(ratio) - 1) < 0.3), np.abs(ratio)
+        # Inertia-dominated, |RAO| ~ 1 / (m11 + A11): the coupled model holds A11 at the reference
+        # frequency, the free RAO uses A11(omega), which has a resonance trough near 1.36 rad/s
+        # (docs/hydrodynamics.md); divide that known difference out before comparing sizes.
+        m11 = ds["inertia_matrix"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
+        a11 = ds["added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").values[band]
+        a11_ref = ds["reference_added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
+        inertia = (m11 + a11) / (m11 + a11_ref)
+        assert np.all(np.abs(np.abs(ratio) / inertia - 1) < 0.3), np.abs(ratio) / inertia
         assert np.all(np.abs(np.degrees(np.angle(ratio))) < 20), np.degrees(np.angle(ratio))
         short = hydro.omega >= 2.0
         np.testing.assert_allclose(res.drift_coefficient[short], hydro.mean_drift[short], rtol=0.03)
