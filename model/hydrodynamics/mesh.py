@@ -65,18 +65,9 @@ class MeshInfo:
     nb_lid_faces: int  # panels on the waterplane lids (all columns)
 
 
-def _segment(p0: tuple[float, float], p1: tuple[float, float], size: float) -> list[tuple[float, float]]:
-    """Points from p0 to p1 (both included) with spacing <= size."""
-    length = math.hypot(p1[0] - p0[0], p1[1] - p0[1])
-    n = max(1, int(math.ceil(length / size - 1e-9)))
-    return [(p0[0] + (p1[0] - p0[0]) * s, p0[1] + (p1[1] - p0[1]) * s) for s in np.linspace(0.0, 1.0, n + 1)]
-
-
 def _polyline(corners: list[tuple[float, float]], size: float) -> np.ndarray:
-    points = [corners[0]]
-    for a, b in zip(corners[:-1], corners[1:]):
-        points += _segment(a, b, size)[1:]
-    return np.asarray(points)
+    """Points along the corners with uniform spacing <= size [m] on every segment."""
+    return _graded_polyline(corners, lambda rho, z: np.full(np.shape(rho), float(size)))
 
 
 def _graded_segment(p0, p1, spacing) -> np.ndarray:
