@@ -302,11 +302,11 @@ class PlatformDesign:
 
 
 def _turbine_moments(params: HullParameters) -> MassMoments:
-    """Tower and RNA as centreline masses (the RNA's small downwind offset is neglected: the paper
-    ballasts to zero trim). The tower's own pitch inertia is that of a uniform rod."""
-    tower_length = params.rna_cog_z - params.tower_base_z
-    tower = point_mass(params.tower_mass, params.tower_cog_z, params.tower_mass * tower_length**2 / 12)
-    return tower + point_mass(params.rna_mass, params.rna_cog_z)
+    """Tower and RNA on the centreline (the RNA's small downwind offset is neglected: the paper
+    ballasts to zero trim), each with its own pitch inertia about its centre-of-mass height
+    (the floating tower's mass distribution, the DTU report's RNA inertia)."""
+    tower = point_mass(params.tower_mass, params.tower_cog_z, params.tower_pitch_inertia)
+    return tower + point_mass(params.rna_mass, params.rna_cog_z, params.rna_pitch_inertia)
 
 
 def _evaluate(spacing: float, heave_plate_height: float, draft: float, params: HullParameters, strict: bool):

@@ -74,6 +74,8 @@ class HullParameters:
     tower_mass: float = 853.1e3
     tower_base_z: float = 10.0
     tower_cog_height_above_base: float = 40.84
+    tower_pitch_inertia: float = 7.027e8
+    rna_pitch_inertia: float = 1.0105e8
     # Mooring: total vertical pull of the three lines at the fairleads in still water.
     mooring_vertical_load: float = 1.7063e6
     fairlead_z: float = 8.7
@@ -148,6 +150,14 @@ SOURCES: dict[str, Source] = {
         "m", _E, "tower base above still water; comparable 10 MW floaters use 8-11 m (facts.md)"
     ),
     "tower_cog_height_above_base": Source("m", _E, "floating tower of model.tower, see tower_mass"),
+    "tower_pitch_inertia": Source(
+        "kg m^2", _E, "floating tower of model.tower about its own centre of mass, int mu (z - z_cog)^2 dz "
+        "(TowerMode.tower_pitch_inertia); a uniform rod would be 20 % more",
+    ),
+    "rna_pitch_inertia": Source(
+        "kg m^2", _R, "DTU 10 MW RNA pitch inertia about the tower top, 1.062e8 (facts.md), moved to the "
+        "tower axis at the RNA CoG height: J_top - m_RNA (rna_cog_z - 115.63 m)^2",
+    ),
     "mooring_vertical_load": Source(
         "N", _C, "total vertical pull of the three lines in still water; closes the optimum's "
         "vertical balance (model.calibration); model.mooring sizes the chain to carry it",

@@ -50,7 +50,8 @@ class TowerMode:
     int mu phi z dz + m_RNA (L + z_c)(phi_top + z_c phi'_top) + J_cg phi'_top [kg m], the RNA as
     the same rigid body (CoG z_c above the top, J_cg = J_top - m_RNA z_c^2) as in
     generalized_mass; tower_mass [kg]; tower_cog_height above
-    the base [m]; frequency: clamped natural frequency with gravity [Hz];
+    the base [m]; tower_pitch_inertia: int mu (z - z_cog)^2 dz, the tower's own pitch inertia
+    about its centre of mass [kg m^2]; frequency: clamped natural frequency with gravity [Hz];
     frequency_no_gravity [Hz].
     """
 
@@ -66,6 +67,7 @@ class TowerMode:
     pitch_coupling: float
     tower_mass: float
     tower_cog_height: float
+    tower_pitch_inertia: float
     rna_mass: float
     frequency: float
     frequency_no_gravity: float
@@ -129,7 +131,7 @@ def tower_mode(
     above = rna_mass + tower_mass  # mass above the current element's base
     xi = 0.5 * (_GAUSS_X + 1)
     w = 0.5 * _GAUSS_W
-    moment = 0.0
+    moment = second_moment = 0.0
     for i, (za, zb, ma, mb, ea, eb) in enumerate(elems):
         h = zb - za
         n, d1, d2 = _hermite(xi, h)
@@ -146,6 +148,7 @@ def tower_mode(
         s_vec[idx] += n @ (w * mu * h)
         p_vec[idx] += n @ (w * mu * h * (za - z0 + xi * h))
         moment += float(np.sum(w * mu * h * (za - z0 + xi * h)))
+        second_moment += float(np.sum(w * mu * h * (za - z0 + xi * h) ** 2))
         above -= m_el
     top = slice(n_dof - 2, n_dof)
     M[top, top] += np.array([[rna_mass, rna_mass * rna_cog_above_top], [rna_mass * rna_cog_above_top, rna_inertia_top]])
@@ -175,6 +178,7 @@ def tower_mode(
                              + (rna_inertia_top - rna_mass * rna_cog_above_top**2) * x[-1]),
         tower_mass=float(tower_mass),
         tower_cog_height=moment / tower_mass,
+        tower_pitch_inertia=second_moment - moment**2 / tower_mass,
         rna_mass=float(rna_mass),
         frequency=freq[0],
         frequency_no_gravity=freq[1],

@@ -68,7 +68,18 @@ def test_hull_tower_is_the_tower_model():
     tower = floating_tower_mode()
     assert P.tower_mass == pytest.approx(tower.tower_mass, rel=2e-3)
     assert P.tower_cog_height_above_base == pytest.approx(tower.tower_cog_height, abs=0.05)
+    assert P.tower_pitch_inertia == pytest.approx(tower.tower_pitch_inertia, rel=2e-3)
     assert P.tower_base_z + tower.length == pytest.approx(115.63, abs=0.01)
+
+
+def test_hull_rna_inertia_is_the_turbine_s():
+    from model.turbine import DTU10MW
+
+    turbine = DTU10MW()
+    above_top = P.rna_cog_z - 115.63
+    assert P.rna_mass == pytest.approx(turbine.rna_mass, rel=1e-3)
+    assert P.rna_pitch_inertia == pytest.approx(turbine.rna_pitch_inertia_tower_top - turbine.rna_mass * above_top**2,
+                                                rel=2e-3)
 
 
 def test_every_parameter_has_a_source():
