@@ -76,3 +76,59 @@ def test_hull_heave_haskind_gap_closes_with_the_mesh():
     print(json.dumps({"mesh": [4.0, DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2], "haskind_gap": gaps}))
     assert gaps[0] > gaps[1] > gaps[2] > 0.0
     assert gaps[2] < 0.75 * gaps[1]
+
+
+def _edge_graded_spacing(geometry, size):
+    """Reference grading: the hull's waterline rule plus every edge of the heave plate (its two
+    convex outer edges, where the potential flow is singular, and the concave junction with the
+    column) refined to 0.05 * size, growing back to ``size`` over 3 m."""
+    r, r_hp = geometry.column_radius, geometry.heave_plate_radius
+    top = -geometry.draft + geometry.heave_plate_height
+    lines = [(r, 0.0, 0.15, 6.0), (r, top, 0.05, 3.0), (r_hp, top, 0.05, 3.0), (r_hp, -geometry.draft, 0.05, 3.0)]
+
+    def spacing(rho, z):
+        factor = np.ones(np.shape(rho))
+        for line_rho, line_z, fraction, length in lines:
+            factor = np.minimum(factor, fraction + np.hypot(np.asarray(rho) - line_rho, np.asarray(z) - line_z) / length)
+        return size * factor
+    return spacing
+
+
+@pytest.mark.slow
+def test_stepped_column_default_mesh_against_a_converged_reference():
+    """The optimum's column with its heave plate, alone (rotation-symmetric, so a converged mesh is
+    affordable): the default mesh against a 0.5 m, 220-around mesh refined at every plate edge
+    (which agrees with the same rule at 0.25 m / 440 around within 0.5 %, B33 1.3 %).
+
+    A11, A33, A55, |X1|, |X3|, |X5| of the default mesh are within 3 % of the reference. Its
+    pressure-integrated B33 is not: the plate's near-cancelling radiated wave is under-resolved
+    at its edges (-45 % at 0.6 rad/s), while Haskind's relation applied to the default mesh's |X3|
+    recovers the converged B33 within 5 %. This is why the hull's heave Haskind check misses
+    (docs/hydrodynamics.md, "Haskind")."""
+    from model.hydrodynamics.mesh import stepped_column_body
+    from model.hydrodynamics.references import haskind_damping_axisymmetric
+
+    geometry = geometry_of(design_platform(24.0, 4.5))
+    omegas = [0.6, 1.2]
+    solve = dict(water_depth=math.inf, rho=1025.0, g=9.81, kochin=False)
+    default, _ = stepped_column_body(geometry)
+    reference, info = stepped_column_body(geometry, 0.5, spacing=_edge_graded_spacing(geometry, 0.5), n_around=220)
+    coarse, fine = solve_body(default, omegas, **solve), solve_body(reference, omegas, **solve)
+    report = {"panels": [default.mesh.nb_faces, info.nb_hull_faces]}
+    for name, var, dof in QUANTITIES:
+        c, f = _values(coarse, var, dof), _values(fine, var, dof)
+        report[name] = (c / f - 1).round(4).tolist()
+    b_c, b_f = (d.radiation_damping.sel(influenced_dof="Heave", radiating_dof="Heave").values for d in (coarse, fine))
+    haskind = {name: np.array([haskind_damping_axisymmetric(w, complex(d.excitation_force.sel(
+        omega=w, wave_direction=0.0, influenced_dof="Heave").item()), "Heave", math.inf) for w in omegas])
+        for name, d in (("default", coarse), ("reference", fine))}
+    report.update(B33_pressure=(b_c / b_f - 1).round(4).tolist(), B33_haskind=(haskind["default"] / b_f - 1).round(4).tolist(),
+                  reference_haskind_gap=(haskind["reference"] / b_f - 1).round(4).tolist())
+    print(json.dumps(report))
+    for name, _, _ in QUANTITIES:
+        assert max(abs(e) for e in report[name]) < 0.03, (name, report[name])
+    assert report["B33_pressure"][0] < -0.3  # the default mesh's pressure B33 at 0.6 rad/s
+    assert max(abs(e) for e in report["B33_haskind"]) < 0.05
+    # the reference is itself consistent: its Haskind gap is a tenth of the default mesh's or less
+    gaps_default = np.abs(haskind["default"] / b_c - 1)
+    assert np.all(np.abs(np.array(report["reference_haskind_gap"])) < 0.1 * gaps_default + 0.002)

@@ -201,6 +201,56 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
     return body, info
 
 
+def _revolved_strip(profile: np.ndarray, n_around: int):
+    """Vertices and faces of one azimuthal strip (theta in [0, 2 pi / n_around]) of the surface of
+    revolution of ``profile`` about the z axis, oriented as :func:`_revolved_half`."""
+    dtheta = 2 * math.pi / n_around
+    scale = math.sqrt(dtheta / math.sin(dtheta))  # area-preserving polygon radius
+    rho, z = profile[:, 0], profile[:, 1]
+    m = len(profile)
+    theta = np.array([0.0, dtheta])
+    vx = scale * rho[None, :] * np.cos(theta)[:, None]
+    vy = scale * rho[None, :] * np.sin(theta)[:, None]
+    vertices = np.column_stack([vx.ravel(), vy.ravel(), np.tile(z, 2)])
+    faces = []
+    for i in range(m - 1):
+        a, b, c, d = i, i + 1, m + i + 1, m + i
+        if rho[i] == 0.0:
+            faces.append([a, c, b])
+        elif rho[i + 1] == 0.0:
+            faces.append([a, d, b])
+        else:
+            faces.append([a, d, c, b])
+    return vertices, faces
+
+
+def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, spacing=None,
+                        n_around: int | None = None):
+    """One column of the hull with its heave plate, alone, on the z axis (validation).
+
+    The profile is the hull's (keel, plate wall, step, column wall) with the hull's grading
+    (:func:`waterline_spacing`) unless ``spacing(rho, z)`` [m] is given; ``n_around`` defaults to
+    the hull's :func:`panels_around`. The mesh is rotation-symmetric with one block per azimuthal
+    strip, so Capytaine's cost grows with the profile's panel count only: fine reference meshes
+    (0.5 m, 220 around: 40,000 panels) solve in seconds per frequency. No lid (the checks stay
+    below the column's first irregular frequency, 1.48 rad/s for the optimum's 10.8 m column).
+    Returns (FloatingBody, MeshInfo).
+    """
+    import capytaine as cpt
+
+    size = check_mesh_size(geometry, mesh_size)
+    t, r, r_hp, h_hp = geometry.draft, geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
+    corners = [(0.0, -t), (r_hp, -t), (r_hp, -t + h_hp), (r, -t + h_hp), (r, 0.0)]
+    n = panels_around(r_hp, size) if n_around is None else int(n_around)
+    if n < 4:
+        raise InputError("n_around", n, "an integer >= 4")
+    profile = _graded_polyline(corners, waterline_spacing(r, size) if spacing is None else spacing)
+    mesh = cpt.RotationSymmetricMesh(cpt.Mesh(*_revolved_strip(profile, n), name="column_strip"), n=n)
+    body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=np.zeros(3)),
+                            name=f"column_d{geometry.spacing:g}_h{h_hp:g}")
+    return body, MeshInfo(size, n, body.mesh.nb_faces, 0)
+
+
 def cylinder_body(
     radius: float, draft: float, mesh_size: float, *, n_around: int | None = None,
     bottom_mounted: bool = False, lid: bool = True,
