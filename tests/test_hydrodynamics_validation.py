@@ -160,7 +160,11 @@ def test_hull_haskind_relation(hull_case):
 
     Surge and pitch only: the hull's heave damping is a near-cancellation of the columns' and
     plates' radiated waves (B33 ~ 1 % of critical) and its Haskind estimate is off by ~20 % at the
-    default mesh (docs/hydrodynamics.md); the heave relation is checked on the single cylinder."""
+    default mesh (docs/hydrodynamics.md). The pressure-integrated B33 is the wrong one: on the
+    optimum's column alone against a converged mesh it is -45 % at 0.6 rad/s while Haskind's
+    relation on the default mesh's |X3| is within 0.5 % (slow test
+    test_stepped_column_default_mesh_against_a_converged_reference); the heave relation itself is
+    checked on the single cylinder."""
     _, _, ds = hull_case
     for w in (0.7,):
         k, cg = wavenumber(w, 130.0, G), group_velocity(w, 130.0, G)
