@@ -157,3 +157,19 @@ def test_panels_are_graded_towards_the_waterline():
     coarse, fine = rows[DEFAULT_MESH_SIZE], rows[DEFAULT_MESH_SIZE / 2]
     assert fine.size >= 2 * coarse.size - 1
     assert fine[-1] < 0.6 * coarse[-1]
+
+
+def test_stepped_column_is_one_column_of_the_hull():
+    """The validation body (one column with its plate, full rotation symmetry): a third of the
+    hull's displaced volume and waterplane area, centre of buoyancy on its axis at the hull's depth."""
+    from model.hydrodynamics.mesh import stepped_column_body
+
+    geometry = geometry_of(design_platform(24.0, 4.5))
+    column, info = stepped_column_body(geometry)
+    hull = mesh_hydrostatics(hull_body(geometry)[0], 1025.0, 9.81)
+    single = mesh_hydrostatics(column, 1025.0, 9.81)
+    assert info.panels_around == 44 and info.nb_lid_faces == 0
+    assert single.displaced_volume == pytest.approx(hull.displaced_volume / 3, rel=1e-3)
+    assert single.waterplane_area == pytest.approx(hull.waterplane_area / 3, rel=1e-3)
+    assert single.buoyancy_centre[2] == pytest.approx(hull.buoyancy_centre[2], rel=1e-3)
+    assert abs(single.buoyancy_centre[0]) < 1e-6 and abs(single.buoyancy_centre[1]) < 1e-6

@@ -103,24 +103,30 @@ def waterline_spacing(column_radius: float, mesh_size: float):
 
 def _revolved_half(profile: np.ndarray, n_half: int, x_axis: float):
     """Vertices and faces of the half (theta in [0, pi], i.e. y >= 0) surface of revolution of
-    ``profile`` (rho, z) about the vertical axis through (x_axis, 0).
+    ``profile`` (rho, z) about the vertical axis through (x_axis, 0), ``n_half`` panels around."""
+    return _revolved(profile, n_half, x_axis, math.pi)
+
+
+def _revolved(profile: np.ndarray, n_panels: int, x_axis: float, angle: float):
+    """Vertices and faces of the surface of revolution of ``profile`` (rho, z) over theta in
+    [0, angle] about the vertical axis through (x_axis, 0), ``n_panels`` panels around.
 
     Faces are ordered (a, d, c, b) so that the normal points away from the body for a profile
     that runs outwards along the keel and upwards along the walls (see module docstring);
     panels touching the axis are triangles.
     """
-    dtheta = math.pi / n_half
+    dtheta = angle / n_panels
     scale = math.sqrt(dtheta / math.sin(dtheta))  # area-preserving polygon radius
-    theta = np.linspace(0.0, math.pi, n_half + 1)
+    theta = np.linspace(0.0, angle, n_panels + 1)
     rho, z = profile[:, 0], profile[:, 1]
-    n_t = n_half + 1
+    n_t = n_panels + 1
     vx = x_axis + scale * rho[:, None] * np.cos(theta)[None, :]
     vy = scale * rho[:, None] * np.sin(theta)[None, :]
     vz = np.broadcast_to(z[:, None], vx.shape)
     vertices = np.column_stack([vx.ravel(), vy.ravel(), vz.ravel()])
     faces = []
     for i in range(len(profile) - 1):
-        for j in range(n_half):
+        for j in range(n_panels):
             a, b = i * n_t + j, (i + 1) * n_t + j
             c, d = (i + 1) * n_t + j + 1, i * n_t + j + 1
             if rho[i] == 0.0:
@@ -201,29 +207,6 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
     return body, info
 
 
-def _revolved_strip(profile: np.ndarray, n_around: int):
-    """Vertices and faces of one azimuthal strip (theta in [0, 2 pi / n_around]) of the surface of
-    revolution of ``profile`` about the z axis, oriented as :func:`_revolved_half`."""
-    dtheta = 2 * math.pi / n_around
-    scale = math.sqrt(dtheta / math.sin(dtheta))  # area-preserving polygon radius
-    rho, z = profile[:, 0], profile[:, 1]
-    m = len(profile)
-    theta = np.array([0.0, dtheta])
-    vx = scale * rho[None, :] * np.cos(theta)[:, None]
-    vy = scale * rho[None, :] * np.sin(theta)[:, None]
-    vertices = np.column_stack([vx.ravel(), vy.ravel(), np.tile(z, 2)])
-    faces = []
-    for i in range(m - 1):
-        a, b, c, d = i, i + 1, m + i + 1, m + i
-        if rho[i] == 0.0:
-            faces.append([a, c, b])
-        elif rho[i + 1] == 0.0:
-            faces.append([a, d, b])
-        else:
-            faces.append([a, d, c, b])
-    return vertices, faces
-
-
 def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, spacing=None,
                         n_around: int | None = None):
     """One column of the hull with its heave plate, alone, on the z axis (validation).
@@ -245,7 +228,7 @@ def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_
     if n < 4:
         raise InputError("n_around", n, "an integer >= 4")
     profile = _graded_polyline(corners, waterline_spacing(r, size) if spacing is None else spacing)
-    mesh = cpt.RotationSymmetricMesh(cpt.Mesh(*_revolved_strip(profile, n), name="column_strip"), n=n)
+    mesh = cpt.RotationSymmetricMesh(cpt.Mesh(*_revolved(profile, 1, 0.0, 2 * math.pi / n), name="column_strip"), n=n)
     body = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs(rotation_center=np.zeros(3)),
                             name=f"column_d{geometry.spacing:g}_h{h_hp:g}")
     return body, MeshInfo(size, n, body.mesh.nb_faces, 0)
