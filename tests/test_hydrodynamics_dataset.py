@@ -137,7 +137,10 @@ def test_half_written_green_function_tabulation_is_recomputed_not_fatal(tmp_path
     from model.hydrodynamics.solve import green_function, load_green_function
 
     shared = green_function()  # ensures the machine's tabulation file exists
-    (source,) = Path(shared.tabulation_cache_dir).glob("tabulation_*.npz")
+    # the cache directory may hold other tabulations (other precisions or grids used on this
+    # machine): take the one the solver's Green function was loaded from
+    (source,) = [f for f in Path(shared.tabulation_cache_dir).glob("tabulation_*.npz")
+                 if np.array_equal(np.load(f)["values"], shared.tabulated_integrals)]
     partial = source.read_bytes()[: source.stat().st_size // 2]
     (tmp_path / source.name).write_bytes(partial)
     with pytest.warns(RuntimeWarning, match="unreadable"):
