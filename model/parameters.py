@@ -152,7 +152,7 @@ SOURCES: dict[str, Source] = {
     "tower_cog_height_above_base": Source("m", _E, "floating tower of model.tower, see tower_mass"),
     "tower_pitch_inertia": Source(
         "kg m^2", _E, "floating tower of model.tower about its own centre of mass, int mu (z - z_cog)^2 dz "
-        "(TowerMode.tower_pitch_inertia); a uniform rod would be 20 % more",
+        "(TowerMode.tower_pitch_inertia); the uniform 108.4 m rod (base to RNA CoG) used before 2026-12-16 gave 19 % more",
     ),
     "rna_pitch_inertia": Source(
         "kg m^2", _R, "DTU 10 MW RNA pitch inertia about the tower top, 1.062e8 (facts.md), moved to the "

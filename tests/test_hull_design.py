@@ -122,6 +122,21 @@ def test_deep_draft_corner_sits_at_the_80m_bound():
     assert design_platform(15.0, 1.0, p80).draft == pytest.approx(80.8, abs=0.5)
 
 
+def test_system_pitch_inertia_is_the_sum_of_its_parts(grid):
+    """About the system CoG: platform (about its own CoG) + tower and RNA with their own pitch
+    inertias, each moved by the parallel-axis theorem."""
+    for design in grid.values():
+        if isinstance(design, Exception):
+            continue
+        parts = [(design.platform_mass, design.platform_cog_z, design.platform_pitch_inertia),
+                 (P.tower_mass, P.tower_cog_z, P.tower_pitch_inertia), (P.rna_mass, P.rna_cog_z, P.rna_pitch_inertia)]
+        mass = sum(m for m, _, _ in parts)
+        cog = sum(m * z for m, z, _ in parts) / mass
+        inertia = sum(own + m * (z - cog) ** 2 for m, z, own in parts)
+        assert design.system_mass == pytest.approx(mass, rel=1e-12)
+        assert design.system_pitch_inertia == pytest.approx(inertia, rel=1e-9)
+
+
 def test_vertical_force_balance_closes(grid):
     """Buoyancy of the actual geometry (volume integrated column by column, not the hull module's
     displaced_volume) against the sum of the mass items and the mooring pull."""

@@ -82,9 +82,12 @@ def _edge_graded_spacing(geometry, size):
     """Reference grading: the hull's waterline rule plus every edge of the heave plate (its two
     convex outer edges, where the potential flow is singular, and the concave junction with the
     column) refined to 0.05 * size, growing back to ``size`` over 3 m."""
+    from model.hydrodynamics.mesh import WATERLINE_GRADING_LENGTH, WATERLINE_PANEL_FRACTION
+
     r, r_hp = geometry.column_radius, geometry.heave_plate_radius
     top = -geometry.draft + geometry.heave_plate_height
-    lines = [(r, 0.0, 0.15, 6.0), (r, top, 0.05, 3.0), (r_hp, top, 0.05, 3.0), (r_hp, -geometry.draft, 0.05, 3.0)]
+    lines = [(r, 0.0, WATERLINE_PANEL_FRACTION, WATERLINE_GRADING_LENGTH),
+             (r, top, 0.05, 3.0), (r_hp, top, 0.05, 3.0), (r_hp, -geometry.draft, 0.05, 3.0)]
 
     def spacing(rho, z):
         factor = np.ones(np.shape(rho))

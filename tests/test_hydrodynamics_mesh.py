@@ -166,9 +166,11 @@ def test_stepped_column_is_one_column_of_the_hull():
 
     geometry = geometry_of(design_platform(24.0, 4.5))
     column, info = stepped_column_body(geometry)
-    hull = mesh_hydrostatics(hull_body(geometry)[0], 1025.0, 9.81)
+    hull_mesh, hull_info = hull_body(geometry)
+    hull = mesh_hydrostatics(hull_mesh, 1025.0, 9.81)
     single = mesh_hydrostatics(column, 1025.0, 9.81)
     assert info.panels_around == 44 and info.nb_lid_faces == 0
+    assert 3 * info.nb_hull_faces == hull_info.nb_hull_faces  # the hull's profile, grading included
     assert single.displaced_volume == pytest.approx(hull.displaced_volume / 3, rel=1e-3)
     assert single.waterplane_area == pytest.approx(hull.waterplane_area / 3, rel=1e-3)
     assert single.buoyancy_centre[2] == pytest.approx(hull.buoyancy_centre[2], rel=1e-3)

@@ -159,8 +159,8 @@ def test_hull_haskind_relation(hull_case):
     """B_jj = k / (8 pi rho g c_g) int |X_j(beta)|^2 dbeta over 12 headings (36 give the same).
 
     Surge and pitch only: the hull's heave damping is a near-cancellation of the columns' and
-    plates' radiated waves (B33 ~ 1 % of critical) and its Haskind estimate is off by ~20 % at the
-    default mesh (docs/hydrodynamics.md). The pressure-integrated B33 is the wrong one: on the
+    plates' radiated waves (B33 ~ 1 % of critical), and Haskind's B33 differs from the pressure
+    B33 by ~20 % at the default mesh (docs/hydrodynamics.md). The pressure-integrated B33 is the wrong one: on the
     optimum's column alone against a converged mesh it is -45 % at 0.6 rad/s while Haskind's
     relation on the default mesh's |X3| is within 0.5 % (slow test
     test_stepped_column_default_mesh_against_a_converged_reference); the heave relation itself is

@@ -22,6 +22,9 @@ def test_uniform_cantilever_without_tip_mass():
     mode = tower.tower_mode(_uniform(L, mu, ei), 0.0, 0.0, 0.0, gravity=0.0)
     exact = 1.875104068711961**2 / (2 * math.pi) * math.sqrt(ei / (mu * L**4))
     assert mode.frequency == pytest.approx(exact, rel=1e-6)
+    assert mode.tower_mass == pytest.approx(mu * L, rel=1e-12)
+    assert mode.tower_cog_height == pytest.approx(L / 2, rel=1e-12)
+    assert mode.tower_pitch_inertia == pytest.approx(mu * L**3 / 12, rel=1e-9)  # uniform rod about its centre
     # analytic first mode shape of a clamped-free beam, normalised at the tip
     b = 1.875104068711961 / L
     s = (math.cosh(b * L) + math.cos(b * L)) / (math.sinh(b * L) + math.sin(b * L))

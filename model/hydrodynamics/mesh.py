@@ -11,7 +11,8 @@ profile (radial distance rho, height z), from the keel centre outwards and upwar
 The lid is the inner waterplane disk ``z = 0``, ``rho <= r`` of each column; it removes the
 irregular frequencies of the interior problem (Capytaine's extended boundary integral equation).
 
-Symmetry: only the half ``y >= 0`` of the column on the x axis (azimuth 0) is panelled; the hull is
+Symmetry (hull; the validation bodies are described with their functions): only the half
+``y >= 0`` of the column on the x axis (azimuth 0) is panelled; the hull is
 ``RotationSymmetricMesh(ReflectionSymmetricMesh(half, "xOz"), n=3)`` (the dihedral group of the
 hull: 3-fold about z and the mirror about the x-z plane), which Capytaine's engine exploits with
 block-circulant matrices. The lid carries the same structure (otherwise Capytaine drops the
@@ -214,9 +215,10 @@ def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_
     The profile is the hull's (keel, plate wall, step, column wall) with the hull's grading
     (:func:`waterline_spacing`) unless ``spacing(rho, z)`` [m] is given; ``n_around`` defaults to
     the hull's :func:`panels_around`. The mesh is rotation-symmetric with one block per azimuthal
-    strip, so Capytaine's cost grows with the profile's panel count only: fine reference meshes
-    (0.5 m, 220 around: 40,000 panels) solve in seconds per frequency. No lid (the checks stay
-    below the column's first irregular frequency, 1.48 rad/s for the optimum's 10.8 m column).
+    strip, so Capytaine's cost grows like n_around times the square (matrices) or cube (solves) of
+    the profile's panel count, not with the total squared: fine reference meshes (0.5 m, 220
+    around: 40,000 panels) solve in seconds per frequency. No lid (the checks stay below the
+    column's first irregular frequency, 1.48 rad/s for the optimum's 10.8 m column radius).
     Returns (FloatingBody, MeshInfo).
     """
     import capytaine as cpt
