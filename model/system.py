@@ -47,6 +47,7 @@ class HydroCoefficients:
     mean_drift: np.ndarray
     water_depth: float
     drift_quadratic_form: np.ndarray | None = None
+    reference_radiation_damping: np.ndarray | None = None  # (3,3) B at the reference frequency
 
     @classmethod
     def from_dataset(cls, ds) -> "HydroCoefficients":
@@ -74,6 +75,8 @@ class HydroCoefficients:
             mean_drift=np.asarray(drift.values, float),
             water_depth=float(ds.attrs.get("water_depth", ds.coords["water_depth"].values if "water_depth" in ds.coords else 130.0)),
             drift_quadratic_form=quadratic,
+            reference_radiation_damping=(np.asarray(ds["reference_radiation_damping"].sel(**sel).values, float)
+                                         if "reference_radiation_damping" in ds else None),
         )
 
 
@@ -117,12 +120,17 @@ def design_model(
 ) -> DesignModel:
     """Assemble the coupled model of ``design`` with constant added mass at the hydrodynamic
     reference frequency; radiation damping neglected as in the paper unless requested (then the
-    reference-frequency value)."""
+    value solved at the same reference frequency, or, for data without it, at the grid frequency
+    nearest 2 pi / 10 s). The hull's pressure-integrated B33 is under-resolved at the default mesh
+    (docs/hydrodynamics.md, "Haskind"), which matters only with this option."""
     tower = default_floating_tower()
     damping = None
     if include_radiation_damping:
-        i = int(np.argmin(np.abs(hydro.omega - 2 * math.pi / 10.0)))
-        damping = hydro.radiation_damping[i]
+        if hydro.reference_radiation_damping is not None:
+            damping = hydro.reference_radiation_damping
+        else:
+            i = int(np.argmin(np.abs(hydro.omega - 2 * math.pi / 10.0)))
+            damping = hydro.radiation_damping[i]
     model = build_floating_turbine(design, hydro.reference_added_mass, tower_input(tower), default_aero_loads(), turbine, params, radiation_damping=damping)
     return DesignModel(design, hydro, model, drag_nodes(geometry_of(design, params)), tower)
 

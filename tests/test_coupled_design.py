@@ -89,3 +89,23 @@ def test_linear_model_at_the_ends_of_the_wind_range():
         for wind in (3.0, 25.0):
             _, op = linear_model(dm, wind)
             assert 3.0 <= op.wind_speed <= 25.0
+
+
+def test_optional_radiation_damping_is_the_reference_frequency_value():
+    """Off by default (the paper neglects it); with the option the surge-heave-pitch block of
+    B solved at the reference frequency 2 pi / 10 s, the frequency of the constant added mass."""
+    import numpy as np
+
+    from hydro_fixtures import coarse_hydro_dataset
+    from model.system import HydroCoefficients, design_model
+
+    ds = coarse_hydro_dataset(24.0, 4.5)
+    hydro = HydroCoefficients.from_dataset(ds)
+    design = design_platform(24.0, 4.5)
+    dofs = ["Surge", "Heave", "Pitch"]
+    expected = ds["reference_radiation_damping"].sel(influenced_dof=dofs, radiating_dof=dofs).values
+    assert np.all(design_model(design, hydro).turbine.linear_damping == 0.0)
+    damped = design_model(design, hydro, include_radiation_damping=True).turbine.linear_damping
+    np.testing.assert_allclose(damped, expected, rtol=1e-12)
+    assert ds.attrs["reference_omega"] == pytest.approx(2 * math.pi / 10.0)
+    assert not np.any(np.isclose(hydro.omega, ds.attrs["reference_omega"]))  # not a grid point: solved there
