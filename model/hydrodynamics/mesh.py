@@ -175,6 +175,13 @@ def _body(half, half_lid, n_rotation: int | None, name: str):
     return cpt.FloatingBody(mesh=mesh, lid_mesh=lid, dofs=dofs, name=name)
 
 
+def _column_corners(geometry: HullGeometry) -> list[tuple[float, float]]:
+    """Corners (rho, z) of one column's wetted profile: keel centre, plate edge, plate top, column
+    foot, waterline (module docstring)."""
+    t, r, r_hp, h_hp = geometry.draft, geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
+    return [(0.0, -t), (r_hp, -t), (r_hp, -t + h_hp), (r, -t + h_hp), (r, 0.0)]
+
+
 def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, lid: bool = True):
     """Capytaine ``FloatingBody`` of the wetted 3-column hull with heave plates.
 
@@ -195,8 +202,8 @@ def hull_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_SIZE, *, l
         Rigid-body DoFs Surge..Yaw about the rotation centre (0, 0, 0) (still water, centreline).
     """
     size = check_mesh_size(geometry, mesh_size)
-    t, r, r_hp, h_hp = geometry.draft, geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
-    corners = [(0.0, -t), (r_hp, -t), (r_hp, -t + h_hp), (r, -t + h_hp), (r, 0.0)]
+    r, r_hp, h_hp = geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
+    corners = _column_corners(geometry)
     n_around = panels_around(r_hp, size)
     spacing = waterline_spacing(r, size)
     half = _revolved_half(_graded_polyline(corners, spacing), n_around // 2, geometry.spacing)
@@ -224,8 +231,8 @@ def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_
     import capytaine as cpt
 
     size = check_mesh_size(geometry, mesh_size)
-    t, r, r_hp, h_hp = geometry.draft, geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
-    corners = [(0.0, -t), (r_hp, -t), (r_hp, -t + h_hp), (r, -t + h_hp), (r, 0.0)]
+    r, r_hp, h_hp = geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
+    corners = _column_corners(geometry)
     n = panels_around(r_hp, size) if n_around is None else int(n_around)
     if n < 4:
         raise InputError("n_around", n, "an integer >= 4")
