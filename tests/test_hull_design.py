@@ -113,13 +113,14 @@ def test_grid_designs_solve_with_decreasing_draft(grid):
 
 def test_deep_draft_corner_sits_at_the_80m_bound():
     """Finding (docs/hull.md): with the paper's Table 2 walls and lids, d = 15 m with the thinnest
-    heave plate needs about 80.8 m of draft, 1 % beyond the paper's 80 m bound. The paper chose
+    heave plate needs 81.15 m of draft, 1.4 % beyond the paper's 80 m bound. The paper chose
     its d range so that the deepest designs just meet the bound; this test pins the size of the
-    deviation so a change in the structural model that moves it is noticed."""
+    deviation to 5 cm so a change in the structural model that moves it is noticed (a 0.5 m band
+    missed the floating-tower change of 2026-12-13, which moved it from 80.83 to 81.15 m)."""
     with pytest.raises(InfeasibleDesignError, match="max_draft"):
         design_platform(15.0, 1.0)
     p80 = dataclasses.replace(P, max_draft=85.0)
-    assert design_platform(15.0, 1.0, p80).draft == pytest.approx(80.8, abs=0.5)
+    assert design_platform(15.0, 1.0, p80).draft == pytest.approx(81.15, abs=0.05)
 
 
 def test_system_pitch_inertia_is_the_sum_of_its_parts(grid):
