@@ -46,11 +46,11 @@ def response_frequency_grid(f_min: float = 1.0 / RECORD_DURATION, f_split: float
     f_split (slow drift, surge and pitch resonances), then a uniform ``spacing`` up to f_max.
 
     f_min = 1/3600 Hz makes the STDs and DELs those of a one-hour record, like the time domain's.
-    The grid started at 0.002 Hz until 2026-12-16 (found in review): that dropped 24-38 % of the
-    rotor-effective wind variance (1.654 -> 1.264 (m/s)^2 at 13.9 m/s), which the below-rated
+    The grid started at 0.002 Hz until 2026-12-16 (found in review): that dropped 13-43 % of the
+    rotor-effective wind variance (1.610 -> 1.264 (m/s)^2 at 13.9 m/s), which the below-rated
     rotor follows quasi-statically (rotor-speed STD +26-61 % at 5-10.3 m/s with the full band,
-    tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects it (< 1 %). 200 log
-    points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-8 % damped).
+    tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects most of it (0-2.5 %).
+    200 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-8 % damped).
 
     The uniform part resolves 1P, 3P and 6P at any rotor speed of the DTU 10 MW (3P = 0.30 Hz at
     6 rpm: spacing <= 1 % of 3P, see :func:`check_response_grid`) and reaches 1.2 Hz to cover the

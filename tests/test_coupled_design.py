@@ -19,7 +19,7 @@ def test_mean_pitch_at_rated_wind():
     """Finding (docs/response.md): the paper quotes ~3 deg at rated; with C55 = 2.255e9 N m/rad and
     the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.545 MN at the 11.30 m/s inflow the
     tilted rotor sees on the pitched platform) acting ~110 m above the fairleads, the static
-    balance gives 3.96 deg (3 deg would need a thrust moment of 1.18e8 N m, i.e. 1.07 MN, or a
+    balance gives 3.96 deg (3 deg would need ~1.17 MN of thrust (the balance is linear in it), or a
     mooring pitch stiffness of ~7e8 N m/rad, 16x what the catenary lines give)."""
     dm = coarse_design_model(24.0, 4.5)
     lin, op = linear_model(dm, 11.4)
