@@ -325,12 +325,14 @@ def with_viscous_damping(model: FloatingTurbine, damping: np.ndarray) -> Floatin
 
 @dataclass(frozen=True)
 class TowerInput:
-    """Distributed tower for the assembly: heights above the tower base [m], mass per length
-    [kg/m], first fore-aft mode shape (1 at the top) and slope [1/m], modal (elastic) stiffness
-    [N/m] and structural damping ratio [-]."""
+    """Tower for the assembly: node heights above the tower base [m], node masses [kg] (e.g.
+    :attr:`model.tower.TowerMode.node_mass`, or :func:`lump_tower` of a mass per length), first
+    fore-aft mode shape (1 at the top) and slope [1/m], modal (elastic) stiffness [N/m] and
+    structural damping ratio [-] of the tower mode with the platform held (sized on the elastic
+    plus the P-delta stiffness, which is the mode's whole stiffness then)."""
 
     heights: np.ndarray
-    mass_per_length: np.ndarray
+    node_mass: np.ndarray
     phi: np.ndarray
     slope: np.ndarray
     modal_stiffness: float
@@ -365,7 +367,7 @@ def build_floating_turbine(
     turbine = DTU10MW() if turbine is None else turbine
     params = HullParameters() if params is None else params
     rho_g = params.water_density * params.gravity
-    nodes = lump_tower(tower.heights, tower.mass_per_length, tower.phi)
+    nodes = np.asarray(tower.node_mass, float)
     top_z = params.tower_base_z + float(tower.heights[-1])
     rna_dx = turbine.rna_cog_downwind
     rna_dz = turbine.rna_cog_above_tower_top
@@ -379,7 +381,7 @@ def build_floating_turbine(
     # order in x_t, which the linear-in-x_t offset kinematics of model.structure leave out).
     k_geo = p_delta_stiffness(tower.heights, nodes, tower.slope, turbine.rna_mass, params.gravity)
     k_geo -= turbine.rna_mass * params.gravity * rna_dz * top_slope**2
-    damping = 2 * tower.damping_ratio * math.sqrt(tower.modal_stiffness * modal_mass)
+    damping = 2 * tower.damping_ratio * math.sqrt((tower.modal_stiffness + k_geo) * modal_mass)
     return FloatingTurbine(
         platform_mass=design.platform_mass,
         platform_cog_z=design.platform_cog_z,

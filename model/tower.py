@@ -43,7 +43,10 @@ class TowerMode:
     """First fore-aft mode of a clamped tower with the RNA on top (SI units).
 
     heights above the tower base (FE nodes) [m]; phi: mode shape, 1 at the top [-]; slope:
-    dphi/dz [1/m]; mass_per_length mu [kg/m] and bending_stiffness EI [N m^2] at the nodes;
+    dphi/dz [1/m]; mass_per_length mu [kg/m] and bending_stiffness EI [N m^2] at the nodes (at
+    a can joint, where mu jumps, the value of the can above); node_mass: the elements' masses
+    lumped to the nodes [kg], each element's split so that its mass and first moment are kept
+    (sum = tower_mass, mass-weighted height = tower_cog_height, exactly);
     generalized_mass = int mu phi^2 dz + RNA terms [kg]; elastic_stiffness = int EI phi''^2 dz
     [N/m]; gravity_stiffness = -int N phi'^2 dz - m_RNA g z_c phi'_top^2 [N/m] (negative);
     surge_coupling = int mu phi dz + m_RNA (phi_top + z_c phi'_top) [kg]; pitch_coupling =
@@ -60,6 +63,7 @@ class TowerMode:
     slope: np.ndarray
     mass_per_length: np.ndarray
     bending_stiffness: np.ndarray
+    node_mass: np.ndarray
     generalized_mass: float
     elastic_stiffness: float
     gravity_stiffness: float
@@ -75,6 +79,19 @@ class TowerMode:
     @property
     def length(self) -> float:
         return float(self.heights[-1])
+
+
+def _lumped_node_masses(elems) -> np.ndarray:
+    """Node masses [kg] of elements (z_a, z_b, mu_a, mu_b, ...) with mu linear along each: an
+    element's h (2 mu_a + mu_b) / 6 to its lower node and h (mu_a + 2 mu_b) / 6 to its upper one,
+    which keeps its mass h (mu_a + mu_b) / 2 and its first moment. (Sampling mu at the nodes
+    instead loses the lower can's end value at every can joint: 0.7 % of the floating tower.)"""
+    nodes = np.zeros(len(elems) + 1)
+    for i, (za, zb, ma, mb, *_rest) in enumerate(elems):
+        h = zb - za
+        nodes[i] += h * (2 * ma + mb) / 6
+        nodes[i + 1] += h * (ma + 2 * mb) / 6
+    return nodes
 
 
 def _hermite(xi: np.ndarray, h: float):
@@ -170,6 +187,7 @@ def tower_mode(
         slope=x[1::2],
         mass_per_length=np.array([e[2] for e in elems] + [elems[-1][3]]),
         bending_stiffness=np.array([e[4] for e in elems] + [elems[-1][5]]),
+        node_mass=_lumped_node_masses(elems),
         generalized_mass=float(x @ M @ x),
         elastic_stiffness=float(x @ KE @ x),
         gravity_stiffness=float(x @ KG @ x),

@@ -134,12 +134,45 @@ def test_thrust_acts_along_the_tilted_shaft():
     assert seen[-1] == pytest.approx(11.0 * math.cos(math.radians(9.0)) / math.cos(tilt), rel=1e-12)
 
 
-def test_tower_structural_damping_is_one_percent_of_the_modal_mass_used():
+def test_tower_structural_damping_is_one_percent_of_the_tower_mode():
     """The tower's modal damping is sized on the structure's own M44 (RNA offset and rotary
-    inertia included), so the realised damping ratio is the stated 1 %."""
+    inertia included) and on the mode's whole stiffness, elastic plus P-delta, so the damping
+    ratio realised by the equations of motion (stiffness and damping read off the generalised
+    force by central differences, aerodynamics off, platform held) is the stated 1 %. Sized on
+    the elastic stiffness alone it was 1.022 % onshore (found in review 2026-12-16)."""
+    from dataclasses import replace
+
+    from hydro_fixtures import coarse_design_model
+    from model.structure import generalised_forces
     from model.system import onshore_design_model
 
-    model = onshore_design_model().turbine
-    mass, _ = mass_matrix_and_convective(model, np.zeros(N_Q), np.zeros(N_Q))
-    zeta = model.tower_modal_damping / (2 * math.sqrt(model.tower_modal_stiffness * mass[3, 3]))
-    assert zeta == pytest.approx(0.01, rel=1e-9)
+    for turbine in (onshore_design_model().turbine, coarse_design_model(24.0, 4.5).turbine):
+        quiet = replace(turbine, aero_loads=lambda v, w, th: (0.0, 0.0), mooring=None, drag_nodes=None)
+        zero, step = np.zeros(N_Q), 1e-4 * np.eye(N_Q)[3]
+
+        def q4(q, qd):
+            return generalised_forces(quiet, q, qd, 1.0, 0.0, 10.0, np.zeros(3))[0][3]
+
+        stiffness = -(q4(step, zero) - q4(-step, zero)) / 2e-4
+        damping = -(q4(zero, step) - q4(zero, -step)) / 2e-4
+        mass, _ = mass_matrix_and_convective(turbine, zero, zero)
+        assert stiffness < turbine.tower_modal_stiffness  # the P-delta softening is in it
+        assert damping / (2 * math.sqrt(stiffness * mass[3, 3])) == pytest.approx(0.01, rel=1e-6)
+
+
+def test_coupled_tower_carries_the_tower_model_s_mass():
+    """The coupled model's tower node masses add up to the tower model's mass and centre of
+    mass: the onshore DTU 10 MW tower is 628.4 t (its st data; facts.md), the floating tower the
+    hull's 853.1 t. Lumping mu sampled at the nodes lost the lower can's end value at every can
+    joint: 623.7 t and 846.8 t (found in review 2026-12-16)."""
+    from hydro_fixtures import coarse_design_model
+    from model.parameters import HullParameters
+    from model.system import onshore_design_model
+
+    for dm, mass, base in ((onshore_design_model(), 628.4e3, 0.0),
+                           (coarse_design_model(24.0, 4.5), HullParameters().tower_mass, HullParameters().tower_base_z)):
+        nodes, z = dm.turbine.tower_node_mass, dm.turbine.tower_node_z
+        assert nodes.sum() == pytest.approx(mass, rel=1e-4)
+        assert nodes.sum() == pytest.approx(dm.tower.tower_mass, rel=1e-12)
+        # to 1 mm: the st data's cans join with 1 mm steps, and a joint's node is the upper can's
+        assert float(nodes @ (z - base)) / nodes.sum() == pytest.approx(dm.tower.tower_cog_height, abs=1e-3)
