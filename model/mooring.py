@@ -9,13 +9,25 @@ a useful pretension (0.57 MN is 178 m of it, a nearly slack line), so a lighter 
 is used: nominal 84 mm, 1195 N/m submerged (0.0199 d^2 kg/m in air, 13 % buoyancy loss),
 EA = 8.54e10 d^2 = 6.0e8 N, 726 m long, anchors 725.75 m from the centreline: each line then
 carries 0.569 MN vertically with 0.895 MN horizontal pretension and the surge stiffness is about
-9.7e4 N/m (surge natural period ~120-140 s). ``tests/test_mooring.py`` checks the vertical load
-against the hull's mass balance. Limitation (found in review): the line is only 12.6 m longer
-than the straight fairlead-anchor line, so it stiffens sharply beyond the operational offsets:
-about 1.0e5 N/m at the 17.5 m mean offset of rated wind, 7.1e5 N/m at 20 m and 8.0e5 N/m at
-30 m, where the downwind line's tension passes ~6 MN, about the breaking load of an 84 mm R3
-chain. Fine for the operational DLC 1.2 cases of the study; an extreme-load case (DLC 6.1)
-needs a real mooring design.
+9.7e4 N/m (closed-loop surge modes of the paper study 0.0049-0.0069 Hz, periods 145-205 s).
+``tests/test_mooring.py`` checks the vertical load against the hull's mass balance. Limitation
+(found in review): the line is only 12.6 m longer than the straight fairlead-anchor line, so it
+stiffens beyond the operational offsets. Downwind surge (the downwind line slackens, the two
+upwind lines take the load), from ``mooring_stiffness`` and the line tensions:
+
+| surge | K11 | tension downwind / each upwind |
+|---|---|---|
+| 0 m | 9.7e4 N/m | 1.06 / 1.06 MN |
+| 17.5 m (mean offset at rated wind) | 1.0e5 N/m | 0.48 / 1.96 MN |
+| 20 m | 1.1e5 N/m | 0.44 / 2.17 MN |
+| 30 m | 2.6e5 N/m | 0.34 / 3.65 MN |
+| 40 m | 4.4e5 N/m | 0.28 / 6.94 MN |
+
+An 84 mm R3 studless chain breaks at about 5.9 MN (0.0223 d^2 (44 - 0.08 d) kN, d in mm), which
+the upwind lines reach near 37 m. Fine for the operational DLC 1.2 cases of the study; an
+extreme-load case (DLC 6.1) needs a real mooring design. (Until 2026-12-16 this note quoted
+7.1e5 / 8.0e5 N/m and ~6 MN at 20 / 30 m: one line's values with its span lengthened by the
+whole offset, where an upwind line's span grows by about half of it.)
 
 Each line is solved by MoorPy's quasi-static catenary (elastic, with seabed contact). The
 fairlead forces over a grid of fairlead-to-anchor spans are tabulated once with smooth bicubic

@@ -43,3 +43,30 @@ def test_single_line_against_inextensible_catenary():
 def test_excursion_beyond_the_table_is_an_error():
     with pytest.raises(ValueError, match="outside the tabulated range"):
         mooring_loads(120.0, 0.0, 0.0)
+
+
+def _line_tensions(surge: float) -> list[float]:
+    """Fairlead tension of each line [N] with the platform surged downwind by ``surge`` [m]."""
+    import numpy as np
+
+    design = MooringDesign()
+    azimuth = np.radians(design.azimuths_deg)
+    span = np.hypot(design.anchor_radius * np.cos(azimuth) - surge - design.fairlead_radius * np.cos(azimuth),
+                    (design.anchor_radius - design.fairlead_radius) * np.sin(azimuth))
+    return [float(np.hypot(*line_fairlead_forces(design, s, design.neutral_height))) for s in span]
+
+
+def test_downwind_surge_loads_the_upwind_lines_within_the_chain_s_strength():
+    """The mooring docstring's limitation table: under downwind surge the downwind line (azimuth
+    0) slackens and the two upwind lines take the load; the stiffness rises 14 % by 20 m and
+    2.7x by 30 m, where each upwind line carries 3.65 MN, 62 % of an 84 mm R3 studless chain's
+    breaking load (0.0223 d^2 (44 - 0.08 d) kN = 5.87 MN). Symmetric lines at rest."""
+    breaking = 0.0223 * 84**2 * (44 - 0.08 * 84) * 1e3
+    rest = _line_tensions(0.0)
+    assert max(rest) == pytest.approx(min(rest), rel=1e-9)
+    downwind, upwind, upwind_other = _line_tensions(30.0)
+    assert downwind < rest[0] < upwind and upwind == pytest.approx(upwind_other, rel=1e-9)
+    assert upwind == pytest.approx(3.65e6, rel=0.01) and upwind < 0.65 * breaking
+    k0, k20, k30 = (mooring_stiffness(x, 0.0, 0.0)[0, 0] for x in (0.0, 20.0, 30.0))
+    assert k20 / k0 == pytest.approx(1.14, abs=0.02)
+    assert k30 / k0 == pytest.approx(2.73, abs=0.05)
