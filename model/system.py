@@ -83,7 +83,7 @@ class HydroCoefficients:
 def tower_input(mode: TowerMode, damping_ratio: float = 0.01) -> TowerInput:
     """The coupled model's tower from a :class:`model.tower.TowerMode` (structural damping ratio
     estimate: 1 % of critical for the welded steel tower)."""
-    return TowerInput(mode.heights, mode.mass_per_length, mode.phi, mode.slope, mode.elastic_stiffness, damping_ratio)
+    return TowerInput(mode.heights, mode.node_mass, mode.phi, mode.slope, mode.elastic_stiffness, damping_ratio)
 
 
 @lru_cache(maxsize=1)
@@ -161,25 +161,27 @@ class _OnshoreFoundation:
 
 
 def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor_module.OperatingPoint]:
-    """Static equilibrium and linear model at the horizontal hub wind ``wind_speed`` [m/s] (the
-    turbine's 3..25 m/s).
+    """Static equilibrium and linear model at the horizontal hub wind ``wind_speed`` [m/s], in
+    the turbine's operating range from cut-in to cut-out (4..25 m/s for the DTU 10 MW).
 
     The rotor's operating point (rotor speed, blade pitch, generator torque) is that of the
     inflow it sees at the equilibrium: the tilted shaft turns with the mean platform pitch and
     tower-top slope, so the inflow is v cos(alpha) / cos(chi) (:class:`model.structure.Hub`),
-    0.3-0.8 % below v above rated, and the controller holds rated power at that inflow. Found by
-    fixed-point iteration of equilibrium and schedule (to 1e-5 v, 3 passes); without it the
-    linearisation point would not be a torque balance (the rotor would accelerate there)."""
+    0.1-1 % below v, and the controller holds rated power at that inflow. Found by
+    fixed-point iteration of equilibrium and schedule (to 1e-5 v, 2-3 passes); without it the
+    linearisation point would not be a torque balance (the rotor would accelerate there). Below
+    cut-in that inflow can leave the schedule's 3..25 m/s (at 3 m/s it is 2.99 m/s), so the
+    range starts at cut-in (until 2026-12-16 it was 3 m/s with the inflow clipped to the
+    schedule, which left a 0.5 % torque imbalance there; found in review)."""
     from .structure import N_Q, hub_kinematics
 
-    v = check_range("wind_speed", wind_speed, 3.0, 25.0, unit="m/s")
+    v = check_range("wind_speed", wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
     op = rotor_module.steady_operation(v)
     guess = None
     for _ in range(20):
         eq = static_equilibrium(dm.turbine, v, op.rotor_speed, op.pitch, op.generator_torque, guess)
         guess = eq.state[:N_Q]
         inflow = hub_kinematics(dm.turbine, eq.state[:N_Q], np.zeros(N_Q)).inflow(v, dm.turbine.shaft_tilt)
-        inflow = min(max(inflow, 3.0), 25.0)  # the schedule's range (below cut-in at 3 m/s only)
         if abs(inflow - op.wind_speed) <= 1e-5 * v:
             break
         op = rotor_module.steady_operation(inflow)

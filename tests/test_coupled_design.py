@@ -61,7 +61,7 @@ def test_every_grid_design_is_stable_with_its_tuned_controller():
             assert 0.02 < pitch.frequency_hz < 0.05, (d, h, v, pitch)
 
 
-@pytest.mark.parametrize("wind", [7.1, 13.9, 25.0])
+@pytest.mark.parametrize("wind", [4.0, 7.1, 13.9, 25.0])
 def test_linearisation_point_is_a_torque_balance(wind):
     """The operating point of linear_model is the schedule at the inflow the tilted rotor sees at
     the mean platform pitch, so the rotor does not accelerate there (with the schedule of the
@@ -109,3 +109,14 @@ def test_optional_radiation_damping_is_the_reference_frequency_value():
     np.testing.assert_allclose(damped, expected, rtol=1e-12)
     assert ds.attrs["reference_omega"] == pytest.approx(2 * math.pi / 10.0)
     assert not np.any(np.isclose(hydro.omega, ds.attrs["reference_omega"]))  # not a grid point: solved there
+
+
+@pytest.mark.parametrize("wind", [3.5, 25.5, float("nan")])
+def test_linear_model_outside_cut_in_to_cut_out_is_refused(wind):
+    """Cut-in 4 m/s to cut-out 25 m/s: below cut-in the tilted rotor's inflow leaves the steady
+    schedule's range, so no torque balance exists to linearise about."""
+    from model.system import linear_model
+    from model.validation import InputError
+
+    with pytest.raises(InputError, match="wind_speed"):
+        linear_model(coarse_design_model(24.0, 4.5), wind)
