@@ -176,3 +176,65 @@ def test_coupled_tower_carries_the_tower_model_s_mass():
         assert nodes.sum() == pytest.approx(dm.tower.tower_mass, rel=1e-12)
         # to 1 mm: the st data's cans join with 1 mm steps, and a joint's node is the upper can's
         assert float(nodes @ (z - base)) / nodes.sum() == pytest.approx(dm.tower.tower_cog_height, abs=1e-3)
+
+
+def _moving_uniform_tower_run():
+    """A 20 s free motion of the uniform-tower model under a constant 1 MN thrust, started away
+    from equilibrium in every DoF, sampled every 1 ms (tight tolerances)."""
+    model = uniform_tower_model(aero=lambda v, w, th: (1.0e6, 0.0), damping=np.diag([2e5, 5e5, 2e8]))
+    x0 = np.zeros(11)
+    x0[:4] = [1.0, 0.3, math.radians(3.0), 0.3]
+    x0[4:8] = [0.2, 0.1, 0.02, 0.8]
+    u, d = np.zeros(2), np.array([10.0, 0.0, 0.0, 0.0])
+    t = np.arange(0.0, 20.0, 1e-3)
+    sol = solve_ivp(lambda _, x: state_derivative(model, x, u, d), (0.0, t[-1]), x0, t_eval=t,
+                    rtol=1e-11, atol=1e-12, method="DOP853")
+    return model, sol, u, d
+
+
+def test_tower_top_acceleration_is_the_second_derivative_of_its_position():
+    """The output tower_top_acceleration (absolute, from q'') against the second central
+    difference of the simulated tower-top position x_p + x_t cos(beta) + z_top sin(beta)."""
+    from model.coupled import OUTPUT_NAMES, outputs
+
+    model, sol, u, d = _moving_uniform_tower_run()
+    x_p, beta, x_t = sol.y[0], sol.y[2], sol.y[3]
+    position = x_p + x_t * np.cos(beta) + model.tower_top_z * np.sin(beta)
+    dt = sol.t[1] - sol.t[0]
+    second_difference = (position[2:] - 2 * position[1:-1] + position[:-2]) / dt**2
+    k = OUTPUT_NAMES.index("tower_top_acceleration")
+    sampled = range(1, sol.t.size - 1, 50)
+    output = np.array([outputs(model, sol.y[:, i], u, d)[k] for i in sampled])
+    reference = second_difference[[i - 1 for i in sampled]]
+    assert np.max(np.abs(output - reference)) < 1e-5 * np.max(np.abs(reference))
+
+
+def test_tower_base_moment_balances_the_platform_side():
+    """The tower-base moment is computed from everything above the base; the same moment from
+    the loads on everything below it (buoyancy, hydrostatics, damping, mooring, added-mass and
+    platform inertia, platform weight) must be equal and opposite, during a dynamic run."""
+    from model.mooring import mooring_loads
+    from model.structure import tower_base_moment
+
+    model, sol, u, d = _moving_uniform_tower_run()
+    g = model.gravity
+    for x in sol.y.T[::2000]:
+        q, qd = x[:N_Q], x[N_Q:2 * N_Q]
+        qdd = state_derivative(model, x, u, d)[N_Q:2 * N_Q]
+        c, s = math.cos(q[2]), math.sin(q[2])
+        force = np.array([0.0, model.buoyancy - model.heave_stiffness * q[1], -model.pitch_buoyancy_stiffness * s])
+        force += mooring_loads(q[0], q[1], q[2], model.mooring) - model.linear_damping @ qd[:3] + d[1:4]
+        force -= model.added_mass @ qdd[:3]
+        force[2] -= model.platform_pitch_inertia * qdd[2]
+        # the platform's CoG at z_c on the body axis: position and acceleration by hand
+        z_c = model.platform_cog_z
+        cog_x, cog_z = q[0] + z_c * s, q[1] + z_c * c
+        acc_x = qdd[0] + z_c * (qdd[2] * c - qd[2] ** 2 * s)
+        acc_z = qdd[1] - z_c * (qdd[2] * s + qd[2] ** 2 * c)
+        weight_x, weight_z = -model.platform_mass * acc_x, -model.platform_mass * (acc_z + g)
+        base_x, base_z = q[0] + model.tower_base_z * s, q[1] + model.tower_base_z * c
+        below = (force[2] + (q[1] - base_z) * force[0] - (q[0] - base_x) * force[1]
+                 + (cog_z - base_z) * weight_x - (cog_x - base_x) * weight_z)
+        above = tower_base_moment(model, x, u, d)
+        assert above > 1e7  # the thrust bends the tower downwind: positive
+        assert above == pytest.approx(-below, rel=1e-9)
