@@ -90,7 +90,8 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
                        initial: np.ndarray | None = None) -> OperatingState:
     """Mean offsets (surge, heave, pitch, tower) where all generalised accelerations vanish for a
     steady wind, rotor speed and blade pitch (no waves, no velocities); ``initial``: a guess of
-    the four offsets (default zero)."""
+    the four offsets (default zero). Converged when every generalised acceleration is below
+    1e-6 m/s^2 or rad/s^2."""
 
     def residual(q):
         x = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
@@ -101,13 +102,17 @@ def static_equilibrium(model: FloatingTurbine, wind_speed: float, rotor_speed: f
             return residual(np.array([0.0, 0.0, 0.0, xt[0]]))[3:]
 
         start = np.zeros(1) if initial is None else np.asarray(initial, float)[3:]
-        xt, info, ier, msg = fsolve(tower_residual, start, full_output=True, xtol=1e-12)
+        xt, _info, _ier, msg = fsolve(tower_residual, start, full_output=True, xtol=1e-12)
         q = np.array([0.0, 0.0, 0.0, xt[0]])
     else:
         start = np.zeros(N_Q) if initial is None else np.asarray(initial, float)
-        q, info, ier, msg = fsolve(residual, start, full_output=True, xtol=1e-12)
-    if ier != 1 or np.max(np.abs(residual(q))) > 1e-6:
-        raise RuntimeError(f"static equilibrium not found: {msg}")
+        q, _info, _ier, msg = fsolve(residual, start, full_output=True, xtol=1e-12)
+    # The residual decides, not fsolve's flag: started at (or within rounding of) the root, as the
+    # operating-point iteration of model.system.linear_model does, fsolve cannot shrink its step
+    # below xtol and reports "not making good progress" at a residual of 1e-16.
+    worst = float(np.max(np.abs(residual(q))))
+    if not worst <= 1e-6:
+        raise RuntimeError(f"static equilibrium not found (largest acceleration residual {worst:.3g}): {msg}")
     x0 = np.concatenate([q, np.zeros(N_Q), [rotor_speed, blade_pitch, 0.0]])
     return OperatingState(x0, np.array([generator_torque, blade_pitch]), np.array([wind_speed, 0.0, 0.0, 0.0]))
 

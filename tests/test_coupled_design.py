@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from hydro_fixtures import COARSE_MESH, coarse_design_model
@@ -120,3 +121,33 @@ def test_linear_model_outside_cut_in_to_cut_out_is_refused(wind):
 
     with pytest.raises(InputError, match="wind_speed"):
         linear_model(coarse_design_model(24.0, 4.5), wind)
+
+
+def test_static_equilibrium_is_judged_by_its_residual_not_by_fsolve_s_flag(monkeypatch):
+    """Started within rounding of the root (the operating-point iteration of linear_model
+    restarts from the last pass), fsolve can report "not making good progress" (ier = 5) at a
+    residual of 1e-16; that used to be raised as a failure, which cost the paper study d = 16 m,
+    h_hp = 4.5 m at 25 m/s (2026-12-16). fsolve is wrapped here to report that flag on a true root,
+    and to report success on a point that is not one."""
+    import model.coupled as coupled
+    from model import rotor
+
+    turbine = coarse_design_model(24.0, 4.5).turbine
+    op = rotor.steady_operation(25.0)
+    eq = coupled.static_equilibrium(turbine, 25.0, op.rotor_speed, op.pitch, op.generator_torque)
+    real_fsolve = coupled.fsolve
+
+    def no_progress(*args, **kwargs):
+        q, info, _ier, _msg = real_fsolve(*args, **kwargs)
+        return q, info, 5, "The iteration is not making good progress"
+
+    monkeypatch.setattr(coupled, "fsolve", no_progress)
+    again = coupled.static_equilibrium(turbine, 25.0, op.rotor_speed, op.pitch, op.generator_torque, eq.state[:4])
+    np.testing.assert_allclose(again.state, eq.state, rtol=1e-9, atol=1e-12)
+
+    def false_success(func, start, **kwargs):
+        return np.asarray(start, float) + 0.5, {}, 1, "The solution converged."
+
+    monkeypatch.setattr(coupled, "fsolve", false_success)
+    with pytest.raises(RuntimeError, match="static equilibrium not found"):
+        coupled.static_equilibrium(turbine, 25.0, op.rotor_speed, op.pitch, op.generator_torque, eq.state[:4])
