@@ -63,6 +63,7 @@ from model.frequency_domain import DragIteration, response_frequency_grid
 from model.hull import check_free_variables, column_radius, heave_plate_radius
 from model.hydrodynamics import check_frequencies, check_water_depth
 from model.hydrodynamics.mesh import MESH_SIZE_MIN
+from model.turbine import DTU10MW
 from model.validation import InputError, check_range
 
 from .cli import UserError
@@ -300,7 +301,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                 which = f"heave_plate_height[{k}]" if err.field == "heave_plate_height" else f"spacing[{i}]"
                 c.fail(f"design_grid.{which}", str(err))
 
-    wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=3.0, high=25.0)  # model.system.linear_model range
+    # model.system.linear_model's range: the DTU 10 MW's cut-in to cut-out
+    wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed)
     _check_unique_increasing(c, "load_cases.wind_speed", wind)
     n_wind = len(wind)
 
@@ -374,7 +376,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     gtol = c.number("iteration.gain_tolerance", it["gain_tolerance"], low=0.0, low_open=True)
 
     an = raw.get("analysis", {})
-    a_wind = c.number("analysis.wind_speed", an.get("wind_speed", ANALYSIS_DEFAULTS["wind_speed"]), low=3.0, high=25.0)
+    a_wind = c.number("analysis.wind_speed", an.get("wind_speed", ANALYSIS_DEFAULTS["wind_speed"]),
+                      low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed)
     a_hs = c.number("analysis.significant_wave_height", an.get("significant_wave_height", ANALYSIS_DEFAULTS["significant_wave_height"]), low=0.0, low_open=True)
     a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True)
     c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)

@@ -82,14 +82,20 @@ def test_linearisation_point_is_a_torque_balance(wind):
 
 
 def test_linear_model_at_the_ends_of_the_wind_range():
-    """At 3 m/s the tilted inflow (2.999 m/s) is held at the schedule's 3 m/s, not refused."""
+    """At cut-in (4 m/s) and cut-out (25 m/s), floating and onshore, the operating point is the
+    schedule's at the tilted inflow and a torque balance. (Down to 3 m/s, as before 2026-12-16,
+    the inflow 2.99 m/s had to be clipped to the schedule's 3 m/s, which left a 0.5 % torque
+    imbalance; below cut-in the turbine does not operate.)"""
     from hydro_fixtures import coarse_design_model
+    from model.structure import state_derivative
     from model.system import linear_model, onshore_design_model
 
     for dm in (coarse_design_model(24.0, 4.5), onshore_design_model()):
-        for wind in (3.0, 25.0):
-            _, op = linear_model(dm, wind)
-            assert 3.0 <= op.wind_speed <= 25.0
+        for wind in (4.0, 25.0):
+            lin, op = linear_model(dm, wind)
+            eq = lin.operating
+            assert 3.0 <= op.wind_speed <= wind
+            assert abs(state_derivative(dm.turbine, eq.state, eq.inputs, eq.disturbances)[8]) < 1e-6
 
 
 def test_optional_radiation_damping_is_the_reference_frequency_value():

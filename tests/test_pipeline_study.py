@@ -75,6 +75,9 @@ BAD = [
     (lambda r: r["load_cases"]["significant_wave_height"].__setitem__(0, -1.7), "load_cases.significant_wave_height[0]"),
     (lambda r: r["load_cases"]["significant_wave_height"].__setitem__(1, 31.0), "load_cases.significant_wave_height[1]"),
     (lambda r: r["iteration"].__setitem__("drag_max_iterations", 0), "iteration.drag_max_iterations"),
+    # below the DTU 10 MW's 4 m/s cut-in the turbine does not operate (no torque balance)
+    (lambda r: r["load_cases"]["wind_speed"].__setitem__(0, 3.5), "load_cases.wind_speed[0]"),
+    (lambda r: r.setdefault("analysis", {}).__setitem__("wind_speed", 3.5), "analysis.wind_speed"),
 ]
 
 
