@@ -165,7 +165,7 @@ def simulate(
         return f_wave, u_nodes
 
     # Augmented state: structural state (11) + speed-error integral.
-    x = np.concatenate([initial_state if initial_state is not None else _start_state(dm, op), [0.0]])
+    x = np.concatenate([initial_state if initial_state is not None else _start_state(dm, op, case.wind_speed), [0.0]])
     integral_min = (fine_pitch - op.pitch) / gains.ki if gains.region == "above" and gains.ki > 0 else -np.inf
 
     def rhs(t, xa, v):
@@ -217,10 +217,14 @@ def _with_drag(dm: DesignModel, drag_coefficients=None):
     return replace(dm.turbine, drag_nodes=nodes)
 
 
-def _start_state(dm: DesignModel, op: OperatingPoint) -> np.ndarray:
+def _start_state(dm: DesignModel, op: OperatingPoint, wind_speed: float) -> np.ndarray:
+    """The static equilibrium in the case's horizontal wind with the rotor at ``op``, the
+    schedule at the tilted rotor's inflow (as :func:`model.system.linear_model` finds it). Until
+    2026-12-16 the horizontal wind was taken as op's inflow, 0.1-1 % low: a start off equilibrium
+    (found in review; the transient hid it)."""
     from .coupled import static_equilibrium
 
-    return static_equilibrium(dm.turbine, op.wind_speed, op.rotor_speed, op.pitch, op.generator_torque).state
+    return static_equilibrium(dm.turbine, wind_speed, op.rotor_speed, op.pitch, op.generator_torque).state
 
 
 def rainflow_del(series: TimeSeries, name: str = "tower_base_moment", wohler_exponent: float = 4.0, time_step: float | None = None) -> float:

@@ -172,3 +172,20 @@ def test_newman_slow_drift_series_has_the_frequency_domain_statistics():
     spectrum = np.abs(np.fft.rfft(forces - forces.mean(axis=1, keepdims=True), axis=1)) ** 2
     omega = 2 * np.pi * np.fft.rfftfreq(t.size, dt)
     assert spectrum[:, omega > 1.2].sum() < 0.01 * spectrum.sum()
+
+
+def test_steady_wind_without_waves_stays_at_the_linearisation_point():
+    """Steady wind (turbulence_scale 0), no waves: the run starts at linear_model's static
+    equilibrium in the case's horizontal wind and stays there (the start used to be the
+    equilibrium at the tilted rotor's inflow, 0.5 % lower at 13.9 m/s: 3 cm of surge off)."""
+    dm = coarse_design_model(24.0, 4.5)
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    lin, op = linear_model(dm, 13.9)
+    fd = solve_wind_speed(dm, [case]).cases[0]
+    ts = time_domain.simulate(dm, case, op, fd.gains, duration=20.0, transient=0.0, waves=False,
+                              turbulence_scale=0.0, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
+    names = fd.output_names
+    for name, tolerance in (("surge", 1e-4), ("pitch", 1e-5), ("rotor_speed", 1e-5)):
+        k = names.index(name)
+        start = lin.output_at_operating[k]
+        assert np.max(np.abs(ts.series(name) - start)) < tolerance, name
