@@ -110,3 +110,38 @@ def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():
     # centre of rotation (coarse mesh, 8 s: 122 m without it, 99 m with it).
     without_drag = design_indicators(dm, with_linear_damping(lin, res.platform_damping), cl)
     assert np.max(np.abs(without_drag.centre_of_rotation_z - ind.centre_of_rotation_z)) > 10.0
+
+
+def test_square_plant_is_the_scaled_state_space_response():
+    """square_plant's G and g_wind against python-control's frequency response of the same
+    linear model, scaled by hand (y / y_max, u * u_max as in Skogestad's scaling); and the
+    finding of docs/response.md: for a square plant the output scaling drops out of
+    U*_min = ||G^-1 g_d|| (only the input limits matter), and the wind's U*_min is nearly
+    frequency-independent (thrust and torque react to wind and blade pitch alike)."""
+    import dataclasses
+
+    import control
+
+    from hydro_fixtures import coarse_design_model
+    from model.indicators import IndicatorScaling, square_plant
+    from model.system import linear_model
+
+    lin, _ = linear_model(coarse_design_model(24.0, 4.5), 13.9)
+    omega = 2 * np.pi * np.array([0.01, 0.04, 0.1])
+    wave_force = np.zeros((omega.size, 3), complex)
+    scaling = IndicatorScaling()
+    g, g_wind, _ = square_plant(lin, omega, wave_force, scaling)
+    out = [lin.output_names.index("rotor_speed"), lin.output_names.index("tower_deflection")]
+    plant = control.ss(lin.a, np.hstack([lin.b, lin.bd[:, :1]]), lin.c[out],
+                       np.hstack([lin.d[out], lin.dd[out][:, :1]]))
+    response = np.moveaxis(plant(1j * omega), -1, 0)  # (n_omega, 2 outputs, 3 inputs)
+    y_max = np.array([scaling.rotor_speed, scaling.tower_deflection])
+    u_max = np.array([scaling.generator_torque, scaling.blade_pitch])
+    np.testing.assert_allclose(g, response[:, :, :2] / y_max[:, None] * u_max[None, :], rtol=1e-9)
+    np.testing.assert_allclose(g_wind, response[:, :, 2] / y_max * scaling.wind, rtol=1e-9)
+
+    u_wind = minimum_control_action(g, g_wind)
+    other = dataclasses.replace(scaling, rotor_speed=3 * scaling.rotor_speed, tower_deflection=0.1)
+    g2, g_wind2, _ = square_plant(lin, omega, wave_force, other)
+    np.testing.assert_allclose(minimum_control_action(g2, g_wind2), u_wind, rtol=1e-9)
+    assert np.ptp(u_wind) < 1e-2 * u_wind.mean()
