@@ -429,8 +429,16 @@ def design_platform(
 
 
 def geometry_of(design: PlatformDesign, params: HullParameters = HullParameters()) -> HullGeometry:
-    """The hull geometry of a solved design (for meshing and drag nodes)."""
-    return hull_geometry(design.spacing, design.heave_plate_height, design.draft, params)
+    """The hull geometry of a solved design (for meshing and drag nodes) with ``params``, which
+    must be the parameters the design was made with: a design of other parameters (e.g. another
+    column-radius fraction) is refused rather than meshed with the wrong radii."""
+    geometry = hull_geometry(design.spacing, design.heave_plate_height, design.draft, params)
+    for name in ("column_radius", "heave_plate_radius", "freeboard"):
+        mine, theirs = getattr(geometry, name), getattr(design, name)
+        if not math.isclose(mine, theirs, rel_tol=1e-12, abs_tol=1e-12):
+            raise ValueError(f"geometry_of: the design's {name} is {theirs:.6g} m but these HullParameters give "
+                             f"{mine:.6g} m; pass the HullParameters the design was made with")
+    return geometry
 
 
 PAPER_SPACINGS = tuple(float(d) for d in range(15, 25))

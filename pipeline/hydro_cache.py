@@ -25,7 +25,7 @@ import xarray as xr
 
 from model.hull import PlatformDesign, geometry_of
 from model.hydrodynamics import (
-    DEFAULT_MESH_SIZE, DRIFT_DAMPING_RATIO, FORMAT_VERSION, MESH_SCHEME, REFERENCE_OMEGA, SITE_WATER_DEPTH,
+    DEFAULT_MESH_SIZE, DRIFT_DAMPING_RATIO, FORMAT_VERSION, MESH_SCHEME, NUMERICS, REFERENCE_OMEGA, SITE_WATER_DEPTH,
     check_frequencies, check_water_depth, default_frequency_grid, solve_hydrodynamics,
 )
 from model.parameters import GRAVITY, WATER_DENSITY
@@ -106,11 +106,19 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "omegas": [repr(float(w)) for w in check_frequencies(omegas)],
         "mesh_size": repr(float(mesh_size)),
         "mesh_scheme": MESH_SCHEME,
+        "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
+
+
+def _write_atomically(path: Path, text: str) -> None:
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    with os.fdopen(fd, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
 
 
 def _digest(path: Path) -> str:
@@ -129,7 +137,7 @@ def load_entry(path: Path, key: str) -> xr.Dataset:
     except Exception as err:  # unreadable/truncated netCDF, missing digest, ...
         raise CorruptCacheEntry(f"{path}: {err}") from err
     required = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass", "mean_drift_force",
-                "hydrostatic_stiffness")
+                "mean_drift_quadratic_form", "hydrostatic_stiffness")
     if ds.attrs.get("cache_key") != key or any(v not in ds for v in required):
         raise CorruptCacheEntry(f"{path}: wrong key or missing variables")
     if not all(np.all(np.isfinite(ds[v].values)) for v in required):
@@ -178,6 +186,6 @@ def cached_hydrodynamics(
                              drift_damping_ratio=drift_damping_ratio)
     ds.attrs["cache_key"] = key
     write_dataset(ds, path)
-    path.with_suffix(path.suffix + ".sha256").write_text(_digest(path) + "\n")
+    _write_atomically(path.with_suffix(path.suffix + ".sha256"), _digest(path) + "\n")
     ds.attrs["cache_hit"] = 0
     return ds

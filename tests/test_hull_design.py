@@ -276,3 +276,13 @@ def test_cli_bad_input_exits_nonzero_without_traceback(args, needle):
     assert out.returncode != 0
     assert needle in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_geometry_of_refuses_a_design_of_other_parameters():
+    """A design made with another column-radius fraction must not be meshed (or cached) with the
+    default parameters' radii (found in review: it was, 4 % too large)."""
+    other = dataclasses.replace(P, column_radius_fraction=0.50)
+    design = design_platform(24.0, 4.5, other)
+    assert geometry_of(design, other).column_radius == pytest.approx(design.column_radius, rel=1e-12)
+    with pytest.raises(ValueError, match="column_radius"):
+        geometry_of(design)

@@ -95,6 +95,34 @@ def test_key_depends_on_inputs(design, first):
     for change in (dict(mesh_size=3.9), dict(water_depth=130.0), dict(omegas=[0.3, 0.7, 1.25])):
         assert cache_key(design, **{**base, **change}) != k0
     assert cache_key(design_platform(23.0, 4.5), **base) != k0
+    for change in (dict(reference_omega=0.7), dict(rho=1000.0), dict(g=9.80665), dict(drift_damping_ratio=0.1)):
+        assert cache_key(design, **{**base, **change}) != k0, change
+
+
+@pytest.mark.parametrize("setting", ["mesh_scheme", "min_panels_around", "waterline_panel_fraction",
+                                     "deep_water_kh", "kochin_directions"])
+def test_key_depends_on_the_numerical_settings(design, monkeypatch, setting):
+    """The solver's own settings (model.hydrodynamics.NUMERICS) are in the key: a result of other
+    numerics is never reused (before 2026-12-16 only the mesh scheme and format version were)."""
+    import pipeline.hydro_cache as hc
+
+    base = dict(omegas=OMEGAS, water_depth=math.inf, mesh_size=MESH, reference_omega=0.6283, rho=1025.0, g=9.81,
+                drift_damping_ratio=0.05)
+    k0 = hc.cache_key(design, **base)
+    value = hc.NUMERICS[setting]
+    monkeypatch.setitem(hc.NUMERICS, setting, value + "-x" if isinstance(value, str) else value * 2)
+    assert hc.cache_key(design, **base) != k0
+
+
+def test_entry_without_the_drift_quadratic_form_is_recomputed(design, cache_dir, first):
+    """The slow drift that follows the motion needs Q; an entry without it is not served."""
+    from pipeline.hydro_cache import _digest
+
+    (path,) = [p for p in cache_dir.glob("hydro-*.nc") if first.attrs["cache_key"][:32] in p.name]
+    write_dataset(first.drop_vars("mean_drift_quadratic_form"), path)
+    path.with_suffix(path.suffix + ".sha256").write_text(_digest(path) + "\n")
+    redone = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir)
+    assert redone.attrs["cache_hit"] == 0 and "mean_drift_quadratic_form" in redone
 
 
 def test_netcdf_roundtrip(first, tmp_path):

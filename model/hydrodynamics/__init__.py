@@ -22,9 +22,11 @@ from ..hull import HullGeometry, PlatformDesign, geometry_of
 from ..parameters import GRAVITY, WATER_DENSITY
 from ..validation import InputError, check_range
 from .drift import drift_from_quadratic_form, motion_rao
+from .drift import N_THETA
 from .mesh import (
-    DEFAULT_MESH_SIZE, MESH_SCHEME, RIGID_BODY_DOFS, MeshInfo, check_mesh_size, cylinder_body, hull_body,
-    mesh_hydrostatics, panels_around,
+    DEFAULT_MESH_SIZE, MESH_SCHEME, MIN_PANELS_AROUND, RIGID_BODY_DOFS, WATERLINE_GRADING_LENGTH,
+    WATERLINE_PANEL_FRACTION, MeshInfo, check_mesh_size, cylinder_body, hull_body, mesh_hydrostatics,
+    panels_around,
 )
 from .solve import (
     DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_frequencies, check_water_depth,
@@ -36,6 +38,20 @@ REFERENCE_PERIOD = 10.0  # [s] reference wave period: constant added mass and th
 REFERENCE_OMEGA = 2.0 * math.pi / REFERENCE_PERIOD  # [rad/s]
 DRIFT_DAMPING_RATIO = 0.05  # [-] heave/pitch linear damping (fraction of critical) for the drift RAO, estimate
 FORMAT_VERSION = 1  # bump when the Dataset layout changes (part of the cache key)
+# The numerical settings a solve depends on besides its arguments; the pipeline's cache key
+# holds them, so a change to any of them is never served a result of the old numerics (found in
+# review 2026-12-16: only MESH_SCHEME and FORMAT_VERSION were in the key). "drift_rao" names the
+# free-floating RAO model of the stored mean drift; change it with that model.
+NUMERICS = {
+    "mesh_scheme": MESH_SCHEME,
+    "min_panels_around": MIN_PANELS_AROUND,
+    "waterline_panel_fraction": WATERLINE_PANEL_FRACTION,
+    "waterline_grading_length": WATERLINE_GRADING_LENGTH,
+    "waterplane_lid": True,
+    "deep_water_kh": DEEP_WATER_KH,
+    "kochin_directions": N_THETA,
+    "drift_rao": "rigid body, no mooring, -rho g V z_G in C55, heave/pitch damping at DRIFT_DAMPING_RATIO",
+}
 
 _HEAD_SEA_DOFS = [0, 2, 4]  # Surge, Heave, Pitch: the only DoFs excited at beta = 0 (xOz symmetry)
 
