@@ -76,8 +76,11 @@ UNITS = {
 def default_frequency_grid() -> np.ndarray:
     """40 equally spaced wave frequencies 0.05..2.5 rad/s (step 0.0628 rad/s) [rad/s].
 
-    Linear interpolation between them is within 1.3 % on A, B11 and X of the optimum
-    (capytaine-notes.md); B33 within 3.3 %.
+    Linear interpolation between them was within 1.3 % on A, B11 and X of the optimum at the
+    frequencies of capytaine-notes.md; at grid midpoints on a 4 m hull it is not: |X3| -3.7 %
+    at 0.898 rad/s, |X1| -2 % at 1.34 rad/s, |X1|, |X3|, |X5| about -15 % at 2.47 rad/s
+    (review 2026-12-16), where the wave spectra hold little energy. The drift of the lightly
+    damped heave resonance is narrower than the step: docs/hydrodynamics.md, "Drift RAO".
     """
     return np.linspace(0.05, 2.5, 40)
 
