@@ -90,27 +90,45 @@ def sea_and_wind(
     return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
 
 
+def drift_frequency_grid(panel_omega: np.ndarray) -> np.ndarray:
+    """Wave frequencies [rad/s] on which the drift that follows the motion is evaluated: the
+    panel-code grid and every Newman-grid point inside it (0.01 rad/s apart). The heave
+    resonance, a few per cent damped, is 0.02-0.04 rad/s wide, narrower than the panel grid's
+    0.063 rad/s step, so its drift peak needs the RAO on the finer grid; the first-order force
+    and the quadratic form are smooth and are interpolated there (docs/hydrodynamics.md)."""
+    panel_omega = np.asarray(panel_omega, float)
+    inside = NEWMAN_GRID[(NEWMAN_GRID > panel_omega[0]) & (NEWMAN_GRID < panel_omega[-1])]
+    return np.union1d(panel_omega, inside)
+
+
 def slow_drift_following_motion(
     case: LoadCase, hydro: HydroCoefficients, nodes: DragNodes | None, frequency: np.ndarray,
     peak_enhancement: float = 1.0,
 ) -> SlowDrift | None:
     """The :class:`model.frequency_domain.SlowDrift` of ``case``: its drift re-evaluated with the
-    closed loop's RAO on the panel-code grid (None if ``hydro`` has no drift quadratic form)."""
+    closed loop's RAO on :func:`drift_frequency_grid` (None if ``hydro`` has no drift quadratic
+    form). Until 2026-12-16 it was the panel-code grid, which missed the heave resonance's drift
+    peak (the optimum's free-floating peak 7.2e4 N/m^2 at 0.390 rad/s appeared as 3.6e4 at
+    0.364 rad/s; found in review)."""
     if hydro.drift_quadratic_form is None:
         return None
-    velocity = wave_particle_velocity(nodes, hydro.omega, hydro.water_depth) if nodes is not None and nodes.count else np.zeros((hydro.omega.size, 0), complex)
+    omega = drift_frequency_grid(hydro.omega)
+    quadratic_form = interpolate_complex(omega, hydro.omega, hydro.drift_quadratic_form)
+    force = interpolate_complex(omega, hydro.omega, hydro.excitation)
+    velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if nodes is not None and nodes.count else np.zeros((omega.size, 0), complex)
     s_newman = newman_wave_spectrum(case, peak_enhancement)
-    return SlowDrift(hydro.omega, hydro.drift_quadratic_form, hydro.excitation, velocity, NEWMAN_GRID, s_newman,
-                     np.asarray(frequency, float))
+    return SlowDrift(omega, quadratic_form, force, velocity, NEWMAN_GRID, s_newman, np.asarray(frequency, float))
 
 
 def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement: float = 1.0,
-                     drift_coefficient: np.ndarray | None = None) -> float:
+                     drift_coefficient: np.ndarray | None = None, drift_omega: np.ndarray | None = None) -> float:
     """Mean surge drift force 2 int S(w) D(w) dw [N] (JONSWAP with ``peak_enhancement``, as in
-    :func:`sea_and_wind`); D on ``hydro.omega``, by default the hydrodynamics' ``mean_drift``."""
+    :func:`sea_and_wind`); D on ``drift_omega`` (default ``hydro.omega``), by default the
+    hydrodynamics' ``mean_drift``."""
     s = newman_wave_spectrum(case, peak_enhancement)
     d = hydro.mean_drift if drift_coefficient is None else drift_coefficient
-    return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, hydro.omega, d), NEWMAN_GRID))
+    grid = hydro.omega if drift_omega is None else drift_omega
+    return float(2 * np.trapezoid(s * np.interp(NEWMAN_GRID, grid, d), NEWMAN_GRID))
 
 
 @dataclass(frozen=True)
@@ -133,13 +151,16 @@ class CaseResult:
     drag_coefficients: np.ndarray | None = None  # C_D per drag node at the fixed point
     platform_damping: np.ndarray | None = None  # 3x3 Borgman drag damping at the fixed point
     node_damping: np.ndarray | None = None  # Borgman coefficient per drag node at the fixed point [N s/m]
-    drift_coefficient: np.ndarray | None = None  # surge drift D(omega) on the panel-code grid [N/m^2]
+    drift_coefficient: np.ndarray | None = None  # surge drift D(omega) on drift_omega [N/m^2]
     mean_drift_force: float = 0.0  # [N]
     # Closed-loop structural modes with the fixed-point drag: DoF -> Mode (model.control.structural_modes)
     modes: dict | None = None
     # Keulegan-Carpenter number of each heave-plate keel node at the fixed point (model.drag), and
     # whether it lies outside the Tao & Dray data (KC 0.2-1.2), where C_D is held at the end value
     heave_plate_kc: np.ndarray | None = None
+    # the wave frequencies of drift_coefficient [rad/s]: drift_frequency_grid when the drift
+    # follows the closed loop's motion, else the panel-code grid of the hydrodynamics' own drift
+    drift_omega: np.ndarray | None = None
 
     @property
     def heave_plate_clipped_fraction(self) -> float:
@@ -178,12 +199,15 @@ def _plate_kc(nodes: DragNodes | None, resp) -> np.ndarray | None:
 def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None) -> CaseResult:
     resp = sol.response
     mean = lin.output_at_operating.copy()
-    drift, drift_force = None, 0.0
+    drift, drift_force, drift_omega = None, 0.0, None
     damped = with_linear_damping(lin, sol.platform_damping)
     cl = closed_loop(damped, sol.gains)
     if hydro is not None:
-        drift = hydro.mean_drift if sol.drift_coefficient is None else sol.drift_coefficient
-        drift_force = mean_drift_force(case, hydro, drift_coefficient=drift)
+        if sol.drift_coefficient is None:
+            drift, drift_omega = hydro.mean_drift, hydro.omega
+        else:
+            drift, drift_omega = sol.drift_coefficient, drift_frequency_grid(hydro.omega)
+        drift_force = mean_drift_force(case, hydro, drift_coefficient=drift, drift_omega=drift_omega)
         dc = -cl.c @ np.linalg.solve(cl.a, cl.bd) + cl.dd
         mean = mean + dc[:, FORCE_INPUTS][:, 0] * drift_force
     k = resp.output_names.index("tower_base_moment")
@@ -197,7 +221,7 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
                       sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping,
-                      sol.node_damping, drift, drift_force, modes, _plate_kc(nodes, resp))
+                      sol.node_damping, drift, drift_force, modes, _plate_kc(nodes, resp), drift_omega)
 
 
 def solve_wind_speed(

@@ -118,7 +118,7 @@ def simulate(
     waves: bool = True, output_step: float = 0.25, initial_state: np.ndarray | None = None,
     rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
     drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
-    drift_coefficient: np.ndarray | None = None,
+    drift_coefficient: np.ndarray | None = None, drift_omega: np.ndarray | None = None,
 ) -> TimeSeries:
     """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
@@ -126,8 +126,9 @@ def simulate(
     ``turbulence_scale`` multiplies the wind-speed fluctuation (1: the case's turbulence, 0: a
     steady wind; small values give the linear limit). ``n_wave_components`` defaults to
     :func:`wave_component_count` of the whole run. ``drift_coefficient`` [N/m^2] on
-    ``dm.hydro.omega`` is the surge drift of Newman's slow drift, e.g. the frequency domain's
-    (:attr:`model.load_case.CaseResult.drift_coefficient`); default the hydrodynamics' own."""
+    ``drift_omega`` [rad/s] (default ``dm.hydro.omega``) is the surge drift of Newman's slow
+    drift, e.g. the frequency domain's (:attr:`model.load_case.CaseResult.drift_coefficient` on
+    its ``drift_omega``); default the hydrodynamics' own."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
@@ -149,9 +150,10 @@ def simulate(
         force = interpolate_complex(comp.omega, dm.hydro.omega, dm.hydro.excitation)  # (n_c, 3)
         velocity = wave_particle_velocity(dm.nodes, comp.omega, dm.hydro.water_depth)  # (n_c, n_nodes)
         d = dm.hydro.mean_drift if drift_coefficient is None else np.asarray(drift_coefficient, float)
-        if d.shape != dm.hydro.omega.shape or not np.all(np.isfinite(d)):
-            raise InputError("drift_coefficient", f"shape {d.shape}", f"finite values on the {dm.hydro.omega.size} panel-code frequencies")
-        drift = np.interp(comp.omega, dm.hydro.omega, d)
+        d_omega = dm.hydro.omega if drift_omega is None else np.asarray(drift_omega, float)
+        if d.shape != d_omega.shape or not np.all(np.isfinite(d)):
+            raise InputError("drift_coefficient", f"shape {d.shape}", f"finite values on the {d_omega.size} frequencies of drift_omega")
+        drift = np.interp(comp.omega, d_omega, d)
     ctrl = Controller(gains, rated_speed, rated_torque, op.generator_torque / op.rotor_speed**2, fine_pitch, pitch_rate_limit)
     model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
 

@@ -193,16 +193,23 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
             drift = slow_drift_following_motion(res.case, hydro, optimum.nodes, res.frequency)
             np.testing.assert_allclose(drift.coefficient(cl, optimum.nodes, res.node_damping), res.drift_coefficient,
                                        rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
-            assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, hydro, drift_coefficient=res.drift_coefficient))
+            assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, hydro, drift_coefficient=res.drift_coefficient,
+                                                                          drift_omega=res.drift_omega))
+        np.testing.assert_array_equal(res.drift_omega, drift.omega)
         force = drift.wave_force + drag_wave_excitation(optimum.nodes, res.node_damping, drift.node_water_velocity)
-        u = np.zeros((hydro.omega.size, cl.bd.shape[1]), complex)
+        u = np.zeros((drift.omega.size, cl.bd.shape[1]), complex)
         u[:, FORCE_INPUTS] = force
-        rao = _Resolvent(cl.a, cl.bd, hydro.omega).apply(u, [cl.state_names.index(n) for n in PLATFORM_STATES])
+        rao = _Resolvent(cl.a, cl.bd, drift.omega).apply(u, [cl.state_names.index(n) for n in PLATFORM_STATES])
         from model.hydrodynamics import drift_from_quadratic_form
 
         # D is the quadratic form of the RAO in Capytaine's convention (the conjugate of ours).
-        np.testing.assert_allclose(drift_from_quadratic_form(hydro.drift_quadratic_form, np.conj(rao)), res.drift_coefficient,
+        np.testing.assert_allclose(drift_from_quadratic_form(drift.quadratic_form, np.conj(rao)), res.drift_coefficient,
                                    rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
+        # on the panel-code frequencies, which the drift grid contains, the inputs are the panel code's
+        at_panel = np.isin(drift.omega, hydro.omega)
+        np.testing.assert_array_equal(drift.omega[at_panel], hydro.omega)
+        np.testing.assert_allclose(drift.quadratic_form[at_panel], hydro.drift_quadratic_form, rtol=1e-12)
+        rao, coefficient = rao[at_panel], res.drift_coefficient[at_panel]
         band = hydro.omega >= 0.7
         ratio = np.conj(rao[band, 0]) / free_surge[band]
         # Inertia-dominated, |RAO| ~ 1 / (m11 + A11): the coupled model holds A11 at the reference
@@ -215,11 +222,42 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
         assert np.all(np.abs(np.abs(ratio) / inertia - 1) < 0.3), np.abs(ratio) / inertia
         assert np.all(np.abs(np.degrees(np.angle(ratio))) < 20), np.degrees(np.angle(ratio))
         short = hydro.omega >= 2.0
-        np.testing.assert_allclose(res.drift_coefficient[short], hydro.mean_drift[short], rtol=0.03)
+        np.testing.assert_allclose(coefficient[short], hydro.mean_drift[short], rtol=0.03)
         # Long-period sea states: the drag-damped closed loop lowers the mean drift (measured:
         # -13 to -30 % at Tp = 11-15 s on the paper grid's hydrodynamics).
         longest = result.cases[-1]
         assert longest.mean_drift_force < 0.95 * mean_drift_force(longest.case, hydro)
+
+
+def test_drift_grid_resolves_the_heave_resonance(optimum, solved):
+    """The drift that follows the motion is evaluated on drift_frequency_grid (0.01 rad/s): the
+    mean drift force of the longest sea state at 22.1 m/s equals, within 1 %, the one with the
+    same RAO on a grid 4x finer; on the 0.063 rad/s panel-code grid alone it does not (found in
+    review 2026-12-16: the heave resonance is narrower than the panel grid's step)."""
+    from dataclasses import replace
+
+    from model.frequency_domain import SlowDrift
+    from model.load_case import interpolate_complex, mean_drift_force, slow_drift_following_motion
+
+    hydro = optimum.hydro
+    lin, _ = linear_model(optimum, 22.1)
+    res = solved["optimum"][22.1].cases[-1]
+    cl = closed_loop(with_linear_damping(lin, res.platform_damping), res.gains)
+    default = slow_drift_following_motion(res.case, hydro, optimum.nodes, res.frequency)
+
+    def drift_force_on(omega):
+        from model.drag import wave_particle_velocity
+
+        grid = SlowDrift(omega, interpolate_complex(omega, hydro.omega, hydro.drift_quadratic_form),
+                         interpolate_complex(omega, hydro.omega, hydro.excitation),
+                         wave_particle_velocity(optimum.nodes, omega, hydro.water_depth),
+                         default.newman_omega, default.newman_spectrum, default.response_frequency)
+        coefficient = grid.coefficient(cl, optimum.nodes, res.node_damping)
+        return mean_drift_force(res.case, hydro, drift_coefficient=coefficient, drift_omega=omega)
+
+    fine = drift_force_on(np.linspace(hydro.omega[0], hydro.omega[-1], 4 * default.omega.size))
+    assert res.mean_drift_force == pytest.approx(fine, rel=0.01)
+    assert abs(drift_force_on(hydro.omega) / fine - 1) > 0.01
 
 
 def test_drift_of_the_hydrodynamics_when_asked(optimum):
@@ -228,6 +266,7 @@ def test_drift_of_the_hydrodynamics_when_asked(optimum):
 
     res = solve_wind_speed(optimum, _cases(13.9), drift_follows_motion=False).cases[2]
     np.testing.assert_array_equal(res.drift_coefficient, optimum.hydro.mean_drift)
+    np.testing.assert_array_equal(res.drift_omega, optimum.hydro.omega)
     assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, optimum.hydro))
 
 

@@ -24,7 +24,7 @@ def _run(duration, transient, seed=1):
     ts = time_domain.simulate(
         dm, fd.case, op, fd.gains, duration=duration, transient=transient, seed=seed,
         rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE, drag_coefficients=fd.drag_coefficients,
-        drift_coefficient=fd.drift_coefficient,
+        drift_coefficient=fd.drift_coefficient, drift_omega=fd.drift_omega,
     )
     return fd, ts
 

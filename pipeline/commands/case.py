@@ -82,7 +82,7 @@ def run(args) -> int:
             dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
             drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
-            drift_coefficient=res.drift_coefficient,  # and its drift, evaluated with the closed-loop RAO
+            drift_coefficient=res.drift_coefficient, drift_omega=res.drift_omega,  # its closed-loop drift
         )
         out["time_domain"] = {
             "duration": args.duration, "seed": args.seed,
