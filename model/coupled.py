@@ -386,6 +386,9 @@ def build_floating_turbine(
     # order in x_t, which the linear-in-x_t offset kinematics of model.structure leave out).
     k_geo = p_delta_stiffness(tower.heights, nodes, tower.slope, turbine.rna_mass, params.gravity)
     k_geo -= turbine.rna_mass * params.gravity * rna_dz * top_slope**2
+    if tower.modal_stiffness + k_geo <= 0:
+        raise ValueError(f"tower mode unstable: the P-delta stiffness {k_geo:.4g} N/m of the tower and RNA weight "
+                         f"exceeds the elastic modal stiffness {tower.modal_stiffness:.4g} N/m")
     damping = 2 * tower.damping_ratio * math.sqrt((tower.modal_stiffness + k_geo) * modal_mass)
     return FloatingTurbine(
         platform_mass=design.platform_mass,

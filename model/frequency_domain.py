@@ -299,7 +299,9 @@ class SlowDrift:
     :func:`model.environment.slow_drift_force_spectrum` (the mean force:
     :func:`model.load_case.mean_drift_force`).
 
-    omega (n_w,) [rad/s] panel-code grid; quadratic_form (n_w, 4, 4) (Capytaine convention);
+    omega (n_w,) [rad/s] the grid D is evaluated on (the load cases use
+    :func:`model.load_case.drift_frequency_grid`, finer than the panel code's); quadratic_form
+    (n_w, 4, 4) (Capytaine convention) on it;
     wave_force (n_w, 3) first-order force per unit amplitude (Laplace convention);
     node_water_velocity (n_w, n_nodes); newman_omega, newman_spectrum: the wave spectrum
     [m^2 s/rad] on the integration grid of the Newman sums (D held beyond the panel-code grid);
@@ -379,6 +381,7 @@ class CaseSolution:
     residual: float
     converged: bool
     drift_coefficient: np.ndarray | None = None  # D(omega) of the final RAO when the drift follows it
+    drift_omega: np.ndarray | None = None  # [rad/s] its grid, the SlowDrift's
 
 
 def plate_keulegan_carpenter(nodes: DragNodes, velocity_std: np.ndarray, velocity_period: np.ndarray) -> np.ndarray:
@@ -447,4 +450,5 @@ def solve_drag_fixed_point(
     damping = jac.T @ (b[:, None] * jac)
     resp = response(closed_loop(with_linear_damping(lin, damping), gains), spectra=True)
     converged = residual < settings.tolerance
-    return CaseSolution(resp, gains, b, current.drag_coefficient, damping, iteration, residual, converged, drift)
+    return CaseSolution(resp, gains, b, current.drag_coefficient, damping, iteration, residual, converged, drift,
+                        None if drift is None else slow_drift.omega)

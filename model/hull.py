@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .parameters import HullParameters
-from .validation import InfeasibleDesignError, check_range
+from .validation import InfeasibleDesignError, InputError, check_range
 
 COLUMN_AZIMUTHS_DEG = (0.0, 120.0, 240.0)
 N_COLUMNS = len(COLUMN_AZIMUTHS_DEG)
@@ -436,8 +436,9 @@ def geometry_of(design: PlatformDesign, params: HullParameters = HullParameters(
     for name in ("column_radius", "heave_plate_radius", "freeboard"):
         mine, theirs = getattr(geometry, name), getattr(design, name)
         if not math.isclose(mine, theirs, rel_tol=1e-12, abs_tol=1e-12):
-            raise ValueError(f"geometry_of: the design's {name} is {theirs:.6g} m but these HullParameters give "
-                             f"{mine:.6g} m; pass the HullParameters the design was made with")
+            raise InputError(f"design.{name}", f"{theirs:.6g} m",
+                             f"{mine:.6g} m, the value of the HullParameters given: the design was made with other "
+                             "parameters (give geometry_of those, and the hydrodynamics its HullGeometry)")
     return geometry
 
 

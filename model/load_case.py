@@ -206,7 +206,7 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
         if sol.drift_coefficient is None:
             drift, drift_omega = hydro.mean_drift, hydro.omega
         else:
-            drift, drift_omega = sol.drift_coefficient, drift_frequency_grid(hydro.omega)
+            drift, drift_omega = sol.drift_coefficient, sol.drift_omega
         drift_force = mean_drift_force(case, hydro, drift_coefficient=drift, drift_omega=drift_omega)
         dc = -cl.c @ np.linalg.solve(cl.a, cl.bd) + cl.dd
         mean = mean + dc[:, FORCE_INPUTS][:, 0] * drift_force

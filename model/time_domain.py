@@ -150,7 +150,7 @@ def simulate(
         force = interpolate_complex(comp.omega, dm.hydro.omega, dm.hydro.excitation)  # (n_c, 3)
         velocity = wave_particle_velocity(dm.nodes, comp.omega, dm.hydro.water_depth)  # (n_c, n_nodes)
         d = dm.hydro.mean_drift if drift_coefficient is None else np.asarray(drift_coefficient, float)
-        d_omega = dm.hydro.omega if drift_omega is None else np.asarray(drift_omega, float)
+        d_omega = dm.hydro.omega if drift_omega is None else environment.check_frequency_grid("drift_omega", drift_omega)
         if d.shape != d_omega.shape or not np.all(np.isfinite(d)):
             raise InputError("drift_coefficient", f"shape {d.shape}", f"finite values on the {d_omega.size} frequencies of drift_omega")
         drift = np.interp(comp.omega, d_omega, d)

@@ -2,7 +2,8 @@
 
 Key: SHA-256 of the hull geometry (d, h_hp, draft, r, r_hp, freeboard), the mass properties that
 enter the drift RAO, water depth, frequency grid, mesh size, reference frequency, rho, g, the
-dataset format version and the Capytaine version. Entries are written atomically (temporary file
+drift damping ratio, the dataset format version, the Capytaine version and the solver's numerical
+settings (``model.hydrodynamics.NUMERICS``). Entries are written atomically (temporary file
 + rename) together with a ``.sha256`` digest of the file bytes; an entry whose digest, key or
 content does not check out is recomputed and overwritten, never used.
 
@@ -116,9 +117,13 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
 
 def _write_atomically(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    with os.fdopen(fd, "w") as f:
-        f.write(text)
-    os.replace(tmp, path)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
 
 
 def _digest(path: Path) -> str:

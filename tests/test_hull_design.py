@@ -284,5 +284,5 @@ def test_geometry_of_refuses_a_design_of_other_parameters():
     other = dataclasses.replace(P, column_radius_fraction=0.50)
     design = design_platform(24.0, 4.5, other)
     assert geometry_of(design, other).column_radius == pytest.approx(design.column_radius, rel=1e-12)
-    with pytest.raises(ValueError, match="column_radius"):
+    with pytest.raises(InputError, match="design.column_radius"):
         geometry_of(design)

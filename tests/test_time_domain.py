@@ -189,3 +189,15 @@ def test_steady_wind_without_waves_stays_at_the_linearisation_point():
         k = names.index(name)
         start = lin.output_at_operating[k]
         assert np.max(np.abs(ts.series(name) - start)) < tolerance, name
+
+
+def test_a_drift_grid_that_is_not_increasing_is_refused():
+    from model.validation import InputError
+
+    dm = coarse_design_model(24.0, 4.5)
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    _, op = linear_model(dm, 13.9)
+    gains = solve_wind_speed(dm, [case]).gains
+    with pytest.raises(InputError, match="drift_omega"):
+        time_domain.simulate(dm, case, op, gains, duration=10.0, transient=0.0, drift_coefficient=np.full(3, 1e4),
+                             drift_omega=[0.5, 0.4, 0.6], rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
