@@ -62,18 +62,24 @@ def _merge_complex(ds: xr.Dataset) -> xr.Dataset:
     return out.drop_vars("complex") if "complex" in out.coords else out
 
 
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` as netCDF3 (complex split into re/im), atomically."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+def _write_atomically(path: Path, write) -> None:
+    """``write(tmp)`` a temporary file beside ``path``, then rename it onto ``path``: a reader
+    sees the old file or the whole new one, never a part (the temporary is removed on failure)."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
     os.close(fd)
     try:
-        _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        write(tmp)
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
+    """Write ``ds`` to ``path`` as netCDF3 (complex split into re/im), atomically."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    _write_atomically(path, lambda tmp: _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
     return path
 
 
@@ -106,24 +112,13 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "water_depth": "inf" if math.isinf(depth) else repr(float(depth)),
         "omegas": [repr(float(w)) for w in check_frequencies(omegas)],
         "mesh_size": repr(float(mesh_size)),
-        "mesh_scheme": MESH_SCHEME,
+        "mesh_scheme": MESH_SCHEME,  # also in NUMERICS; kept so the key of the mesh rule stays where it was
         "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),
     }
     return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()
-
-
-def _write_atomically(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def _digest(path: Path) -> str:
@@ -191,6 +186,7 @@ def cached_hydrodynamics(
                              drift_damping_ratio=drift_damping_ratio)
     ds.attrs["cache_key"] = key
     write_dataset(ds, path)
-    _write_atomically(path.with_suffix(path.suffix + ".sha256"), _digest(path) + "\n")
+    digest = _digest(path) + "\n"
+    _write_atomically(path.with_suffix(path.suffix + ".sha256"), lambda tmp: Path(tmp).write_text(digest))
     ds.attrs["cache_hit"] = 0
     return ds

@@ -21,8 +21,7 @@ import xarray as xr
 from ..hull import HullGeometry, PlatformDesign, geometry_of
 from ..parameters import GRAVITY, WATER_DENSITY
 from ..validation import InputError, check_range
-from .drift import drift_from_quadratic_form, motion_rao
-from .drift import N_THETA
+from .drift import N_THETA, drift_from_quadratic_form, motion_rao
 from .mesh import (
     DEFAULT_MESH_SIZE, MESH_SCHEME, MIN_PANELS_AROUND, RIGID_BODY_DOFS, WATERLINE_GRADING_LENGTH,
     WATERLINE_PANEL_FRACTION, MeshInfo, check_mesh_size, cylinder_body, hull_body, mesh_hydrostatics,
