@@ -119,6 +119,35 @@ def test_truncated_cylinder_kochin_energy_balance(truncated):
             assert damping_from_kochin(h, w, k, math.inf, RHO) == pytest.approx(b, rel=0.03), (w, dof)
 
 
+def test_truncated_cylinder_kochin_energy_balance_in_finite_depth():
+    """The finite-depth energy-flux factors of the Kochin functions (damping, and the optical
+    theorem behind the drift factors) on a truncated cylinder in 20 m of water at kh = 0.4-1.5,
+    with the finite-depth Green function. Capytaine's own finite-depth factor is low by
+    tanh^2(kh) (86 % at kh = 0.4); a kh-dependent error shows as a ratio that varies with kh,
+    so the ratios must agree with each other to 1 % besides being near 1 (coarse 24-panel mesh;
+    review 2026-12-16: Kochin/pressure 0.985-1.04, optical theorem 0.987)."""
+    from model.hydrodynamics.drift import drift_factors
+
+    depth = 20.0
+    omegas = [math.sqrt(G * kh / depth * math.tanh(kh)) for kh in (0.4, 0.8, 1.5)]
+    body, _ = cylinder_body(5.0, 8.0, 1.0, n_around=24)
+    ds = solve_body(body, omegas, water_depth=depth, rho=RHO, g=G, kochin=True)
+    assert np.all(ds.green_function_depth.values == depth)
+    for dof in ("Surge", "Heave", "Pitch"):
+        ratios = []
+        for w, k in zip(omegas, ds.wavenumber.values):
+            h = ds.kochin_radiation.sel(omega=w, radiating_dof=dof).values
+            b = ds.radiation_damping.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+            ratios.append(damping_from_kochin(h, w, k, depth, RHO) / b)
+        assert np.ptp(ratios) < 0.01 and abs(np.mean(ratios) - 1) < 0.05, (dof, ratios)
+    optical = []
+    for i, (w, k) in enumerate(zip(omegas, ds.wavenumber.values)):
+        h = ds.kochin_diffraction.isel(omega=i, wave_direction=0).values
+        interference, quadratic = drift_factors(w, k, depth)
+        optical.append(quadratic / k * np.mean(np.abs(h) ** 2) * 2 * np.pi / (-interference / k * np.real(h[0])))
+    assert np.ptp(optical) < 0.01 and abs(np.mean(optical) - 1) < 0.03, optical
+
+
 def test_truncated_cylinder_low_frequency_limits(truncated):
     x3 = abs(truncated.excitation_force.sel(omega=0.05, wave_direction=0.0, influenced_dof="Heave").item())
     assert x3 == pytest.approx(RHO * G * math.pi * A_TC**2, rel=0.01)
