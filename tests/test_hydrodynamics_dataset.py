@@ -152,8 +152,15 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
 
 
 def test_reference_frequency_is_solved_exactly(design):
+    """On the grid the reference added mass is that grid point's; off the grid (the default
+    2 pi / 10 s lies between grid points) it is solved there, not interpolated (review: the test
+    used to check the on-grid case only)."""
     ds = solve_hydrodynamics(design, [0.5, 0.7], math.inf, 5.0, reference_omega=0.7)
     np.testing.assert_allclose(ds.reference_added_mass.values, ds.added_mass.sel(omega=0.7).values, rtol=1e-9)
+    off = solve_hydrodynamics(design, [0.5, 0.9], math.inf, 5.0, reference_omega=0.7)
+    np.testing.assert_allclose(off.reference_added_mass.values, ds.added_mass.sel(omega=0.7).values, rtol=1e-9)
+    np.testing.assert_allclose(off.reference_radiation_damping.values, ds.radiation_damping.sel(omega=0.7).values,
+                               rtol=1e-9, atol=1e-9 * float(np.abs(ds.radiation_damping.values).max()))
 
 
 def test_half_written_green_function_tabulation_is_recomputed_not_fatal(tmp_path):
