@@ -39,19 +39,6 @@ OUTPUT_UNITS = {
 }
 
 
-def lump_tower(heights_above_base, mass_per_length, phi):
-    """Lump a distributed tower (node heights [m], mass per length [kg/m], mode shape) to node
-    masses by the trapezoidal rule (half of each adjacent element on each node)."""
-    s = np.asarray(heights_above_base, float)
-    mu = np.asarray(mass_per_length, float)
-    seg = np.diff(s)
-    seg_mass = 0.5 * (mu[1:] + mu[:-1]) * seg
-    nodes = np.zeros_like(s)
-    nodes[:-1] += 0.5 * seg_mass
-    nodes[1:] += 0.5 * seg_mass
-    return nodes
-
-
 def p_delta_stiffness(heights_above_base, node_mass, slope, top_mass, gravity):
     """Geometric (P-delta) generalised stiffness -int N(s) phi'(s)^2 ds [N/m] with N(s) the weight
     carried at s (tower above s plus the RNA); negative, it softens the tower mode."""
@@ -331,7 +318,7 @@ def with_viscous_damping(model: FloatingTurbine, damping: np.ndarray) -> Floatin
 @dataclass(frozen=True)
 class TowerInput:
     """Tower for the assembly: node heights above the tower base [m], node masses [kg] (e.g.
-    :attr:`model.tower.TowerMode.node_mass`, or :func:`lump_tower` of a mass per length), first
+    :attr:`model.tower.TowerMode.node_mass`), first
     fore-aft mode shape (1 at the top) and slope [1/m], modal (elastic) stiffness [N/m] and
     structural damping ratio [-] of the tower mode with the platform held (sized on the elastic
     plus the P-delta stiffness, which is the mode's whole stiffness then)."""

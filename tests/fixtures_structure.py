@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 
-from model.coupled import lump_tower, p_delta_stiffness
+from model.coupled import p_delta_stiffness
 from model.hull import design_platform
 from model.parameters import GRAVITY, WATER_DENSITY
 from model.structure import FloatingTurbine
@@ -23,7 +23,9 @@ def uniform_tower_model(aero=None, mooring="default", drag_nodes=None, damping=N
     phi = (3 * s**2 * length - s**3) / (2 * length**3)
     slope = (6 * s * length - 3 * s**2) / (2 * length**3)
     mu = np.full_like(s, 721.2e3 / length)
-    nodes = lump_tower(s, mu, phi)
+    nodes = np.zeros_like(s)  # uniform mu: half of each element's mass on each of its nodes
+    nodes[:-1] += 0.5 * mu[:-1] * np.diff(s)
+    nodes[1:] += 0.5 * mu[1:] * np.diff(s)
     ei = 5.0e11
     k_modal = 3 * ei / length**3
     rho_g = WATER_DENSITY * GRAVITY
