@@ -318,8 +318,8 @@ def with_viscous_damping(model: FloatingTurbine, damping: np.ndarray) -> Floatin
 @dataclass(frozen=True)
 class TowerInput:
     """Tower for the assembly: node heights above the tower base [m], node masses [kg] (e.g.
-    :attr:`model.tower.TowerMode.node_mass`), first
-    fore-aft mode shape (1 at the top) and slope [1/m], modal (elastic) stiffness [N/m] and
+    :attr:`model.tower.TowerMode.node_mass`), first fore-aft mode shape (1 at the top) and
+    slope [1/m], modal (elastic) stiffness [N/m] and
     structural damping ratio [-] of the tower mode with the platform held (sized on the elastic
     plus the P-delta stiffness, which is the mode's whole stiffness then)."""
 
