@@ -2,8 +2,9 @@
 
 Key: SHA-256 of the hull geometry (d, h_hp, draft, r, r_hp, freeboard), the mass properties that
 enter the drift RAO, water depth, frequency grid, mesh size, reference frequency, rho, g, the
-drift damping ratio, the dataset format version, the Capytaine version and the solver's numerical
-settings (``model.hydrodynamics.NUMERICS``). Entries are written atomically (temporary file
+drift damping ratio, the dataset format version, the Capytaine version, the solver's numerical
+settings (``model.hydrodynamics.NUMERICS``) and the code of ``model.hydrodynamics`` itself
+(:func:`solver_source_digest`: a code change re-solves, a comment or docstring edit does not). Entries are written atomically (temporary file
 + rename) together with a ``.sha256`` digest of the file bytes; an entry whose digest, key or
 content does not check out is recomputed and overwritten, never used.
 
@@ -14,6 +15,8 @@ as real arrays with a leading ``complex`` = (re, im) dimension (as Capytaine's
 
 from __future__ import annotations
 
+import ast
+import functools
 import hashlib
 import json
 import math
@@ -32,6 +35,28 @@ from model.hydrodynamics import (
 from model.parameters import GRAVITY, WATER_DENSITY
 
 DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE", Path.home() / ".cache" / "fowt-hullshape" / "hydro"))
+
+
+@functools.lru_cache(maxsize=8)
+def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
+    """SHA-256 of the code of the hydrodynamics package (``model/hydrodynamics/*.py`` by default):
+    each module's syntax tree without docstrings (``ast.dump``, no line numbers), so a change to
+    the meshing or the solve gives new cache keys while comments, docstrings and layout do not.
+    The dump's format belongs to the Python minor version: another interpreter re-solves once."""
+    import model.hydrodynamics
+
+    root = Path(package_dir) if package_dir is not None else Path(model.hydrodynamics.__file__).resolve().parent
+    h = hashlib.sha256()
+    for path in sorted(root.glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        for node in ast.walk(tree):
+            body = getattr(node, "body", None)
+            if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                    and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                    and isinstance(body[0].value.value, str)):
+                node.body = body[1:] or [ast.Pass()]
+        h.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
+    return h.hexdigest()
 
 
 class CorruptCacheEntry(Exception):
@@ -114,6 +139,7 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "mesh_size": repr(float(mesh_size)),
         "mesh_scheme": MESH_SCHEME,  # also in NUMERICS; kept so the key of the mesh rule stays where it was
         "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
+        "solver_source": solver_source_digest(),
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),

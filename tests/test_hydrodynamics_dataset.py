@@ -1,6 +1,7 @@
 """Dataset layout (Capytaine conventions), on-disk cache and CLI of the hydrodynamics (coarse mesh)."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -111,6 +112,40 @@ def test_key_depends_on_the_numerical_settings(design, monkeypatch, setting):
     k0 = hc.cache_key(design, **base)
     value = hc.NUMERICS[setting]
     monkeypatch.setitem(hc.NUMERICS, setting, value + "-x" if isinstance(value, str) else value * 2)
+    assert hc.cache_key(design, **base) != k0
+
+
+def test_key_depends_on_the_solver_code_not_its_comments(design, tmp_path, monkeypatch):
+    """A change to the code of model.hydrodynamics (here one constant of the mesh module) gives
+    new cache keys, so a new store never reuses a solve of older code; a comment, docstring or
+    blank-line edit keeps them (review 2026-12-16: the key held only the NUMERICS settings)."""
+    import shutil
+
+    import model.hydrodynamics
+    import pipeline.hydro_cache as hc
+
+    package = tmp_path / "hydrodynamics"
+    shutil.copytree(Path(model.hydrodynamics.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__"))
+
+    def digest():  # the function memoises per directory; the files change under it here
+        hc.solver_source_digest.cache_clear()
+        return hc.solver_source_digest(package)
+
+    d0 = digest()
+    assert d0 == hc.solver_source_digest()
+    mesh = package / "mesh.py"
+    text = mesh.read_text()
+    assert text.startswith('"""') and "DEFAULT_MESH_SIZE = 2.5  #" in text
+    mesh.write_text(text.replace('"""', '"""Edited docstring.\n', 1).replace("  # [m] target", "  # [m] edited", 1)
+                    + "\n\n# a comment\n")
+    assert digest() == d0
+    mesh.write_text(text.replace("DEFAULT_MESH_SIZE = 2.5  #", "DEFAULT_MESH_SIZE = 2.4  #", 1))
+    d1 = digest()
+    assert d1 != d0
+    base = dict(omegas=OMEGAS, water_depth=math.inf, mesh_size=MESH, reference_omega=0.6283, rho=1025.0, g=9.81,
+                drift_damping_ratio=0.05)
+    k0 = hc.cache_key(design, **base)
+    monkeypatch.setattr(hc, "solver_source_digest", lambda: d1)
     assert hc.cache_key(design, **base) != k0
 
 
