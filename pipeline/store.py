@@ -100,17 +100,33 @@ def template(study: Study) -> xr.Dataset:
     return ds
 
 
-def create_store(path: str | os.PathLike, study: Study) -> None:
-    """Allocate the store of ``study`` at ``path`` (must not exist)."""
+def create_store(path: str | os.PathLike, study: Study) -> bool:
+    """Allocate the store of ``study`` at ``path``; returns True if this call created it.
+
+    The store is built in a temporary directory beside ``path`` (removed if the allocation fails
+    or is interrupted) and renamed into place. If another submit created ``path`` in the meantime
+    the rename fails; the temporary directory is removed and the existing store is checked with
+    :func:`open_store` (so it must be this study's, of this model code) and False returned."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.allocating-{os.getpid()}")
     if tmp.exists():
         shutil.rmtree(tmp)
-    ds = template(study)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Consolidated metadata is currently not part")
-        ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=3, consolidated=True)
-    os.rename(tmp, path)
+    try:
+        ds = template(study)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Consolidated metadata is currently not part")
+            ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=3, consolidated=True)
+        os.rename(tmp, path)
+    except OSError:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if not path.exists():
+            raise
+        open_store(path, study)  # lost the race to another allocation: it must be this study's store
+        return False
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return True
 
 
 def is_store(path: str | os.PathLike) -> bool:

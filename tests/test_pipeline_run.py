@@ -548,6 +548,44 @@ def test_ctrl_c_is_one_line_and_the_study_resumes(reference, tiny, tmp_path):
     assert_identical(reference[0], store)
 
 
+def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, monkeypatch):
+    """Two submits on one new store path: the check before the cluster starts sees no store, the
+    other submit allocates it meanwhile. The later allocation must check the store it finds
+    (another study is refused), and a lost rename leaves no temporary directory (review
+    2026-12-16: the second submit of another study wrote its results into the first's store)."""
+    import dataclasses
+
+    from pipeline.cli import UserError
+    from pipeline.commands.submit import allocate_store
+    from pipeline.store import create_store, open_store
+
+    study = _tiny_study(tiny)
+    other = dataclasses.replace(study, drag_tolerance=study.drag_tolerance / 10)
+    assert other.digest() != study.digest()
+    store = tmp_path / "race.zarr"
+    assert create_store(store, study)
+    with pytest.raises(UserError, match="different study"):
+        allocate_store(other, str(store))  # the path exists when allocation runs
+    with pytest.raises(UserError, match="different study"):
+        create_store(store, other)  # the path appeared between the check and the rename
+    assert not create_store(store, study)  # the same study: resumed, not re-allocated
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["race.zarr"]
+    assert open_store(store, study).digest() == study.digest()
+
+    import xarray
+
+    real = xarray.Dataset.to_zarr
+
+    def interrupted(self, *args, **kwargs):  # Ctrl-C once the temporary store is written
+        real(self, *args, **kwargs)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(xarray.Dataset, "to_zarr", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        create_store(tmp_path / "never.zarr", study)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["race.zarr"]
+
+
 def test_store_of_other_model_code_is_not_resumed(reference, tiny, monkeypatch):
     """Resuming a store computed by other model code would mix two model versions in one
     aggregate: submit refuses it (query, status and report still read it)."""

@@ -138,15 +138,21 @@ def check_store(study_path: str, store: str):
 
 
 def allocate_store(study, store: str) -> None:
-    """Allocate the store unless it exists (then it is resumed)."""
-    from ..store import create_store
+    """Allocate the store unless it exists (then it is resumed). The identity check of
+    :func:`check_store` is repeated here: another submit may have created the store since."""
+    from ..store import create_store, is_store, open_store
 
     path = Path(store)
     if path.exists():
+        if not is_store(path):
+            raise UserError(f"--store {store} exists and is not a study store")
+        open_store(path, study)
         log(f"resuming store {store}")
         return
     path.parent.mkdir(parents=True, exist_ok=True)
-    create_store(path, study)
+    if not create_store(path, study):
+        log(f"resuming store {store} (allocated by another submit meanwhile)")
+        return
     log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
         f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
 
