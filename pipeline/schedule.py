@@ -9,7 +9,7 @@ Task graph (all submitted at once; dependencies through futures):
 - ``wind-i-j`` (:func:`wind_speed_task`, after ``design-i``): the drag <-> controller fixed point
   and the spectral solves of wind speed j's sea states (model.load_case.solve_wind_speed couples
   them through the gains, so one task holds all of a wind speed's cases); writes the region
-  (design = i, wind_speed = j): payload first, then the per-case completion flags.
+  (design = i, wind_speed = j): flags reset to pending, the payload, then the per-case completion flags.
 - ``onshore-j``: the onshore reference at wind speed j (region wind_speed = j).
 - ``indicators-i`` (after ``design-i``): the design indicators of model.indicators at the
   study's analysis case (harmonic centre-line response, centre of rotation, minimum control
@@ -44,6 +44,16 @@ def _message(err: BaseException) -> str:
     return f"{type(err).__name__}: {err}"[:MESSAGE_LIMIT]
 
 
+def _write_flagged(store: str, flag: str, region: tuple, values: dict, status) -> None:
+    """Write a recomputed region: its completion flag ``flag`` is reset to pending, then the
+    payload ``values`` (messages included) is written, then the flag. A kill between any two
+    writes leaves the region pending (recomputed on resume, listed without a reason), never an
+    old done/failed flag beside the new payload or messages."""
+    write_region(store, {flag: (region, cube.PENDING)})
+    write_region(store, values)
+    write_region(store, {flag: (region, status)})
+
+
 def _hydro(study: Study, design, cache_dir):
     from .hydro_cache import cached_hydrodynamics
 
@@ -72,8 +82,7 @@ def _fail_design(store: str, study: Study, i: int, message: str) -> None:
     next to a failed flag), design_status failed, its cases not done failed."""
     values = {f"hull_{name}": ((i,), np.nan) for name in cube.HULL_FIELDS}
     values["design_message"] = ((i,), message)
-    write_region(store, values)
-    write_region(store, {"design_status": ((i,), cube.FAILED)})
+    _write_flagged(store, "design_status", (i,), values, cube.FAILED)
     _fail_design_cases(store, study, i, f"design failed: {message}")
 
 
@@ -94,8 +103,7 @@ def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict
                 "hydro_solved": False}
     values = {f"hull_{name}": ((i,), float(getattr(design, name))) for name in cube.HULL_FIELDS}
     values["design_message"] = ((i,), "")
-    write_region(store, values)
-    write_region(store, {"design_status": ((i,), cube.DONE)})
+    _write_flagged(store, "design_status", (i,), values, cube.DONE)
     return {"task": "design", "design": i, "ok": True, "message": "", "seconds": time.perf_counter() - t0,
             "hydro_solved": not bool(ds.attrs.get("cache_hit", 0))}
 
@@ -215,8 +223,7 @@ def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: in
                        "torque_gain": (region, np.nan), "controller_bandwidth": (region, np.nan),
                        "sensitivity_peak": (region, np.nan), "outer_iterations": (region, 0),
                        "wind_speed_converged": (region, 0)})
-    write_region(store, values)
-    write_region(store, {"case_status": (region, status)})  # the completion flag, after the payload
+    _write_flagged(store, "case_status", region, values, status)
     done = int(np.sum(status == cube.DONE))
     return {"task": "wind", "design": i, "wind": j, "done": done, "failed": n_s - done,
             "seconds": time.perf_counter() - t0, "skipped": False}
@@ -241,8 +248,7 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
     values["onshore_kp"] = ((j,), float(g.kp) if g else np.nan)
     values["onshore_ki"] = ((j,), float(g.ki) if g else np.nan)
     values["onshore_torque_gain"] = ((j,), float(g.torque_gain) if g else np.nan)
-    write_region(store, values)
-    write_region(store, {"onshore_status": ((j,), status)})
+    _write_flagged(store, "onshore_status", (j,), values, status)
     done = int(np.sum(status == cube.DONE))
     return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": time.perf_counter() - t0}
 
@@ -257,8 +263,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
 
     t0 = time.perf_counter()
     if not design_result["ok"]:
-        write_region(store, {"indicator_message": ((i,), "design failed")})
-        write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+        _write_flagged(store, "indicator_status", (i,), {"indicator_message": ((i,), "design failed")}, cube.FAILED)
         return {"task": "indicators", "design": i, "ok": False, "seconds": 0.0}
     case = study.analysis_case()
     try:
@@ -269,19 +274,17 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
         lin = with_linear_damping(lin, res.platform_damping)
         ind = design_indicators(dm, lin, closed_loop(lin, res.gains), node_damping=res.node_damping)
     except _model_errors() as err:
-        write_region(store, {"indicator_message": ((i,), _message(err))})
-        write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+        _write_flagged(store, "indicator_status", (i,), {"indicator_message": ((i,), _message(err))}, cube.FAILED)
         return {"task": "indicators", "design": i, "ok": False, "seconds": time.perf_counter() - t0}
     region = (i,)
-    write_region(store, {
+    # done = converged (pipeline.cube): a not-converged analysis case keeps its payload but is failed
+    _write_flagged(store, "indicator_status", region, {
         "centre_of_rotation_z": (region, ind.centre_of_rotation_z), "surge_pitch_phase": (region, ind.surge_pitch_phase_deg),
         "u_min_wave": (region, ind.u_min_wave), "u_min_wind": (region, ind.u_min_wind),
         "wind_centre_of_rotation_z": (region, ind.wind_centre_of_rotation_z),
         "wave_centre_line_amplitude": (region, ind.wave_amplitude), "wind_centre_line_amplitude": (region, ind.wind_amplitude),
         "indicator_message": (region, "" if res.converged else (res.message or "model reported not converged")[:MESSAGE_LIMIT]),
-    })
-    # done = converged (pipeline.cube): a not-converged analysis case keeps its payload but is failed
-    write_region(store, {"indicator_status": (region, cube.DONE if res.converged else cube.FAILED)})
+    }, cube.DONE if res.converged else cube.FAILED)
     return {"task": "indicators", "design": i, "ok": bool(res.converged), "seconds": time.perf_counter() - t0}
 
 
@@ -469,8 +472,7 @@ def _record_task_error(store: str, study: Study, kind: str, i: int | None, j: in
         return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": 0.0, "design_raised": False}
     # indicators
     text = f"design task raised {message}" if design_raised else f"indicators task raised {message}"
-    write_region(store, {"indicator_message": ((i,), text)})
-    write_region(store, {"indicator_status": ((i,), cube.FAILED)})
+    _write_flagged(store, "indicator_status", (i,), {"indicator_message": ((i,), text)}, cube.FAILED)
     return {"task": "indicators", "design": i, "ok": False, "seconds": 0.0, "design_raised": design_raised}
 
 

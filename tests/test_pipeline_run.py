@@ -378,6 +378,42 @@ def test_design_failing_on_resume_keeps_done_cases_and_clears_hull_values(refere
     assert all(np.isfinite(a[f"hull_{n}"][1]) for n in cube.HULL_FIELDS)  # other designs untouched
 
 
+def test_kill_between_payload_and_flag_leaves_the_region_pending(reference, tiny, tmp_path, monkeypatch):
+    """A wind speed that failed before is recomputed and the process dies after the payload and
+    messages are written but before the completion flags: the region reads pending (recomputed
+    on resume), not "failed" with the new run's empty message (review 2026-12-16)."""
+    import shutil
+
+    from pipeline import cube, schedule
+    from pipeline.store import write_region
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "killed.zarr"
+    shutil.copytree(reference[0], store)
+    region = (2, 1, slice(None))
+    write_region(store, {"case_message": (region, np.array(["old failure"] * 3, dtype=object)),
+                         "case_status": (region, np.full(3, cube.FAILED, "i1"))})
+    real = schedule.write_region
+
+    class Killed(BaseException):
+        pass
+
+    def dies_before_the_flag(path, values):
+        flag = values.get("case_status")
+        if flag is not None and np.any(np.asarray(flag[1]) != cube.PENDING):
+            raise Killed
+        real(path, values)
+
+    monkeypatch.setattr(schedule, "write_region", dies_before_the_flag)
+    with pytest.raises(Killed):
+        schedule.wind_speed_task({"ok": True}, study, str(store), 2, 1, str(tiny[1]))
+    a = _arrays(store, "case_status", "case_message", "del_tower_base")
+    assert a["case_status"][2, 1].tolist() == [cube.PENDING] * 3
+    assert a["case_status"][2, 0].tolist() == [cube.DONE] * 3  # the other wind speed untouched
+    info = collect(str(store))
+    assert info["cases"]["pending"] == 3 and info["cases"]["failed"] == 6  # d = 15 m infeasible: 6 failed
+
+
 def test_indicators_not_converged_are_stored_failed(reference, tiny, tmp_path, monkeypatch):
     """indicator_status is done only for a converged analysis case (done = converged)."""
     import dataclasses
