@@ -144,8 +144,11 @@ class Study:
         return len(self.peak_period[0])
 
     def case_probability(self) -> np.ndarray:
-        """(n_wind, n_sea) probabilities of the cases, summing to 1."""
-        return np.array(self.wind_probability)[:, None] * np.array(self.sea_state_probability)
+        """(n_wind, n_sea) probabilities of the cases, p_wind * p_sea|wind, normalised to sum to 1:
+        validation accepts each given sum within PROBABILITY_TOLERANCE of 1, and the product of
+        two such sums may exceed what ``model.fatigue.lifetime_del`` accepts (review 2026-12-16)."""
+        p = np.array(self.wind_probability)[:, None] * np.array(self.sea_state_probability)
+        return p / p.sum()
 
     def load_cases(self, i_wind: int) -> list[LoadCase]:
         """The cases of wind speed ``i_wind`` (one per sea state)."""
@@ -393,7 +396,9 @@ def load_study(path: str | Path) -> Study:
     if not path.is_file():
         raise UserError(f"study file {path} does not exist")
     try:
-        raw = tomllib.loads(path.read_text())
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise StudyError(str(path), "(encoding)", f"not UTF-8 text as TOML requires ({err.reason} at byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise StudyError(str(path), "(syntax)", str(err)) from None
     return study_from_dict(raw, str(path))

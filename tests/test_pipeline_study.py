@@ -117,6 +117,34 @@ def test_cli_rejects_bad_study_and_touches_no_store(tmp_path, edit, field):
     assert not store.exists() and not any(tmp_path.glob(".out.zarr*"))
 
 
+def test_probabilities_at_the_tolerance_still_aggregate():
+    """Each probability sum may be off 1 by up to the tolerance; the case probabilities are
+    normalised, so the lifetime DEL accepts them (review 2026-12-16: two sums each 9e-10 high
+    passed validation and then made every lifetime aggregate fail)."""
+    from model.fatigue import lifetime_del
+    from pipeline.study import PROBABILITY_TOLERANCE
+
+    r = raw()
+    lc = r["load_cases"]
+    lc["wind_probability"][0] += 0.9 * PROBABILITY_TOLERANCE
+    lc["sea_state_probability"][0][0] += 0.9 * PROBABILITY_TOLERANCE
+    s = study_from_dict(r, "test")
+    p = s.case_probability().ravel()
+    assert p.sum() == pytest.approx(1.0, abs=1e-15)
+    np.testing.assert_allclose(p, load_study(CI).case_probability().ravel(), rtol=1e-8)
+    dels = np.full(p.size, 2.0e7)
+    assert float(lifetime_del(dels, p)) == pytest.approx(2.0e7, rel=1e-12)
+
+
+def test_study_file_that_is_not_utf8_is_one_line(tmp_path):
+    study = tmp_path / "latin1.toml"
+    study.write_bytes(CI.read_text().replace('name = "ci"', 'name = "ci \u00e9t\u00e9"').encode("latin-1"))
+    p = subprocess.run([sys.executable, "-m", "pipeline", "submit", str(study), "--store", str(tmp_path / "x.zarr")],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert p.returncode == 2 and "Traceback" not in p.stderr, p.stderr
+    assert "(encoding)" in p.stderr and "UTF-8" in p.stderr
+
+
 def _closed_port() -> int:
     import socket
 
