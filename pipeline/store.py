@@ -162,6 +162,19 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     return store_study(path)
 
 
+def check_worker_code(client, path: str | os.PathLike) -> None:
+    """Refuse to run if a Dask worker's model code differs from the store's: the identity check
+    of :func:`open_store` runs in the client, while remote or long-lived workers (``--scheduler``)
+    run the code they imported, whose results would be labelled with the client's digest."""
+    expected = zarr.open_group(str(path), mode="r").attrs.get("model_digest")
+    digests = client.run(model_digest)
+    other = sorted(worker for worker, digest in digests.items() if digest != expected)
+    if other:
+        raise UserError(f"{len(other)} of {len(digests)} Dask workers run other model code than the store "
+                        f"{path} (model digest {str(expected)[:12]}; e.g. {other[0]}: {digests[other[0]][:12]}); "
+                        "restart them from this checkout")
+
+
 def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:
     """Write ``{name: (index, array)}`` into the store (index: a tuple of ints/slices)."""
     g = zarr.open_group(str(path), mode="r+", use_consolidated=False)

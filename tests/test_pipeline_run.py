@@ -622,6 +622,23 @@ def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["race.zarr"]
 
 
+def test_workers_with_other_model_code_are_refused(tiny, tmp_path, monkeypatch):
+    """With --scheduler the workers run the code they imported; the store's digest is checked on
+    every worker, not only in the client (review 2026-12-16)."""
+    from distributed import Client
+
+    import pipeline.store as store_module
+    from pipeline.cli import UserError
+
+    store = tmp_path / "workers.zarr"
+    store_module.create_store(store, _tiny_study(tiny))
+    with Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=":0") as client:
+        store_module.check_worker_code(client, store)  # same code: accepted
+        monkeypatch.setattr(store_module, "model_digest", lambda: "f" * 64)  # what a stale worker would report
+        with pytest.raises(UserError, match="2 of 2 Dask workers run other model code"):
+            store_module.check_worker_code(client, store)
+
+
 def test_store_of_other_model_code_is_not_resumed(reference, tiny, monkeypatch):
     """Resuming a store computed by other model code would mix two model versions in one
     aggregate: submit refuses it (query, status and report still read it)."""

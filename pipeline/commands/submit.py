@@ -176,6 +176,7 @@ def check_arguments(args) -> None:
 
 def run(args) -> int:
     from ..schedule import run_study
+    from ..store import check_worker_code
 
     # Workers resolve paths in their own working directory (a remote worker's is not ours).
     args.store = str(Path(args.store).expanduser().absolute())
@@ -186,6 +187,7 @@ def run(args) -> int:
     t0 = time.perf_counter()
     with dask_client(args.workers, args.scheduler) as client:
         allocate_store(study, args.store)
+        check_worker_code(client, args.store)
         n = len(client.scheduler_info().get("workers", {}))
         log(f"dask: {client.scheduler.address} with {n} workers")
         summary = run_study(client, study, args.store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
