@@ -366,7 +366,7 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                                           f"of the smallest spacing {min(spacing):g} m")
     w_min = c.number("hydrodynamics.omega_min", hy["omega_min"], low=0.0, low_open=True)
     w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True)
-    n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2)
+    n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2, high=1000)
     c.model("hydrodynamics.omega_min", check_frequencies, np.linspace(w_min, w_max, n_w))
     depth = c.number("hydrodynamics.water_depth", hy["water_depth"], low=0.0, low_open=True)
     c.model("hydrodynamics.water_depth", check_water_depth, depth)
