@@ -4,9 +4,10 @@ Key: SHA-256 of the hull geometry (d, h_hp, draft, r, r_hp, freeboard), the mass
 enter the drift RAO, water depth, frequency grid, mesh size, reference frequency, rho, g, the
 drift damping ratio, the dataset format version, the Capytaine version, the solver's numerical
 settings (``model.hydrodynamics.NUMERICS``) and the code of ``model.hydrodynamics`` itself
-(:func:`solver_source_digest`: a code change re-solves, a comment or docstring edit does not). Entries are written atomically (temporary file
-+ rename) together with a ``.sha256`` digest of the file bytes; an entry whose digest, key or
-content does not check out is recomputed and overwritten, never used.
+(:func:`solver_source_digest`: a code change re-solves, a comment or docstring edit does not).
+Entries are written atomically (temporary file + rename) together with a ``.sha256`` digest of
+the file bytes; an entry whose digest, key or content does not check out is recomputed and
+overwritten, never used.
 
 netCDF3 (scipy backend, no extra dependency) has no complex type: complex variables are stored
 as real arrays with a leading ``complex`` = (re, im) dimension (as Capytaine's
