@@ -19,7 +19,8 @@ from model.drag import (
 from model.hull import design_platform, geometry_of
 from model.validation import InputError
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "heave_plate_cd_vs_kc.csv"
+# A copy of shared/reference/heave_plate_cd_vs_kc.csv (Tao & Dray 2008, digitised), so a clean clone runs the test.
+REFERENCE = Path(__file__).resolve().parent / "data" / "heave_plate_cd_vs_kc.csv"
 G = 9.81
 
 
@@ -79,7 +80,6 @@ def test_borgman_factor_is_the_gaussian_expectation():
     np.testing.assert_allclose(b, 0.5 * 1025.0 * nodes.drag_coefficient * nodes.area * third / sigma**2, rtol=1e-9)
 
 
-@pytest.mark.skipif(not REFERENCE.exists(), reason="shared/reference data outside the repository")
 def test_heave_plate_cd_follows_the_tao_dray_data():
     with REFERENCE.open() as fh:
         rows = [r for r in csv.reader(line for line in fh if not line.startswith("#"))]

@@ -1,4 +1,4 @@
-"""Steady operation against the HAWCStab2 schedule (shared/reference) and gradient checks."""
+"""Steady operation against the HAWCStab2 schedule (tests/data, from shared/reference) and gradient checks."""
 
 from __future__ import annotations
 
@@ -15,14 +15,14 @@ from model import rotor
 from model.turbine import DTU10MW
 from model.validation import InputError
 
-REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference" / "dtu10mw_steady_operation.csv"
+# A copy of shared/reference/dtu10mw_steady_operation.csv (HAWCStab2 operation.dat of the DTU 10 MW
+# HAWC2 model as the PyPI packages h2lib-tests and wetb ship it), so a clean clone runs these tests.
+REFERENCE = Path(__file__).resolve().parent / "data" / "dtu10mw_steady_operation.csv"
 RPM = 2 * math.pi / 60
 
 
 @pytest.fixture(scope="module")
 def reference():
-    if not REFERENCE.exists():
-        pytest.skip(f"{REFERENCE} not present")
     return np.loadtxt(REFERENCE, delimiter=",", skiprows=2)
 
 
