@@ -26,6 +26,7 @@ the actuator's rate limit. Integration: classical fixed-step Runge-Kutta 4.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -119,6 +120,7 @@ def simulate(
     rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
     drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
     drift_coefficient: np.ndarray | None = None, drift_omega: np.ndarray | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> TimeSeries:
     """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
@@ -128,7 +130,8 @@ def simulate(
     :func:`wave_component_count` of the whole run. ``drift_coefficient`` [N/m^2] on
     ``drift_omega`` [rad/s] (default ``dm.hydro.omega``) is the surge drift of Newman's slow
     drift, e.g. the frequency domain's (:attr:`model.load_case.CaseResult.drift_coefficient` on
-    its ``drift_omega``); default the hydrodynamics' own."""
+    its ``drift_omega``); default the hydrodynamics' own. ``progress``, if given, is called with the
+    simulated fraction of the run (0..1) about every 5 % (a minutes-long hour of RK4 steps)."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
@@ -194,7 +197,10 @@ def simulate(
     every = max(1, int(round(output_step / time_step)))
     first = int(round(transient / time_step))
     times, values = [], []
+    report_every = max(1, n_steps // 20)
     for k in range(n_steps):
+        if progress is not None and k % report_every == 0:
+            progress(k / n_steps)
         t = k * time_step
         v0, v1 = wind[k], wind[k + 1]
         vm = 0.5 * (v0 + v1)
@@ -209,6 +215,8 @@ def simulate(
         x = x + time_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         if not np.all(np.isfinite(x)):
             raise RuntimeError(f"time-domain simulation diverged at t = {t:.1f} s")
+    if progress is not None:
+        progress(1.0)
     return TimeSeries(np.array(times), np.array(values))
 
 

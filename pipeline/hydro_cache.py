@@ -177,6 +177,20 @@ def cache_directory(cache_dir=None) -> Path:
     return Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
 
 
+def _entry_path(directory: Path, key: str) -> Path:
+    return directory / f"hydro-{key[:32]}.nc"
+
+
+def is_cached(design: PlatformDesign, omegas=None, water_depth=SITE_WATER_DEPTH, mesh_size: float = DEFAULT_MESH_SIZE,
+              *, cache_dir: str | os.PathLike | None = None) -> bool:
+    """Whether :func:`cached_hydrodynamics` with these arguments (and the default reference
+    frequency, rho, g, drift damping) has an entry to read (not checked for corruption): lets a
+    command say before a cold panel solve that one is coming."""
+    omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
+    key = cache_key(design, omegas, water_depth, mesh_size, REFERENCE_OMEGA, WATER_DENSITY, GRAVITY, DRIFT_DAMPING_RATIO)
+    return _entry_path(cache_directory(cache_dir), key).exists()
+
+
 def cached_hydrodynamics(
     design: PlatformDesign,
     omegas=None,
@@ -200,8 +214,7 @@ def cached_hydrodynamics(
         raise InputError("design", type(design).__name__, "a model.hull.PlatformDesign")
     omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
     key = cache_key(design, omegas, water_depth, mesh_size, reference_omega, rho, g, drift_damping_ratio)
-    directory = cache_directory(cache_dir)
-    path = directory / f"hydro-{key[:32]}.nc"
+    path = _entry_path(cache_directory(cache_dir), key)
     if path.exists():
         try:
             ds = load_entry(path, key)

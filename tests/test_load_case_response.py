@@ -234,8 +234,6 @@ def test_drift_grid_resolves_the_heave_resonance(optimum, solved):
     mean drift force of the longest sea state at 22.1 m/s equals, within 1 %, the one with the
     same RAO on a grid 4x finer; on the 0.063 rad/s panel-code grid alone it does not (found in
     review 2026-12-16: the heave resonance is narrower than the panel grid's step)."""
-    from dataclasses import replace
-
     from model.frequency_domain import SlowDrift
     from model.load_case import interpolate_complex, mean_drift_force, slow_drift_following_motion
 

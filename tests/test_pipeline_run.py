@@ -309,6 +309,34 @@ def test_case_time_domain_uses_the_drag_fixed_point(reference, tiny, monkeypatch
     assert not np.array_equal(expected, dm.nodes.drag_coefficient)  # the fixed point moved the plates' C_D
 
 
+def test_case_time_domain_is_printed_and_reports_progress(reference, tiny, monkeypatch, capsys):
+    """Without --json, `case --time-domain` prints the time-domain statistics next to the
+    frequency domain's (it printed only the latter after minutes of simulation; walkthrough
+    review), and its progress goes to stderr."""
+    import pipeline.commands.case as case_cmd
+    from model import time_domain
+    from model.coupled import OUTPUT_NAMES
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    monkeypatch.setattr(case_cmd, "TRANSIENT", 5.0)
+    real = time_domain.simulate
+    monkeypatch.setattr(time_domain, "simulate", lambda *a, **k: real(*a, **{**k, "time_step": 0.1}))
+    rc = main(["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5",
+               "--time-domain", "--duration", "20"])
+    captured = capsys.readouterr()
+    assert rc in (0, 1)
+    lines = captured.out.splitlines()
+    (head,) = [i for i, line in enumerate(lines) if line.startswith("time domain (20 s after a 5 s transient, seed 1)")]
+    td_rows = [line for line in lines[head + 1:] if "TD/FD" in line and "rainflow" not in line]
+    assert [line.split()[0] for line in td_rows] == list(OUTPUT_NAMES)
+    assert lines[-1].startswith("  tower-base DEL (rainflow, m=4, 1 Hz eq.)")
+    progress = [line for line in captured.err.splitlines() if line.startswith("time domain:")]
+    assert progress[0].startswith("time domain:   0 % of 25 s") and progress[-1].startswith("time domain: 100 %")
+
+
 def test_task_exception_is_stored_as_failed_and_the_study_carries_on(reference, tiny, tmp_path, monkeypatch):
     """A task raising an error the model does not report (here the cache write of design 1:
     NotADirectoryError) marks that design's regions failed with the message; the other designs,
@@ -496,7 +524,7 @@ def _no_compute(*args, **kwargs):
     (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}"], "--spectra {tmp}: is a directory, give a file name"),
     (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}/no/x.nc"],
      "--spectra {tmp}/no/x.nc: directory {tmp}/no does not exist"),
-    (["case", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
      "--cache-dir /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
     (["turbine", "--cp-table", "{tmp}"], "--cp-table {tmp}: is a directory, give a file name"),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}", "--cache-dir", "{tmp}/h"],
@@ -505,6 +533,13 @@ def _no_compute(*args, **kwargs):
      "--out /dev/null/x.nc: cannot create directory /dev/null (/dev/null is not a directory)"),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--cache-dir", "/dev/null/c"],
      "--cache-dir /dev/null/c: cannot create directory (/dev/null is not a directory)"),
+    # linearize and indicators went into a silent panel solve before failing at the cache write
+    (["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--cache-dir", "/dev/null"],
+     "--cache-dir /dev/null: exists and is not a directory"),
+    (["indicators", "--spacing", "24", "--heave-plate-height", "4.5", "--cache-dir", "/dev/null"],
+     "--cache-dir /dev/null: exists and is not a directory"),
+    (["linearize", "--wind-speed", "13.9"], "--spacing and --heave-plate-height are required (the design)"),
+    (["case", "--heave-plate-height", "4.5", "--wind-speed", "13.9"], "--spacing is required (the design)"),
 ])
 def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypatch, capsys, argv, expected):
     import model.hydrodynamics
@@ -513,7 +548,7 @@ def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypat
     from model import rotor
     from pipeline.cli import main
 
-    for module, name in ((case_cmd, "solve_wind_speed"), (case_cmd, "model_for"), (pipeline.hydro_cache, "cached_hydrodynamics"),
+    for module, name in ((case_cmd, "solve_wind_speed"), (pipeline.hydro_cache, "cached_hydrodynamics"),
                          (model.hydrodynamics, "solve_hydrodynamics"), (rotor, "default_surfaces")):
         monkeypatch.setattr(module, name, _no_compute)
     assert main([a.format(tmp=tmp_path) for a in argv]) == 2

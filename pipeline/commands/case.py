@@ -10,13 +10,14 @@ from model.load_case import solve_wind_speed
 from model.system import linear_model
 
 from ..output import print_json
-from .linearize import model_for
+from .linearize import add_design_arguments, model_for
+
+TRANSIENT = 300.0  # [s] simulated before the statistics start (the time domain's start-up)
 
 
 def register(sub) -> None:
     p = sub.add_parser("case", help="one load case: spectra, STDs, means, tower-base DEL")
-    p.add_argument("--spacing", type=float, default=24.0, help="column spacing d [m]")
-    p.add_argument("--heave-plate-height", type=float, default=4.5, help="heave-plate height h_hp [m]")
+    add_design_arguments(p)
     p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
     p.add_argument("--tp", type=float, help="peak period [s] (default: Tp2 of the paper's Table 6 row)")
     p.add_argument("--hs", type=float, help="significant wave height [m] (default: the paper's Table 6 row)")
@@ -43,16 +44,12 @@ def load_case_for(args) -> LoadCase:
 
 
 def run(args) -> int:
-    from ..cli import check_directory, check_output_path
+    from ..cli import check_output_path
 
     case = load_case_for(args)
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
-    if not args.onshore:
-        from ..hydro_cache import cache_directory
-
-        check_directory("--cache-dir", cache_directory(args.cache_dir))
-    dm = model_for(args)
+    dm = model_for(args)  # checks the design and --cache-dir before any solve
     result = solve_wind_speed(dm, [case])
     res = result.cases[0]
     names = res.output_names
@@ -79,13 +76,14 @@ def run(args) -> int:
         t = DTU10MW()
         _, op = linear_model(dm, case.wind_speed)  # the frequency domain's operating point (inflow at the mean pitch)
         ts = time_domain.simulate(
-            dm, case, op, res.gains, duration=args.duration, seed=args.seed, rated_speed=t.rated_rotor_speed,
+            dm, case, op, res.gains, duration=args.duration, transient=TRANSIENT, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
             drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
             drift_coefficient=res.drift_coefficient, drift_omega=res.drift_omega,  # its closed-loop drift
+            progress=_time_domain_progress(TRANSIENT + args.duration),
         )
         out["time_domain"] = {
-            "duration": args.duration, "seed": args.seed,
+            "duration": args.duration, "transient": TRANSIENT, "seed": args.seed,
             "std": dict(zip(names, ts.std().tolist())), "mean": dict(zip(names, ts.mean().tolist())),
             "del_tower_base_rainflow": time_domain.rainflow_del(ts),
         }
@@ -106,4 +104,28 @@ def run(args) -> int:
             i = names.index(n)
             print(f"  {n:24s} mean {res.mean[i]: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")
         print(f"  tower-base DEL (m=4, 1 Hz eq.) {res.del_tower_base:.4g} N m")
+        if args.time_domain:
+            td = out["time_domain"]
+            print(f"time domain ({td['duration']:g} s after a {td['transient']:g} s transient, seed {td['seed']}):")
+            for i, n in enumerate(names):
+                ratio = td["std"][n] / res.std[i] if res.std[i] > 0 else float("nan")
+                print(f"  {n:24s} mean {td['mean'][n]: .4g}  std {td['std'][n]: .4g}  [{OUTPUT_UNITS[n]}]  TD/FD {ratio:.3f}")
+            print(f"  tower-base DEL (rainflow, m=4, 1 Hz eq.) {td['del_tower_base_rainflow']:.4g} N m "
+                  f"(TD/FD {td['del_tower_base_rainflow'] / res.del_tower_base:.3f})")
     return 0 if res.converged else 1
+
+
+def _time_domain_progress(total_s: float):
+    """Progress on stderr for the minutes-long time-domain run (stdout stays the result)."""
+    import sys
+    import time
+
+    t0 = time.perf_counter()
+
+    def report(fraction: float) -> None:
+        elapsed = time.perf_counter() - t0
+        left = f", about {elapsed * (1 - fraction) / fraction:.0f} s left" if fraction > 0.04 else ""
+        print(f"time domain: {100 * fraction:3.0f} % of {total_s:g} s simulated ({elapsed:.0f} s{left})",
+              file=sys.stderr, flush=True)
+
+    return report

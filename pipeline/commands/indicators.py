@@ -10,13 +10,12 @@ from model.system import linear_model
 
 from ..output import print_json
 from .case import load_case_for
-from .linearize import model_for
+from .linearize import add_design_arguments, model_for
 
 
 def register(sub) -> None:
     p = sub.add_parser("indicators", help="harmonic centre-line response and minimum required control action")
-    p.add_argument("--spacing", type=float, default=24.0, help="column spacing d [m]")
-    p.add_argument("--heave-plate-height", type=float, default=4.5, help="heave-plate height h_hp [m]")
+    add_design_arguments(p)
     p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s]")
     p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s]")
     p.add_argument("--hs", type=float, help="its significant wave height [m]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -21,8 +22,7 @@ from ..output import print_json
 
 def register(sub) -> None:
     p = sub.add_parser("linearize", help="equilibrium, modes and tuned PI gains of the coupled linear model")
-    p.add_argument("--spacing", type=float, default=24.0, help="column spacing d [m]")
-    p.add_argument("--heave-plate-height", type=float, default=4.5, help="heave-plate height h_hp [m]")
+    add_design_arguments(p)
     p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW instead of a floating design")
     p.add_argument("--drag-velocity-std", type=float, default=DragIteration().initial_velocity_std,
@@ -33,12 +33,30 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def model_for(args):
-    if args.onshore:
-        return onshore_design_model()
-    from ..hydro_cache import cached_hydrodynamics
+def add_design_arguments(p) -> None:
+    """--spacing and --heave-plate-height, required unless the command runs --onshore."""
+    p.add_argument("--spacing", type=float, default=None, help="column spacing d [m] (required unless --onshore)")
+    p.add_argument("--heave-plate-height", type=float, default=None,
+                   help="heave-plate height h_hp [m] (required unless --onshore)")
 
+
+def model_for(args):
+    """The design model of ``args`` (or the onshore turbine), hydrodynamics from the cache. The
+    design and the cache directory are checked first, and a cold panel solve is announced."""
+    if getattr(args, "onshore", False):
+        return onshore_design_model()
+    from ..cli import UserError, check_directory
+    from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached
+
+    missing = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height))
+               if value is None]
+    if missing:
+        raise UserError(f"{' and '.join(missing)} {'is' if len(missing) == 1 else 'are'} required (the design)")
+    directory = check_directory("--cache-dir", cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
+    if not is_cached(design, cache_dir=args.cache_dir):
+        print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m (no entry in "
+              f"{directory}; about 1-3 min on 2 cores, cached afterwards) ...", file=sys.stderr, flush=True)
     return design_model(design, HydroCoefficients.from_dataset(cached_hydrodynamics(design, cache_dir=args.cache_dir)))
 
 
