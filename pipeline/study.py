@@ -61,8 +61,9 @@ import numpy as np
 from model.environment import SIGNIFICANT_WAVE_HEIGHT_RANGE, LoadCase, check_sea_state
 from model.frequency_domain import DragIteration, response_frequency_grid
 from model.hull import check_free_variables, column_radius, heave_plate_radius
-from model.hydrodynamics import check_frequencies, check_water_depth
+from model.hydrodynamics import check_depth_for, check_frequencies, check_water_depth
 from model.hydrodynamics.mesh import MESH_SIZE_MIN
+from model.parameters import GRAVITY
 from model.turbine import DTU10MW
 from model.validation import InputError, check_range
 
@@ -370,6 +371,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     c.model("hydrodynamics.omega_min", check_frequencies, np.linspace(w_min, w_max, n_w))
     depth = c.number("hydrodynamics.water_depth", hy["water_depth"], low=0.0, low_open=True)
     c.model("hydrodynamics.water_depth", check_water_depth, depth)
+    # Capytaine's finite-depth limit at the lowest frequency (each design's draft is checked by its solve)
+    c.model("hydrodynamics.water_depth", check_depth_for, 0.0, depth, [w_min], GRAVITY)
 
     relax = c.number("iteration.drag_relaxation", it["drag_relaxation"], low=0.0, high=1.0, low_open=True)
     tol = c.number("iteration.drag_tolerance", it["drag_tolerance"], low=0.0, low_open=True)

@@ -218,3 +218,32 @@ def test_hull_fixed_body_drift_energy_balance(hull_case):
         scattered = quadratic / k * np.mean(np.abs(h) ** 2) * 2 * np.pi  # P / (rho c) form
         removed = -interference / k * np.real(h[0])  # -coef1 Im(i H(0)) / k
         assert scattered == pytest.approx(removed, rel=0.05), w
+
+
+def test_finite_depth_limits_are_checked_before_solving():
+    """A finite water depth must exceed the draft, and the lowest frequency must have k h at or
+    above Capytaine's practical finite-depth limit; both are InputErrors before any panel is
+    solved (a depth of 10 m gave panels below the sea bottom and a NotImplementedError traceback;
+    walkthrough review 2026-12-16). At the limit Capytaine solves; 4 % below it (k h = 0.135)
+    Capytaine itself fails: the check is Capytaine's limit, not a guess."""
+    from model.hydrodynamics import check_depth_for, solve_hydrodynamics
+    from model.hydrodynamics.solve import FINITE_DEPTH_MIN_KH
+    from model.validation import InputError
+
+    with pytest.raises(InputError, match="water_depth.*deeper than the hull's draft 21.94 m"):
+        solve_hydrodynamics(design_platform(24.0, 4.5), [0.5], water_depth=20.0)
+    depth = 20.0
+
+    def omega(kh):
+        return math.sqrt(G * kh / depth * math.tanh(kh))
+
+    limit = omega(FINITE_DEPTH_MIN_KH)
+    with pytest.raises(InputError, match=r"omegas.*k h >= 0.14"):
+        check_depth_for(8.0, depth, [0.99 * limit, 1.0], G)
+    check_depth_for(8.0, math.inf, [1e-3], G)  # deep water has no such limit
+    check_depth_for(8.0, depth, [limit], G)
+    body, _ = cylinder_body(5.0, 8.0, 2.0, n_around=16)
+    ds = solve_body(body, [limit], water_depth=depth, rho=RHO, g=G, kochin=False)
+    assert np.isfinite(ds.added_mass.values).all()
+    with pytest.raises(Exception, match="cannot evaluate finite depth Green function"):
+        solve_body(body, [omega(0.135)], water_depth=depth, rho=RHO, g=G, kochin=False)

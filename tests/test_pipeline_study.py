@@ -69,6 +69,7 @@ BAD = [
     (lambda r: r["load_cases"].__setitem__("turbulence_class", "A"), "load_cases.turbulence_class"),
     (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 5.0), "hydrodynamics.mesh_size"),
     (lambda r: r["hydrodynamics"].__setitem__("n_omega", 10**19), "hydrodynamics.n_omega"),  # was a traceback
+    (lambda r: r["hydrodynamics"].__setitem__("water_depth", 10.0), "hydrodynamics.water_depth"),  # k h < 0.14 at omega_min
     (lambda r: r["iteration"].__setitem__("max_outer", 2.5), "iteration.max_outer"),
     (lambda r: r["iteration"].pop("gain_tolerance"), "iteration.gain_tolerance"),
     (lambda r: r["spectral"].__setitem__("bogus", 1), "spectral.bogus"),

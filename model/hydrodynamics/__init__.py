@@ -28,7 +28,7 @@ from .mesh import (
     panels_around,
 )
 from .solve import (
-    DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_frequencies, check_water_depth,
+    DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_depth_for, check_frequencies, check_water_depth,
     drift_quadratic_form, release_capytaine_caches, solve_body,
 )
 
@@ -162,6 +162,7 @@ def solve_hydrodynamics(
     zeta = check_range("drift_damping_ratio", drift_damping_ratio, 0.0, 1.0, unit="(fraction of critical)")
     rho = check_range("rho", rho, 0.0, None, low_inclusive=False, unit="kg/m^3")
     g = check_range("g", g, 0.0, None, low_inclusive=False, unit="m/s^2")
+    check_depth_for(geometry.draft, depth, np.union1d(grid, [w_ref]), g)
     body, info = hull_body(geometry, mesh_size)
 
     t0 = time.perf_counter()

@@ -105,6 +105,29 @@ def check_water_depth(water_depth) -> float:
     return check_range("water_depth", water_depth, 0.0, None, low_inclusive=False, unit="m (or inf)")
 
 
+# Capytaine 3.0's finite-depth Green function (Delhommeau) refuses k h <= 0.1, and below
+# k h = 0.1378 its Prony decomposition fails (bisected at 20, 130 and 500 m, 2026-12-16).
+FINITE_DEPTH_MIN_KH = 0.14
+
+
+def check_depth_for(draft: float, water_depth: float, omegas, g: float) -> None:
+    """A finite ``water_depth`` [m] must exceed the hull's ``draft`` [m] (or the mesh reaches the
+    sea bottom) and give k h >= FINITE_DEPTH_MIN_KH at the lowest of ``omegas`` [rad/s] (dispersion
+    omega^2 = g k tanh(k h)), below which Capytaine's finite-depth Green function fails; raises
+    InputError naming the water depth and the limit, before any panel is solved."""
+    if math.isinf(water_depth):
+        return
+    if water_depth <= draft:
+        raise InputError("water_depth", f"{water_depth:g} m", f"deeper than the hull's draft {draft:.2f} m")
+    kh = FINITE_DEPTH_MIN_KH
+    omega_min = math.sqrt(g * kh / water_depth * math.tanh(kh))
+    lowest = float(np.min(omegas))
+    if lowest < omega_min:
+        raise InputError("omegas", f"lowest {lowest:g} rad/s at water_depth = {water_depth:g} m",
+                         f">= {omega_min:.4f} rad/s (k h >= {FINITE_DEPTH_MIN_KH:g}, Capytaine's finite-depth limit), "
+                         "or a deeper or infinite water depth")
+
+
 def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_directions=(0.0,),
                kochin: bool = True, n_theta: int | None = None) -> xr.Dataset:
     """Radiation (all DoFs of ``body``) and diffraction problems at each frequency.
