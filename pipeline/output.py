@@ -37,3 +37,30 @@ def format_table(rows: Iterable[Mapping[str, object]], columns: list[tuple[str, 
     lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
+
+
+def format_fields(fields: Mapping[str, object], units: Mapping[str, str] | None = None, prefix: str = "") -> list[str]:
+    """``name  value [unit]`` lines, nested mappings flattened as ``outer.inner`` (the unit of a
+    nested entry is looked up by its full name, then by the outer name), numbers as 6 digits."""
+    units = units or {}
+    rows = []
+
+    def walk(mapping, path, unit_of_parent):
+        for key, value in mapping.items():
+            name = f"{path}{key}"
+            unit = units.get(name, unit_of_parent)
+            if isinstance(value, Mapping):
+                walk(value, f"{name}.", units.get(name, unit_of_parent))
+                continue
+            value = _clean(value)
+            if isinstance(value, float):
+                text = f"{value:.6g}"
+            elif value is None:
+                text = "-"
+            else:
+                text = str(value)
+            rows.append((name, text + (f" [{unit}]" if unit and value is not None and not isinstance(value, str) else "")))
+
+    walk(fields, prefix, "")
+    width = max((len(n) for n, _ in rows), default=0)
+    return [f"{n.ljust(width)}  {t}" for n, t in rows]

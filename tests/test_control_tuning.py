@@ -98,6 +98,28 @@ def test_linearize_cli_onshore_json():
     assert 0.2 < data["frequencies_hz"]["tower"] < 0.3  # the onshore tower's 0.25 Hz, with the rotor
 
 
+def test_linearize_names_closed_loop_modes_as_the_store(optimum_linear):
+    """`linearize` names the closed loop's structural modes as the store does (followed from the
+    open loop, model.control.structural_modes) and the remaining eigenvalues controller_1, ...
+    (by energy alone the onshore rotor-controller mode was called "actuator_2"): every
+    eigenvalue of the closed loop appears exactly once."""
+    from model.control import structural_modes
+    from pipeline.commands.linearize import _closed_loop_modes
+
+    lin, op, dm = optimum_linear
+    gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    modes = _closed_loop_modes(lin, gains)
+    names = [m.name for m in modes]
+    assert names[:4] == ["surge", "heave", "pitch", "tower"]
+    assert all(n.startswith("controller_") for n in names[4:]) and len(set(names)) == len(names)
+    expected = structural_modes(lin, gains)
+    for m in modes[:4]:
+        assert m.frequency_hz == expected[m.name].frequency_hz
+    eig = np.linalg.eigvals(closed_loop(lin, gains).a)
+    upper = np.sort_complex(eig[eig.imag >= 0])
+    np.testing.assert_allclose(np.sort_complex(np.array([m.eigenvalue for m in modes])), upper, rtol=1e-9, atol=1e-12)
+
+
 def test_linearize_cli_bad_wind_speed():
     out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "40", "--json"],
                          capture_output=True, text=True, timeout=300)

@@ -5,7 +5,8 @@ from __future__ import annotations
 from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError
 
-from ..output import format_table, print_json
+from ..cube import HULL_UNITS
+from ..output import format_fields, format_table, print_json
 
 TABLE_COLUMNS = [
     ("spacing", "d [m]", ".1f"),
@@ -45,6 +46,10 @@ def _table_row(row: dict) -> dict:
 
 
 def run(args) -> int:
+    if args.grid and (args.spacing is not None or args.heave_plate_height is not None):
+        from ..cli import UserError
+
+        raise UserError("--grid runs the paper's 30 designs: give it without --spacing/--heave-plate-height")
     if args.grid:
         rows, failures = [], []
         for d, h in paper_grid():
@@ -67,7 +72,5 @@ def run(args) -> int:
     if args.json:
         print_json(row)
     else:
-        width = max(len(k) for k in row)
-        for key, value in row.items():
-            print(f"{key.ljust(width)}  {value:.6g}")
+        print("\n".join(format_fields(row, HULL_UNITS)))
     return 0

@@ -17,7 +17,7 @@ from model import rotor
 from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
 from model.validation import check_range
 
-from ..output import print_json
+from ..output import format_fields, print_json
 
 
 def register(sub) -> None:
@@ -75,6 +75,9 @@ def run(args) -> int:
         "heave_plate_height": None if args.onshore else args.heave_plate_height,
         "wind_speed": args.wind_speed,
         "region": region,
+        "drag_velocity_std": args.drag_velocity_std,
+        "note": ("gains tuned with the drag linearised at drag_velocity_std; `case` iterates drag and gains to the "
+                 "load case's fixed point, so its gains (and the store's) differ"),
         "mean_pitch_deg": math.degrees(lin.operating.mean_pitch),
         "mean_surge": lin.operating.mean_surge,
         "mean_heave": lin.operating.mean_heave,
@@ -88,14 +91,45 @@ def run(args) -> int:
         out.update(controller_status="cannot be stabilised with the required margins", controller_error=str(err), kp=None, ki=None)
         modes = open_modes
     else:
-        modes = closed_loop(lin, gains).modes()
         out.update(controller_status="tuned", kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
                    bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak)
+        modes = _closed_loop_modes(lin, gains)
     out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
     out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
     if args.json:
         print_json(out)
     else:
-        for key, value in out.items():
-            print(f"{key}: {value}")
+        print("\n".join(format_fields(out, LINEARIZE_UNITS)))
     return 0 if out["controller_status"] == "tuned" else 1
+
+
+def _closed_loop_modes(lin, gains):
+    """The closed loop's structural modes named as in the store (each open-loop mode followed as
+    the gains rise, model.control.structural_modes), then the other oscillatory or real modes
+    (rotor speed with the PI controller, the actuator) as ``controller_1``, ... by frequency.
+    Energy shares alone name e.g. the onshore rotor-controller mode "actuator_2"."""
+    from model.control import structural_modes
+    from model.coupled import POSITION_DOFS, Mode
+
+    cl = closed_loop(lin, gains)
+    dofs = tuple(d for d in POSITION_DOFS if d in {m.name for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal)})
+    structural = list(structural_modes(lin, gains, dofs).values()) if lin.mass_diagonal is not None else []
+    taken = [m.eigenvalue for m in structural]
+    rest = []
+    for lam in np.linalg.eigvals(cl.a):
+        if lam.imag < 0 or any(abs(lam - t) <= 1e-9 * max(abs(t), 1.0) for t in taken):
+            continue
+        wn = abs(lam)
+        rest.append((wn, lam))
+    rest.sort(key=lambda item: item[0])
+    others = [Mode(f"controller_{k + 1}", wn / (2 * np.pi), -lam.real / wn if wn > 0 else 0.0, lam)
+              for k, (wn, lam) in enumerate(rest)]
+    return structural + others
+
+
+LINEARIZE_UNITS = {
+    "spacing": "m", "heave_plate_height": "m", "wind_speed": "m/s", "mean_pitch_deg": "deg", "mean_surge": "m",
+    "mean_heave": "m", "mean_tower_deflection": "m (tower-top modal displacement)", "open_loop.frequencies_hz": "Hz",
+    "open_loop.damping_ratios": "-", "frequencies_hz": "Hz", "damping_ratios": "-", "kp": "rad/(rad/s)", "ki": "rad/rad",
+    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "drag_velocity_std": "m/s",
+}

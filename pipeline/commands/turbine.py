@@ -8,7 +8,7 @@ from pathlib import Path
 from model import rotor, tower
 from model.turbine import get_turbine
 
-from ..output import format_table, print_json
+from ..output import format_fields, format_table, print_json
 
 POINT_KEYS = (
     "wind_speed", "pitch_deg", "rotor_speed_rpm", "power", "thrust", "cp", "ct",
@@ -96,7 +96,12 @@ def run(args) -> int:
         return 0
     rows = [dict(p, power_mw=p["power"] / 1e6, thrust_kn=p["thrust"] / 1e3) for p in result["operating_points"]]
     print(format_table(rows, TABLE_COLUMNS))
-    for key in ("rated_wind_speed", "max_cp", "optimal_tsr", "tower_frequency_hz", "onshore_tower_frequency_hz",
-                "floating_tower_mass", "floating_tower_cog_height_above_base", "drivetrain_inertia"):
-        print(f"{key}: {result[key]:.6g}")
+    keys = ("rated_wind_speed", "max_cp", "optimal_tsr", "tower_frequency_hz", "onshore_tower_frequency_hz",
+            "floating_tower_mass", "floating_tower_cog_height_above_base", "drivetrain_inertia")
+    print("\n".join(format_fields({k: result[k] for k in keys}, SUMMARY_UNITS)))
     return 0
+
+
+SUMMARY_UNITS = {"rated_wind_speed": "m/s", "max_cp": "-", "optimal_tsr": "-", "tower_frequency_hz": "Hz",
+                 "onshore_tower_frequency_hz": "Hz", "floating_tower_mass": "kg",
+                 "floating_tower_cog_height_above_base": "m", "drivetrain_inertia": "kg m^2 (low-speed shaft)"}
