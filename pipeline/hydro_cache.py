@@ -95,6 +95,7 @@ def _write_atomically(path: Path, write) -> None:
     os.close(fd)
     try:
         write(tmp)
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a cache shared with other users must be readable
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

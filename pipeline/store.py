@@ -142,13 +142,17 @@ def store_study(path: str | os.PathLike) -> Study:
 def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     """Check that ``path`` is a study store (of ``study`` if given); returns the stored study."""
     path = Path(path)
+    if not path.exists():
+        raise UserError(f"{path} does not exist")
     if not is_store(path):
         raise UserError(f"{path} is not a study store (no zarr.json)")
     try:
         g = zarr.open_group(str(path), mode="r")
         digest = g.attrs["study_digest"]
         fmt = g.attrs["cube_format"]
-    except (KeyError, ValueError, OSError) as err:
+    except KeyError as err:
+        raise UserError(f"{path} is not a study store made by `python -m pipeline submit` (no {err} attribute)") from None
+    except (ValueError, OSError) as err:
         raise UserError(f"{path} is not a study store made by `python -m pipeline submit` ({err})") from None
     if fmt != cube.CUBE_FORMAT:
         raise UserError(f"{path} has cube format {fmt}, this pipeline writes {cube.CUBE_FORMAT}")

@@ -396,6 +396,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
 def load_study(path: str | Path) -> Study:
     """Read and validate a study TOML file; raises :class:`StudyError` (names the field)."""
     path = Path(path)
+    if path.is_dir():
+        raise UserError(f"study file {path} is a directory, give a study TOML file (e.g. workflows/ci.toml)")
     if not path.is_file():
         raise UserError(f"study file {path} does not exist")
     try:

@@ -571,6 +571,8 @@ def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):
     assert capsys.readouterr().err == f"error: {target}: Read-only file system\n"
     p = cli("turbine", "--read-cp-table", tmp_path)
     assert p.returncode == 2 and p.stderr == f"error: --read-cp-table {tmp_path}: is a directory, give a file name\n"
+    p = cli("turbine", "--cp-table", "/proc/fowt-cp.txt")  # the write itself fails: the message names the flag
+    assert p.returncode == 2 and p.stderr.startswith("error: --cp-table /proc/fowt-cp.txt: "), p.stderr
     p = cli("case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", tmp_path)  # the reported command
     assert p.returncode == 2 and p.stderr == f"error: --spectra {tmp_path}: is a directory, give a file name\n"
 

@@ -147,6 +147,24 @@ def test_study_file_that_is_not_utf8_is_one_line(tmp_path):
     assert "(encoding)" in p.stderr and "UTF-8" in p.stderr
 
 
+def test_paths_that_are_not_what_they_should_be_are_named(tmp_path):
+    """A directory given as the study file, and `status` of a path that does not exist or is not
+    a store made by submit, are one line each (walkthrough review 2026-12-16)."""
+    def run(*args):
+        return subprocess.run([sys.executable, "-m", "pipeline", *map(str, args)], capture_output=True, text=True,
+                              cwd=ROOT, timeout=120)
+
+    p = run("submit", "workflows", "--store", tmp_path / "x.zarr")
+    assert p.returncode == 2 and p.stderr == "error: study file workflows is a directory, give a study TOML file (e.g. workflows/ci.toml)\n"
+    p = run("status", tmp_path / "missing.zarr")
+    assert p.returncode == 2 and p.stderr == f"error: {tmp_path / 'missing.zarr'} does not exist\n"
+    import zarr
+
+    zarr.open_group(str(tmp_path / "plain.zarr"), mode="w", zarr_format=3)
+    p = run("status", tmp_path / "plain.zarr")
+    assert p.returncode == 2 and "no 'study_digest' attribute" in p.stderr and "Traceback" not in p.stderr
+
+
 def _closed_port() -> int:
     import socket
 

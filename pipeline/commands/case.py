@@ -32,6 +32,11 @@ def register(sub) -> None:
 
 
 def load_case_for(args) -> LoadCase:
+    from model.turbine import DTU10MW
+    from model.validation import check_range
+
+    # the operating range first: a wind speed outside it is wrong whatever --hs and --tp say
+    check_range("wind_speed", args.wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
     table = [c for c in paper_load_cases() if abs(c.wind_speed - args.wind_speed) < 1e-9]
     hs = args.hs if args.hs is not None else (table[0].significant_wave_height if table else None)
     tp = args.tp if args.tp is not None else (table[1].peak_period if table else None)
@@ -98,8 +103,8 @@ def run(args) -> int:
     if args.json:
         print_json(out)
     else:
-        print(f"wind {case.wind_speed:g} m/s, Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s; "
-              f"converged={res.converged} ({res.drag_iterations} drag iterations)")
+        sea = "no waves (onshore)" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
+        print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iterations)")
         for n in names:
             i = names.index(n)
             print(f"  {n:24s} mean {res.mean[i]: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")

@@ -87,7 +87,7 @@ def run(args) -> int:
     if args.json:
         print_json(info)
         return 0
-    depth_txt = "deep water" if math.isinf(depth) else f"{depth:g} m"
+    depth_txt = "deep water" if math.isinf(depth) else f"water depth {depth:g} m"
     print(f"design d={design.spacing:g} m, h_hp={design.heave_plate_height:g} m, draft {design.draft:.2f} m, {depth_txt}")
     print(f"panels: {info['panels']} ({info['hull_panels']} hull + {info['lid_panels']} lid), "
           f"{ds.attrs['panels_around']} around each column, mesh size {ds.attrs['mesh_size']:g} m")

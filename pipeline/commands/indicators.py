@@ -35,11 +35,11 @@ def run(args) -> int:
     out = {
         "spacing": args.spacing, "heave_plate_height": args.heave_plate_height, "wind_speed": args.wind_speed,
         "wave_periods": ind.wave_periods.tolist(),
-        "center_of_rotation_z": ind.centre_of_rotation_z.tolist(),
+        "centre_of_rotation_z": ind.centre_of_rotation_z.tolist(),
         "surge_pitch_phase_deg": ind.surge_pitch_phase_deg.tolist(),
         "u_min_wave": ind.u_min_wave.tolist(),
         "wind_frequencies_hz": ind.wind_frequencies.tolist(),
-        "wind_center_of_rotation_z": ind.wind_centre_of_rotation_z.tolist(),
+        "wind_centre_of_rotation_z": ind.wind_centre_of_rotation_z.tolist(),
         "u_min_wind": ind.u_min_wind.tolist(),
         "system_cog_z": dm.design.system_cog_z, "buoyancy_centre_z": dm.design.buoyancy_centre_z,
         "scaling": vars(IndicatorScaling()),
@@ -49,7 +49,8 @@ def run(args) -> int:
         print_json(out)
     else:
         print(f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m, v = {args.wind_speed:g} m/s")
-        print("  Tp [s]  centre of rotation z [m]  surge/pitch phase [deg]  U*min wave")
-        for tp, zc, ph, u in zip(out["wave_periods"], out["center_of_rotation_z"], out["surge_pitch_phase_deg"], out["u_min_wave"]):
-            print(f"  {tp:6.1f}  {zc:24.1f}  {ph:23.1f}  {u:10.3g}")
+        print(f"  harmonic response (drag linearised in Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s)")
+        print("  wave period [s]  centre of rotation z [m]  surge/pitch phase [deg]  U*min wave [-]")
+        for tp, zc, ph, u in zip(out["wave_periods"], out["centre_of_rotation_z"], out["surge_pitch_phase_deg"], out["u_min_wave"]):
+            print(f"  {tp:15.1f}  {zc:24.1f}  {ph:23.1f}  {u:14.3g}")
     return 0

@@ -72,13 +72,11 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None) -> d
 
 
 def run(args) -> int:
-    from ..cli import check_output_path
+    from ..cli import UserError, check_output_path
 
     if args.cp_table is not None:
         check_output_path("--cp-table", args.cp_table)
     if args.read_cp_table is not None and not args.read_cp_table.is_file():
-        from ..cli import UserError
-
         what = "is a directory, give a file name" if args.read_cp_table.is_dir() else "no such file"
         raise UserError(f"--read-cp-table {args.read_cp_table}: {what}")
     turbine = get_turbine(args.turbine)
@@ -87,7 +85,11 @@ def run(args) -> int:
         surfaces = rotor.parse_rosco_table(args.read_cp_table.read_text(), str(args.read_cp_table), turbine.rotor_radius)
     if args.cp_table is not None:
         s = rotor.default_surfaces() if surfaces is None else surfaces
-        args.cp_table.write_text(rotor.format_rosco_table(s))
+        text = rotor.format_rosco_table(s)
+        try:
+            args.cp_table.write_text(text)
+        except OSError as err:
+            raise UserError(f"--cp-table {args.cp_table}: {err.strerror or err}") from None
         print(f"wrote {args.cp_table} ({s.tsr.size} TSR x {s.pitch.size} pitch)")
         return 0
     result = summary(turbine.name, args.wind_speed, surfaces)
