@@ -140,7 +140,7 @@ def test_query_formats(reference):
     assert p.returncode == 0 and p.stdout.splitlines()[0].startswith("design,wind_speed,sea_state,output,std")
     assert len(p.stdout.splitlines()) == 1 + 18
     p = cli("query", store, "--var", "lifetime_del")
-    assert p.returncode == 0 and "lifetime_del" in p.stdout
+    assert p.returncode == 0 and "lifetime_del [N m]" in p.stdout and "spacing [m]" in p.stdout
     assert cli("query", store, "--var", "nonsense").returncode == 2
     assert cli("query", store, "--var", "std", "--sel", "spacing=99").returncode == 2
 

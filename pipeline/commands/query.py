@@ -1,7 +1,8 @@
 """``python -m pipeline query PATH [--var NAME ...] [--sel dim=value ...] [--format table|csv|json]``.
 
 Without --var: the store's variables with their dimensions and units. With --var: the values,
-one row per coordinate combination. ``--sel`` takes dimension or coordinate names: design,
+one row per coordinate combination (the table's headers carry the units; CSV and JSON keep the
+plain names). ``--sel`` takes dimension or coordinate names: design,
 wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
 and peak_period (with wind_speed; only the matching (wind speed, sea state) rows are printed).
 Numeric values match the nearest coordinate within 1e-9 relative; strings match exactly. A
@@ -114,10 +115,14 @@ def run(args) -> int:
     sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var)
     rows = rows_of(sub, args.var)
     columns = list(rows[0]) if rows else args.var
-    return _emit(rows, columns, args.format)
+    units = {c: str(sub[c].attrs.get("units", "")) for c in columns if c in sub.variables}
+    return _emit(rows, columns, args.format, units)
 
 
-def _emit(rows: list[dict], columns: list[str], fmt: str) -> int:
+def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] | None = None) -> int:
+    """Rows as JSON or CSV (plain variable names, for programs; `query STORE` lists the units) or
+    as a table whose headers carry the units (``name [unit]``)."""
+    units = units or {}
     if fmt == "json":
         print(json.dumps(rows, indent=2, default=str))
     elif fmt == "csv":
@@ -127,6 +132,7 @@ def _emit(rows: list[dict], columns: list[str], fmt: str) -> int:
         w.writerows(rows)
         sys.stdout.write(buf.getvalue())
     else:
+        headers = [f"{c} [{units[c]}]" if units.get(c) and units[c] not in ("1", "-") else c for c in columns]
         print(format_table([{k: ("" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
-                           [(c, c, ".6g") for c in columns]))
+                           [(c, h, ".6g") for c, h in zip(columns, headers)]))
     return 0
