@@ -134,6 +134,12 @@ def _plot_vs_spacing(ax, ds, values, label: str, cmap: str) -> None:
     ax.grid(alpha=0.3)
 
 
+def _legend(ax, **kwargs) -> None:
+    """A legend if anything is labelled (a store with no done case draws nothing: no warning)."""
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(**kwargs)
+
+
 def _save(fig, path: Path, dpi: int = 120) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
@@ -147,7 +153,7 @@ def figure_design_space(ds, path: Path) -> None:
                   ("hull_material_cost", "material cost [MEUR]", 1e-6)]
     for ax, (name, label, scale) in zip(axes, quantities):
         _plot_vs_spacing(ax, ds, ds[name].values * scale, label, "Greys")
-    axes[0].legend()
+    _legend(axes[0])
     fig.suptitle("Design space: dependent variables of the hull design routines")
     _save(fig, path)
 
@@ -166,7 +172,7 @@ def figure_weighted(ds, path: Path) -> None:
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
     for ax, (label, values) in zip(axes, panels):
         _plot_vs_spacing(ax, ds, values, label, "Blues")
-    axes[0].legend()
+    _legend(axes[0])
     fig.suptitle("Lifetime-weighted response (DLC 1.2), normalised by the onshore DTU 10 MW under the same wind")
     _save(fig, path)
 
@@ -210,7 +216,7 @@ def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
                 ax.set_title(f"v = {winds[j]:g} m/s, Tp = {tp:g} s")
             if r == len(SPECTRA_OUTPUTS) - 1:
                 ax.set_xlabel("frequency [Hz]")
-    axes[0, 0].legend(fontsize=8)
+    _legend(axes[0, 0], fontsize=8)
     _save(fig, path, dpi=110)
     return notes
 
@@ -238,7 +244,7 @@ def figure_harmonic(ds, path: Path) -> None:
             ax.grid(alpha=0.3)
             if c == 0:
                 ax.set_ylabel("elevation z [m]")
-            ax.legend(fontsize=7)
+            _legend(ax, fontsize=7)
     fig.suptitle("Harmonic centre-line response at the analysis wind speed (closed loop)")
     _save(fig, path, dpi=110)
 
@@ -267,7 +273,7 @@ def figure_u_min(ds, path: Path) -> None:
     axes[1].set_yscale("log")
     for ax in axes:
         ax.grid(alpha=0.3)
-    axes[1].legend(fontsize=8, ncol=2)
+    _legend(axes[1], fontsize=8, ncol=2)
     fig.suptitle(f"Minimum required control action (scaled; h_hp = {h:g} m; darker = larger d)")
     _save(fig, path)
 
@@ -312,14 +318,14 @@ def figure_modes(ds, path: Path) -> None:
     modes = list(ds["mode"].values)
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
     colours = dict(zip(refs, ("tab:blue", "tab:green", "tab:red")))
-    styles = {"surge": ":", "heave": "--", "pitch": "-"}
+    styles = {"surge": (":", "s"), "heave": ("--", "^"), "pitch": ("-", "o")}  # marker too: short legend lines
     for key, i in refs.items():
         d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
-        for dof, ls in styles.items():
+        for dof, (ls, marker) in styles.items():
             m = modes.index(dof)
-            axes[0].semilogy(v, ds["natural_frequency"].values[i, :, s, m], ls, color=colours[key], marker="o", ms=3,
+            axes[0].semilogy(v, ds["natural_frequency"].values[i, :, s, m], ls, color=colours[key], marker=marker, ms=3,
                              label=f"{dof}, d = {d:g} m, h_hp = {h:g} m")
-            axes[1].plot(v, ds["damping_ratio"].values[i, :, s, m], ls, color=colours[key], marker="o", ms=3)
+            axes[1].plot(v, ds["damping_ratio"].values[i, :, s, m], ls, color=colours[key], marker=marker, ms=3)
         axes[2].plot(v, ds["natural_frequency"].values[i, :, s, modes.index("tower")], "-o", color=colours[key], ms=3,
                      label=f"tower, d = {d:g} m")
     axes[2].plot(v, ds["onshore_natural_frequency"].values[:, s, modes.index("tower")], "-o", color="k", ms=3, label="tower, onshore")
@@ -332,10 +338,10 @@ def figure_modes(ds, path: Path) -> None:
         axes[2].fill_between(v, (1 - HARMONIC_MARGIN) * n * f1p, (1 + HARMONIC_MARGIN) * n * f1p, color=shade, alpha=0.25,
                              label=f"{n}P +-{100 * HARMONIC_MARGIN:.0f} %")
     axes[0].set_ylabel("natural frequency [Hz]")
-    axes[0].legend(fontsize=6, ncol=1)
+    _legend(axes[0], fontsize=6, ncol=1, handlelength=3)
     axes[1].set_ylabel("damping ratio [-]")
     axes[2].set_ylabel("tower-mode frequency [Hz]")
-    axes[2].legend(fontsize=7)
+    _legend(axes[2], fontsize=7)
     for ax in axes:
         ax.set_xlabel("wind speed [m/s]")
         ax.grid(alpha=0.3, which="both")

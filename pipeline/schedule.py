@@ -352,11 +352,11 @@ class Progress:
         self._last = now
         n = self.done + self.failed
         elapsed = now - self.t0
-        eta = elapsed / n * (self.total - n) if n else float("nan")
+        eta = f"remaining ~{elapsed / n * (self.total - n):6.1f} s" if n else "remaining: after the first cases"
         width = 30
         bar = "#" * int(width * n / self.total) if self.total else ""
-        line = (f"[{bar:<{width}}] cases {n}/{self.total} (done {self.done}, failed {self.failed}) "
-                f"elapsed {elapsed:6.1f} s, remaining ~{eta:6.1f} s")
+        line = (f"[{bar:<{width}}] cases {n}/{self.total} (floating and onshore; done {self.done}, "
+                f"failed {self.failed}) elapsed {elapsed:6.1f} s, {eta}")
         self.stream.write(("\r" + line) if self.tty else (line + "\n"))
         self.stream.flush()
 
@@ -380,7 +380,8 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     to_compute = len(p.wind_tasks) * n_s
     log(f"study {study.name!r}: {p.cases_total} cases, {p.cases_done_before} already done; computing "
         f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len(p.designs)} designs; "
-        f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds")
+        f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds "
+        f"({len(p.onshore_tasks) * n_s} cases)")
     run = uuid.uuid4().hex[:8]
     summary = RunSummary(cases_computed=to_compute)
     design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)
@@ -398,7 +399,7 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         futures.append(client.submit(indicators_task, design_futures[i], study, store, i, cache_dir,
                                      key=f"indicators-{i}-{run}"))
         tasks[futures[-1].key] = ("indicators", i, None)
-    bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress)
+    bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks)) > 0)
     bar.update(0, 0, force=True)
     for fut in as_completed(futures + list(design_futures.values())):
         kind, i, j = tasks[fut.key]
