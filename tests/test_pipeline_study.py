@@ -317,6 +317,9 @@ def test_submit_hands_the_workers_absolute_paths(tmp_path, monkeypatch):
     monkeypatch.setattr(schedule, "run_study", fake_run_study)
     monkeypatch.setattr(submit, "dask_client", lambda *a: _NullClient())
     monkeypatch.setattr(submit, "allocate_store", lambda study, store: None)
+    import pipeline.store
+
+    monkeypatch.setattr(pipeline.store, "check_worker_code", lambda client, store: None)  # no store allocated here
     args = argparse.Namespace(study=str(CI), store="rel/out.zarr", workers=1, scheduler=None, hydro_cache="rel/cache",
                               no_progress=True)
     with pytest.raises(SystemExit):
