@@ -117,3 +117,43 @@ def test_wave_number_of_zero_frequency_is_zero():
     for depth in (130.0, math.inf):
         k = wave_number(np.array([0.0, 0.5]), depth)
         assert k[0] == 0.0 and k[1] > 0.0
+
+
+def test_jacobian_is_the_rigid_body_velocity_of_each_node(optimum):
+    """Each node's velocity along its drag direction for platform rates (surge, heave, pitch),
+    from finite differences of the rigid-body motion r(q) = (x_s, 0, z_h) + R_y(beta) r0 (a
+    right-handed rotation about +y, Capytaine's Pitch), equals nodes.jacobian() @ q'. Every other
+    test used jacobian() on both sides (test audit 2026-12-16: a sign flip of the plates' pitch
+    lever changed pitch STD and DEL by 3 % unnoticed)."""
+    nodes = drag_nodes(optimum)
+
+    def positions(q):
+        surge, heave, beta = q
+        c, s = math.cos(beta), math.sin(beta)
+        x, z = nodes.position[:, 0], nodes.position[:, 2]
+        return np.stack([surge + c * x + s * z, nodes.position[:, 1], heave - s * x + c * z], axis=1)
+
+    unit = np.zeros((nodes.count, 3))
+    unit[np.arange(nodes.count), np.where(nodes.direction == 0, 0, 2)] = 1.0  # x for horizontal, z for vertical
+    rates = np.array([0.7, -0.4, 0.03])
+    h = 1e-6
+    velocity = (positions(h * rates) - positions(-h * rates)) / (2 * h)
+    along = np.sum(velocity * unit, axis=1)
+    np.testing.assert_allclose(nodes.jacobian() @ rates, along, rtol=1e-8, atol=1e-9)
+    assert np.any(nodes.direction != 0) and np.any(np.abs(nodes.position[nodes.direction != 0, 0]) > 1.0)
+
+
+def test_quadratic_drag_force_is_morison():
+    """One horizontal node at depth z and one vertical node at x: F = 1/2 rho C_D A |u| u along
+    the node, the pitch moment z F_x - x F_z about the origin (r x F, y component)."""
+    from model.drag import DragNodes, quadratic_drag_forces
+
+    nodes = DragNodes(position=np.array([[3.0, 0.0, -7.0], [-12.0, 2.0, -20.0]]), direction=np.array([0, 2]),
+                      area=np.array([4.0, 50.0]), drag_coefficient=np.array([0.4, 8.0]),
+                      kc_dependent=np.array([False, True]), diameter=np.array([2.0, 8.0]), member=("column", "plate"))
+    u = np.array([1.5, -0.3])
+    rho = 1025.0
+    fx = 0.5 * rho * 0.4 * 4.0 * 1.5 * 1.5
+    fz = -0.5 * rho * 8.0 * 50.0 * 0.3 * 0.3
+    expected = [fx, fz, -7.0 * fx - (-12.0) * fz]
+    np.testing.assert_allclose(quadratic_drag_forces(nodes, u, rho), expected, rtol=1e-12)

@@ -295,3 +295,58 @@ def test_heave_plate_kc_is_the_one_that_set_the_drag_coefficient(optimum, solved
             assert c.heave_plate_clipped_fraction == pytest.approx(outside.mean())
             seen_clipped |= bool(outside.all())
     assert seen_clipped
+
+
+def test_mean_surge_includes_the_mean_drift_offset(optimum, solved):
+    """Each case's mean surge is the operating point's plus the static offset of its mean wave
+    drift force: F_drift / K11 of the mooring at the mean position (waves along +x push the hull
+    downwind), within 3 % (the pitch coupling of a force at the waterline adds 1 %). A sign or
+    factor error in the drift offset fails it (test audit 2026-12-16: no test checked the mean
+    surge)."""
+    from model.mooring import mooring_stiffness
+
+    for v in (13.9, 25.0):
+        lin, _ = linear_model(optimum, v)
+        names = solved["optimum"][v].cases[0].output_names
+        surge, heave, pitch = (lin.output_at_operating[names.index(n)] for n in ("surge", "heave", "pitch"))
+        k11 = mooring_stiffness(surge, heave, pitch)[0, 0]
+        for c in solved["optimum"][v].cases:
+            assert c.mean_drift_force > 0
+            offset = c.mean[names.index("surge")] - surge
+            assert offset == pytest.approx(c.mean_drift_force / k11, rel=0.03), (v, c.case.peak_period)
+
+
+@pytest.mark.parametrize("source", ["wind", "waves", "drift"])
+def test_output_variance_of_an_oscillator_under_white_forcing(source):
+    """spectral_response on a single-DoF oscillator m x'' + c x' + k x = F with a white one-sided
+    force spectrum S_F [N^2/Hz] through each of its three paths (wind gain, first-order wave
+    force per unit amplitude, slow-drift force): the displacement variance is the closed form
+    S_F / (4 c k) (int_0^inf |H|^2 domega = pi / (2 c k)), within 0.2 % on a 0.001-30 Hz grid.
+    A scaled term in the output PSD fails it (test audit 2026-12-16: no variance check)."""
+    from model.control import ClosedLoop, ControllerGains
+    from model.frequency_domain import SeaAndWind, spectral_response
+
+    m, k, zeta = 2.0e7, 4.0e6, 0.05  # 0.071 Hz, 5 % damped
+    c = 2 * zeta * math.sqrt(k * m)
+    a = np.array([[0.0, 1.0], [-k / m, -c / m]])
+    bd = np.zeros((2, 4))
+    wind_gain, wave_force, s_force = 3.0e5, 2.0e6, 1.0e10  # [N/(m/s)], [N/m], [N^2/Hz]
+    bd[1, 0] = wind_gain / m  # wind_speed -> force
+    bd[1, 1] = 1.0 / m  # surge force (waves and slow drift)
+    f = np.linspace(0.001, 30.0, 300_000)
+    zeros = np.zeros_like(f)
+    wave_force_per_amplitude = np.zeros((f.size, 3), complex)
+    wave_force_per_amplitude[:, 0] = wave_force
+    drift = np.zeros((f.size, 3, 3))
+    env = SeaAndWind(
+        frequency=f,
+        wind_psd=np.full(f.size, s_force / wind_gain**2) if source == "wind" else zeros,
+        wave_psd=np.full(f.size, s_force / wave_force**2) if source == "waves" else zeros,
+        wave_force=wave_force_per_amplitude, node_water_velocity=np.zeros((f.size, 0)), drift_psd=drift)
+    if source == "drift":
+        drift[:, 0, 0] = s_force
+    cl = ClosedLoop(a, bd, np.array([[1.0, 0.0]]), np.zeros((1, 4)), ("surge", "surge_rate"),
+                    ("wind_speed", "wave_force_surge", "wave_force_heave", "wave_moment_pitch"), ("surge",),
+                    ControllerGains("above", 0.0, 0.0, 0.0))
+    resp = spectral_response(cl, env, None, None)
+    assert resp.std[0] ** 2 == pytest.approx(s_force / (4 * c * k), rel=2e-3)  # measured -0.09 % (grid ends)
