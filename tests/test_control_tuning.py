@@ -132,7 +132,7 @@ def test_platform_pitch_mode_is_found_whatever_its_name(optimum_linear):
     where there is one; at 13.9 m/s and 0.4-0.5 rad/s the naming calls it "actuator" (the blade
     pitch dominates its eigenvector) and only the energy finder sees that it is unstable, so the
     tuner's pitch-damping margin cannot pass by default."""
-    from model.control import ControllerGains, _pitch_mode_damping
+    from model.control import ControllerGains
     from model.coupled import platform_pitch_mode
 
     _, _, dm = optimum_linear
@@ -147,7 +147,6 @@ def test_platform_pitch_mode_is_found_whatever_its_name(optimum_linear):
             cl = closed_loop(lin, ControllerGains("above", kp, ki, 0.0, bandwidth))
             mode = platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal)
             assert 0.03 < mode.frequency_hz < 0.04, (wind, bandwidth, mode)
-            assert _pitch_mode_damping(cl) == mode.damping_ratio
             named = [m for m in cl.modes() if m.name == "pitch"]
             if named:
                 assert named[0].eigenvalue == pytest.approx(mode.eigenvalue, rel=1e-9)

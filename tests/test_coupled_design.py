@@ -26,7 +26,7 @@ def test_mean_pitch_at_rated_wind():
     lin, op = linear_model(dm, 11.4)
     beta = lin.operating.mean_pitch
     assert 3.8 < math.degrees(beta) < 4.5
-    assert op.thrust == pytest.approx(1.545e6, rel=0.02)
+    assert op.thrust == pytest.approx(1.545e6, rel=0.02)  # regression pin: this model's BEM at 11.30 m/s
     assert op.wind_speed == pytest.approx(11.4 * math.cos(math.radians(5.0) + beta) / math.cos(math.radians(5.0)), rel=2e-3)
 
 

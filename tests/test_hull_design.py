@@ -216,7 +216,9 @@ def test_c55_equals_finite_difference_of_restoring_moment(spacing, height):
     parts = [((float(x), float(y)), c) for x, y in geom.column_centres() for c in geom.outer]
     c55_fd, volume = _fd_c55(parts, design.system_cog_z)
     assert volume == pytest.approx(design.displaced_volume, rel=1e-9)
-    assert c55_fd == pytest.approx(design.c55, rel=0.01)
+    # the acceptance asks 1 %; measured <= 6e-7, so 1e-4 (as the single cylinder) also catches a
+    # 1 % waterplane-inertia error (test audit 2026-12-16)
+    assert c55_fd == pytest.approx(design.c55, rel=1e-4)
 
 
 def test_concrete_mass_of_one_cylinder_shell():
@@ -225,6 +227,32 @@ def test_concrete_mass_of_one_cylinder_shell():
     shell = column_stack_moments(outer, 2750.0, 20.0) + column_stack_moments(inner, -2750.0, 20.0)
     assert shell.mass == pytest.approx(3 * 2750.0 * math.pi * (25 - 4.4**2) * 10, rel=1e-12)
     assert shell.cog_z == pytest.approx(-5.0)
+
+
+def test_column_stack_pitch_inertia_by_quadrature():
+    """Pitch inertia about the origin, int (x^2 + z^2) dm, of a cylinder replicated on the three
+    column axes, against a midpoint quadrature over each column's volume in polar coordinates
+    (independent of the closed form a^2/4 + h^2/12 + z_c^2 + x_i^2; test audit 2026-12-16: a disc
+    term a^2/2 raised the platform's pitch inertia 15 % and only a range check noticed)."""
+    from model.hull import COLUMN_AZIMUTHS_DEG
+
+    cyl, density, spacing = Cylinder(-18.0, -4.0, 6.5), 2500.0, 21.0
+    moments = column_stack_moments([cyl], density, spacing)
+    n_r, n_phi, n_z = 200, 256, 50
+    rho = (np.arange(n_r) + 0.5) / n_r * cyl.radius
+    phi = (np.arange(n_phi) + 0.5) / n_phi * 2 * math.pi
+    z = cyl.z_bottom + (np.arange(n_z) + 0.5) / n_z * cyl.height
+    r, p, zz = np.meshgrid(rho, phi, z, indexing="ij")
+    dm = density * r * (cyl.radius / n_r) * (2 * math.pi / n_phi) * (cyl.height / n_z)
+    mass = inertia = first = 0.0
+    for azimuth in COLUMN_AZIMUTHS_DEG:
+        x = spacing * math.cos(math.radians(azimuth)) + r * np.cos(p)
+        mass += dm.sum()
+        first += (dm * zz).sum()
+        inertia += (dm * (x**2 + zz**2)).sum()
+    assert moments.mass == pytest.approx(mass, rel=1e-9)
+    assert moments.moment_z == pytest.approx(first, rel=1e-9)
+    assert moments.inertia_yy_origin == pytest.approx(inertia, rel=1e-4)  # midpoint rule in r: O(1/n_r^2)
 
 
 # --- bad input -------------------------------------------------------------------------------

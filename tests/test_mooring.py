@@ -60,7 +60,10 @@ def test_downwind_surge_loads_the_upwind_lines_within_the_chain_s_strength():
     """The mooring docstring's limitation table: under downwind surge the downwind line (azimuth
     0) slackens and the two upwind lines take the load; the stiffness rises 14 % by 20 m and
     2.7x by 30 m, where each upwind line carries 3.65 MN, 62 % of an 84 mm R3 studless chain's
-    breaking load (0.0223 d^2 (44 - 0.08 d) kN = 5.87 MN). Symmetric lines at rest."""
+    breaking load (0.0223 d^2 (44 - 0.08 d) kN = 5.87 MN). Symmetric lines at rest.
+    The 3.65 MN and the stiffness ratios are regression pins of that table (computed by this
+    model, not an independent reference; the catenary itself is checked against the closed form
+    in test_single_line_against_inextensible_catenary); the breaking load is the chain formula."""
     breaking = 0.0223 * 84**2 * (44 - 0.08 * 84) * 1e3
     rest = _line_tensions(0.0)
     assert max(rest) == pytest.approx(min(rest), rel=1e-9)

@@ -31,12 +31,13 @@ def _run(duration, transient, seed=1):
 
 def test_short_simulation_starts_in_equilibrium_and_stays_finite():
     """Over 60 s the mean rotor speed stays at its set point and the mean pitch at the static
-    value of the frequency domain (a 4 % band: 60 s holds only ~2 pitch periods)."""
+    value of the frequency domain (a 5 % band, measured +3.9 %: 60 s holds only ~2 pitch periods;
+    the band was 15 % until the test audit of 2026-12-16)."""
     fd, ts = _run(duration=60.0, transient=20.0)
     names = fd.output_names
     assert np.all(np.isfinite(ts.values))
     assert ts.mean()[names.index("rotor_speed")] == pytest.approx(op_speed(), rel=0.02)
-    assert ts.mean()[names.index("pitch")] == pytest.approx(fd.mean[names.index("pitch")], rel=0.15)
+    assert ts.mean()[names.index("pitch")] == pytest.approx(fd.mean[names.index("pitch")], rel=0.05)
 
 
 def op_speed():
