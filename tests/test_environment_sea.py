@@ -130,6 +130,22 @@ def test_jonswap_amplitude_factor_close_to_dnv_approximation():
     assert a_exact == pytest.approx(1 - 0.287 * math.log(gamma), rel=0.01)
 
 
+def test_jonswap_shape_against_the_dnv_formula():
+    """S(w) / S_PM(w) = A gamma^exp(-(w - wp)^2 / (2 sigma^2 wp^2)), sigma = 0.07 below the peak
+    and 0.09 above (DNV-RP-C205 3.5.5), at frequencies either side of the peak: the ratio of two
+    points at equal distance below and above the peak tells the two widths apart (test audit
+    2026-12-16: swapping them passed the suite)."""
+    hs, tp, gamma = 4.3, 10.0, 3.3
+    wp = 2 * math.pi / tp
+    grid = wp * np.array([0.85, 0.9, 0.95, 1.0, 1.05, 1.1, 1.15])
+    jonswap = env.jonswap_spectrum(grid, hs, tp, gamma, normalise_on_grid=False)
+    pm = env.pierson_moskowitz_spectrum(grid, hs, tp, normalise_on_grid=False)
+    sigma = np.where(grid <= wp, 0.07, 0.09)
+    enhancement = gamma ** np.exp(-((grid - wp) ** 2) / (2 * sigma**2 * wp**2))
+    ratio = jonswap / pm
+    np.testing.assert_allclose(ratio / ratio[3], enhancement / gamma, rtol=1e-10)
+
+
 @pytest.mark.parametrize("gamma", [1.0, 2.0, 3.3, 5.0])
 @pytest.mark.parametrize("tp", [5.0, 8.0, 12.5, 15.0])
 def test_jonswap_peak_at_peak_frequency(gamma, tp):
