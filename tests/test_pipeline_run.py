@@ -676,6 +676,36 @@ def test_workers_with_other_model_code_are_refused(tiny, tmp_path, monkeypatch):
             store_module.check_worker_code(client, store)
 
 
+def test_resubmit_of_a_finished_store_starts_no_cluster(tiny, tmp_path, monkeypatch, capsys):
+    """A store whose every case, indicator and aggregate is done is not resubmitted to a new
+    cluster (which took 10-20 s to do nothing; walkthrough review 2026-12-16)."""
+    import argparse
+
+    import pipeline.commands.submit as submit
+    from pipeline import cube
+    from pipeline.store import create_store, write_region
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "finished.zarr"
+    create_store(store, study)
+    everything = (slice(None),)
+    flags = ("case_status", "onshore_status", "indicator_status", "aggregate_status", "design_status")
+    write_region(store, {name: (everything, cube.DONE) for name in flags})
+    write_region(store, {"onshore_aggregate_status": ((), cube.DONE)})
+
+    def no_cluster(*args):
+        raise AssertionError("a cluster was started for a finished store")
+
+    monkeypatch.setattr(submit, "dask_client", no_cluster)
+    args = argparse.Namespace(study=str(tiny[0]), store=str(store), workers=1, scheduler=None, hydro_cache=None,
+                              no_progress=True)
+    assert submit.run(args) == 0
+    assert "nothing to compute" in capsys.readouterr().err
+    write_region(store, {"onshore_aggregate_status": ((), cube.PENDING)})
+    with pytest.raises(AssertionError, match="a cluster was started"):
+        submit.run(args)
+
+
 def test_store_of_other_model_code_is_not_resumed(reference, tiny, monkeypatch):
     """Resuming a store computed by other model code would mix two model versions in one
     aggregate: submit refuses it (query, status and report still read it)."""

@@ -22,6 +22,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from ..cli import UserError
 
 
@@ -174,6 +176,22 @@ def check_arguments(args) -> None:
         check_scheduler(args.scheduler)
 
 
+def _finished(study, store: str) -> bool:
+    """Whether an existing store of ``study`` has nothing left: no pending or failed case,
+    onshore case or indicator, and every aggregate done (aggregates are recomputed otherwise)."""
+    from .. import cube
+    from ..schedule import plan
+    from ..store import read_arrays
+
+    if not Path(store).exists():
+        return False
+    p = plan(study, store)
+    if p.wind_tasks or p.onshore_tasks or p.indicator_tasks:
+        return False
+    a = read_arrays(store, ["aggregate_status", "onshore_aggregate_status"])
+    return bool(np.all(a["aggregate_status"] == cube.DONE) and np.all(a["onshore_aggregate_status"] == cube.DONE))
+
+
 def run(args) -> int:
     from ..schedule import run_study
     from ..store import check_worker_code
@@ -184,6 +202,9 @@ def run(args) -> int:
         args.hydro_cache = str(Path(args.hydro_cache).expanduser().absolute())
     study = check_store(args.study, args.store)
     check_arguments(args)
+    if _finished(study, args.store):  # a resubmit of a finished store needs no cluster (10-20 s to start)
+        log(f"store {args.store} is finished (every case, indicator and aggregate done): nothing to compute")
+        return 0
     t0 = time.perf_counter()
     with dask_client(args.workers, args.scheduler) as client:
         allocate_store(study, args.store)
