@@ -177,6 +177,25 @@ def structural_modes(lin: LinearModel, gains: ControllerGains, dofs: tuple[str, 
     return out
 
 
+def named_closed_loop_modes(lin: LinearModel, gains: ControllerGains) -> list[Mode]:
+    """Every closed-loop mode once (eigenvalues with Im >= 0): first the structural ones named
+    as :func:`structural_modes` names them (each open-loop mode followed as the gains rise; the
+    names the store uses), then the others (rotor speed with the PI controller, the actuator) as
+    ``controller_1``, ... by natural frequency. Energy shares alone name e.g. the onshore
+    rotor-controller mode "actuator_2" (walkthrough review 2026-12-16)."""
+    eig = np.linalg.eigvals(closed_loop(lin, gains).a)
+    structural = []
+    if lin.mass_diagonal is not None:
+        present = {m.name for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal)}
+        structural = list(structural_modes(lin, gains, tuple(d for d in POSITION_DOFS if d in present)).values())
+    taken = [m.eigenvalue for m in structural]
+    rest = sorted((lam for lam in eig if lam.imag >= 0 and not any(abs(lam - t) <= 1e-9 * max(abs(t), 1.0) for t in taken)),
+                  key=abs)
+    others = [Mode(f"controller_{k + 1}", abs(lam) / (2 * np.pi), -lam.real / abs(lam) if abs(lam) > 0 else 0.0, lam)
+              for k, lam in enumerate(rest)]
+    return structural + others
+
+
 def _frequency_response(a, b, c, d, omega):
     n = a.shape[0]
     jw = 1j * np.asarray(omega, float)[:, None, None]

@@ -160,6 +160,12 @@ class _OnshoreFoundation:
     heave_plate_height: float = float("nan")
 
 
+def check_operating_wind_speed(wind_speed) -> float:
+    """Hub-height mean wind speed [m/s] within the turbine's operating range, cut-in..cut-out
+    (4..25 m/s, the range :func:`linear_model` linearises); InputError naming the range."""
+    return check_range("wind_speed", wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
+
+
 def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor_module.OperatingPoint]:
     """Static equilibrium and linear model at the horizontal hub wind ``wind_speed`` [m/s], in
     the turbine's operating range from cut-in to cut-out (4..25 m/s for the DTU 10 MW).
@@ -175,7 +181,7 @@ def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor
     schedule, which left a 0.5 % torque imbalance there; found in review)."""
     from .structure import N_Q, hub_kinematics
 
-    v = check_range("wind_speed", wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
+    v = check_operating_wind_speed(wind_speed)
     op = rotor_module.steady_operation(v)
     guess = None
     for _ in range(20):

@@ -99,16 +99,16 @@ def test_linearize_cli_onshore_json():
 
 
 def test_linearize_names_closed_loop_modes_as_the_store(optimum_linear):
-    """`linearize` names the closed loop's structural modes as the store does (followed from the
-    open loop, model.control.structural_modes) and the remaining eigenvalues controller_1, ...
+    """model.control.named_closed_loop_modes (what `linearize` prints) names the closed loop's
+    structural modes as the store does (followed from the open loop,
+    model.control.structural_modes) and the remaining eigenvalues controller_1, ...
     (by energy alone the onshore rotor-controller mode was called "actuator_2"): every
     eigenvalue of the closed loop appears exactly once."""
-    from model.control import structural_modes
-    from pipeline.commands.linearize import _closed_loop_modes
+    from model.control import named_closed_loop_modes, structural_modes
 
     lin, op, dm = optimum_linear
     gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
-    modes = _closed_loop_modes(lin, gains)
+    modes = named_closed_loop_modes(lin, gains)
     names = [m.name for m in modes]
     assert names[:4] == ["surge", "heave", "pitch", "tower"]
     assert all(n.startswith("controller_") for n in names[4:]) and len(set(names)) == len(names)

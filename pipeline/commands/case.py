@@ -32,11 +32,9 @@ def register(sub) -> None:
 
 
 def load_case_for(args) -> LoadCase:
-    from model.turbine import DTU10MW
-    from model.validation import check_range
+    from model.system import check_operating_wind_speed
 
-    # the operating range first: a wind speed outside it is wrong whatever --hs and --tp say
-    check_range("wind_speed", args.wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
+    check_operating_wind_speed(args.wind_speed)  # first: outside the range whatever --hs and --tp say
     table = [c for c in paper_load_cases() if abs(c.wind_speed - args.wind_speed) < 1e-9]
     hs = args.hs if args.hs is not None else (table[0].significant_wave_height if table else None)
     tp = args.tp if args.tp is not None else (table[1].peak_period if table else None)

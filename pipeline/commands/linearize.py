@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 
-from model.control import TuningError, closed_loop, tune_controller
+from model.control import TuningError, named_closed_loop_modes, tune_controller
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
 from model.frequency_domain import DragIteration, with_linear_damping
@@ -93,7 +93,7 @@ def run(args) -> int:
     else:
         out.update(controller_status="tuned", kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
                    bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak)
-        modes = _closed_loop_modes(lin, gains)
+        modes = named_closed_loop_modes(lin, gains)
     out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
     out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
     if args.json:
@@ -101,30 +101,6 @@ def run(args) -> int:
     else:
         print("\n".join(format_fields(out, LINEARIZE_UNITS)))
     return 0 if out["controller_status"] == "tuned" else 1
-
-
-def _closed_loop_modes(lin, gains):
-    """The closed loop's structural modes named as in the store (each open-loop mode followed as
-    the gains rise, model.control.structural_modes), then the other oscillatory or real modes
-    (rotor speed with the PI controller, the actuator) as ``controller_1``, ... by frequency.
-    Energy shares alone name e.g. the onshore rotor-controller mode "actuator_2"."""
-    from model.control import structural_modes
-    from model.coupled import POSITION_DOFS, Mode
-
-    cl = closed_loop(lin, gains)
-    dofs = tuple(d for d in POSITION_DOFS if d in {m.name for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal)})
-    structural = list(structural_modes(lin, gains, dofs).values()) if lin.mass_diagonal is not None else []
-    taken = [m.eigenvalue for m in structural]
-    rest = []
-    for lam in np.linalg.eigvals(cl.a):
-        if lam.imag < 0 or any(abs(lam - t) <= 1e-9 * max(abs(t), 1.0) for t in taken):
-            continue
-        wn = abs(lam)
-        rest.append((wn, lam))
-    rest.sort(key=lambda item: item[0])
-    others = [Mode(f"controller_{k + 1}", wn / (2 * np.pi), -lam.real / wn if wn > 0 else 0.0, lam)
-              for k, (wn, lam) in enumerate(rest)]
-    return structural + others
 
 
 LINEARIZE_UNITS = {
