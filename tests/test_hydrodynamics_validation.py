@@ -247,3 +247,82 @@ def test_finite_depth_limits_are_checked_before_solving():
     assert np.isfinite(ds.added_mass.values).all()
     with pytest.raises(Exception, match="cannot evaluate finite depth Green function"):
         solve_body(body, [omega(0.135)], water_depth=depth, rho=RHO, g=G, kochin=False)
+
+
+def _free_floating_rao(ds, radius, draft, cog_z):
+    """Motion RAO of the truncated cylinder floating freely (m = rho V, no mooring, no viscous
+    damping; CoG at ``cog_z`` so that it is stable in pitch) from its panel coefficients."""
+    from model.hydrodynamics.drift import motion_rao
+
+    dofs = list(ds.radiating_dof.values)
+    volume = math.pi * radius**2 * draft
+    m = RHO * volume
+    mass = np.diag([m, m, m, 0.0, 0.0, m * radius**2 / 2])
+    own = m * (radius**2 / 4 + draft**2 / 12)
+    mass[3, 3] = mass[4, 4] = own + m * cog_z**2
+    mass[0, 4] = mass[4, 0] = m * cog_z
+    mass[1, 3] = mass[3, 1] = -m * cog_z
+    stiffness = np.zeros((6, 6))
+    stiffness[2, 2] = RHO * G * math.pi * radius**2
+    stiffness[3, 3] = stiffness[4, 4] = RHO * G * (math.pi * radius**4 / 4 - volume * draft / 2) - m * G * cog_z
+    a = ds.added_mass.sel(influenced_dof=dofs, radiating_dof=dofs).values
+    b = ds.radiation_damping.sel(influenced_dof=dofs, radiating_dof=dofs).values
+    x = ds.excitation_force.sel(wave_direction=0.0, influenced_dof=dofs).values
+    return dofs, motion_rao(ds.omega.values, mass, a, b, stiffness, x)
+
+
+def test_drift_of_a_freely_floating_cylinder():
+    """The drift of a moving body (the radiation rows of the quadratic form, with the RAO), on
+    a truncated cylinder floating freely in deep water (test audit 2026-12-16: only fixed bodies
+    and the short-wave limit were checked):
+
+    - energy: with no damping but radiation the floating body absorbs no power, so its total
+      Kochin function H_D + sum H_j xi_j obeys the optical theorem, within 6 % at 0.8 and
+      1.3 rad/s on this mesh (the fixed body: 2-3 %). This holds for the displacement RAO; with
+      the velocity RAO -i w xi it fails by 25-140 %, so the radiation Kochin functions are per
+      unit displacement, as the drift uses them;
+    - Capytaine 3.0's own far-field drift (capytaine.post_pro.mean_drift_force, deep water; its
+      finite-depth factor is wrong, docs/hydrodynamics.md) with the same Kochin functions and
+      RAO equals ours to 1e-8."""
+    import xarray as xr
+    from capytaine.post_pro.mean_drift_force import far_field_mean_drift_force
+
+    from model.hydrodynamics.drift import drift_factors, drift_from_quadratic_form, surge_drift_quadratic_form
+
+    body, _ = cylinder_body(A_TC, T_TC, 1.0, n_around=32)
+    omegas = [0.8, 1.3]
+    ds = solve_body(body, omegas, water_depth=math.inf, rho=RHO, g=G, kochin=True)
+    dofs, xi = _free_floating_rao(ds, A_TC, T_TC, cog_z=-6.0)
+    assert np.abs(xi[:, 2]).max() > 0.05 and np.abs(xi[:, 4]).max() > 0.05  # it heaves and pitches
+    theta = ds.theta.values
+    ours = []
+    for i, w in enumerate(omegas):
+        k = float(ds.wavenumber.values[i])
+        hd = ds.kochin_diffraction.isel(omega=i, wave_direction=0).values
+        hr = ds.kochin_radiation.isel(omega=i).sel(radiating_dof=dofs).values
+        interference, quadratic = drift_factors(w, k, math.inf)
+
+        def optical(h):
+            return quadratic * np.mean(np.abs(h) ** 2) * 2 * np.pi / (-interference * np.real(h[0]))
+
+        assert optical(hd + xi[i] @ hr) == pytest.approx(1.0, abs=0.06), w
+        assert abs(optical(hd + (-1j * w * xi[i]) @ hr) - 1.0) > 0.2, w
+        q = surge_drift_quadratic_form(np.vstack([hd[None], hr]), theta, w, k, math.inf, RHO, 0.0)
+        ours.append(drift_from_quadratic_form(q[None], xi[i][None])[0])
+    # Capytaine wants theta over [0, 2 pi] with the heading strictly inside: extend periodically
+    step = theta[1] - theta[0]
+
+    def periodic(values):
+        return np.concatenate([values[..., -1:], values, values[..., :2]], axis=-1)
+
+    cds = xr.Dataset(
+        {"kochin_diffraction": (("omega", "wave_direction", "theta"), periodic(ds.kochin_diffraction.values)),
+         "kochin_radiation": (("omega", "radiating_dof", "theta"), periodic(ds.kochin_radiation.sel(radiating_dof=dofs).values))},
+        coords={"omega": omegas, "wave_direction": [0.0], "radiating_dof": dofs,
+                "theta": np.concatenate([[-step], theta, [2 * np.pi, 2 * np.pi + step]]),
+                "wavenumber": ("omega", ds.wavenumber.values), "water_depth": np.inf, "rho": RHO, "g": G})
+    rao = xr.DataArray(xi[:, None, :], dims=("omega", "wave_direction", "radiating_dof"),
+                       coords={"omega": omegas, "wave_direction": [0.0], "radiating_dof": dofs})
+    theirs = far_field_mean_drift_force(rao, cds).drift_force_surge.values[:, 0, 0]
+    np.testing.assert_allclose(np.real(theirs), ours, rtol=1e-8)
+    assert np.all(np.abs(np.imag(theirs)) < 1e-9 * np.abs(theirs))
