@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+
+import numpy as np
 import pytest
 
 from model.mooring import MooringDesign, line_fairlead_forces, mooring_loads, mooring_stiffness, mooring_table
@@ -73,3 +76,35 @@ def test_downwind_surge_loads_the_upwind_lines_within_the_chain_s_strength():
     k0, k20, k30 = (mooring_stiffness(x, 0.0, 0.0)[0, 0] for x in (0.0, 20.0, 30.0))
     assert k20 / k0 == pytest.approx(1.14, abs=0.02)
     assert k30 / k0 == pytest.approx(2.73, abs=0.05)
+
+
+def test_three_line_assembly_against_direct_catenary_solves():
+    """mooring_loads (tabulated lines, 2D assembly) for a combined offset against an independent
+    3D assembly: each fairlead rotated with R_y(pitch) and moved, each line solved directly by
+    the catenary (no table), the forces summed and the moment taken as (r x F)_y about the moved
+    reference point. Within 0.2 % of the largest component (the spline table's error); the lines'
+    sway forces cancel (test audit 2026-12-16: the assembly was checked only against its own
+    finite-difference stiffness)."""
+    mooring = MooringDesign()
+    surge, heave, pitch = 14.0, -1.5, math.radians(3.0)
+    rotation = np.array([[math.cos(pitch), 0.0, math.sin(pitch)], [0.0, 1.0, 0.0], [-math.sin(pitch), 0.0, math.cos(pitch)]])
+    origin = np.array([surge, 0.0, heave])
+    total_force, total_moment = np.zeros(3), np.zeros(3)
+    for azimuth in np.radians(mooring.azimuths_deg):
+        direction = np.array([math.cos(azimuth), math.sin(azimuth), 0.0])
+        lever = rotation @ (mooring.fairlead_radius * direction + np.array([0.0, 0.0, mooring.fairlead_z]))
+        fairlead = origin + lever
+        anchor = np.array([mooring.anchor_radius * math.cos(azimuth), mooring.anchor_radius * math.sin(azimuth),
+                           -mooring.water_depth])
+        towards_anchor = (anchor - fairlead)[:2]
+        span = float(np.hypot(*towards_anchor))
+        h, v = line_fairlead_forces(mooring, span, fairlead[2] - anchor[2])
+        force = np.array([*(h * towards_anchor / span), -v])
+        total_force += force
+        total_moment += np.cross(lever, force)
+    loads = mooring_loads(surge, heave, pitch, mooring)
+    expected = np.array([total_force[0], total_force[2], total_moment[1]])
+    scale = np.abs(expected).max()
+    np.testing.assert_allclose(loads[:2], expected[:2], atol=2e-3 * np.abs(expected[:2]).max())
+    assert loads[2] == pytest.approx(expected[2], abs=2e-3 * scale)
+    assert abs(total_force[1]) < 1e-6 * scale
