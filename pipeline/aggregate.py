@@ -21,7 +21,7 @@ import time
 import numpy as np
 
 from . import cube
-from .store import read_arrays, write_region
+from .store import read_arrays, require_store_code, write_region
 from .study import Study
 
 
@@ -41,6 +41,7 @@ def _lifetime(dels: np.ndarray, probability: np.ndarray) -> float:
 
 
 def aggregate_onshore_task(study: Study, store: str) -> dict:
+    require_store_code(store)
     t0 = time.perf_counter()
     a = read_arrays(store, ["onshore_status", "onshore_std", "onshore_del_tower_base"])
     p = study.case_probability()
@@ -57,6 +58,7 @@ def aggregate_onshore_task(study: Study, store: str) -> dict:
 
 
 def aggregate_design_task(onshore: dict, study: Study, store: str, i: int) -> dict:
+    require_store_code(store)
     t0 = time.perf_counter()
     a = read_arrays(store, ["case_status", "std", "del_tower_base"], (i,))
     p = study.case_probability()

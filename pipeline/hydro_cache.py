@@ -38,17 +38,22 @@ from model.parameters import GRAVITY, WATER_DENSITY
 DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE", Path.home() / ".cache" / "fowt-hullshape" / "hydro"))
 
 
+SOLVER_MODULES = ("__init__.py", "drift.py", "mesh.py", "solve.py")  # what a solve runs (not references.py)
+
+
 @functools.lru_cache(maxsize=8)
 def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
-    """SHA-256 of the code of the hydrodynamics package (``model/hydrodynamics/*.py`` by default):
-    each module's syntax tree without docstrings (``ast.dump``, no line numbers), so a change to
-    the meshing or the solve gives new cache keys while comments, docstrings and layout do not.
-    The dump's format belongs to the Python minor version: another interpreter re-solves once."""
+    """SHA-256 of the code of the hydrodynamics solve (:data:`SOLVER_MODULES` of
+    ``model/hydrodynamics`` by default): each module's syntax tree without docstrings
+    (``ast.dump``, no line numbers), so a change to the meshing or the solve gives new cache keys
+    while comments, docstrings and layout do not. The dump's format belongs to the Python minor
+    version: another interpreter re-solves once. Computed at this module's import (the code a
+    worker loads then), not when the files on disk change later."""
     import model.hydrodynamics
 
     root = Path(package_dir) if package_dir is not None else Path(model.hydrodynamics.__file__).resolve().parent
     h = hashlib.sha256()
-    for path in sorted(root.glob("*.py")):
+    for path in sorted(root / name for name in SOLVER_MODULES):
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
         for node in ast.walk(tree):
             body = getattr(node, "body", None)
@@ -58,6 +63,9 @@ def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
                 node.body = body[1:] or [ast.Pass()]
         h.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
     return h.hexdigest()
+
+
+solver_source_digest()  # at import: the solver code this process has loaded
 
 
 class CorruptCacheEntry(Exception):

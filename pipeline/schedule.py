@@ -32,8 +32,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import cube
-from .store import read_arrays, write_region
+from .store import model_digest, read_arrays, require_store_code, write_region
 from .study import Study
+
+model_digest()  # the code this process loads now (store.model_digest: a later checkout change is not its code)
 
 BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 MESSAGE_LIMIT = 500  # characters kept of a failure message
@@ -88,6 +90,7 @@ def _fail_design(store: str, study: Study, i: int, message: str) -> None:
 
 def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict:
     """Design routines + hydrodynamics of design ``i``; writes region design = i."""
+    require_store_code(store)
     from model.hull import design_platform
     from model.validation import InfeasibleDesignError, InputError
 
@@ -201,6 +204,7 @@ def _check_outputs(result) -> None:
 
 def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: int, cache_dir: str | None) -> dict:
     """All sea states of wind speed ``j`` for design ``i``; writes region (design=i, wind_speed=j)."""
+    require_store_code(store)
     t0 = time.perf_counter()
     n_s = study.n_sea_states
     if not design_result["ok"]:  # design_task already marked these cases failed
@@ -231,6 +235,7 @@ def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: in
 
 def onshore_task(study: Study, store: str, j: int) -> dict:
     """The onshore reference turbine at wind speed ``j`` (waves ignored); region wind_speed = j."""
+    require_store_code(store)
     from model.system import onshore_design_model
 
     t0 = time.perf_counter()
@@ -255,6 +260,7 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
 
 def indicators_task(design_result: dict, study: Study, store: str, i: int, cache_dir: str | None) -> dict:
     """Design indicators of design ``i`` at the study's analysis case; writes region design = i."""
+    require_store_code(store)
     from model.control import closed_loop
     from model.frequency_domain import with_linear_damping
     from model.indicators import design_indicators

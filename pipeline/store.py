@@ -15,9 +15,12 @@ model code, so one store never mixes results of two model versions.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
+import sys
+import tempfile
 import warnings
 from pathlib import Path
 
@@ -37,17 +40,22 @@ DIGESTED_PIPELINE_MODULES = ("schedule.py", "aggregate.py", "cube.py", "study.py
 DIGESTED_LIBRARIES = ("numpy", "scipy", "capytaine", "moorpy", "control")
 
 
+@functools.lru_cache(maxsize=1)
 def model_digest() -> str:
     """SHA-256 over the model package's source and data files (``model/**`` .py/.csv/.txt/.json,
     sorted relative paths, line endings normalised), the pipeline modules that compute and store
-    results (:data:`DIGESTED_PIPELINE_MODULES`) and the versions of :data:`DIGESTED_LIBRARIES`:
-    a store's results are only comparable with results of the same code."""
+    results (:data:`DIGESTED_PIPELINE_MODULES`), the Python minor version and the versions of
+    :data:`DIGESTED_LIBRARIES`: a store's results are only comparable with results of the same
+    code. Computed once per process (at the import of :mod:`pipeline.schedule`, i.e. when a
+    worker first loads the code), so a worker that imported the code before the checkout changed
+    reports the code it runs, not the files now on disk."""
     import hashlib
     from importlib import metadata
 
     import model
 
     h = hashlib.sha256()
+    h.update(f"python {sys.version_info[0]}.{sys.version_info[1]}\0".encode())
     root = Path(model.__file__).resolve().parent
     here = Path(__file__).resolve().parent
     files = [(f"model/{q.relative_to(root).as_posix()}", q) for q in root.rglob("*")
@@ -108,14 +116,13 @@ def create_store(path: str | os.PathLike, study: Study) -> bool:
     the rename fails; the temporary directory is removed and the existing store is checked with
     :func:`open_store` (so it must be this study's, of this model code) and False returned."""
     path = Path(path)
-    tmp = path.with_name(f".{path.name}.allocating-{os.getpid()}")
-    if tmp.exists():
-        shutil.rmtree(tmp)
+    # a unique directory (pids repeat across hosts or containers sharing the file system)
+    tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.allocating-"))
     try:
         ds = template(study)
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="Consolidated metadata is currently not part")
-            ds.to_zarr(tmp, mode="w-", compute=False, zarr_format=3, consolidated=True)
+            ds.to_zarr(tmp, mode="w", compute=False, zarr_format=3, consolidated=True)
         os.rename(tmp, path)
     except OSError:
         shutil.rmtree(tmp, ignore_errors=True)
@@ -177,6 +184,24 @@ def check_worker_code(client, path: str | os.PathLike) -> None:
         raise UserError(f"{len(other)} of {len(digests)} Dask workers run other model code than the store "
                         f"{path} (model digest {str(expected)[:12]}; e.g. {other[0]}: {digests[other[0]][:12]}); "
                         "restart them from this checkout")
+
+
+_CHECKED_STORES: set[str] = set()  # per worker process: stores whose model digest matched
+
+
+def require_store_code(path: str | os.PathLike) -> None:
+    """Raise if this process's model code (:func:`model_digest`) is not the code of the store at
+    ``path``: every task calls it before it writes, so a worker that joined after
+    :func:`check_worker_code` ran, or runs a stale import, cannot write into the store (its task
+    fails and the region is stored as failed with this message). Checked once per process."""
+    key = os.fspath(path)
+    if key in _CHECKED_STORES:
+        return
+    expected = zarr.open_group(key, mode="r", use_consolidated=False).attrs.get("model_digest")
+    if expected != model_digest():
+        raise RuntimeError(f"this worker runs other model code (digest {model_digest()[:12]}) than the store {key} "
+                           f"({str(expected)[:12]}): restart the worker from the client's checkout")
+    _CHECKED_STORES.add(key)
 
 
 def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:

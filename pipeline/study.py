@@ -406,7 +406,32 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(str(path), "(encoding)", f"not UTF-8 text as TOML requires ({err.reason} at byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise StudyError(str(path), "(syntax)", str(err)) from None
-    return study_from_dict(raw, str(path))
+    study = study_from_dict(raw, str(path))
+    _check_depth_against_drafts(study, str(path))
+    return study
+
+
+def _check_depth_against_drafts(study: Study, source: str) -> None:
+    """A finite water depth must exceed every feasible design's draft (the hull would stand on
+    the sea bottom): checked when a study file is loaded (30 design solves, < 1 s), so such a
+    study is refused before it runs rather than failing every design."""
+    if math.isinf(study.water_depth):
+        return
+    from model.hull import design_platform
+    from model.validation import InfeasibleDesignError
+
+    deepest = None
+    for d, h in study.designs:
+        try:
+            draft = design_platform(d, h).draft
+        except InfeasibleDesignError:
+            continue  # reported as failed by its own solve
+        if deepest is None or draft > deepest[0]:
+            deepest = (draft, d, h)
+    if deepest is not None and study.water_depth <= deepest[0]:
+        raise StudyError(source, "hydrodynamics.water_depth",
+                         f"{study.water_depth:g} m is not deeper than the draft {deepest[0]:.2f} m of d = {deepest[1]:g} m, "
+                         f"h_hp = {deepest[2]:g} m")
 
 
 def study_from_json(text: str, source: str = "store") -> Study:

@@ -139,6 +139,9 @@ def test_key_depends_on_the_solver_code_not_its_comments(design, tmp_path, monke
     mesh.write_text(text.replace('"""', '"""Edited docstring.\n', 1).replace("  # [m] target", "  # [m] edited", 1)
                     + "\n\n# a comment\n")
     assert digest() == d0
+    references = package / "references.py"  # analytic references of the tests: not part of a solve
+    references.write_text(references.read_text() + "\nEXTRA = 1\n")
+    assert digest() == d0
     mesh.write_text(text.replace("DEFAULT_MESH_SIZE = 2.5  #", "DEFAULT_MESH_SIZE = 2.4  #", 1))
     d1 = digest()
     assert d1 != d0

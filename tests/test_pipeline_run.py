@@ -676,6 +676,31 @@ def test_workers_with_other_model_code_are_refused(tiny, tmp_path, monkeypatch):
             store_module.check_worker_code(client, store)
 
 
+def test_tasks_of_a_worker_with_other_code_write_nothing(tiny, tmp_path, monkeypatch):
+    """Every task checks its process's model digest against the store's before it writes (a
+    worker that joined after submit's check, or with a stale import, cannot write; review
+    2026-12-16); the digest is that of the code the process loaded, not of the files now on disk."""
+    import pathlib
+
+    import pipeline.store as store_module
+    from pipeline import schedule
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "stale.zarr"
+    store_module.create_store(store, study)
+    digest = store_module.model_digest()
+    monkeypatch.setattr(pathlib.Path, "read_bytes", lambda self: b"edited after the import")
+    assert store_module.model_digest() == digest  # memoised: what this process runs
+    monkeypatch.undo()
+    monkeypatch.setattr(store_module, "model_digest", lambda: "e" * 64)
+    with pytest.raises(RuntimeError, match="runs other model code"):
+        schedule.design_task(study, str(store), 1, str(tiny[1]))
+    with pytest.raises(RuntimeError, match="runs other model code"):
+        schedule.onshore_task(study, str(store), 0)
+    a = _arrays(store, "design_status", "onshore_status")
+    assert not a["design_status"].any() and not a["onshore_status"].any()  # nothing written: still pending
+
+
 def test_resubmit_of_a_finished_store_starts_no_cluster(tiny, tmp_path, monkeypatch, capsys):
     """A store whose every case, indicator and aggregate is done is not resubmitted to a new
     cluster (which took 10-20 s to do nothing; walkthrough review 2026-12-16)."""

@@ -165,6 +165,16 @@ def test_paths_that_are_not_what_they_should_be_are_named(tmp_path):
     assert p.returncode == 2 and "no 'study_digest' attribute" in p.stderr and "Traceback" not in p.stderr
 
 
+def test_study_deeper_than_no_draft_is_refused(tmp_path):
+    """A finite water depth below a design's draft is refused when the study is loaded (every
+    design would fail at its solve; review 2026-12-16: only the k h limit was checked)."""
+    text = CI.read_text()
+    assert "water_depth = 130.0" in text
+    study = _write(tmp_path, text.replace("water_depth = 130.0", "water_depth = 40.0"))
+    with pytest.raises(StudyError, match=r"hydrodynamics.water_depth: 40 m is not deeper than the draft 55.5\d m of d = 18 m"):
+        load_study(study)
+
+
 def _closed_port() -> int:
     import socket
 
