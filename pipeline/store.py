@@ -186,22 +186,17 @@ def check_worker_code(client, path: str | os.PathLike) -> None:
                         "restart them from this checkout")
 
 
-_CHECKED_STORES: set[str] = set()  # per worker process: stores whose model digest matched
-
-
 def require_store_code(path: str | os.PathLike) -> None:
     """Raise if this process's model code (:func:`model_digest`) is not the code of the store at
     ``path``: every task calls it before it writes, so a worker that joined after
     :func:`check_worker_code` ran, or runs a stale import, cannot write into the store (its task
-    fails and the region is stored as failed with this message). Checked once per process."""
+    fails and the region is stored as failed with this message). Read every time (a few ms): a
+    store path can be re-created by another submit with other code."""
     key = os.fspath(path)
-    if key in _CHECKED_STORES:
-        return
     expected = zarr.open_group(key, mode="r", use_consolidated=False).attrs.get("model_digest")
     if expected != model_digest():
         raise RuntimeError(f"this worker runs other model code (digest {model_digest()[:12]}) than the store {key} "
                            f"({str(expected)[:12]}): restart the worker from the client's checkout")
-    _CHECKED_STORES.add(key)
 
 
 def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:
