@@ -186,8 +186,12 @@ def cache_directory(cache_dir=None) -> Path:
     return Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
 
 
-def _entry_path(directory: Path, key: str) -> Path:
-    return directory / f"hydro-{key[:32]}.nc"
+def _entry(design, omegas, water_depth, mesh_size, cache_dir, reference_omega=REFERENCE_OMEGA, rho=WATER_DENSITY,
+           g=GRAVITY, drift_damping_ratio=DRIFT_DAMPING_RATIO) -> tuple[np.ndarray, str, Path]:
+    """(frequency grid, cache key, entry path) of one solve's arguments."""
+    omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
+    key = cache_key(design, omegas, water_depth, mesh_size, reference_omega, rho, g, drift_damping_ratio)
+    return omegas, key, cache_directory(cache_dir) / f"hydro-{key[:32]}.nc"
 
 
 def is_cached(design: PlatformDesign, omegas=None, water_depth=SITE_WATER_DEPTH, mesh_size: float = DEFAULT_MESH_SIZE,
@@ -195,9 +199,7 @@ def is_cached(design: PlatformDesign, omegas=None, water_depth=SITE_WATER_DEPTH,
     """Whether :func:`cached_hydrodynamics` with these arguments (and the default reference
     frequency, rho, g, drift damping) has an entry to read (not checked for corruption): lets a
     command say before a cold panel solve that one is coming."""
-    omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
-    key = cache_key(design, omegas, water_depth, mesh_size, REFERENCE_OMEGA, WATER_DENSITY, GRAVITY, DRIFT_DAMPING_RATIO)
-    return _entry_path(cache_directory(cache_dir), key).exists()
+    return _entry(design, omegas, water_depth, mesh_size, cache_dir)[2].exists()
 
 
 def cached_hydrodynamics(
@@ -221,9 +223,8 @@ def cached_hydrodynamics(
         from model.validation import InputError
 
         raise InputError("design", type(design).__name__, "a model.hull.PlatformDesign")
-    omegas = default_frequency_grid() if omegas is None else check_frequencies(omegas)
-    key = cache_key(design, omegas, water_depth, mesh_size, reference_omega, rho, g, drift_damping_ratio)
-    path = _entry_path(cache_directory(cache_dir), key)
+    omegas, key, path = _entry(design, omegas, water_depth, mesh_size, cache_dir, reference_omega, rho, g,
+                               drift_damping_ratio)
     if path.exists():
         try:
             ds = load_entry(path, key)
