@@ -12,14 +12,16 @@ Tuning (per design and operating point, on the coupled linear model of :mod:`mod
 not on a rigid rotor): the gains come from pole placement on the rigid-rotor speed loop,
 J dOmega' = dQ/dOmega dOmega + dQ/dtheta dtheta, with closed-loop natural frequency omega_c and
 damping ratio zeta_c = 0.7 (K_p = (2 zeta_c omega_c J + dQ/dOmega) / (-dQ/dtheta),
-K_i = omega_c^2 J / (-dQ/dtheta), K_p clipped at 0). omega_c is the highest value on a grid that the COUPLED
-closed loop tolerates with these robustness margins (:class:`TuningMargins`):
+K_i = omega_c^2 J / (-dQ/dtheta), K_p clipped at 0). omega_c rises along a grid (0.02-0.8 rad/s)
+until the COUPLED closed loop first violates one of these robustness margins
+(:class:`TuningMargins`); the last bandwidth before it is taken:
 
 - every closed-loop eigenvalue in the left half-plane with damping ratio >= ``min_damping``;
 - the platform-pitch mode damped at least min(``min_pitch_damping``, ``pitch_damping_fraction``
   x its damping with the blade pitch held): the coupling of the pitch loop with the platform's
-  fore-aft motion is what destabilises floating turbines, and a design whose platform is itself
-  lightly damped may lose at most 40 % of its pitch damping to the controller;
+  fore-aft motion is what destabilises floating turbines. A lightly damped platform (held
+  damping below 0.083) may lose at most 40 % of it to the controller; a better damped one may
+  go down to the flat 0.05;
 - sensitivity peak of the pitch loop broken at the blade-pitch demand, max |1/(1 - C(jw) G(jw))|
   with G = G_{Omega, theta_c} (torque law closed) and C = K_p + K_i/(jw), at most
   ``max_sensitivity`` (6 dB by default). The law theta_c = +C Omega feeds back with a positive
@@ -28,16 +30,20 @@ closed loop tolerates with these robustness margins (:class:`TuningMargins`):
   closed-loop state space (tests/test_control_tuning.py).
 
 Designs with more platform damping tolerate a faster controller, so each design gets its own
-gains. If no omega_c on the grid meets the margins, :class:`TuningError` is raised.
+gains. Per wind speed the margins are required on every sea state's linearised drag
+(:func:`model.load_case.solve_wind_speed`). If no omega_c on the grid meets the margins,
+:class:`TuningError` is raised.
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from .coupled import POSITION_DOFS, LinearModel, Mode, dominant_modes, modal_analysis, platform_pitch_mode
+from .coupled import POSITION_DOFS, STATE_NAMES, LinearModel, Mode, dominant_modes, modal_analysis, platform_pitch_mode
 
 RHO_SPEED = "rotor_speed"
 
@@ -55,7 +61,7 @@ class TuningMargins:
     min_pitch_damping: float = 0.05  # [-] platform-pitch mode
     pitch_damping_fraction: float = 0.6  # [-] of the pitch damping with the blade pitch held
     loop_damping: float = 0.7  # zeta_c of the rigid-rotor pole placement
-    bandwidth_grid: tuple[float, ...] = tuple(np.geomspace(0.8, 0.02, 60))  # omega_c [rad/s]
+    bandwidth_grid: tuple[float, ...] = tuple(np.geomspace(0.02, 0.8, 60))  # omega_c [rad/s], scanned upwards
 
 
 @dataclass(frozen=True)
@@ -64,7 +70,10 @@ class ControllerGains:
 
     region: "below" (torque law, fixed pitch) or "above" (constant torque, PI pitch);
     kp [rad/(rad/s)], ki [rad/rad], torque_gain dM_g/dOmega [N m s/rad];
-    bandwidth omega_c [rad/s] of the rigid-rotor design; sensitivity_peak of the coupled loop.
+    bandwidth omega_c [rad/s] of the rigid-rotor design; sensitivity_peak of the coupled loop
+    (the largest over the models tuned on); limited_by: the margin the next faster bandwidth
+    violates ("sensitivity", "stability", "pitch damping") or "grid top" when the grid's fastest
+    bandwidth meets them all.
     """
 
     region: str
@@ -73,6 +82,7 @@ class ControllerGains:
     torque_gain: float
     bandwidth: float = 0.0
     sensitivity_peak: float = float("nan")
+    limited_by: str = ""
 
 
 @dataclass(frozen=True)
@@ -286,44 +296,98 @@ def _pitch_mode_damping(cl: ClosedLoop) -> float:
     return platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal).damping_ratio
 
 
+def _torque_gain(lin: LinearModel, region: str) -> float:
+    """dM_g/dOmega of the torque law: 2 M_g0 / Omega_0 below rated (M_g = k Omega^2), 0 above."""
+    x0, u0 = lin.operating.state, lin.operating.inputs
+    speed = x0[STATE_NAMES.index(RHO_SPEED)]  # the full state, also of a reduced (onshore) model
+    return u0[0] / speed**2 * 2 * speed if region == "below" else 0.0
+
+
+_SENSITIVITY_OMEGA = np.geomspace(1e-3, 20.0, 600)  # [rad/s] grid of the sensitivity peak
+
+
+def _pitch_damping_floor(lin: LinearModel, torque_gain: float, margins: TuningMargins) -> float:
+    held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain))
+    return min(margins.min_pitch_damping, margins.pitch_damping_fraction * _pitch_mode_damping(held))
+
+
+def _margin_failure(lin: LinearModel, gains: ControllerGains, margins: TuningMargins, plant: np.ndarray,
+                    required_pitch_damping: float) -> tuple[str, str, float] | None:
+    """(margin, reason, sensitivity peak) of the first margin ``gains`` violate on ``lin``, or
+    (``""``, ``""``, peak) when all hold. Cheapest check first (a few hundred complex products)."""
+    ms = sensitivity_peak(lin, gains, _SENSITIVITY_OMEGA, plant)
+    if ms > margins.max_sensitivity:
+        return "sensitivity", f"sensitivity peak {ms:.3g} > {margins.max_sensitivity:.3g}", ms
+    cl = closed_loop(lin, gains)
+    worst = min(m.damping_ratio for m in cl.modes())
+    if worst <= margins.min_damping:
+        return "stability", f"unstable/undamped (zeta_min={worst:.3g})", ms
+    pitch_damping = _pitch_mode_damping(cl)
+    if pitch_damping < required_pitch_damping:
+        return "pitch damping", f"pitch damping {pitch_damping:.3g} < {required_pitch_damping:.3g}", ms
+    return "", "", ms
+
+
+def margin_violations(lin: LinearModel, gains: ControllerGains, margins: TuningMargins = TuningMargins()) -> str:
+    """The margins ``gains`` violate on ``lin`` (e.g. a load case's own fixed-point drag), as
+    text; empty when they all hold or below rated (no PI loop)."""
+    if gains.region != "above":
+        return ""
+    plant = pitch_loop_plant(lin, gains.torque_gain, _SENSITIVITY_OMEGA)
+    _, reason, _ = _margin_failure(lin, gains, margins, plant, _pitch_damping_floor(lin, gains.torque_gain, margins))
+    return reason
+
+
 def tune_controller(
-    lin: LinearModel,
+    lin: LinearModel | Sequence[LinearModel],
     dq_domega: float,
     dq_dpitch: float,
     inertia: float,
     region: str,
     margins: TuningMargins = TuningMargins(),
 ) -> ControllerGains:
-    """Tune the controller for one operating point on the coupled linear model (module docstring)."""
-    x0, u0 = lin.operating.state, lin.operating.inputs
-    torque_gain = u0[0] / x0[8] ** 2 * 2 * x0[8] if region == "below" else 0.0
+    """Tune the controller for one operating point on the coupled linear model (module docstring).
+
+    ``lin``: one linear model, or several variants of the same operating point (e.g. one per sea
+    state, each with its own linearised drag): the margins must then hold on every one of them,
+    since the controller scheduled on the wind speed cannot know the sea state.
+
+    The bandwidth rises from the grid's lowest value and the returned one is the last that meets
+    the margins before the first that does not (``limited_by`` names that margin, or ``"grid
+    top"``). A faster bandwidth that passes again beyond a violated band is not taken: it sits
+    next to a violation that a small change of drag or operating point crosses (seen on the
+    paper grid: d = 23 m, h_hp = 4.5 m at 17.9 m/s passes at 0.229 rad/s, fails 0.26-0.38 and
+    passes again at 0.5-0.8; review of 2026-12-16).
+    """
+    models = [lin] if isinstance(lin, LinearModel) else list(lin)
+    if not models:
+        raise ValueError("tune_controller needs at least one linear model")
+    torque_gain = _torque_gain(models[0], region)
     if region == "below":
         gains = ControllerGains("below", 0.0, 0.0, torque_gain)
-        cl = closed_loop(lin, gains)
-        if np.max(np.linalg.eigvals(cl.a).real) >= 0:
-            raise TuningError("the below-rated torque law does not stabilise this operating point")
+        for m in models:
+            if np.max(np.linalg.eigvals(closed_loop(m, gains).a).real) >= 0:
+                raise TuningError("the below-rated torque law does not stabilise this operating point")
         return gains
-    omega = np.geomspace(1e-3, 20.0, 600)
-    plant = pitch_loop_plant(lin, torque_gain, omega)  # the same for every bandwidth tried
-    held = closed_loop(lin, ControllerGains("below", 0.0, 0.0, torque_gain))
-    required_pitch_damping = min(margins.min_pitch_damping, margins.pitch_damping_fraction * _pitch_mode_damping(held))
-    reasons = []
-    for bandwidth in margins.bandwidth_grid:
+    plants = [pitch_loop_plant(m, torque_gain, _SENSITIVITY_OMEGA) for m in models]  # the same for every bandwidth
+    floors = [_pitch_damping_floor(m, torque_gain, margins) for m in models]
+    best, reasons = None, []
+    for bandwidth in sorted(margins.bandwidth_grid):
         kp, ki = pole_placement_gains(dq_domega, dq_dpitch, inertia, bandwidth, margins.loop_damping)
         gains = ControllerGains("above", kp, ki, torque_gain, bandwidth)
-        # Cheapest check first (a few hundred complex products); all three must hold.
-        ms = sensitivity_peak(lin, gains, omega, plant)
-        if ms > margins.max_sensitivity:
-            reasons.append(f"omega_c={bandwidth:.3g}: sensitivity peak {ms:.3g}")
-            continue
-        cl = closed_loop(lin, gains)
-        worst = min(m.damping_ratio for m in cl.modes())
-        if worst <= margins.min_damping:
-            reasons.append(f"omega_c={bandwidth:.3g}: unstable/undamped (zeta_min={worst:.3g})")
-            continue
-        pitch_damping = _pitch_mode_damping(cl)
-        if pitch_damping < required_pitch_damping:
-            reasons.append(f"omega_c={bandwidth:.3g}: pitch damping {pitch_damping:.3g}")
-            continue
-        return ControllerGains("above", kp, ki, torque_gain, bandwidth, ms)
+        failure, peak = "", 0.0
+        for k, (m, plant, floor) in enumerate(zip(models, plants, floors)):
+            kind, reason, ms = _margin_failure(m, gains, margins, plant, floor)
+            peak = max(peak, ms)
+            if kind:
+                which = f" (model {k + 1} of {len(models)})" if len(models) > 1 else ""
+                failure = kind
+                reasons.append(f"omega_c={bandwidth:.3g}: {reason}{which}")
+                break
+        if not failure:
+            best = ControllerGains("above", kp, ki, torque_gain, bandwidth, peak, "grid top")
+        elif best is not None:
+            return dataclasses.replace(best, limited_by=failure)
+    if best is not None:
+        return best
     raise TuningError("no controller bandwidth meets the margins; last tries: " + "; ".join(reasons[-3:]))

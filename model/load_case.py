@@ -17,7 +17,7 @@ import numpy as np
 
 from . import environment, fatigue
 from . import rotor as rotor_module
-from .control import ControllerGains, TuningMargins, closed_loop, structural_modes, tune_controller
+from .control import ControllerGains, TuningMargins, closed_loop, margin_violations, structural_modes, tune_controller
 from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
 from .frequency_domain import (
@@ -196,7 +196,8 @@ def _plate_kc(nodes: DragNodes | None, resp) -> np.ndarray | None:
     return plate_keulegan_carpenter(nodes, resp.node_velocity_std, resp.node_velocity_period)
 
 
-def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None) -> CaseResult:
+def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None,
+                 margins: TuningMargins | None = None) -> CaseResult:
     resp = sol.response
     mean = lin.output_at_operating.copy()
     drift, drift_force, drift_omega = None, 0.0, None
@@ -217,6 +218,9 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
     converged = sol.converged and stable and settled
     if not stable:
         message = (message + "; " if message else "") + "closed loop unstable with the fixed-point drag"
+    elif margins is not None and (violated := margin_violations(damped, sol.gains, margins)):
+        # A warning, not a failure: the response is the model's, the controller is below its margins here.
+        message = (message + "; " if message else "") + f"controller margin not met with this case's drag: {violated}"
     if not sol.converged:
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
@@ -250,8 +254,6 @@ def solve_wind_speed(
     # A drift that follows the motion is set by the fixed point's first iteration: no static one.
     envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
                          rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
-    weights = np.array([c.probability for c in cases], float)
-    weights = weights / weights.sum() if weights.sum() > 0 else np.full(len(cases), 1 / len(cases))
 
     if dm.nodes is None:  # onshore: no drag, one tuning
         gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
@@ -266,18 +268,23 @@ def solve_wind_speed(
     b_tune = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, drag.initial_velocity_std))
     previous = None
     starts = [None] * len(cases)
+    # First pass: one model with a uniform initial drag; then the margins must hold on every
+    # sea state's own fixed-point drag (the controller, scheduled on the wind speed, cannot know
+    # the sea state). Tuning on their probability-weighted mean (until 2026-12-16) left cases
+    # below the pitch-damping margin: d = 23 m, h_hp = 1 m, 17.9 m/s, Tp 7.5 s at 0.020.
+    tune_on = [with_linear_damping(lin, jac.T @ (b_tune[:, None] * jac))]
     for outer in range(1, max_outer + 1):
-        damping = jac.T @ (b_tune[:, None] * jac)
-        gains = tune_controller(with_linear_damping(lin, damping), op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        gains = tune_controller(tune_on, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
         sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start, drift)
                 for env, start, drift in zip(envs, starts, drifts)]
         starts = [s.node_damping for s in sols]
-        b_new = np.einsum("c,cn->n", weights, np.array(starts))
         settled = previous is not None and abs(gains.kp - previous.kp) <= gain_tolerance * max(abs(previous.kp), 1e-12) and abs(
             gains.ki - previous.ki) <= gain_tolerance * max(abs(previous.ki), 1e-12)
         if region == "below" or settled:
-            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes) for c, s in zip(cases, sols)), gains, outer, True)
-        previous, b_tune = gains, b_new
+            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins)
+                                            for c, s in zip(cases, sols)), gains, outer, True)
+        previous = gains
+        tune_on = [with_linear_damping(lin, s.platform_damping) for s in sols]
     msg = f"drag <-> controller iteration not settled after {max_outer} passes"
-    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes) for c, s in zip(cases, sols)),
-                           gains, max_outer, False)
+    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins)
+                                    for c, s in zip(cases, sols)), gains, max_outer, False)

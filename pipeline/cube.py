@@ -75,6 +75,8 @@ def variables() -> dict[str, dict]:
     v["torque_gain"] = _v((D, W), "f8", "N m s/rad", "below-rated torque law gain dM_g/dOmega")
     v["controller_bandwidth"] = _v((D, W), "f8", "rad/s", "rigid-rotor design bandwidth omega_c")
     v["sensitivity_peak"] = _v((D, W), "f8", "-", "peak of the coupled loop's sensitivity")
+    v["controller_limit"] = _v((D, W), "str", "", "the margin the next faster bandwidth violates (sensitivity, stability, "
+                               "pitch damping) or 'grid top' (model.control.tune_controller)")
     v["outer_iterations"] = _v((D, W), "i4", "-", "drag <-> controller passes")
     v["wind_speed_converged"] = _v((D, W), "i1", "-", "drag <-> controller iteration settled (1) or not (0)")
     v["case_status"] = _v(CASE, "i1", "", "per-case completion flag, written after the payload", **STATUS_ATTRS)
@@ -106,6 +108,8 @@ def variables() -> dict[str, dict]:
     v["onshore_kp"] = _v((W,), "f8", "rad/(rad/s)", "onshore turbine: PI pitch proportional gain")
     v["onshore_ki"] = _v((W,), "f8", "rad/rad", "onshore turbine: PI pitch integral gain")
     v["onshore_torque_gain"] = _v((W,), "f8", "N m s/rad", "onshore turbine: torque law gain")
+    v["onshore_controller_bandwidth"] = _v((W,), "f8", "rad/s", "onshore turbine: rigid-rotor design bandwidth omega_c")
+    v["onshore_controller_limit"] = _v((W,), "str", "", "onshore turbine: the margin that limits the bandwidth")
     ind = "design indicator at the study's analysis wind speed (model.indicators)"
     v["indicator_status"] = _v((D,), "i1", "", "design indicators computed", **STATUS_ATTRS)
     v["indicator_message"] = _v((D,), "str", "", "why the indicators failed (empty when done)")

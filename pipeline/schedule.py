@@ -219,13 +219,13 @@ def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: in
             "controller_region": (region, cube.REGION_CODES.get(g.region, 0)), "kp": (region, float(g.kp)),
             "ki": (region, float(g.ki)), "torque_gain": (region, float(g.torque_gain)),
             "controller_bandwidth": (region, float(g.bandwidth)), "sensitivity_peak": (region, float(g.sensitivity_peak)),
-            "outer_iterations": (region, int(result.outer_iterations)),
+            "controller_limit": (region, g.limited_by), "outer_iterations": (region, int(result.outer_iterations)),
             "wind_speed_converged": (region, int(bool(result.converged))),
         })
     else:
         values.update({"controller_region": (region, 0), "kp": (region, np.nan), "ki": (region, np.nan),
                        "torque_gain": (region, np.nan), "controller_bandwidth": (region, np.nan),
-                       "sensitivity_peak": (region, np.nan), "outer_iterations": (region, 0),
+                       "sensitivity_peak": (region, np.nan), "controller_limit": (region, ""), "outer_iterations": (region, 0),
                        "wind_speed_converged": (region, 0)})
     _write_flagged(store, "case_status", region, values, status)
     done = int(np.sum(status == cube.DONE))
@@ -253,6 +253,8 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
     values["onshore_kp"] = ((j,), float(g.kp) if g else np.nan)
     values["onshore_ki"] = ((j,), float(g.ki) if g else np.nan)
     values["onshore_torque_gain"] = ((j,), float(g.torque_gain) if g else np.nan)
+    values["onshore_controller_bandwidth"] = ((j,), float(g.bandwidth) if g else np.nan)
+    values["onshore_controller_limit"] = ((j,), g.limited_by if g else "")
     _write_flagged(store, "onshore_status", (j,), values, status)
     done = int(np.sum(status == cube.DONE))
     return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": time.perf_counter() - t0}

@@ -73,13 +73,18 @@ def test_tuned_loop_is_stable_and_meets_its_margins(optimum_linear):
     peak = input_sensitivity_peak(lin, cl, gains)
     assert peak <= margins.max_sensitivity * (1 + 1e-3)
     assert gains.sensitivity_peak == pytest.approx(peak, rel=2e-3)
-    # The highest admissible bandwidth: one grid step faster violates a margin.
-    grid = list(margins.bandwidth_grid)
+    # The end of the admissible band from below: every slower grid bandwidth meets the margins,
+    # the next faster one violates the margin the result names.
+    grid = sorted(margins.bandwidth_grid)
     i = grid.index(gains.bandwidth)
-    if i > 0:
-        faster = TuningMargins(bandwidth_grid=(grid[i - 1],))
-        with pytest.raises(TuningError):
-            tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", faster)
+    assert gains.limited_by in ("sensitivity", "stability", "pitch damping")
+    assert i < len(grid) - 1
+    for w in grid[:i + 1]:
+        one = TuningMargins(bandwidth_grid=(w,))
+        assert tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", one).bandwidth == w
+    faster = TuningMargins(bandwidth_grid=(grid[i + 1],))
+    with pytest.raises(TuningError, match=gains.limited_by):
+        tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above", faster)
 
 
 def test_unreachable_margins_raise_instead_of_returning_gains(optimum_linear):
@@ -267,3 +272,56 @@ def test_structural_modes_follow_the_open_loop_modes(optimum_linear):
             assert modes["tower"].frequency_hz == pytest.approx(open_tower.frequency_hz, rel=0.01)
         else:
             assert modes["pitch"].eigenvalue == pytest.approx(platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal).eigenvalue, rel=1e-9)
+
+
+def test_a_faster_band_beyond_a_violation_is_not_taken(optimum_linear, monkeypatch):
+    """The scan rises from the slowest bandwidth and stops at the first violation, even when
+    every faster bandwidth passes again (the fastest passing one was taken before; review of
+    2026-12-16). A violation is planted between 0.1 and 0.2 rad/s, everything above passes."""
+    import model.control as control
+
+    lin, op, dm = optimum_linear
+    args = (op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    slow_grid = tuple(w for w in TuningMargins().bandwidth_grid if w <= 0.1)
+    unplanted = tune_controller(lin, *args, TuningMargins(bandwidth_grid=slow_grid))
+    real = control._margin_failure
+
+    def gap(lin_, gains, margins, plant, floor):
+        if 0.1 < gains.bandwidth < 0.2:
+            return "sensitivity", "planted gap", 3.0
+        return ("", "", 1.0) if gains.bandwidth >= 0.2 else real(lin_, gains, margins, plant, floor)
+
+    monkeypatch.setattr(control, "_margin_failure", gap)
+    gains = tune_controller(lin, *args)
+    assert gains.bandwidth == unplanted.bandwidth <= 0.1
+    if unplanted.limited_by == "grid top":  # the real margins hold up to 0.1: the planted gap stops it
+        assert gains.limited_by == "sensitivity"
+
+
+def test_margins_hold_on_every_model_tuned_on(optimum_linear):
+    """Tuned on a lightly and a heavily drag-damped variant of one operating point, the gains are
+    no faster than either alone allows, and meet the margins on both."""
+    from model.control import margin_violations
+
+    heavy, op, dm = optimum_linear
+    lin, _ = linear_model(dm, 17.9)
+    jac = dm.nodes.jacobian()
+    light = with_linear_damping(lin, jac.T @ (borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.01))[:, None] * jac))
+    args = (op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    alone = [tune_controller(m, *args).bandwidth for m in (light, heavy)]
+    both = tune_controller([light, heavy], *args)
+    assert both.bandwidth <= min(alone)
+    assert margin_violations(light, both) == "" and margin_violations(heavy, both) == ""
+
+
+def test_margin_violations_name_the_margin(optimum_linear):
+    """Gains tuned with heavy drag, checked on the model without drag: the pitch damping the
+    drag supplied is missing and the check says so."""
+    from model.control import margin_violations
+
+    heavy, op, dm = optimum_linear
+    bare, _ = linear_model(dm, 17.9)
+    args = (op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    gains = tune_controller(heavy, *args)
+    assert margin_violations(heavy, gains) == ""
+    assert margin_violations(bare, gains) != ""

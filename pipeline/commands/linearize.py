@@ -92,7 +92,8 @@ def run(args) -> int:
         modes = open_modes
     else:
         out.update(controller_status="tuned", kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
-                   bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak)
+                   bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak,
+                   bandwidth_limited_by=gains.limited_by or None)
         modes = named_closed_loop_modes(lin, gains)
     out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
     out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
@@ -107,5 +108,5 @@ LINEARIZE_UNITS = {
     "spacing": "m", "heave_plate_height": "m", "wind_speed": "m/s", "mean_pitch_deg": "deg", "mean_surge": "m",
     "mean_heave": "m", "mean_tower_deflection": "m (tower-top modal displacement)", "open_loop.frequencies_hz": "Hz",
     "open_loop.damping_ratios": "-", "frequencies_hz": "Hz", "damping_ratios": "-", "kp": "rad/(rad/s)", "ki": "rad/rad",
-    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "drag_velocity_std": "m/s",
+    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "bandwidth_limited_by": "", "drag_velocity_std": "m/s",
 }
