@@ -67,17 +67,28 @@ class HydroCoefficients:
                                    .transpose("omega", "drift_term_i", "drift_term_j").values, complex)
         return cls(
             omega=np.asarray(ds["omega"].values, float),
-            reference_added_mass=np.asarray(ds["reference_added_mass"].sel(**sel).values, float),
-            added_mass=np.asarray(ds["added_mass"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values, float),
-            radiation_damping=np.asarray(ds["radiation_damping"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values, float),
+            reference_added_mass=_symmetric(ds["reference_added_mass"].sel(**sel).values),
+            added_mass=_symmetric(ds["added_mass"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values),
+            radiation_damping=_symmetric(ds["radiation_damping"].sel(**sel).transpose("omega", "influenced_dof", "radiating_dof").values),
             # Capytaine's time factor is e^{-i w t}; the linear model uses e^{+i w t}.
             excitation=np.conj(np.asarray(exc.sel(influenced_dof=dofs).transpose("omega", "influenced_dof").values)),
             mean_drift=np.asarray(drift.values, float),
             water_depth=float(ds.attrs.get("water_depth", ds.coords["water_depth"].values if "water_depth" in ds.coords else 130.0)),
             drift_quadratic_form=quadratic,
-            reference_radiation_damping=(np.asarray(ds["reference_radiation_damping"].sel(**sel).values, float)
+            reference_radiation_damping=(_symmetric(ds["reference_radiation_damping"].sel(**sel).values)
                                          if "reference_radiation_damping" in ds else None),
         )
+
+
+def _symmetric(matrices) -> np.ndarray:
+    """(M + M^T) / 2 over the last two axes. Added mass and radiation damping are symmetric
+    (Green's theorem on the radiation potentials); the panel solution's surge-pitch pair is not,
+    by discretisation error: A15 and A51 of the paper designs differ by 0.04-5.5 % at the
+    reference frequency (d = 24 m, h_hp = 1 m the most; 2.7 % of sqrt(A11 A55)), and an
+    unsymmetric mass matrix would add a non-conservative surge-pitch coupling to the model
+    (docs/hydrodynamics.md)."""
+    m = np.asarray(matrices, float)
+    return 0.5 * (m + np.swapaxes(m, -1, -2))
 
 
 def tower_input(mode: TowerMode, damping_ratio: float = 0.01) -> TowerInput:

@@ -157,3 +157,19 @@ def test_static_equilibrium_is_judged_by_its_residual_not_by_fsolve_s_flag(monke
     monkeypatch.setattr(coupled, "fsolve", false_success)
     with pytest.raises(RuntimeError, match="static equilibrium not found"):
         coupled.static_equilibrium(turbine, 25.0, op.rotor_speed, op.pitch, op.generator_torque, eq.state[:4])
+
+
+def test_the_model_takes_the_symmetric_part_of_the_panel_added_mass():
+    """The panel solution's A15 and A51 differ by discretisation error (coarse mesh: checked
+    below to be non-zero); the low-order model uses (A + A^T) / 2, so its mass matrix is symmetric."""
+    from hydro_fixtures import coarse_hydro_dataset
+    from model.system import HydroCoefficients
+
+    ds = coarse_hydro_dataset(24.0, 4.5)
+    raw = ds["reference_added_mass"].sel(influenced_dof=["Surge", "Heave", "Pitch"], radiating_dof=["Surge", "Heave", "Pitch"]).values
+    assert abs(raw[0, 2] - raw[2, 0]) > 1e-3 * abs(raw[0, 2])
+    hc = HydroCoefficients.from_dataset(ds)
+    for m in (hc.reference_added_mass, *hc.added_mass, *hc.radiation_damping):
+        assert np.array_equal(m, m.T)
+    assert hc.reference_added_mass[0, 2] == pytest.approx(0.5 * (raw[0, 2] + raw[2, 0]), rel=1e-12)
+    assert hc.reference_added_mass[0, 0] == raw[0, 0]
