@@ -13,7 +13,10 @@ rigid-body part |G_xp + G_beta z| is least, z* = -Re(G_xp / G_beta): exact and n
 elevation grid (a grid search returns the grid's end when z* lies beyond it, e.g. below the keel
 for the deep drafts), with the tower's bending left out (it adds deflection above the tower base).
 Surge and pitch are "in phase" when the angle of G_xp / G_beta is within +-90 deg (the hull
-then rotates about a point below the origin) and in counter-phase otherwise.
+then rotates about a point below the origin) and in counter-phase otherwise. The amplitude left
+at z* is |G_beta| |Im(G_xp / G_beta)|, i.e. |sin(phase)| times the amplitude at still-water
+level: z* is a point of near-zero amplitude only when surge and pitch are close to in phase or
+counter-phase (``centre_of_rotation_residual``; review of 2026-12-16).
 
 Minimum required control action (paper Eq. 4, Skogestad & Postlethwaite 2005): for the square
 open-loop plant G(j omega) from u = [M_g, theta] to y = [Omega, x_t] and the disturbance model
@@ -44,7 +47,9 @@ class CentreLineResponse:
 
     omega [rad/s]; z: elevations [m]; amplitude: (n_omega, n_z) [m per unit disturbance];
     centre_of_rotation_z: the rigid-body centre of rotation -Re(G_xp / G_beta) per frequency [m]
-    (module doc); surge_pitch_phase_deg: angle of G_xp / G_beta [deg]; in_phase: |phase| < 90 deg."""
+    (module doc); surge_pitch_phase_deg: angle of G_xp / G_beta [deg]; in_phase: |phase| < 90 deg;
+    centre_of_rotation_residual: rigid-body amplitude at that centre over the amplitude at
+    still-water level, |Im(G_xp / G_beta)| / |G_xp / G_beta| [-]."""
 
     omega: np.ndarray
     z: np.ndarray
@@ -52,6 +57,7 @@ class CentreLineResponse:
     centre_of_rotation_z: np.ndarray
     surge_pitch_phase_deg: np.ndarray
     in_phase: np.ndarray
+    centre_of_rotation_residual: np.ndarray
 
 
 def mode_shape_along(z: np.ndarray, tower_base_z: float, node_z: np.ndarray, phi: np.ndarray) -> np.ndarray:
@@ -70,8 +76,10 @@ def centre_line_response(
     g_pitch = x[:, cl.state_names.index(STATE_PITCH)]
     g_tower = x[:, cl.state_names.index(STATE_TOWER)]
     phi = g_surge[:, None] + g_pitch[:, None] * z[None, :] + g_tower[:, None] * tower_shape[None, :]
-    phase = np.degrees(np.angle(g_surge / g_pitch))
-    return CentreLineResponse(omega, z, np.abs(phi), centre_of_rotation(g_surge, g_pitch), phase, np.abs(phase) < 90.0)
+    ratio = g_surge / g_pitch
+    phase = np.degrees(np.angle(ratio))
+    return CentreLineResponse(omega, z, np.abs(phi), centre_of_rotation(g_surge, g_pitch), phase, np.abs(phase) < 90.0,
+                              np.abs(ratio.imag) / np.abs(ratio))
 
 
 def centre_of_rotation(surge, pitch):
@@ -133,7 +141,8 @@ class DesignIndicators:
     """Indicators of one design at one wind speed (paper Section 6).
 
     wave_periods [s], wind_frequencies [Hz], elevations [m] (NaN amplitude below the keel);
-    centre_of_rotation_z and surge_pitch_phase_deg per wave period; u_min_wave, u_min_wind;
+    centre_of_rotation_z, surge_pitch_phase_deg and centre_of_rotation_residual (the amplitude left
+    there over the still-water-level amplitude) per wave period; u_min_wave, u_min_wind;
     wave_amplitude (n_periods, n_z) [m/m] and wind_amplitude (n_freq, n_z) [m/(m/s)]."""
 
     wave_periods: np.ndarray
@@ -146,6 +155,7 @@ class DesignIndicators:
     u_min_wind: np.ndarray
     wave_amplitude: np.ndarray
     wind_amplitude: np.ndarray
+    centre_of_rotation_residual: np.ndarray
 
 
 def design_indicators(
@@ -193,4 +203,5 @@ def design_indicators(
         np.asarray(wave_periods, float), np.asarray(wind_frequencies, float), z,
         waves.centre_of_rotation_z, waves.surge_pitch_phase_deg, minimum_control_action(g, g_wave),
         wind.centre_of_rotation_z, minimum_control_action(gw, g_wind), full(waves.amplitude), full(wind.amplitude),
+        waves.centre_of_rotation_residual,
     )

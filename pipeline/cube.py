@@ -115,6 +115,8 @@ def variables() -> dict[str, dict]:
     v["indicator_message"] = _v((D,), "str", "", "why the indicators failed (empty when done)")
     v["centre_of_rotation_z"] = _v((D, TP), "f8", "m", "instantaneous centre of rotation under waves, -Re(G_surge / G_pitch) (rigid body, unbounded); " + ind)
     v["surge_pitch_phase"] = _v((D, TP), "f8", "deg", "angle of G_surge / G_pitch under waves (|.| > 90: counter-phase); " + ind)
+    v["centre_of_rotation_residual"] = _v((D, TP), "f8", "-", "rigid-body amplitude left at the centre of rotation under waves over "
+                                          "the amplitude at still-water level, |sin(surge_pitch_phase)|; " + ind)
     v["u_min_wave"] = _v((D, TP), "f8", "-", "minimum scaled control action cancelling a 1 m wave; " + ind)
     v["u_min_wind"] = _v((D, WF), "f8", "-", "minimum scaled control action cancelling 1 m/s of wind; " + ind)
     v["wind_centre_of_rotation_z"] = _v((D, WF), "f8", "m", "centre of rotation under harmonic wind, -Re(G_surge / G_pitch); " + ind)

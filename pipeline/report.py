@@ -38,6 +38,7 @@ from . import cube
 PAPER_OPTIMUM = (24.0, 4.5)
 HUB_HEIGHT = DTU10MW().hub_height  # [m]
 NEAR_HUB = 0.25  # "near the rotor hub": within +-25 % of the hub height (89-149 m), this report's reading
+NEAR_ZERO = 0.25  # "near-zero amplitude" (paper Sec. 6.1): at most 25 % of the still-water-level amplitude, this report's reading
 
 
 def _plt():
@@ -51,7 +52,7 @@ def _plt():
 
 CASE_RESULTS = ("std", "mean", "del_tower_base", "mean_drift_force", "psd", "natural_frequency", "damping_ratio",
                 "heave_plate_kc_max", "heave_plate_clipped_fraction")
-INDICATOR_RESULTS = ("centre_of_rotation_z", "surge_pitch_phase", "u_min_wave", "u_min_wind", "wind_centre_of_rotation_z",
+INDICATOR_RESULTS = ("centre_of_rotation_z", "surge_pitch_phase", "centre_of_rotation_residual", "u_min_wave", "u_min_wind", "wind_centre_of_rotation_z",
                      "wave_centre_line_amplitude", "wind_centre_line_amplitude")
 ONSHORE_RESULTS = ("onshore_std", "onshore_mean", "onshore_del_tower_base", "onshore_psd", "onshore_natural_frequency",
                    "onshore_damping_ratio")
@@ -72,6 +73,14 @@ def masked(ds):
             if name in out:
                 out[name] = out[name].where(done)
     return out
+
+
+def _hub_over_still_water(ds, i: int, periods: np.ndarray) -> np.ndarray:
+    """|Phi(hub)| / |Phi(0)| of design ``i`` under waves at the selected wave periods (centre-line
+    amplitude with the tower's bending, nearest stored elevations)."""
+    z = ds["elevation"].values
+    amp = ds["wave_centre_line_amplitude"].values[i][periods]
+    return amp[:, int(np.argmin(np.abs(z - HUB_HEIGHT)))] / amp[:, int(np.argmin(np.abs(z)))]
 
 
 def _feasible(ds) -> np.ndarray:
@@ -406,6 +415,13 @@ def claims(ds) -> list[Claim]:
         out.append(Claim(f"Optimum's centre of rotation under waves, Tp 8-10 s (near = {lo:.0f}-{hi:.0f} m)",
                          f"near the rotor hub ({HUB_HEIGHT:.0f} m)", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
                          "reproduced" if near(cor) else "not reproduced"))
+        if "centre_of_rotation_residual" in ds:  # stores from before 2026-12-16 (eighth session) lack it
+            left = ds["centre_of_rotation_residual"].values[opt][centre]
+            hub = _hub_over_still_water(ds, opt, centre)
+            out.append(Claim(f"Optimum's amplitude at its centre of rotation, Tp 8-10 s (near-zero = at most {NEAR_ZERO:.0%} "
+                             "of the still-water-level amplitude)", "near-zero amplitude",
+                             f"{np.min(left):.0%} to {np.max(left):.0%} (the hub moves {np.min(hub):.0%} to {np.max(hub):.0%} of it)",
+                             "reproduced" if np.all(left <= NEAR_ZERO) else "not reproduced"))
         band = (tp >= 7) & (tp <= 12)
         cor = cor_all[band]
         out.append(Claim(f"Optimum's centre of rotation over Tp 7-12 s (stays within {lo:.0f}-{hi:.0f} m)",

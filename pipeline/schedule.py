@@ -288,6 +288,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
     # done = converged (pipeline.cube): a not-converged analysis case keeps its payload but is failed
     _write_flagged(store, "indicator_status", region, {
         "centre_of_rotation_z": (region, ind.centre_of_rotation_z), "surge_pitch_phase": (region, ind.surge_pitch_phase_deg),
+        "centre_of_rotation_residual": (region, ind.centre_of_rotation_residual),
         "u_min_wave": (region, ind.u_min_wave), "u_min_wind": (region, ind.u_min_wind),
         "wind_centre_of_rotation_z": (region, ind.wind_centre_of_rotation_z),
         "wave_centre_line_amplitude": (region, ind.wave_amplitude), "wind_centre_line_amplitude": (region, ind.wind_amplitude),

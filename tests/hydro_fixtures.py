@@ -20,6 +20,14 @@ def coarse_hydro_dataset(spacing: float, heave_plate_height: float):
     return solve_hydrodynamics(design_platform(spacing, heave_plate_height), COARSE_OMEGAS, mesh_size=COARSE_MESH)
 
 
+@lru_cache(maxsize=2)
+def default_design_model(spacing: float, heave_plate_height: float):
+    """The design on the default mesh and frequency grid, as the pipeline and CLI solve it
+    (about 90 s of panel solves: slow tests only)."""
+    design = design_platform(spacing, heave_plate_height)
+    return design_model(design, HydroCoefficients.from_dataset(solve_hydrodynamics(design)))
+
+
 @lru_cache(maxsize=4)
 def coarse_design_model(spacing: float, heave_plate_height: float):
     ds = coarse_hydro_dataset(spacing, heave_plate_height)

@@ -100,7 +100,8 @@ def test_linear_model_at_the_ends_of_the_wind_range():
 
 def test_optional_radiation_damping_is_the_reference_frequency_value():
     """Off by default (the paper neglects it); with the option the surge-heave-pitch block of
-    B solved at the reference frequency 2 pi / 10 s, the frequency of the constant added mass."""
+    B solved at the reference frequency 2 pi / 10 s, the frequency of the constant added mass
+    (its symmetric part)."""
     import numpy as np
 
     from hydro_fixtures import coarse_hydro_dataset
@@ -110,7 +111,8 @@ def test_optional_radiation_damping_is_the_reference_frequency_value():
     hydro = HydroCoefficients.from_dataset(ds)
     design = design_platform(24.0, 4.5)
     dofs = ["Surge", "Heave", "Pitch"]
-    expected = ds["reference_radiation_damping"].sel(influenced_dof=dofs, radiating_dof=dofs).values
+    raw = ds["reference_radiation_damping"].sel(influenced_dof=dofs, radiating_dof=dofs).values
+    expected = 0.5 * (raw + raw.T)  # the symmetric part (test_the_model_takes_the_symmetric_part...)
     assert np.all(design_model(design, hydro).turbine.linear_damping == 0.0)
     damped = design_model(design, hydro, include_radiation_damping=True).turbine.linear_damping
     np.testing.assert_allclose(damped, expected, rtol=1e-12)

@@ -30,6 +30,7 @@ def test_centre_of_rotation_of_a_pure_pitch_rotation():
     assert resp.amplitude[:, np.argmin(np.abs(z - z0))] == pytest.approx([0.0] * 3, abs=0.01 * np.abs(resp.amplitude).max())
     assert not resp.in_phase.any()
     assert np.allclose(np.abs(resp.surge_pitch_phase_deg), 180.0)
+    assert resp.centre_of_rotation_residual == pytest.approx([0.0] * 3, abs=1e-12)  # a true node
 
 
 @pytest.mark.parametrize("z0", [-250.0, 300.0])
@@ -49,6 +50,13 @@ def test_centre_of_rotation_beyond_the_elevation_grid_is_not_clipped(z0):
         g_surge, g_pitch = -z0 / (1j * w + 1), 2.0 / (1j * w + 2)
         assert resp.centre_of_rotation_z[k] == pytest.approx(fine[np.argmin(np.abs(g_surge + g_pitch * fine))], abs=0.02)
     assert np.all((resp.centre_of_rotation_z < z[0]) | (resp.centre_of_rotation_z > z[-1]))
+    # The amplitude left at the centre, over the still-water-level amplitude, is the least of the
+    # rigid line found by search (not zero: surge and pitch are out of phase here).
+    for k, w in enumerate(omega):
+        g_surge, g_pitch = -z0 / (1j * w + 1), 2.0 / (1j * w + 2)
+        least = np.min(np.abs(g_surge + g_pitch * fine)) / abs(g_surge)
+        assert resp.centre_of_rotation_residual[k] == pytest.approx(least, rel=1e-4)
+        assert 0.05 < resp.centre_of_rotation_residual[k] < 1.0
 
 
 def test_optimum_rotates_about_a_high_point_in_counter_phase():

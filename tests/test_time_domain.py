@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hydro_fixtures import coarse_design_model
+from hydro_fixtures import coarse_design_model, default_design_model
 from model import time_domain
 from model.environment import paper_load_cases
 from model.load_case import solve_wind_speed
@@ -16,8 +16,8 @@ T = DTU10MW()
 RATED_TORQUE = T.rated_power / T.generator_efficiency / T.rated_rotor_speed
 
 
-def _run(duration, transient, seed=1):
-    dm = coarse_design_model(24.0, 4.5)
+def _run(duration, transient, seed=1, mesh="coarse"):
+    dm = (coarse_design_model if mesh == "coarse" else default_design_model)(24.0, 4.5)
     cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
     fd = solve_wind_speed(dm, cases).cases[1]
     _, op = linear_model(dm, 13.9)  # the operating point the frequency domain linearised about
@@ -44,9 +44,11 @@ def op_speed():
     return linear_model(coarse_design_model(24.0, 4.5), 13.9)[1].rotor_speed
 
 
-@pytest.fixture(scope="module")
-def one_hour():
-    return _run(duration=3600.0, transient=300.0)
+@pytest.fixture(scope="module", params=["coarse", "default"], ids=["coarse-mesh", "default-mesh"])
+def one_hour(request):
+    """One hour, seed 1, on the coarse test hydrodynamics and on the default mesh the pipeline
+    and `pipeline case --time-domain` use (the acceptance's design)."""
+    return _run(duration=3600.0, transient=300.0, mesh=request.param)
 
 
 @pytest.mark.slow
@@ -76,18 +78,19 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 
 _MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1 with the one-hour FD grid "
-                            "TD/FD platform pitch 1.219, rotor speed 1.214 (tower-base moment 1.192 meets the band), "
-                            "the nonlinear response to turbulence")
+                            "TD/FD platform pitch 1.219, rotor speed 1.214 (tower-base moment 1.192 meets the band); "
+                            "default mesh 1.215, 1.213 (1.190): the nonlinear response to turbulence")
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["tower_base_moment", pytest.param("pitch", marks=_MISSED),
                                   pytest.param("rotor_speed", marks=_MISSED)])
 def test_one_hour_std_within_20_percent(one_hour, name):
-    """Acceptance (issue 6): TD STD within 20 % of FD, seed 1 (coarse test hydrodynamics).
-    Measured 2026-12-16 with the FD grid from 1/3600 Hz (the one-hour record's band): moment
-    1.192, pitch 1.219, rotor speed 1.214 (blade pitch 1.267, surge 1.067); with the 0.002 Hz
-    grid before: 1.227, 1.241, 1.216. Each quantity is its own strict xfail."""
+    """Acceptance (issue 6): TD STD within 20 % of FD, seed 1 (coarse test hydrodynamics and
+    default mesh). Measured 2026-12-16 with the FD grid from 1/3600 Hz (the one-hour record's
+    band), coarse: moment 1.192, pitch 1.219, rotor speed 1.214 (blade pitch 1.267, surge 1.067);
+    with the 0.002 Hz grid before: 1.227, 1.241, 1.216; default mesh (eighth session): 1.190,
+    1.215, 1.213. Each quantity is its own strict xfail."""
     fd, ts = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
