@@ -321,7 +321,7 @@ def _margin_failure(lin: LinearModel, gains: ControllerGains, margins: TuningMar
     cl = closed_loop(lin, gains)
     worst = min(m.damping_ratio for m in cl.modes())
     if worst <= margins.min_damping:
-        return "stability", f"unstable/undamped (zeta_min={worst:.3g})", ms
+        return "stability", f"stability lost: unstable/undamped (zeta_min={worst:.3g})", ms
     pitch_damping = _pitch_mode_damping(cl)
     if pitch_damping < required_pitch_damping:
         return "pitch damping", f"pitch damping {pitch_damping:.3g} < {required_pitch_damping:.3g}", ms
@@ -355,9 +355,12 @@ def tune_controller(
     The bandwidth rises from the grid's lowest value and the returned one is the last that meets
     the margins before the first that does not (``limited_by`` names that margin, or ``"grid
     top"``). A faster bandwidth that passes again beyond a violated band is not taken: it sits
-    next to a violation that a small change of drag or operating point crosses (seen on the
-    paper grid: d = 23 m, h_hp = 4.5 m at 17.9 m/s passes at 0.229 rad/s, fails 0.26-0.38 and
-    passes again at 0.5-0.8; review of 2026-12-16).
+    next to a violation that a small change of drag or operating point crosses (d = 23 m,
+    h_hp = 1 m at 17.9 m/s with a uniform 0.05 m/s drag velocity passes up to 0.074 rad/s, fails
+    the sensitivity peak at 0.079-0.131, passes at 0.139 alone and fails above; the scan from the
+    top, used until 2026-12-16, took 0.139). If the grid's slowest bandwidth already violates a
+    margin, :class:`TuningError` is raised: a slow loop that fails is not a design a faster one
+    should be picked from.
     """
     models = [lin] if isinstance(lin, LinearModel) else list(lin)
     if not models:
@@ -388,6 +391,8 @@ def tune_controller(
             best = ControllerGains("above", kp, ki, torque_gain, bandwidth, peak, "grid top")
         elif best is not None:
             return dataclasses.replace(best, limited_by=failure)
-    if best is not None:
-        return best
-    raise TuningError("no controller bandwidth meets the margins; last tries: " + "; ".join(reasons[-3:]))
+        else:
+            raise TuningError(f"no controller bandwidth meets the margins: the slowest on the grid fails, {reasons[-1]}")
+    if best is None:
+        raise TuningError("no controller bandwidth meets the margins: the bandwidth grid is empty")
+    return best

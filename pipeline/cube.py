@@ -35,7 +35,7 @@ STATUS_ATTRS = {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pendin
 REGION_CODES = {"below": 1, "above": 2}
 REGION_ATTRS = {"flag_values": [0, 1, 2], "flag_meanings": "unknown below_rated above_rated",
                 "long_name": "controller region: torque law (below) or PI pitch (above)"}
-CUBE_FORMAT = 3  # bump when the layout changes (2: design indicators, 3: closed-loop modes)
+CUBE_FORMAT = 4  # bump when the layout changes (2: design indicators, 3: closed-loop modes, 4: controller limits, centre-of-rotation residual)
 
 #: Units of model.hull.PlatformDesign's fields (its docstring: masses kg, lengths m, C55 N m/rad,
 #: cost EUR). tests/test_pipeline_study.py checks that every field has one.
@@ -76,7 +76,8 @@ def variables() -> dict[str, dict]:
     v["controller_bandwidth"] = _v((D, W), "f8", "rad/s", "rigid-rotor design bandwidth omega_c")
     v["sensitivity_peak"] = _v((D, W), "f8", "-", "peak of the coupled loop's sensitivity")
     v["controller_limit"] = _v((D, W), "str", "", "the margin the next faster bandwidth violates (sensitivity, stability, "
-                               "pitch damping) or 'grid top' (model.control.tune_controller)")
+                               "pitch damping) or 'grid top' (model.control.tune_controller); empty below rated "
+                               "and when the tuning failed")
     v["outer_iterations"] = _v((D, W), "i4", "-", "drag <-> controller passes")
     v["wind_speed_converged"] = _v((D, W), "i1", "-", "drag <-> controller iteration settled (1) or not (0)")
     v["case_status"] = _v(CASE, "i1", "", "per-case completion flag, written after the payload", **STATUS_ATTRS)
@@ -109,7 +110,7 @@ def variables() -> dict[str, dict]:
     v["onshore_ki"] = _v((W,), "f8", "rad/rad", "onshore turbine: PI pitch integral gain")
     v["onshore_torque_gain"] = _v((W,), "f8", "N m s/rad", "onshore turbine: torque law gain")
     v["onshore_controller_bandwidth"] = _v((W,), "f8", "rad/s", "onshore turbine: rigid-rotor design bandwidth omega_c")
-    v["onshore_controller_limit"] = _v((W,), "str", "", "onshore turbine: the margin that limits the bandwidth")
+    v["onshore_controller_limit"] = _v((W,), "str", "", "onshore turbine: the margin that limits the bandwidth (empty below rated)")
     ind = "design indicator at the study's analysis wind speed (model.indicators)"
     v["indicator_status"] = _v((D,), "i1", "", "design indicators computed", **STATUS_ATTRS)
     v["indicator_message"] = _v((D,), "str", "", "why the indicators failed (empty when done)")

@@ -309,9 +309,50 @@ def test_margins_hold_on_every_model_tuned_on(optimum_linear):
     light = with_linear_damping(lin, jac.T @ (borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.01))[:, None] * jac))
     args = (op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
     alone = [tune_controller(m, *args).bandwidth for m in (light, heavy)]
-    both = tune_controller([light, heavy], *args)
-    assert both.bandwidth <= min(alone)
-    assert margin_violations(light, both) == "" and margin_violations(heavy, both) == ""
+    for pair in ([light, heavy], [heavy, light]):  # the binding model first and last
+        both = tune_controller(pair, *args)
+        assert both.bandwidth == min(alone)
+        assert margin_violations(light, both) == "" and margin_violations(heavy, both) == ""
+
+
+def test_a_violation_on_the_last_model_only_limits_the_tuning(optimum_linear, monkeypatch):
+    """Every model is checked, not the first alone: a violation planted on the second of two
+    identical models above 0.1 rad/s stops the scan there."""
+    import model.control as control
+
+    lin, op, dm = optimum_linear
+    twin = with_linear_damping(lin, np.zeros((3, 3)) + 1e-9 * np.eye(3))  # a distinct object, same dynamics
+    args = (op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    free = tune_controller([lin, twin], *args)
+    assert free.bandwidth > 0.1
+    real = control._margin_failure
+
+    def second_fails(m, gains, margins, plant, floor):
+        if m is twin and gains.bandwidth > 0.1:
+            return "pitch damping", "planted on the second model", 1.0
+        return real(m, gains, margins, plant, floor)
+
+    monkeypatch.setattr(control, "_margin_failure", second_fails)
+    limited = tune_controller([lin, twin], *args)
+    assert limited.bandwidth <= 0.1 and limited.limited_by == "pitch damping"
+
+
+def test_a_failing_slowest_bandwidth_is_an_error(optimum_linear, monkeypatch):
+    """No faster window is picked above a slowest bandwidth that already fails."""
+    import model.control as control
+
+    lin, op, dm = optimum_linear
+    real = control._margin_failure
+    slowest = min(TuningMargins().bandwidth_grid)
+
+    def slow_fails(m, gains, margins, plant, floor):
+        if gains.bandwidth == slowest:
+            return "stability", "stability lost: planted", 1.0
+        return real(m, gains, margins, plant, floor)
+
+    monkeypatch.setattr(control, "_margin_failure", slow_fails)
+    with pytest.raises(TuningError, match="slowest on the grid fails.*planted"):
+        tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
 
 
 def test_margin_violations_name_the_margin(optimum_linear):

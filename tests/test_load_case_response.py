@@ -350,3 +350,45 @@ def test_output_variance_of_an_oscillator_under_white_forcing(source):
                     ControllerGains("above", 0.0, 0.0, 0.0))
     resp = spectral_response(cl, env, None, None)
     assert resp.std[0] ** 2 == pytest.approx(s_force / (4 * c * k), rel=2e-3)  # measured -0.09 % (grid ends)
+
+
+def test_controller_is_retuned_on_every_sea_state_s_drag(optimum, monkeypatch):
+    """After the first pass (one model, the initial drag) each tuning gets one linear model per
+    sea state, each with that case's own fixed-point drag (tuning on their weighted mean left
+    cases below the pitch-damping margin, review of 2026-12-16); every final case meets it."""
+    import model.load_case as load_case
+    from model.control import margin_violations
+
+    seen = []
+    real = load_case.tune_controller
+
+    def recording(models, *args, **kwargs):
+        seen.append(models)
+        return real(models, *args, **kwargs)
+
+    monkeypatch.setattr(load_case, "tune_controller", recording)
+    cases = _cases(17.9)
+    result = solve_wind_speed(optimum, cases)
+    assert len(seen) == result.outer_iterations >= 2
+    assert len(seen[0]) == 1 and all(len(m) == len(cases) for m in seen[1:])
+    drags = [m.a for m in seen[-1]]
+    assert not np.allclose(drags[0], drags[-1])  # the sea states' drags differ
+    for res in result.cases:
+        assert margin_violations(with_linear_damping(linear_model(optimum, 17.9)[0], res.platform_damping), res.gains) == ""
+        assert "controller margin" not in res.message
+
+
+def test_a_case_whose_drag_misses_a_margin_says_so(optimum, monkeypatch):
+    """Gains tuned without the margins (the grid's fastest, 0.8 rad/s, on heavy drag) are kept
+    but every case whose own drag violates a margin carries the message; the result is not
+    marked failed for it."""
+    import model.load_case as load_case
+    from model.control import TuningMargins
+
+    real = load_case.tune_controller
+    fast = TuningMargins(max_sensitivity=1e9, min_pitch_damping=-1.0, min_damping=-1.0, bandwidth_grid=(0.8,))
+    monkeypatch.setattr(load_case, "tune_controller", lambda models, *a, **k: real(models, *a[:4], fast))
+    result = solve_wind_speed(optimum, _cases(17.9))
+    flagged = [r for r in result.cases if "controller margin not met with this case's drag" in r.message]
+    assert flagged, [r.message for r in result.cases]
+    assert all(r.converged for r in flagged if "unstable" not in r.message)

@@ -79,7 +79,7 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 _MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1 with the one-hour FD grid "
                             "TD/FD platform pitch 1.219, rotor speed 1.214 (tower-base moment 1.192 meets the band); "
-                            "default mesh 1.215, 1.213 (1.190): the nonlinear response to turbulence")
+                            "default mesh 1.219, 1.207 (1.192): the nonlinear response to turbulence")
 
 
 @pytest.mark.slow
@@ -89,8 +89,8 @@ def test_one_hour_std_within_20_percent(one_hour, name):
     """Acceptance (issue 6): TD STD within 20 % of FD, seed 1 (coarse test hydrodynamics and
     default mesh). Measured 2026-12-16 with the FD grid from 1/3600 Hz (the one-hour record's
     band), coarse: moment 1.192, pitch 1.219, rotor speed 1.214 (blade pitch 1.267, surge 1.067);
-    with the 0.002 Hz grid before: 1.227, 1.241, 1.216; default mesh (eighth session): 1.190,
-    1.215, 1.213. Each quantity is its own strict xfail."""
+    with the 0.002 Hz grid before: 1.227, 1.241, 1.216; default mesh (eighth session): 1.192,
+    1.219, 1.207. Each quantity is its own strict xfail."""
     fd, ts = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
