@@ -273,17 +273,26 @@ def solve_wind_speed(
     # the sea state). Tuning on their probability-weighted mean (until 2026-12-16) left cases
     # below the pitch-damping margin: d = 23 m, h_hp = 1 m, 17.9 m/s, Tp 7.5 s at 0.020.
     tune_on = [with_linear_damping(lin, jac.T @ (b_tune[:, None] * jac))]
+    same = lambda g, h: h is not None and abs(g.kp - h.kp) <= gain_tolerance * max(abs(h.kp), 1e-12) and abs(
+        g.ki - h.ki) <= gain_tolerance * max(abs(h.ki), 1e-12)
+    before_previous = None
     for outer in range(1, max_outer + 1):
         gains = tune_controller(tune_on, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        note = ""
+        if same(gains, before_previous) and not same(gains, previous):
+            # A two-cycle between neighbouring grid bandwidths (each drag admits the other's
+            # gains): keep the slower, whose drag admitted the faster one, and stop.
+            slower = min(gains, previous, key=lambda g: g.bandwidth)
+            note = (f"drag <-> controller alternated between omega_c {previous.bandwidth:.3g} and {gains.bandwidth:.3g} rad/s; "
+                    f"the slower kept")
+            gains = previous = slower
         sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start, drift)
                 for env, start, drift in zip(envs, starts, drifts)]
         starts = [s.node_damping for s in sols]
-        settled = previous is not None and abs(gains.kp - previous.kp) <= gain_tolerance * max(abs(previous.kp), 1e-12) and abs(
-            gains.ki - previous.ki) <= gain_tolerance * max(abs(previous.ki), 1e-12)
-        if region == "below" or settled:
-            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins)
+        if region == "below" or same(gains, previous):
+            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, note, nodes=dm.nodes, margins=margins)
                                             for c, s in zip(cases, sols)), gains, outer, True)
-        previous = gains
+        before_previous, previous = previous, gains
         tune_on = [with_linear_damping(lin, s.platform_damping) for s in sols]
     msg = f"drag <-> controller iteration not settled after {max_outer} passes"
     return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins)

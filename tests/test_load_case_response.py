@@ -392,3 +392,25 @@ def test_a_case_whose_drag_misses_a_margin_says_so(optimum, monkeypatch):
     flagged = [r for r in result.cases if "controller margin not met with this case's drag" in r.message]
     assert flagged, [r.message for r in result.cases]
     assert all(r.converged for r in flagged if "unstable" not in r.message)
+
+
+def test_a_two_cycle_of_the_tuning_keeps_the_slower_gains(optimum, monkeypatch):
+    """When the drag of one tuning admits the other's bandwidth and back, the iteration stops at
+    the slower of the two with a message, instead of failing every case after max_outer passes."""
+    import model.load_case as load_case
+    from model.control import TuningMargins
+
+    real = load_case.tune_controller
+    calls = []
+
+    def alternating(models, *args):
+        calls.append(1)
+        grid = (0.12,) if len(calls) % 2 else (0.15,)
+        return real(models, *args[:4], TuningMargins(max_sensitivity=1e9, min_pitch_damping=-1.0, bandwidth_grid=grid))
+
+    monkeypatch.setattr(load_case, "tune_controller", alternating)
+    result = solve_wind_speed(optimum, _cases(17.9))
+    assert result.converged and result.outer_iterations == 3
+    assert result.gains.bandwidth == pytest.approx(0.12)
+    assert all(r.gains.bandwidth == pytest.approx(0.12) for r in result.cases)
+    assert all("alternated between omega_c 0.15 and 0.12" in r.message for r in result.cases)
