@@ -312,7 +312,7 @@ def _pitch_damping_floor(lin: LinearModel, torque_gain: float, margins: TuningMa
 
 
 def _margin_failure(lin: LinearModel, gains: ControllerGains, margins: TuningMargins, plant: np.ndarray,
-                    required_pitch_damping: float) -> tuple[str, str, float] | None:
+                    required_pitch_damping: float) -> tuple[str, str, float]:
     """(margin, reason, sensitivity peak) of the first margin ``gains`` violate on ``lin``, or
     (``""``, ``""``, peak) when all hold. Cheapest check first (a few hundred complex products)."""
     ms = sensitivity_peak(lin, gains, _SENSITIVITY_OMEGA, plant)

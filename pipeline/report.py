@@ -415,13 +415,12 @@ def claims(ds) -> list[Claim]:
         out.append(Claim(f"Optimum's centre of rotation under waves, Tp 8-10 s (near = {lo:.0f}-{hi:.0f} m)",
                          f"near the rotor hub ({HUB_HEIGHT:.0f} m)", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
                          "reproduced" if near(cor) else "not reproduced"))
-        if "centre_of_rotation_residual" in ds:  # stores from before 2026-12-16 (eighth session) lack it
-            left = ds["centre_of_rotation_residual"].values[opt][centre]
-            hub = _hub_over_still_water(ds, opt, centre)
-            out.append(Claim(f"Optimum's amplitude at its centre of rotation, Tp 8-10 s (near-zero = at most {NEAR_ZERO:.0%} "
-                             "of the still-water-level amplitude)", "near-zero amplitude",
-                             f"{np.min(left):.0%} to {np.max(left):.0%} (the hub moves {np.min(hub):.0%} to {np.max(hub):.0%} of it)",
-                             "reproduced" if np.all(left <= NEAR_ZERO) else "not reproduced"))
+        left = ds["centre_of_rotation_residual"].values[opt][centre]
+        hub = _hub_over_still_water(ds, opt, centre)
+        out.append(Claim(f"Optimum's amplitude at its centre of rotation, Tp 8-10 s (near-zero = at most {NEAR_ZERO:.0%} "
+                         "of the still-water-level amplitude)", "near-zero amplitude",
+                         f"{np.min(left):.0%} to {np.max(left):.0%} (the hub moves {np.min(hub):.0%} to {np.max(hub):.0%} of it)",
+                         "reproduced" if np.all(left <= NEAR_ZERO) else "not reproduced"))
         band = (tp >= 7) & (tp <= 12)
         cor = cor_all[band]
         out.append(Claim(f"Optimum's centre of rotation over Tp 7-12 s (stays within {lo:.0f}-{hi:.0f} m)",
