@@ -317,6 +317,26 @@ def harmonic_crossings(ds) -> list[str]:
     return lines
 
 
+def controller_limits(ds) -> list[str]:
+    """One line per wind speed: how many designs' above-rated tunings each margin limited
+    (``controller_limit``), the grid top included, with the bandwidth range."""
+    lines = []
+    limit, bandwidth = ds["controller_limit"].values, ds["controller_bandwidth"].values
+    for j, v in enumerate(ds["wind_speed"].values):
+        tuned = limit[:, j] != ""
+        if not tuned.any():
+            continue
+        counts = {name: int(np.sum(limit[:, j] == name)) for name in sorted(set(limit[tuned, j]))}
+        w = bandwidth[tuned, j]
+        lines.append(f"v = {v:g} m/s: omega_c {np.min(w):.3g}-{np.max(w):.3g} rad/s; limited by "
+                     + ", ".join(f"{name} ({n})" for name, n in counts.items()))
+    onshore = [f"{v:g} m/s {w:.3g} rad/s ({name})" for v, w, name in
+               zip(ds["wind_speed"].values, ds["onshore_controller_bandwidth"].values, ds["onshore_controller_limit"].values) if name]
+    if onshore:
+        lines.append("onshore: " + ", ".join(onshore))
+    return lines
+
+
 def figure_modes(ds, path: Path) -> None:
     """Closed-loop natural frequencies (middle sea state) of the reference designs over the wind
     speed: platform modes, their damping, and the tower mode with the 3P/6P bands."""
@@ -497,6 +517,13 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
               f"Cases whose closed-loop tower mode lies within {100 * HARMONIC_MARGIN:.0f} % of 3P or 6P at the "
               "operating rotor speed (the rotationally sampled turbulence drives it there):", ""]
     lines += [f"- {m}" for m in near] if near else ["None."]
+    lines += [""]
+    limits = controller_limits(raw)
+    lines += ["## Controller tunings", "",
+              "Above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
+              "wind speed's sea states (model.control.tune_controller); per wind speed, the designs' bandwidths and "
+              "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them):", ""]
+    lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
     lines += [""]
     missing = gaps(raw)
     lines += ["## Gaps (failed or missing results; NaN in the figures)", ""]

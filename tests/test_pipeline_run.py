@@ -264,6 +264,17 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert "design d = 15 m, h_hp = 1 m: failed" in page
     assert "| Optimum's lifetime DEL relative to onshore | about 1.5 | optimum or onshore not in the store | not available |" in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page
+    # The controller section: per above-rated wind speed, the store's limits counted.
+    limit, = _arrays(store, "controller_limit").values()
+    import xarray as xr
+    winds = xr.open_zarr(store)["wind_speed"].values
+    assert any(limit[:, j].any() for j in range(winds.size))  # the tiny study has an above-rated wind speed
+    for j, v in enumerate(winds):
+        tuned = [x for x in limit[:, j] if x]
+        if tuned:
+            line = next(l for l in page.splitlines() if l.startswith(f"- v = {v:g} m/s: omega_c"))
+            for name in set(tuned):
+                assert f"{name} ({tuned.count(name)})" in line, line
 
 
 # ---- defects fixed: errors stored per task, resume, indicators, query, CLI paths -----------------
