@@ -222,9 +222,14 @@ def _claims_store(centre_of_rotation, phase, del_24=6.0e7, onshore_ratio=1.5):
             "aggregate_status": ("design", [cube.DONE, cube.DONE]),
             "centre_of_rotation_z": (("design", "wave_period"), np.stack([np.full(n, -40.0), centre_of_rotation])),
             "surge_pitch_phase": (("design", "wave_period"), np.stack([np.full(n, 10.0), phase])),
+            "centre_of_rotation_residual": (("design", "wave_period"),
+                                            np.abs(np.sin(np.radians(np.stack([np.full(n, 10.0), phase]))))),
+            # |Phi| at still water 1.0 and at the hub 0.5 for every design and period
+            "wave_centre_line_amplitude": (("design", "wave_period", "elevation"), np.broadcast_to([1.0, 0.5], (2, n, 2))),
             "u_min_wave": (("design", "wave_period"), np.stack([np.full(n, 3.0), np.full(n, 1.5)])),
         },
-        coords={"spacing": ("design", [15.0, 24.0]), "heave_plate_height": ("design", [4.5, 4.5]), "wave_period": tp},
+        coords={"spacing": ("design", [15.0, 24.0]), "heave_plate_height": ("design", [4.5, 4.5]), "wave_period": tp,
+                "elevation": [0.0, 119.0]},
     )
 
 
@@ -253,6 +258,11 @@ def test_report_claims_verdicts_follow_the_store():
     assert moved["Optimum's lifetime DEL relative to onshore"] == "not reproduced"
     in_phase = verdict(_claims_store(at_hub, np.full(tp.size, 30.0)))
     assert in_phase["Optimum's surge and pitch under waves"] == "not reproduced"
+    # "near-zero amplitude" at the centre: |sin(-150 deg)| = 50 % left is not; 10 deg off (17 %) is
+    assert good["Optimum's amplitude at its centre of rotation"] == "not reproduced"
+    sharp = claims(_claims_store(at_hub, np.full(tp.size, -170.0)))
+    near_zero = next(c for c in sharp if c.claim.startswith("Optimum's amplitude at its centre of rotation"))
+    assert near_zero.verdict == "reproduced" and "17% to 17%" in near_zero.store and "the hub moves 50% to 50%" in near_zero.store
 
 
 def test_report_claims_need_every_feasible_design():
