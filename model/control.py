@@ -374,25 +374,24 @@ def tune_controller(
         return gains
     plants = [pitch_loop_plant(m, torque_gain, _SENSITIVITY_OMEGA) for m in models]  # the same for every bandwidth
     floors = [_pitch_damping_floor(m, torque_gain, margins) for m in models]
-    best, reasons = None, []
+    best = None
     for bandwidth in sorted(margins.bandwidth_grid):
         kp, ki = pole_placement_gains(dq_domega, dq_dpitch, inertia, bandwidth, margins.loop_damping)
         gains = ControllerGains("above", kp, ki, torque_gain, bandwidth)
         failure, peak = "", 0.0
         for k, (m, plant, floor) in enumerate(zip(models, plants, floors)):
-            kind, reason, ms = _margin_failure(m, gains, margins, plant, floor)
+            failure, reason, ms = _margin_failure(m, gains, margins, plant, floor)
             peak = max(peak, ms)
-            if kind:
-                which = f" (model {k + 1} of {len(models)})" if len(models) > 1 else ""
-                failure = kind
-                reasons.append(f"omega_c={bandwidth:.3g}: {reason}{which}")
+            if failure:
                 break
         if not failure:
             best = ControllerGains("above", kp, ki, torque_gain, bandwidth, peak, "grid top")
         elif best is not None:
             return dataclasses.replace(best, limited_by=failure)
         else:
-            raise TuningError(f"no controller bandwidth meets the margins: the slowest on the grid fails, {reasons[-1]}")
+            which = f" (model {k + 1} of {len(models)})" if len(models) > 1 else ""
+            raise TuningError(f"no controller bandwidth meets the margins: the slowest on the grid fails, "
+                              f"omega_c={bandwidth:.3g}: {reason}{which}")
     if best is None:
         raise TuningError("no controller bandwidth meets the margins: the bandwidth grid is empty")
     return best
