@@ -33,6 +33,12 @@ Designs with more platform damping tolerate a faster controller, so each design 
 gains. Per wind speed the margins are required on every sea state's linearised drag
 (:func:`model.load_case.solve_wind_speed`). If no omega_c on the grid meets the margins,
 :class:`TuningError` is raised.
+
+The alternative rule ``"reference"`` (:data:`CONTROLLER_RULES`, :func:`reference_gains`) takes the
+DTU 10 MW's own onshore PI gains, gain-scheduled on the blade pitch as the DTU Wind Energy
+Controller does, instead of tuning: the reference the paper normalises with is a FAST onshore
+turbine with its standard controller, and on a floater the same gains show the negative-damping
+problem the tuning exists to avoid.
 """
 
 from __future__ import annotations
@@ -44,8 +50,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .coupled import POSITION_DOFS, STATE_NAMES, LinearModel, Mode, dominant_modes, modal_analysis, platform_pitch_mode
+from .turbine import DTU10MW
+from .validation import InputError
 
 RHO_SPEED = "rotor_speed"
+# How the above-rated PI gains are set: "tuned" by tune_controller on the coupled model of the
+# design, or "reference" = the DTU 10 MW controller's onshore gains (reference_gains).
+CONTROLLER_RULES = ("tuned", "reference")
 
 
 class TuningError(RuntimeError):
@@ -336,6 +347,40 @@ def margin_violations(lin: LinearModel, gains: ControllerGains, margins: TuningM
     plant = pitch_loop_plant(lin, gains.torque_gain, _SENSITIVITY_OMEGA)
     _, reason, _ = _margin_failure(lin, gains, margins, plant, _pitch_damping_floor(lin, gains.torque_gain, margins))
     return reason
+
+
+def check_controller_rule(rule) -> str:
+    """``rule`` if it is one of :data:`CONTROLLER_RULES`, else InputError naming the allowed values."""
+    if rule not in CONTROLLER_RULES:
+        raise InputError("controller", rule, f"one of {', '.join(CONTROLLER_RULES)}")
+    return rule
+
+
+def reference_gains(lin: LinearModel | Sequence[LinearModel], pitch: float, region: str,
+                    turbine: DTU10MW = DTU10MW()) -> ControllerGains:
+    """The DTU 10 MW reference controller's PI gains at the operating point, not tuned.
+
+    Above rated K_p = K_p0 G(theta), K_i = K_i0 G(theta) with the DTU Wind Energy Controller's
+    gain schedule on the blade pitch theta [rad], G = 1 / (1 + theta/KK1 + theta^2/KK2)
+    (DTU_10MW_RWT.htc controller constants 16, 17, 21, 22: K_p0 1.067 rad/(rad/s), K_i0
+    0.2424 rad/rad, KK1 11.4 deg, KK2 402.9 deg^2; :class:`model.turbine.DTU10MW`). The
+    generator torque is this module's (constant above rated, k Omega^2 below), not the DTU
+    controller's constant-power law with its power-error term. ``limited_by`` is "reference",
+    ``bandwidth`` NaN, ``sensitivity_peak`` the largest on the model(s) ``lin`` (variants of one
+    operating point, as for :func:`tune_controller`). Below rated the torque law alone, as for
+    the tuned rule.
+    """
+    models = [lin] if isinstance(lin, LinearModel) else list(lin)
+    if not models:
+        raise ValueError("reference_gains needs at least one linear model")
+    torque_gain = _torque_gain(models[0], region)
+    if region == "below":
+        return ControllerGains("below", 0.0, 0.0, torque_gain)
+    schedule = 1.0 / (1.0 + pitch / turbine.pitch_gain_kk1 + pitch**2 / turbine.pitch_gain_kk2)
+    gains = ControllerGains("above", turbine.pitch_kp * schedule, turbine.pitch_ki * schedule, torque_gain,
+                            float("nan"), limited_by="reference")
+    peak = max(sensitivity_peak(m, gains, _SENSITIVITY_OMEGA) for m in models)
+    return dataclasses.replace(gains, sensitivity_peak=peak)
 
 
 def tune_controller(

@@ -1,23 +1,28 @@
 """Load-case response of one design: environment on the response grid, drag <-> controller fixed
 point per wind speed, output statistics and the tower-base DEL (paper Sections 3.5 and 5).
 
-Per wind speed the controller is tuned on the linear model with the current drag linearisation;
-each of the wind speed's sea states (three Tp in paper Table 6) is then solved to its own drag
-fixed point with those gains; the controller is retuned with the probability-weighted mean of the
-cases' nodal drag coefficients, and so on until the gains and the drag settle ("the viscous drag
-and the blade pitch controller gains are obtained iteratively", Section 3.5).
+Per wind speed the controller is tuned on the linear model with the current drag linearisation
+(a uniform initial one first); each of the wind speed's sea states (three Tp in paper Table 6) is
+then solved to its own drag fixed point with those gains; the controller is retuned so that its
+margins hold on every sea state's fixed-point drag at once, and so on until the gains and the
+drag settle ("the viscous drag and the blade pitch controller gains are obtained iteratively",
+Section 3.5). With ``controller="reference"`` the DTU 10 MW's own gains are used instead
+(:func:`model.control.reference_gains`) and only the drag is iterated.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from . import environment, fatigue
 from . import rotor as rotor_module
-from .control import ControllerGains, TuningMargins, closed_loop, margin_violations, structural_modes, tune_controller
+from .control import (
+    ControllerGains, TuningMargins, check_controller_rule, closed_loop, margin_violations, reference_gains,
+    structural_modes, tune_controller,
+)
 from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
 from .frequency_domain import (
@@ -232,12 +237,16 @@ def solve_wind_speed(
     dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
     margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
     max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True, drift_follows_motion: bool = True,
+    controller: str = "tuned",
 ) -> WindSpeedResult:
     """Solve all ``cases`` of one wind speed with the drag <-> controller iteration.
 
     ``drift_follows_motion``: evaluate each case's mean and slow drift with the closed loop's own
     RAO inside the drag fixed point (:class:`model.frequency_domain.SlowDrift`); False keeps the
-    hydrodynamics' 5 %-damped free-floating drift."""
+    hydrodynamics' 5 %-damped free-floating drift. ``controller``: "tuned" (tune_controller, per
+    design and wind speed) or "reference" (the DTU 10 MW's gains, reference_gains; one pass, the
+    cases' margins checked and reported like the tuned rule's)."""
+    check_controller_rule(controller)
     speeds = {c.wind_speed for c in cases}
     if len(speeds) != 1:
         raise ValueError(f"solve_wind_speed needs cases of one wind speed, got {sorted(speeds)}")
@@ -255,14 +264,25 @@ def solve_wind_speed(
     envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
                          rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
 
+    if controller == "reference":
+        gains = reference_gains(lin, op.pitch, region)
     if dm.nodes is None:  # onshore: no drag, one tuning
-        gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        if controller == "tuned":
+            gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
         results = []
         for c, env in zip(cases, envs):
             resp = spectral_response(closed_loop(lin, gains), env, None, None)
             sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
             results.append(_case_result(c, lin, sol, None))
         return WindSpeedResult(v, tuple(results), gains, 1, True)
+
+    if controller == "reference":  # fixed gains: the drag fixed points alone
+        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, None, drift) for env, drift in zip(envs, drifts)]
+        # the sensitivity peak on every case's fixed-point drag (the gains themselves do not change)
+        gains = reference_gains([with_linear_damping(lin, s.platform_damping) for s in sols], op.pitch, region)
+        sols = [replace(s, gains=gains) for s in sols]
+        return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins)
+                                        for c, s in zip(cases, sols)), gains, 1, True)
 
     jac = dm.nodes.jacobian()
     b_tune = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, drag.initial_velocity_std))

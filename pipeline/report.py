@@ -23,6 +23,7 @@ when a feasible design (its hull exists) lacks the results it needs.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import warnings
@@ -317,21 +318,37 @@ def harmonic_crossings(ds) -> list[str]:
     return lines
 
 
+def controller_rules(ds) -> dict[str, str]:
+    """The study's controller rules ({"floating": ..., "onshore": ...}) from the store's
+    ``study_json``; "tuned" where the study (or a store older than the option) does not say."""
+    from .study import CONTROLLER_DEFAULTS
+
+    try:
+        stored = json.loads(ds.attrs.get("study_json", "{}")).get("controller", {})
+    except (TypeError, ValueError):
+        stored = {}
+    return {k: stored.get(k, v) for k, v in CONTROLLER_DEFAULTS.items()}
+
+
 def controller_limits(ds) -> list[str]:
     """One line per wind speed: how many designs' above-rated tunings each margin limited
-    (``controller_limit``), the grid top included, with the bandwidth range."""
+    (``controller_limit``), the grid top included, with the bandwidth range; for the reference
+    (DTU) gains, which have no bandwidth, the K_p range."""
     lines = []
-    limit, bandwidth = ds["controller_limit"].values, ds["controller_bandwidth"].values
+    limit, bandwidth, kp = ds["controller_limit"].values, ds["controller_bandwidth"].values, ds["kp"].values
     for j, v in enumerate(ds["wind_speed"].values):
         tuned = limit[:, j] != ""
         if not tuned.any():
             continue
         counts = {name: int(np.sum(limit[:, j] == name)) for name in sorted(set(limit[tuned, j]))}
         w = bandwidth[tuned, j]
-        lines.append(f"v = {v:g} m/s: omega_c {np.min(w):.3g}-{np.max(w):.3g} rad/s; limited by "
-                     + ", ".join(f"{name} ({n})" for name, n in counts.items()))
-    onshore = [f"{v:g} m/s {w:.3g} rad/s ({name})" for v, w, name in
-               zip(ds["wind_speed"].values, ds["onshore_controller_bandwidth"].values, ds["onshore_controller_limit"].values) if name]
+        w = w[np.isfinite(w)]
+        spread = (f"omega_c {np.min(w):.3g}-{np.max(w):.3g} rad/s" if w.size else
+                  f"K_p {np.nanmin(kp[tuned, j]):.3g}-{np.nanmax(kp[tuned, j]):.3g} rad/(rad/s)")
+        lines.append(f"v = {v:g} m/s: {spread}; limited by " + ", ".join(f"{name} ({n})" for name, n in counts.items()))
+    onshore = [f"{v:g} m/s " + (f"{w:.3g} rad/s" if np.isfinite(w) else f"K_p {k:.3g} rad/(rad/s)") + f" ({name})"
+               for v, w, k, name in zip(ds["wind_speed"].values, ds["onshore_controller_bandwidth"].values,
+                                        ds["onshore_kp"].values, ds["onshore_controller_limit"].values) if name]
     if onshore:
         lines.append("onshore: " + ", ".join(onshore))
     return lines
@@ -519,9 +536,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     lines += [f"- {m}" for m in near] if near else ["None."]
     lines += [""]
     limits = controller_limits(raw)
+    rules = controller_rules(raw)
     lines += ["## Controller tunings", "",
-              "Above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
-              "wind speed's sea states (model.control.tune_controller); per wind speed, the designs' bandwidths and "
+              f"Controller rule: floating designs {rules['floating']}, onshore reference {rules['onshore']} (\"tuned\": "
+              "above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
+              "wind speed's sea states, model.control.tune_controller; \"reference\": the DTU 10 MW controller's "
+              "gain-scheduled gains, model.control.reference_gains). Per wind speed, the designs' bandwidths and "
               "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them):", ""]
     lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
     lines += [""]

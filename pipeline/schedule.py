@@ -133,15 +133,16 @@ def _model_errors() -> tuple[type[BaseException], ...]:
     return (TuningError, RuntimeError, InputError, ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 
-def _solve_cases(make_model, study: Study, j: int):
-    """Solve wind speed ``j`` with the model ``make_model()`` builds; returns (result or None,
-    payload arrays, case status flags, case messages), a model error becoming failed cases."""
+def _solve_cases(make_model, study: Study, j: int, onshore: bool = False):
+    """Solve wind speed ``j`` with the model ``make_model()`` builds (the onshore reference's
+    controller rule if ``onshore``); returns (result or None, payload arrays, case status flags,
+    case messages), a model error becoming failed cases."""
     from model.load_case import solve_wind_speed
 
     n_s, n_o = study.n_sea_states, len(cube.coordinates(study)[cube.O][1])
     result, error = None, ""
     try:
-        result = solve_wind_speed(make_model(), study.load_cases(j), **study.solver_options())
+        result = solve_wind_speed(make_model(), study.load_cases(j), **study.solver_options(onshore))
         _check_outputs(result)
     except _model_errors() as err:
         result, error = None, _message(err)
@@ -240,7 +241,7 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
 
     t0 = time.perf_counter()
     n_s = study.n_sea_states
-    result, payload, status, messages = _solve_cases(onshore_design_model, study, j)
+    result, payload, status, messages = _solve_cases(onshore_design_model, study, j, onshore=True)
     values = {
         "onshore_std": ((j,), payload["std"]), "onshore_mean": ((j,), payload["mean"]),
         "onshore_del_tower_base": ((j,), payload["del_tower_base"]), "onshore_psd": ((j,), payload["psd"]),

@@ -30,6 +30,11 @@ Schema (every key is required unless a default is given; unknown keys are errors
     n_omega = 40
     water_depth = 130.0                  # [m]
 
+    [controller]                         # optional: how the above-rated PI gains are set
+    floating = "tuned"                   # "tuned" (per design and wind speed, the paper's
+    onshore = "tuned"                    # procedure) or "reference" (the DTU 10 MW's own gains,
+                                         # model.control.reference_gains); default "tuned"
+
     [iteration]                          # model.load_case.solve_wind_speed settings
     drag_relaxation = 0.8                # DragIteration.relaxation [-]
     drag_tolerance = 1e-3                # DragIteration.tolerance [-]
@@ -58,6 +63,7 @@ from pathlib import Path
 
 import numpy as np
 
+from model.control import CONTROLLER_RULES
 from model.environment import SIGNIFICANT_WAVE_HEIGHT_RANGE, LoadCase, check_sea_state
 from model.frequency_domain import DragIteration, response_frequency_grid
 from model.hull import check_free_variables, column_radius, heave_plate_radius
@@ -87,8 +93,10 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
     # The operating point of the design indicators (paper Section 6: 13.9 m/s); its sea state sets
     # the drag linearisation and the controller the harmonic response is computed with.
     "analysis": {"wind_speed": False, "significant_wave_height": False, "peak_period": False},
+    "controller": {"floating": False, "onshore": False},
 }
-OPTIONAL_SECTIONS = {"analysis", "spectral"}  # every key of these has a default
+OPTIONAL_SECTIONS = {"analysis", "spectral", "controller"}  # every key of these has a default
+CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
@@ -129,6 +137,8 @@ class Study:
     analysis_wind_speed: float = ANALYSIS_DEFAULTS["wind_speed"]
     analysis_significant_wave_height: float = ANALYSIS_DEFAULTS["significant_wave_height"]
     analysis_peak_period: float = ANALYSIS_DEFAULTS["peak_period"]
+    floating_controller: str = CONTROLLER_DEFAULTS["floating"]  # model.control.CONTROLLER_RULES
+    onshore_controller: str = CONTROLLER_DEFAULTS["onshore"]
 
     def analysis_case(self) -> LoadCase:
         """The sea state and wind of the design indicators."""
@@ -167,10 +177,12 @@ class Study:
         return DragIteration(self.drag_relaxation, self.drag_tolerance, self.drag_max_iterations,
                              self.drag_initial_velocity_std)
 
-    def solver_options(self) -> dict:
-        """Keyword arguments of model.load_case.solve_wind_speed (besides the cases)."""
+    def solver_options(self, onshore: bool = False) -> dict:
+        """Keyword arguments of model.load_case.solve_wind_speed (besides the cases), for the
+        floating designs or (``onshore``) the onshore reference."""
         return dict(frequency=self.frequency(), drag=self.drag_iteration(), max_outer=self.max_outer,
-                    gain_tolerance=self.gain_tolerance)
+                    gain_tolerance=self.gain_tolerance,
+                    controller=self.onshore_controller if onshore else self.floating_controller)
 
     def to_dict(self) -> dict:
         """The study as a TOML-shaped dict (sections as in the file)."""
@@ -193,12 +205,15 @@ class Study:
             "analysis": {"wind_speed": self.analysis_wind_speed,
                          "significant_wave_height": self.analysis_significant_wave_height,
                          "peak_period": self.analysis_peak_period},
+            "controller": {"floating": self.floating_controller, "onshore": self.onshore_controller},
         }
 
     def canonical_json(self) -> str:
         """Everything that determines the results (name and description excluded), as JSON."""
         d = self.to_dict()
         d.pop("study")
+        if d["controller"] == CONTROLLER_DEFAULTS:
+            d.pop("controller")  # the digest of a study without the section is the one it had before it existed
         d["schema_version"] = SCHEMA_VERSION
         return json.dumps(d, sort_keys=True, separators=(",", ":"))
 
@@ -388,9 +403,16 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True)
     c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)
 
+    ctl = raw.get("controller", {})
+    rules = {}
+    for key, default in CONTROLLER_DEFAULTS.items():
+        rules[key] = ctl.get(key, default)
+        if rules[key] not in CONTROLLER_RULES:
+            c.fail(f"controller.{key}", f"{rules[key]!r} is not one of {', '.join(map(repr, CONTROLLER_RULES))}")
+
     return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
                  tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol,
-                 a_wind, a_hs, a_tp)
+                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"])
 
 
 def load_study(path: str | Path) -> Study:

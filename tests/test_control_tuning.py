@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 
 from hydro_fixtures import coarse_design_model
-from model.control import (TuningError, TuningMargins, closed_loop, feedback_matrix, pole_placement_gains,
-                           tune_controller)
+from model.control import (TuningError, TuningMargins, closed_loop, feedback_matrix, margin_violations,
+                           pole_placement_gains, reference_gains, tune_controller)
 from model.drag import borgman_coefficients
 from model.frequency_domain import with_linear_damping
 from model.system import linear_model, onshore_design_model
@@ -101,6 +101,12 @@ def test_linearize_cli_onshore_json():
     data = json.loads(out.stdout)
     assert data["controller_status"] == "tuned" and data["kp"] > 0 and data["ki"] > 0
     assert 0.2 < data["frequencies_hz"]["tower"] < 0.3  # the onshore tower's 0.25 Hz, with the rotor
+    ref = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "17.9", "--json",
+                          "--controller", "reference"], capture_output=True, text=True, timeout=300)
+    assert ref.returncode == 0, ref.stderr
+    ref = json.loads(ref.stdout)
+    assert ref["controller_status"] == "reference gains" and ref["bandwidth_limited_by"] == "reference"
+    assert 0 < ref["kp"] < data["kp"] and ref["margins_violated"] is None
 
 
 def test_linearize_names_closed_loop_modes_as_the_store(optimum_linear):
@@ -366,3 +372,51 @@ def test_margin_violations_name_the_margin(optimum_linear):
     gains = tune_controller(heavy, *args)
     assert margin_violations(heavy, gains) == ""
     assert margin_violations(bare, gains) != ""
+
+
+def test_reference_gains_are_the_dtu_gain_schedule():
+    """K = K_0 / (1 + theta/KK1 + theta^2/KK2) with the htc's K_p0 1.06713, K_i0 0.242445, KK1
+    11.4 deg, KK2 402.9 deg^2: at theta = KK1 the factor is 1 / (2 + 11.4^2/402.9) = 0.43056."""
+    lin, _ = linear_model(onshore_design_model(), 17.9)
+    at_fine = reference_gains(lin, 0.0, "above")
+    assert (at_fine.kp, at_fine.ki) == pytest.approx((1.06713, 0.242445), rel=1e-12)
+    at_kk1 = reference_gains(lin, np.radians(11.4), "above")
+    assert at_kk1.kp == pytest.approx(1.06713 * 0.430563, rel=1e-5)
+    assert at_kk1.ki == pytest.approx(0.242445 * 0.430563, rel=1e-5)
+    assert at_kk1.limited_by == "reference" and np.isnan(at_kk1.bandwidth)
+    below = reference_gains(lin, 0.0, "below")
+    assert (below.region, below.kp, below.ki) == ("below", 0.0, 0.0)
+
+
+def test_reference_gains_keep_the_onshore_turbine_stable_with_margin():
+    """The DTU controller was designed for the onshore turbine: on this model it is stable at
+    every above-rated wind speed of Table 6 with a sensitivity peak of about 1.2 (measured
+    1.18-1.19), inside the 6 dB the tuner allows; the tuner then goes faster (|S| up to 2)."""
+    dm = onshore_design_model()
+    for wind in (13.9, 17.9, 22.1, 25.0):
+        lin, op = linear_model(dm, wind)
+        ref = reference_gains(lin, op.pitch, "above")
+        assert min(m.damping_ratio for m in closed_loop(lin, ref).modes()) > 0.05, wind
+        assert 1.0 < ref.sensitivity_peak < 1.5, wind
+        assert margin_violations(lin, ref) == "", wind
+        tuned = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+        assert tuned.kp > ref.kp and tuned.sensitivity_peak > ref.sensitivity_peak, wind
+
+
+def test_onshore_gains_destabilise_the_deep_draft_floater():
+    """The negative-damping problem the per-design tuning exists for (paper Sections 1 and 3.5):
+    the onshore DTU gains on d = 15 m, h_hp = 4.5 m at 13.9 m/s leave its platform-pitch mode
+    unstable (measured zeta -0.08 on the coarse mesh with 0.1 m/s drag velocities), where the
+    gains tuned on the same model damp it above the 5 % margin."""
+    from model.control import _pitch_mode_damping
+
+    dm = coarse_design_model(15.0, 4.5)
+    lin, op = linear_model(dm, 13.9)
+    jac = dm.nodes.jacobian()
+    b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, 0.1))
+    lin = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+    ref = reference_gains(lin, op.pitch, "above")
+    assert _pitch_mode_damping(closed_loop(lin, ref)) < 0
+    assert margin_violations(lin, ref).startswith("stability lost")
+    tuned = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    assert _pitch_mode_damping(closed_loop(lin, tuned)) >= TuningMargins().min_pitch_damping

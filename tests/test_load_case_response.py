@@ -414,3 +414,24 @@ def test_a_two_cycle_of_the_tuning_keeps_the_slower_gains(optimum, monkeypatch):
     assert result.gains.bandwidth == pytest.approx(0.12)
     assert all(r.gains.bandwidth == pytest.approx(0.12) for r in result.cases)
     assert all("alternated between omega_c 0.15 and 0.12" in r.message for r in result.cases)
+
+
+def test_reference_controller_is_used_as_given_and_its_instability_fails_the_cases(deep):
+    """controller="reference": the DTU gains at the operating pitch, no retuning (one pass); on
+    d = 15 m, h_hp = 4.5 m at 13.9 m/s they leave the loop unstable with every sea state's
+    fixed-point drag, so every case is flagged, never returned as converged."""
+    from model.control import reference_gains
+
+    cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
+    result = solve_wind_speed(deep, cases, controller="reference")
+    lin, op = linear_model(deep, 13.9)
+    expected = reference_gains(lin, op.pitch, "above")
+    assert (result.gains.kp, result.gains.ki) == (expected.kp, expected.ki)
+    assert result.gains.limited_by == "reference" and result.outer_iterations == 1
+    for c in result.cases:
+        assert not c.converged and "closed loop unstable" in c.message
+        assert (c.gains.kp, c.gains.ki) == (expected.kp, expected.ki)
+    onshore = solve_wind_speed(onshore_design_model(), cases, controller="reference")
+    assert onshore.gains.limited_by == "reference" and all(c.converged for c in onshore.cases)
+    with pytest.raises(InputError, match="controller"):
+        solve_wind_speed(onshore_design_model(), cases, controller="dtu")

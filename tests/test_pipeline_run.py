@@ -13,6 +13,7 @@ import signal
 import subprocess
 import sys
 import time
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -755,3 +756,30 @@ def test_store_of_other_model_code_is_not_resumed(reference, tiny, monkeypatch):
     with pytest.raises(UserError, match="other model code"):
         store_module.open_store(store, study)
     store_module.open_store(store)  # reading is fine
+
+
+def test_onshore_reference_controller_reaches_the_store_and_the_report(tiny, tmp_path):
+    """[controller] onshore = "reference": the onshore task stores the DTU gains at the operating
+    pitch (no bandwidth; limit "reference"), and the report's controller section says so."""
+    from model.control import reference_gains
+    from model.system import linear_model, onshore_design_model
+    from pipeline import schedule
+    from pipeline.report import controller_limits, controller_rules
+    from pipeline.store import create_store
+    from pipeline.study import study_from_dict
+
+    raw = tomllib.loads(tiny[0].read_text())
+    raw["controller"] = {"onshore": "reference"}
+    study = study_from_dict(raw, "reference.toml")
+    store = tmp_path / "reference.zarr"
+    create_store(store, study)
+    j = study.wind_speed.index(13.9)
+    assert schedule.onshore_task(study, str(store), j)["done"] == study.n_sea_states
+    lin, op = linear_model(onshore_design_model(), 13.9)
+    expected = reference_gains(lin, op.pitch, "above")
+    a = _arrays(store, "onshore_kp", "onshore_ki", "onshore_controller_bandwidth", "onshore_controller_limit")
+    assert (a["onshore_kp"][j], a["onshore_ki"][j]) == pytest.approx((expected.kp, expected.ki), rel=1e-12)
+    assert np.isnan(a["onshore_controller_bandwidth"][j]) and a["onshore_controller_limit"][j] == "reference"
+    ds = xr.open_zarr(store)
+    assert controller_rules(ds) == {"floating": "tuned", "onshore": "reference"}
+    assert controller_limits(ds) == [f"onshore: 13.9 m/s K_p {expected.kp:.3g} rad/(rad/s) (reference)"]

@@ -80,6 +80,8 @@ BAD = [
     # below the DTU 10 MW's 4 m/s cut-in the turbine does not operate (no torque balance)
     (lambda r: r["load_cases"]["wind_speed"].__setitem__(0, 3.5), "load_cases.wind_speed[0]"),
     (lambda r: r.setdefault("analysis", {}).__setitem__("wind_speed", 3.5), "analysis.wind_speed"),
+    (lambda r: r.setdefault("controller", {}).__setitem__("onshore", "dtu"), "controller.onshore"),
+    (lambda r: r.setdefault("controller", {}).__setitem__("rotor", "tuned"), "controller.rotor"),
 ]
 
 
@@ -308,6 +310,25 @@ def test_masked_store_hides_results_of_cases_that_are_not_done():
     m = masked(ds)
     assert np.all(np.isfinite(m["std"].values[0, 0])) and np.all(np.isnan(m["std"].values[0, 1]))
     assert np.all(np.isnan(m["psd"].values[0, 1])) and np.all(ds["psd"].values == 1.0)
+
+
+def test_controller_section_is_optional_and_reaches_the_solver():
+    """Without [controller] both rules are "tuned" and the digest is the one a study had before
+    the section existed (the stores made then stay resumable); a rule given reaches
+    solve_wind_speed for the designs or the onshore reference only, and changes the digest."""
+    r = raw()
+    assert "controller" not in r
+    base = study_from_dict(r)
+    assert (base.floating_controller, base.onshore_controller) == ("tuned", "tuned")
+    assert "controller" not in base.canonical_json()
+    r["controller"] = {"floating": "tuned", "onshore": "tuned"}
+    assert study_from_dict(r).digest() == base.digest()
+    r["controller"]["onshore"] = "reference"
+    s = study_from_dict(r)
+    assert s.digest() != base.digest()
+    assert s.solver_options(onshore=True)["controller"] == "reference"
+    assert s.solver_options()["controller"] == "tuned"
+    assert study_from_dict(s.to_dict()) == s
 
 
 def test_spectral_section_is_optional():

@@ -10,7 +10,7 @@ from model.load_case import solve_wind_speed
 from model.system import linear_model
 
 from ..output import print_json
-from .linearize import add_design_arguments, model_for
+from .linearize import add_controller_argument, add_design_arguments, model_for
 
 TRANSIENT = 300.0  # [s] simulated before the statistics start (the time domain's start-up)
 
@@ -22,6 +22,7 @@ def register(sub) -> None:
     p.add_argument("--tp", type=float, help="peak period [s] (default: Tp2 of the paper's Table 6 row)")
     p.add_argument("--hs", type=float, help="significant wave height [m] (default: the paper's Table 6 row)")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW under the same wind")
+    add_controller_argument(p)
     p.add_argument("--time-domain", action="store_true", help="also run the nonlinear time-domain model")
     p.add_argument("--duration", type=float, default=3600.0, help="time-domain duration after the transient [s]")
     p.add_argument("--seed", type=int, default=1, help="random seed of the time-domain wind and waves")
@@ -53,7 +54,7 @@ def run(args) -> int:
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
     dm = model_for(args)  # checks the design and --cache-dir before any solve
-    result = solve_wind_speed(dm, [case])
+    result = solve_wind_speed(dm, [case], controller=args.controller)
     res = result.cases[0]
     names = res.output_names
     out = {
@@ -70,7 +71,7 @@ def run(args) -> int:
         "drag_residual": res.drag_residual,
         "converged": res.converged,
         "message": res.message,
-        "controller": {"region": res.gains.region, "kp": res.gains.kp, "ki": res.gains.ki},
+        "controller": {"rule": args.controller, "region": res.gains.region, "kp": res.gains.kp, "ki": res.gains.ki},
     }
     if args.time_domain:
         from model import time_domain

@@ -10,7 +10,7 @@ from model.system import linear_model
 
 from ..output import print_json
 from .case import load_case_for
-from .linearize import add_design_arguments, model_for
+from .linearize import add_controller_argument, add_design_arguments, model_for
 
 
 def register(sub) -> None:
@@ -19,6 +19,7 @@ def register(sub) -> None:
     p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s]")
     p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s]")
     p.add_argument("--hs", type=float, help="its significant wave height [m]")
+    add_controller_argument(p)
     p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -28,7 +29,7 @@ def run(args) -> int:
     args.onshore = False
     case = load_case_for(args)
     dm = model_for(args)
-    result = solve_wind_speed(dm, [case]).cases[0]
+    result = solve_wind_speed(dm, [case], controller=args.controller).cases[0]
     lin, _ = linear_model(dm, args.wind_speed)
     lin = with_linear_damping(lin, result.platform_damping)
     ind = design_indicators(dm, lin, closed_loop(lin, result.gains), node_damping=result.node_damping)
@@ -44,6 +45,7 @@ def run(args) -> int:
         "u_min_wind": ind.u_min_wind.tolist(),
         "system_cog_z": dm.design.system_cog_z, "buoyancy_centre_z": dm.design.buoyancy_centre_z,
         "scaling": vars(IndicatorScaling()),
+        "controller": {"rule": args.controller, "kp": result.gains.kp, "ki": result.gains.ki},
         "drag_linearisation_case": {"significant_wave_height": case.significant_wave_height, "peak_period": case.peak_period},
     }
     if args.json:

@@ -7,7 +7,9 @@ import sys
 
 import numpy as np
 
-from model.control import TuningError, named_closed_loop_modes, tune_controller
+from model.control import (
+    CONTROLLER_RULES, TuningError, margin_violations, named_closed_loop_modes, reference_gains, tune_controller,
+)
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
 from model.frequency_domain import DragIteration, with_linear_damping
@@ -25,6 +27,7 @@ def register(sub) -> None:
     add_design_arguments(p)
     p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW instead of a floating design")
+    add_controller_argument(p)
     p.add_argument("--drag-velocity-std", type=float, default=DragIteration().initial_velocity_std,
                    help="nodal relative-velocity STD for the Borgman drag linearisation [m/s] (the load-case "
                         "command iterates it to a fixed point)")
@@ -38,6 +41,13 @@ def add_design_arguments(p) -> None:
     p.add_argument("--spacing", type=float, default=None, help="column spacing d [m] (required unless --onshore)")
     p.add_argument("--heave-plate-height", type=float, default=None,
                    help="heave-plate height h_hp [m] (required unless --onshore)")
+
+
+def add_controller_argument(p) -> None:
+    """--controller: how the above-rated PI gains are set (model.control.CONTROLLER_RULES)."""
+    p.add_argument("--controller", choices=CONTROLLER_RULES, default="tuned",
+                   help="above-rated PI gains: 'tuned' for this design (default) or 'reference', the DTU 10 MW "
+                        "controller's gain-scheduled onshore gains")
 
 
 def model_for(args):
@@ -77,7 +87,9 @@ def run(args) -> int:
         "region": region,
         "drag_velocity_std": args.drag_velocity_std,
         "note": ("gains tuned with the drag linearised at drag_velocity_std; `case` iterates drag and gains to the "
-                 "load case's fixed point, so its gains (and the store's) differ"),
+                 "load case's fixed point, so its gains (and the store's) differ" if args.controller == "tuned" else
+                 "the DTU 10 MW controller's gains at this operating point's blade pitch, not tuned; margins "
+                 "checked with the drag linearised at drag_velocity_std"),
         "mean_pitch_deg": math.degrees(lin.operating.mean_pitch),
         "mean_surge": lin.operating.mean_surge,
         "mean_heave": lin.operating.mean_heave,
@@ -86,27 +98,33 @@ def run(args) -> int:
                       "damping_ratios": {m.name: m.damping_ratio for m in open_modes}},
     }
     try:
-        gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, region)
+        if args.controller == "reference":
+            gains = reference_gains(lin, op.pitch, region)
+        else:
+            gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, region)
     except TuningError as err:
         out.update(controller_status="cannot be stabilised with the required margins", controller_error=str(err), kp=None, ki=None)
         modes = open_modes
     else:
-        out.update(controller_status="tuned", kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
+        out.update(controller_status="tuned" if args.controller == "tuned" else "reference gains",
+                   controller=args.controller, kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
                    bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak,
-                   bandwidth_limited_by=gains.limited_by or None)
+                   bandwidth_limited_by=gains.limited_by or None, margins_violated=margin_violations(lin, gains) or None)
         modes = named_closed_loop_modes(lin, gains)
+        if args.controller == "reference" and min(m.damping_ratio for m in modes) <= 0:
+            out["controller_status"] = "reference gains: closed loop unstable"
     out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
     out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
     if args.json:
         print_json(out)
     else:
         print("\n".join(format_fields(out, LINEARIZE_UNITS)))
-    return 0 if out["controller_status"] == "tuned" else 1
+    return 0 if out["controller_status"] in ("tuned", "reference gains") else 1
 
 
 LINEARIZE_UNITS = {
     "spacing": "m", "heave_plate_height": "m", "wind_speed": "m/s", "mean_pitch_deg": "deg", "mean_surge": "m",
     "mean_heave": "m", "mean_tower_deflection": "m (tower-top modal displacement)", "open_loop.frequencies_hz": "Hz",
     "open_loop.damping_ratios": "-", "frequencies_hz": "Hz", "damping_ratios": "-", "kp": "rad/(rad/s)", "ki": "rad/rad",
-    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "bandwidth_limited_by": "", "drag_velocity_std": "m/s",
+    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "bandwidth_limited_by": "", "margins_violated": "", "controller": "", "drag_velocity_std": "m/s",
 }
