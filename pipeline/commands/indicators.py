@@ -15,7 +15,7 @@ from .linearize import add_controller_argument, add_design_arguments, model_for
 
 def register(sub) -> None:
     p = sub.add_parser("indicators", help="harmonic centre-line response and minimum required control action")
-    add_design_arguments(p)
+    add_design_arguments(p, onshore=False)
     p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s]")
     p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s]")
     p.add_argument("--hs", type=float, help="its significant wave height [m]")

@@ -36,11 +36,12 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def add_design_arguments(p) -> None:
-    """--spacing and --heave-plate-height, required unless the command runs --onshore."""
-    p.add_argument("--spacing", type=float, default=None, help="column spacing d [m] (required unless --onshore)")
-    p.add_argument("--heave-plate-height", type=float, default=None,
-                   help="heave-plate height h_hp [m] (required unless --onshore)")
+def add_design_arguments(p, onshore: bool = True) -> None:
+    """--spacing and --heave-plate-height, required unless the command runs --onshore (if it
+    has that option, ``onshore``)."""
+    when = " (required unless --onshore)" if onshore else " (required)"
+    p.add_argument("--spacing", type=float, default=None, help="column spacing d [m]" + when)
+    p.add_argument("--heave-plate-height", type=float, default=None, help="heave-plate height h_hp [m]" + when)
 
 
 def add_controller_argument(p) -> None:
