@@ -345,7 +345,7 @@ def controller_limits(ds) -> list[str]:
         w = w[np.isfinite(w)]
         spread = (f"omega_c {np.min(w):.3g}-{np.max(w):.3g} rad/s" if w.size else
                   f"K_p {np.nanmin(kp[tuned, j]):.3g}-{np.nanmax(kp[tuned, j]):.3g} rad/(rad/s)")
-        lines.append(f"v = {v:g} m/s: {spread}; limited by " + ", ".join(f"{name} ({n})" for name, n in counts.items()))
+        lines.append(f"v = {v:g} m/s: {spread}; set by " + ", ".join(f"{name} ({n})" for name, n in counts.items()))
     onshore = [f"{v:g} m/s " + (f"{w:.3g} rad/s" if np.isfinite(w) else f"K_p {k:.3g} rad/(rad/s)") + f" ({name})"
                for v, w, k, name in zip(ds["wind_speed"].values, ds["onshore_controller_bandwidth"].values,
                                         ds["onshore_kp"].values, ds["onshore_controller_limit"].values) if name]
@@ -538,11 +538,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     limits = controller_limits(raw)
     rules = controller_rules(raw)
     lines += ["## Controller tunings", "",
-              f"Controller rule: floating designs {rules['floating']}, onshore reference {rules['onshore']} (\"tuned\": "
+              f"Controller rule of the floating designs: {rules['floating']}; of the onshore turbine: {rules['onshore']} (\"tuned\": "
               "above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
               "wind speed's sea states, model.control.tune_controller; \"reference\": the DTU 10 MW controller's "
               "gain-scheduled gains, model.control.reference_gains). Per wind speed, the designs' bandwidths and "
-              "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them):", ""]
+              "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them; "
+              "\"reference\": the DTU gains, whose K_p range is given instead):", ""]
     lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
     lines += [""]
     missing = gaps(raw)
