@@ -128,6 +128,8 @@ def _reference_designs(ds) -> dict[str, int]:
     if not ok:
         return {}
     ok = sorted(ok, key=lambda i: ds["spacing"].values[i])
+    if len(ok) == 1:  # one design done: it is not both ends (it was drawn twice; review 2026-12-16)
+        return {"deep draft": ok[0]}
     refs = {"deep draft": ok[0], "shallow draft": ok[-1]}
     if len(ok) > 2:
         refs["medium draft"] = ok[len(ok) // 2]
@@ -177,8 +179,10 @@ def figure_weighted(ds, path: Path) -> None:
         onshore = float(ds["onshore_weighted_std"].values[k])
         if np.isfinite(onshore) and onshore > 0:
             panels.append((f"{label} / onshore [-]", ds["normalised_weighted_std"].values[:, k]))
-        else:  # the onshore turbine has no platform motion: show the absolute value
-            panels.append((f"{label} [deg]", np.degrees(ds["weighted_std"].values[:, k])))
+        else:  # no onshore value (no platform motion, or its aggregate missing): the absolute value
+            unit = str(ds["output_unit"].values[k]) if "output_unit" in ds else "rad"
+            scale, shown = {"rad": (180 / math.pi, "deg"), "rad/s": (30 / math.pi, "rpm")}.get(unit, (1.0, unit))
+            panels.append((f"{label} [{shown}]", scale * ds["weighted_std"].values[:, k]))
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
     for ax, (label, values) in zip(axes, panels):
         _plot_vs_spacing(ax, ds, values, label, "Blues")
@@ -274,7 +278,8 @@ def figure_u_min(ds, path: Path) -> None:
     axes[0].set_ylabel("U*min, wind [-]")
     # Absolute scale from zero: the wind indicator varies little (docs/response.md, finding 4) and
     # an offset axis would magnify differences of 1e-5.
-    top = np.nanmax(ds["u_min_wind"].values[idx]) if idx else np.nan
+    wind = ds["u_min_wind"].values[idx] if idx else np.array([np.nan])
+    top = np.nanmax(wind) if np.any(np.isfinite(wind)) else np.nan  # all NaN: no warning
     if np.isfinite(top):
         axes[0].set_ylim(0.0, 1.2 * top)
     axes[0].ticklabel_format(axis="y", useOffset=False, style="plain")

@@ -28,7 +28,8 @@ Schema (every key is required unless a default is given; unknown keys are errors
     omega_min = 0.05                     # [rad/s] wave-frequency grid: linspace(min, max, n)
     omega_max = 2.5
     n_omega = 40
-    water_depth = 130.0                  # [m]
+    water_depth = 130.0                  # [m], or inf (deep water; hydrodynamics and wave
+                                         # kinematics only, the mooring keeps the site's 130 m)
 
     [controller]                         # optional: how the above-rated PI gains are set
     floating = "tuned"                   # "tuned" (per design and wind speed, the paper's
@@ -65,7 +66,7 @@ import numpy as np
 
 from model.control import CONTROLLER_RULES
 from model.environment import SIGNIFICANT_WAVE_HEIGHT_RANGE, LoadCase, check_sea_state
-from model.frequency_domain import DragIteration, response_frequency_grid
+from model.frequency_domain import DragIteration, check_response_grid, response_frequency_grid
 from model.hull import check_free_variables, column_radius, heave_plate_radius
 from model.hydrodynamics import check_depth_for, check_frequencies, check_water_depth
 from model.hydrodynamics.mesh import MESH_SIZE_MIN
@@ -76,6 +77,7 @@ from model.validation import InputError, check_range
 from .cli import UserError
 
 PROBABILITY_TOLERANCE = 1e-9  # |sum - 1| allowed for probability sums (TOML decimals)
+MAX_RESPONSE_FREQUENCIES = 20_000  # [-] response grid size: psd 2 MB per case (761 by default)
 SCHEMA_VERSION = 1
 # IEC 61400-1 turbulence classes the model implements: model.environment.TurbulenceParameters is
 # class C (I_ref = 0.12) and model.load_case.solve_wind_speed has no parameter to change it.
@@ -294,6 +296,40 @@ def _check_unique_increasing(c: _Checker, field: str, values: tuple[float, ...])
         c.fail(field, f"{list(values)} must be strictly increasing (no duplicates)")
 
 
+def _check_spectral(c: _Checker, spectral: dict) -> None:
+    """The response grid's keys in order and its size bounded (checked before it is built: a
+    1e-8 Hz spacing took 2 GB to validate and would give 12 GB spectra per case), then the
+    grid checked as every case checks it (model.frequency_domain.check_response_grid: beyond and
+    around 3P) at the DTU 10 MW's lowest and rated rotor speeds, so a grid the model rejects is
+    refused here rather than failing every case at run time (review 2026-12-16)."""
+    defaults = _spectral_defaults()
+    order = [k for k in ("f_min", "f_split", "f_max") if k in spectral]
+    for lo, hi in zip(order, order[1:]):
+        if not spectral[lo] < spectral[hi]:
+            # name the key the study set (the other is its default), the lower one if both
+            key = hi if spectral[lo] == defaults.get(lo) and spectral[hi] != defaults.get(hi) else lo
+            c.fail(f"spectral.{key}", f"{spectral[key]!r}: spectral.{lo} ({spectral[lo]!r}) must be < spectral.{hi} ({spectral[hi]!r})")
+    if spectral.get("n_low", 0) > MAX_RESPONSE_FREQUENCIES:
+        c.fail("spectral.n_low", f"{spectral['n_low']!r} must be <= {MAX_RESPONSE_FREQUENCIES}")
+    if {"f_split", "f_max", "spacing"} <= set(spectral):
+        uniform = (spectral["f_max"] - spectral["f_split"]) / spectral["spacing"]
+        if uniform + spectral.get("n_low", 0) > MAX_RESPONSE_FREQUENCIES:
+            c.fail("spectral.spacing", f"{spectral['spacing']!r} Hz gives {uniform:.3g} frequencies from f_split to f_max; "
+                                       f"the grid may have at most {MAX_RESPONSE_FREQUENCIES}")
+    try:
+        grid = response_frequency_grid(**spectral)
+    except (InputError, ValueError, TypeError) as err:
+        c.fail("spectral", f"response_frequency_grid({spectral}) failed: {err}")
+    if grid.ndim != 1 or grid.size < 10 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0) or grid[0] <= 0:
+        c.fail("spectral", f"gives {grid.size} frequencies, need a strictly increasing positive grid of >= 10")
+    for speed in (DTU10MW.min_rotor_speed, DTU10MW.rated_rotor_speed):
+        try:
+            check_response_grid(grid, speed)
+        except InputError as err:
+            key = "f_max" if str(err.value).startswith("max") else "spacing" if "spacing" in str(err.value) else ""
+            c.fail(f"spectral.{key}" if key else "spectral", str(err))
+
+
 def study_from_dict(raw: dict, source: str = "study") -> Study:
     """Validate a TOML-shaped dict (see the module docstring) and build the :class:`Study`."""
     c = _Checker(source)
@@ -366,12 +402,7 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     for key, default in _spectral_defaults().items():
         value = sp.get(key, default)
         spectral[key] = c.number(f"spectral.{key}", value, integer=isinstance(default, int), low=0.0, low_open=True)
-    try:
-        grid = response_frequency_grid(**spectral)
-    except (InputError, ValueError, TypeError) as err:
-        c.fail("spectral", f"response_frequency_grid({spectral}) failed: {err}")
-    if grid.ndim != 1 or grid.size < 10 or not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0) or grid[0] <= 0:
-        c.fail("spectral", f"gives {grid.size} frequencies, need a strictly increasing positive grid of >= 10")
+    _check_spectral(c, spectral)
 
     mesh = c.number("hydrodynamics.mesh_size", hy["mesh_size"], low=MESH_SIZE_MIN)
     # model.hydrodynamics.mesh.check_mesh_size: at most the heave-plate overhang r_hp - r, which
@@ -384,7 +415,10 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True)
     n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2, high=1000)
     c.model("hydrodynamics.omega_min", check_frequencies, np.linspace(w_min, w_max, n_w))
-    depth = c.number("hydrodynamics.water_depth", hy["water_depth"], low=0.0, low_open=True)
+    raw_depth = hy["water_depth"]
+    # deep water (TOML ``inf``) as ``pipeline hydro --water-depth inf``; the mooring keeps the site's depth
+    depth = math.inf if isinstance(raw_depth, float) and raw_depth == math.inf else c.number(
+        "hydrodynamics.water_depth", raw_depth, low=0.0, low_open=True)
     c.model("hydrodynamics.water_depth", check_water_depth, depth)
     # Capytaine's finite-depth limit at the lowest frequency (each design's draft is checked by its solve)
     c.model("hydrodynamics.water_depth", check_depth_for, 0.0, depth, [w_min], GRAVITY)
@@ -401,6 +435,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                       low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed)
     a_hs = c.number("analysis.significant_wave_height", an.get("significant_wave_height", ANALYSIS_DEFAULTS["significant_wave_height"]), low=0.0, low_open=True)
     a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True)
+    c.model("analysis.significant_wave_height", lambda x: check_range(  # its own range first, as for the load cases
+        "significant_wave_height", x, *SIGNIFICANT_WAVE_HEIGHT_RANGE, low_inclusive=False, unit="m"), a_hs)
     c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)
 
     ctl = raw.get("controller", {})

@@ -144,6 +144,14 @@ def test_query_formats(reference):
     assert p.returncode == 0 and "lifetime_del [N m]" in p.stdout and "spacing [m]" in p.stdout
     assert cli("query", store, "--var", "nonsense").returncode == 2
     assert cli("query", store, "--var", "std", "--sel", "spacing=99").returncode == 2
+    # a scalar first among several variables was a traceback (review 2026-12-16): it is repeated per row
+    p = cli("query", store, "--var", "onshore_lifetime_del", "--var", "lifetime_del", "--format", "json")
+    assert p.returncode == 0, p.stderr
+    rows = json.loads(p.stdout)
+    assert len(rows) == 3 and len({r["onshore_lifetime_del"] for r in rows}) == 1
+    assert [r["design"] for r in rows] == [0, 1, 2]
+    p = cli("query", store, "--sel", "design=0")
+    assert p.returncode == 2 and "--sel needs --var" in p.stderr
 
 
 def test_resubmit_of_finished_store_computes_nothing(reference, tiny):
@@ -783,3 +791,11 @@ def test_onshore_reference_controller_reaches_the_store_and_the_report(tiny, tmp
     ds = xr.open_zarr(store)
     assert controller_rules(ds) == {"floating": "tuned", "onshore": "reference"}
     assert controller_limits(ds) == [f"onshore: 13.9 m/s K_p {expected.kp:.3g} rad/(rad/s) (reference)"]
+
+
+def test_time_domain_options_without_time_domain_are_an_error():
+    """--duration and --seed were silently ignored without --time-domain (review 2026-12-16)."""
+    p = cli("case", "--onshore", "--wind-speed", "13.9", "--duration", "100")
+    assert p.returncode == 2 and p.stderr.strip() == "error: --duration applies only with --time-domain", p.stderr
+    p = cli("case", "--onshore", "--wind-speed", "13.9", "--duration", "100", "--seed", "3")
+    assert p.returncode == 2 and "--duration and --seed apply only with --time-domain" in p.stderr

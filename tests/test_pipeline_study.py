@@ -81,6 +81,15 @@ BAD = [
     (lambda r: r["load_cases"]["wind_speed"].__setitem__(0, 3.5), "load_cases.wind_speed[0]"),
     (lambda r: r.setdefault("analysis", {}).__setitem__("wind_speed", 3.5), "analysis.wind_speed"),
     (lambda r: r.setdefault("controller", {}).__setitem__("onshore", "dtu"), "controller.onshore"),
+    # grids the model rejects, or too large to allocate, are refused here (review 2026-12-16:
+    # they passed and failed every case at run time, or took gigabytes to validate)
+    (lambda r: r["spectral"].__setitem__("f_max", 0.001), "spectral.f_max"),
+    (lambda r: r["spectral"].__setitem__("f_max", 0.2), "spectral.f_max"),  # below 3P
+    (lambda r: r["spectral"].__setitem__("spacing", 0.01), "spectral.spacing"),  # too coarse at 3P
+    (lambda r: r["spectral"].__setitem__("spacing", 1e-8), "spectral.spacing"),
+    (lambda r: r["spectral"].__setitem__("n_low", 10**7), "spectral.n_low"),
+    (lambda r: r["spectral"].__setitem__("f_min", 100.0), "spectral.f_min"),
+    (lambda r: r.setdefault("analysis", {}).__setitem__("significant_wave_height", 100.0), "analysis.significant_wave_height"),
     (lambda r: r.setdefault("controller", {}).__setitem__("rotor", "tuned"), "controller.rotor"),
 ]
 
@@ -192,13 +201,19 @@ def _closed_port() -> int:
     (["--scheduler", "tcp://127.0.0.1:{port}"], "error: --scheduler tcp://127.0.0.1:{port}: cannot connect"),
     (["--scheduler", "{tmp}/missing.json"], "error: --scheduler {tmp}/missing.json: no such scheduler file"),
     (["--store", "/dev/null/x.zarr", "--workers", "1"], "error: --store /dev/null/x.zarr: cannot create it (/dev/null is not"),
-], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store"])
+    # an existing file that is not a scheduler file was a traceback from distributed (review 2026-12-16)
+    (["--scheduler", "{tmp}/garbage"], "error: --scheduler {tmp}/garbage: not a Dask scheduler file"),
+    # the file's address is checked up front too (it was found only after a 30 s connect timeout)
+    (["--scheduler", "{tmp}/unreachable.json"], "error: --scheduler {tmp}/unreachable.json: cannot connect (address tcp://127.0.0.1:{port} in the file)"),
+], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store", "scheduler-garbage", "scheduler-file-address"])
 def test_submit_checks_arguments_before_allocating_the_store(tmp_path, args, message):
     """A cache directory that cannot be created, --workers < 1 or an unreachable scheduler is a
     one-line error (status 2) before any store is allocated or anything is computed."""
     port = _closed_port()
     store = tmp_path / "out.zarr"
     args = [a.format(port=port, tmp=tmp_path) for a in args]
+    (tmp_path / "garbage").write_text("garbage\n")
+    (tmp_path / "unreachable.json").write_text(f'{{"address": "tcp://127.0.0.1:{port}"}}')
     p = subprocess.run([sys.executable, "-m", "pipeline", "submit", str(CI), "--store", str(store), "--no-progress", *args],
                        capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert p.returncode == 2, p.stderr
@@ -331,6 +346,20 @@ def test_controller_section_is_optional_and_reaches_the_solver():
     assert study_from_dict(s.to_dict()) == s
 
 
+def test_deep_water_is_accepted_and_negative_infinity_is_not():
+    """water_depth = inf (TOML) is deep water, as `pipeline hydro --water-depth inf`; it was
+    refused as "not finite" (review 2026-12-16)."""
+    import math
+
+    r = raw()
+    r["hydrodynamics"]["water_depth"] = math.inf
+    assert math.isinf(study_from_dict(r).water_depth)
+    r["hydrodynamics"]["water_depth"] = -math.inf
+    with pytest.raises(StudyError) as err:
+        study_from_dict(r, "x.toml")
+    assert err.value.field == "hydrodynamics.water_depth"
+
+
 def test_spectral_section_is_optional():
     """Every [spectral] key has a default: a study without the section takes the model's grid."""
     from model.frequency_domain import response_frequency_grid
@@ -380,3 +409,18 @@ class _NullClient:
 
     def __exit__(self, *exc):
         return False
+
+
+def test_report_reference_designs_with_one_design_done():
+    """With one done design at the middle heave-plate height it is the deep-draft reference only,
+    not drawn twice as deep and shallow (review 2026-12-16)."""
+    import xarray as xr
+
+    from pipeline import cube
+    from pipeline.report import _reference_designs
+
+    ds = xr.Dataset({"spacing": ("design", [15.0, 20.0, 24.0]), "heave_plate_height": ("design", [4.5] * 3),
+                     "design_status": ("design", [cube.FAILED, cube.DONE, cube.FAILED])})
+    assert _reference_designs(ds) == {"deep draft": 1}
+    ds["design_status"][:] = cube.DONE
+    assert _reference_designs(ds) == {"deep draft": 0, "medium draft": 1, "shallow draft": 2}

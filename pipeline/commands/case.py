@@ -24,8 +24,8 @@ def register(sub) -> None:
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW under the same wind")
     add_controller_argument(p)
     p.add_argument("--time-domain", action="store_true", help="also run the nonlinear time-domain model")
-    p.add_argument("--duration", type=float, default=3600.0, help="time-domain duration after the transient [s]")
-    p.add_argument("--seed", type=int, default=1, help="random seed of the time-domain wind and waves")
+    p.add_argument("--duration", type=float, default=None, help="time-domain duration after the transient [s] (default 3600)")
+    p.add_argument("--seed", type=int, default=None, help="random seed of the time-domain wind and waves (default 1)")
     p.add_argument("--spectra", metavar="FILE", help="write the output spectra as netCDF")
     p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -48,8 +48,13 @@ def load_case_for(args) -> LoadCase:
 
 
 def run(args) -> int:
-    from ..cli import check_output_path
+    from ..cli import UserError, check_output_path
 
+    given = [flag for flag, value in (("--duration", args.duration), ("--seed", args.seed)) if value is not None]
+    if given and not args.time_domain:  # silently ignored until 2026-12-16
+        raise UserError(f"{' and '.join(given)} appl{'ies' if len(given) == 1 else 'y'} only with --time-domain")
+    args.duration = 3600.0 if args.duration is None else args.duration
+    args.seed = 1 if args.seed is None else args.seed
     case = load_case_for(args)
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve

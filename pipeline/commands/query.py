@@ -90,13 +90,14 @@ def select(ds, sel: list[tuple[str, str]], full=None, names: list[str] | None = 
 def rows_of(sub, names: list[str]) -> list[dict]:
     """One dict per coordinate combination of the selected variables (rows masked out by a 2-D
     selection dropped)."""
-    if not sub[names[0]].ndim:
+    if all(sub[n].ndim == 0 for n in names):
         return [{n: _clean(sub[n].values.item()) for n in names}]
     frame = sub.to_dataframe().reset_index()
     masks = [c for c in frame.columns if str(c).startswith(MASK.format(""))]
     if masks:
         frame = frame[frame[masks].astype(bool).all(axis=1)]
-    keep = [c for c in frame.columns if c not in masks and (c in sub[names[0]].dims or c in names or c in sub.coords)]
+    dims = {d for n in names for d in sub[n].dims}  # a scalar among them is repeated on every row
+    keep = [c for c in frame.columns if c not in masks and (c in dims or c in names or c in sub.coords)]
     return [{k: _clean(v) for k, v in r.items()} for r in frame[keep].to_dict(orient="records")]
 
 
@@ -106,6 +107,8 @@ def run(args) -> int:
     open_store(args.store)
     ds = open_dataset(args.store)
     if not args.var:
+        if args.sel:
+            raise UserError("--sel needs --var (without --var, query lists the variables)")
         rows = [{"variable": n, "dims": ",".join(ds[n].dims) or "()", "units": ds[n].attrs.get("units", ""),
                  "description": ds[n].attrs.get("long_name", "")} for n in sorted(ds.data_vars)]
         return _emit(rows, ["variable", "dims", "units", "description"], args.format)

@@ -46,15 +46,24 @@ def log(message: str) -> None:
 
 def check_scheduler(scheduler: str) -> None:
     """Fail fast (before any store is allocated) on a scheduler that is not there: a missing
-    scheduler file, or a tcp:// address nobody listens on."""
+    scheduler file or one that is not a Dask scheduler file, or a tcp:// address (given or in the
+    file) nobody listens on."""
+    import json
     import socket
     from urllib.parse import urlparse
 
+    address = scheduler
     if Path(scheduler).is_file():
-        return
-    if scheduler.endswith(".json") or ("://" not in scheduler and ":" not in scheduler):
+        try:
+            address = json.loads(Path(scheduler).read_text(encoding="utf-8"))["address"]
+            if not isinstance(address, str):
+                raise TypeError(f"address {address!r} is not a string")
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as err:
+            raise UserError(f"--scheduler {scheduler}: not a Dask scheduler file (JSON with an \"address\"): "
+                            f"{type(err).__name__}: {err}") from None
+    elif scheduler.endswith(".json") or ("://" not in scheduler and ":" not in scheduler):
         raise UserError(f"--scheduler {scheduler}: no such scheduler file")
-    url = urlparse(scheduler if "://" in scheduler else f"tcp://{scheduler}")
+    url = urlparse(address if "://" in address else f"tcp://{address}")
     if url.scheme not in ("tcp", "tls"):
         return  # other comms (ucx, inproc, ws): left to distributed
     try:
@@ -67,7 +76,8 @@ def check_scheduler(scheduler: str) -> None:
         with socket.create_connection((host, port), timeout=10):
             pass
     except OSError as err:
-        raise UserError(f"--scheduler {scheduler}: cannot connect ({err.strerror or err})") from None
+        where = f" (address {address} in the file)" if address != scheduler else ""
+        raise UserError(f"--scheduler {scheduler}: cannot connect{where} ({err.strerror or err})") from None
 
 
 @contextlib.contextmanager
@@ -84,7 +94,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
                 client = Client(scheduler_file=scheduler, timeout=30)
             else:
                 client = Client(scheduler, timeout=30)
-        except (OSError, TimeoutError, ValueError) as err:
+        except (OSError, TimeoutError, ValueError, AssertionError) as err:  # distributed asserts on odd files
             raise UserError(f"--scheduler {scheduler}: cannot connect to the Dask scheduler: {err}") from None
         try:
             yield client
@@ -97,20 +107,26 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     os.environ.update(BLAS_ENV)  # inherited by the worker processes
     # Ctrl-C reaches the whole process group: the workers ignore SIGINT (pipeline.worker_setup),
     # so only this client handles it and closes them.
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",  # any free port
-                           silence_logs=logging.ERROR, env=dict(BLAS_ENV), preload=["pipeline.worker_setup"])
-    client = Client(cluster)
+    cluster = client = None
     try:
+        # Inside the try: a Ctrl-C while the cluster starts closes the part that started (left to
+        # distributed's atexit hook, it printed a traceback; review 2026-12-16).
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",  # any free port
+                               silence_logs=logging.ERROR, env=dict(BLAS_ENV), preload=["pipeline.worker_setup"])
+        client = Client(cluster)
         yield client
     except KeyboardInterrupt:
         # Closing mid-run breaks the workers' transfers, which they log as errors: quiet them first.
-        with contextlib.suppress(Exception):
-            client.run(_quiet_logs, on_error="ignore")
+        if client is not None:
+            with contextlib.suppress(Exception):
+                client.run(_quiet_logs, on_error="ignore")
         _quiet_logs()
         raise
     finally:
-        client.close()
-        cluster.close()
+        for closable in (client, cluster):
+            if closable is not None:
+                with contextlib.suppress(Exception):
+                    closable.close()
 
 
 def _quiet_logs() -> None:
