@@ -497,6 +497,17 @@ def _tracking(s: RotorSurfaces, v: float, turbine: DTU10MW, tsr: float | None):
     return omega, pitch, q * v**3 * float(_cp(s, lam, pitch))
 
 
+def tracking_torque_constant(surfaces: RotorSurfaces | None = None, turbine: DTU10MW = DTU10MW(),
+                             tsr: float | None = None) -> float:
+    """k [N m s^2] of the below-rated schedule's torque M_g = k Omega^2 where the rotor tracks its
+    TSR lambda (between the speed limits): k = 1/2 rho pi R^5 Cp(lambda, theta*) / lambda^3 with
+    theta* the best pitch at lambda (the DTU controller's own constant is 1.30131e7)."""
+    s = default_surfaces() if surfaces is None else surfaces
+    lam = _optimum(s, turbine.min_pitch)[0] if tsr is None else tsr
+    cp = float(_cp(s, lam, _best_pitch(s, lam, turbine.min_pitch)))
+    return 0.5 * s.air_density * math.pi * s.radius**5 * cp / lam**3
+
+
 def rated_wind_speed(surfaces: RotorSurfaces | None = None, turbine: DTU10MW = DTU10MW(), tsr: float | None = None) -> float:
     """Wind speed at which the below-rated schedule first reaches P_rated / eta_gen [m/s]."""
     s = default_surfaces() if surfaces is None else surfaces

@@ -17,10 +17,15 @@ on the relative velocity at every node, catenary mooring, aerodynamic surfaces) 
   the spectrum normalised on (0, inf), as the frequency domain's (no energy folded into the
   truncated band);
 
-with the same controller as the frequency domain plus its nonlinear switching: generator
-torque k Omega^2 below rated and rated torque above, the PI blade-pitch loop with the gains of
-the case, blade pitch limited to [theta_fine, 90 deg] (with anti-windup on the integrator) and
-the actuator's rate limit. Integration: classical fixed-step Runge-Kutta 4.
+with the same controller as the frequency domain plus its nonlinear switching (:class:`Controller`):
+generator torque min(k Omega^2, P_rated / Omega) below rated speed with the blades at their
+lowest pitch, rated torque above; the PI blade-pitch loop on Omega - Omega_rated in every
+region, blade pitch limited to [theta_min, 90 deg] with anti-windup on the integrator, and the
+actuator's rate limit. Above rated the PI has the case's gains and theta_min is the fine pitch;
+below rated the pitch rests at the case's scheduled pitch (theta_min) and the PI, with the gains
+tuned just above rated (:func:`rated_pitch_gains`), pitches only when a gust drives the rotor
+past rated speed (until 2026-12-16 it never did: at 10.3 m/s the rotor reached 1.14 Omega_r and
+11.4 MW; found in review). Integration: classical fixed-step Runge-Kutta 4.
 """
 
 from __future__ import annotations
@@ -100,27 +105,59 @@ def newman_slow_drift(phasor: np.ndarray, drift: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Controller:
-    """Nonlinear controller of the time domain (module docstring)."""
+    """Nonlinear controller of the time domain (module docstring).
 
-    gains: ControllerGains
+    torque_constant: k [N m s^2] of the below-rated law: the case's own M_g0 / Omega_0^2 for a
+    below-rated case (the law the frequency domain linearises there), the schedule's tracking
+    constant (:func:`model.rotor.tracking_torque_constant`) above rated; min_pitch: the pitch the
+    PI rests at [rad]."""
+
+    gains: ControllerGains  # the PI's (region "above")
     rated_speed: float
     rated_torque: float
-    torque_constant: float  # k of M_g = k Omega^2 below rated [N m s^2]
-    fine_pitch: float  # [rad]
+    torque_constant: float
+    min_pitch: float
     pitch_rate_limit: float  # [rad/s]
 
-    def torque(self, rotor_speed: float) -> float:
-        return min(self.torque_constant * rotor_speed**2, self.rated_torque) if rotor_speed < self.rated_speed else self.rated_torque
+    def torque(self, rotor_speed: float, blade_pitch: float) -> float:
+        """Rated torque at or above rated speed or with the blades pitched off their minimum;
+        else the below-rated law min(k Omega^2, P_rated / Omega), continuous at rated speed
+        (P_rated / Omega_r = M_r; until 2026-12-16 the law above rated took k = M_r / Omega_r^2,
+        20 % below the schedule's, and switched at 0.98 Omega_r with a step)."""
+        if rotor_speed >= self.rated_speed or blade_pitch > self.min_pitch + 1e-3:
+            return self.rated_torque
+        return min(self.torque_constant * rotor_speed**2, self.rated_torque * self.rated_speed / rotor_speed)
+
+
+def rated_pitch_gains(dm: DesignModel, platform_damping: np.ndarray | None = None, controller: str = "tuned",
+                      margin_wind: float = 1.0) -> ControllerGains:
+    """The PI gains a below-rated case's controller pitches with when a gust drives the rotor
+    past rated speed: tuned (or the reference gains) at ``margin_wind`` [m/s] above the rated
+    wind speed, the nearest above-rated point, with ``platform_damping`` (e.g. the case's
+    fixed-point drag, 3x3) as the drag linearisation. A gain schedule ends at its above-rated
+    points; this is the one next to rated."""
+    from . import rotor
+    from .control import reference_gains, tune_controller
+    from .frequency_domain import with_linear_damping
+    from .system import linear_model
+
+    lin, op = linear_model(dm, rotor.rated_wind_speed() + margin_wind)
+    if platform_damping is not None and dm.nodes is not None:
+        lin = with_linear_damping(lin, platform_damping)
+    if controller == "reference":
+        return reference_gains(lin, op.pitch, "above")
+    return tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
 
 
 def simulate(
     dm: DesignModel, case: LoadCase, op: OperatingPoint, gains: ControllerGains, *, duration: float = 3600.0,
     transient: float = 300.0, time_step: float = 0.05, seed: int = 1, n_wave_components: int | None = None,
-    waves: bool = True, output_step: float = 0.25, initial_state: np.ndarray | None = None,
+    waves: bool = True, output_step: float | None = None, initial_state: np.ndarray | None = None,
     rated_speed: float, rated_torque: float, fine_pitch: float = 0.0, pitch_rate_limit: float = math.radians(10.0),
     drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
     drift_coefficient: np.ndarray | None = None, drift_omega: np.ndarray | None = None,
-    progress: Callable[[float], None] | None = None,
+    progress: Callable[[float], None] | None = None, pitch_gains: ControllerGains | None = None,
+    torque_constant: float | None = None,
 ) -> TimeSeries:
     """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
@@ -131,17 +168,24 @@ def simulate(
     ``drift_omega`` [rad/s] (default ``dm.hydro.omega``) is the surge drift of Newman's slow
     drift, e.g. the frequency domain's (:attr:`model.load_case.CaseResult.drift_coefficient` on
     its ``drift_omega``); default the hydrodynamics' own. ``progress``, if given, is called with the
-    simulated fraction of the run (0..1) about every 5 % (a minutes-long hour of RK4 steps)."""
+    simulated fraction of the run (0..1) about every 5 % (a minutes-long hour of RK4 steps).
+    ``output_step`` defaults to ``time_step`` (a 0.25 s sampling took 1.6 % off the rainflow
+    DEL). ``waves=False``: still water, and no quadratic hull drag (pass a model with linear
+    damping for a wind-only run). ``pitch_gains``: the PI gains of a below-rated case (``gains``
+    region "below"), required there, e.g. :func:`rated_pitch_gains`; ``torque_constant``: k of
+    the below-rated torque law of an above-rated case, default the schedule's tracking constant."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
     time_step = check_range("time_step", time_step, 0.0, 1.0, low_inclusive=False, unit="s")
-    output_step = check_range("output_step", output_step, time_step, duration, unit="s")
+    output_step = time_step if output_step is None else check_range("output_step", output_step, time_step, duration, unit="s")
     seed = check_seed(seed)
     total = transient + duration
     n_steps = int(round(total / time_step))
     # Wind: rotor-effective with rotational sampling, periodic over the total length.
-    f_wind = np.linspace(0.0, 0.5 / time_step * 0.98, 4000)
+    # The spectrum on the synthesis grid k / T itself: interpolated from a coarser grid it was
+    # 1.8-4.2 % high below 0.02 Hz, where it is convex (found in review, 2026-12-16).
+    f_wind = np.arange(n_steps // 2 + 1) / (n_steps * time_step)
     s_wind = environment.rotor_effective_wind_spectrum(f_wind, case.wind_speed, rotor_speed=op.rotor_speed)
     _, wind = fatigue.synthesize_gaussian(f_wind, s_wind, n_steps * time_step, time_step, seed=seed, allow_truncation=True)
     wind = case.wind_speed + turbulence_scale * np.concatenate([wind, wind[:1]])
@@ -157,7 +201,21 @@ def simulate(
         if d.shape != d_omega.shape or not np.all(np.isfinite(d)):
             raise InputError("drift_coefficient", f"shape {d.shape}", f"finite values on the {d_omega.size} frequencies of drift_omega")
         drift = np.interp(comp.omega, d_omega, d)
-    ctrl = Controller(gains, rated_speed, rated_torque, op.generator_torque / op.rotor_speed**2, fine_pitch, pitch_rate_limit)
+    above = gains.region == "above"
+    if not above and (pitch_gains is None or pitch_gains.region != "above"):
+        raise InputError("pitch_gains", pitch_gains, "the above-rated PI gains of a below-rated case "
+                                                     "(model.time_domain.rated_pitch_gains)")
+    if above:
+        from .rotor import tracking_torque_constant
+
+        k = tracking_torque_constant() if torque_constant is None else check_range("torque_constant", torque_constant, 0.0, low_inclusive=False)
+    else:
+        k = op.generator_torque / op.rotor_speed**2
+    ctrl = Controller(gains if above else pitch_gains, rated_speed, rated_torque, k,
+                      fine_pitch if above else max(fine_pitch, op.pitch), pitch_rate_limit)
+    base_pitch = op.pitch if above else ctrl.min_pitch  # the PI's output at zero error and integral
+    speed_reference = op.rotor_speed if above else rated_speed  # the linearisation's; rated below
+    pi = ctrl.gains
     model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
 
     def environment_at(t: float):
@@ -171,18 +229,14 @@ def simulate(
 
     # Augmented state: structural state (11) + speed-error integral.
     x = np.concatenate([initial_state if initial_state is not None else _start_state(dm, op, case.wind_speed), [0.0]])
-    integral_min = (fine_pitch - op.pitch) / gains.ki if gains.region == "above" and gains.ki > 0 else -np.inf
+    integral_min = (ctrl.min_pitch - base_pitch) / pi.ki if pi.ki > 0 else -np.inf
 
     def rhs(t, xa, v):
         xs = xa[:-1]
-        speed_error = xs[8] - op.rotor_speed
-        if gains.region == "above":
-            demand = op.pitch + gains.kp * speed_error + gains.ki * xa[-1]
-            demand = min(max(demand, fine_pitch), math.radians(90.0))
-            torque = ctrl.rated_torque if xs[8] >= 0.98 * rated_speed or xs[9] > fine_pitch + 1e-3 else ctrl.torque(xs[8])
-        else:
-            demand = op.pitch
-            torque = ctrl.torque(xs[8])
+        speed_error = xs[8] - speed_reference
+        demand = base_pitch + pi.kp * speed_error + pi.ki * xa[-1]
+        demand = min(max(demand, ctrl.min_pitch), math.radians(90.0))
+        torque = ctrl.torque(xs[8], xs[9])
         f_wave, u_nodes = environment_at(t)
         dx = state_derivative(model, xs, [torque, demand], [v, *f_wave], u_nodes)
         dx[10] = np.clip(dx[10], -1e3, 1e3)

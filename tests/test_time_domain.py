@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -205,3 +207,46 @@ def test_a_drift_grid_that_is_not_increasing_is_refused():
     with pytest.raises(InputError, match="drift_omega"):
         time_domain.simulate(dm, case, op, gains, duration=10.0, transient=0.0, drift_coefficient=np.full(3, 1e4),
                              drift_omega=[0.5, 0.4, 0.6], rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
+
+
+def test_below_rated_case_pitches_only_when_a_gust_passes_rated_speed():
+    """Below rated the PI rests at the scheduled pitch and pitches when the rotor exceeds rated
+    speed (with the gains tuned next to rated); until 2026-12-16 the time domain held the pitch
+    fixed below rated, and at 10.3 m/s the rotor reached 1.14 Omega_r and 11.4 MW (review).
+    Coarse mesh, 1200 s, seed 1: measured peak 1.080 Omega_r, pitch up to 1.29 deg."""
+    from model.validation import InputError
+
+    dm = coarse_design_model(24.0, 4.5)
+    case = [c for c in paper_load_cases() if c.wind_speed == 10.3][1]
+    _, op = linear_model(dm, 10.3)
+    fd = solve_wind_speed(dm, [case]).cases[0]
+    assert fd.gains.region == "below"
+    settings = dict(duration=1200.0, transient=60.0, seed=1, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE,
+                    drag_coefficients=fd.drag_coefficients, drift_coefficient=fd.drift_coefficient, drift_omega=fd.drift_omega)
+    with pytest.raises(InputError, match="pitch_gains"):
+        time_domain.simulate(dm, case, op, fd.gains, **(settings | dict(duration=1.0)))
+    gains = time_domain.rated_pitch_gains(dm, fd.platform_damping)
+    assert gains.region == "above" and gains.ki > 0
+    ts = time_domain.simulate(dm, case, op, fd.gains, **settings, pitch_gains=gains)
+    speed, pitch = ts.series("rotor_speed"), ts.series("blade_pitch")
+    assert speed.max() < 1.1 * T.rated_rotor_speed
+    assert pitch.max() > op.pitch + math.radians(0.5)
+    first_pitch = np.argmax(pitch > op.pitch + math.radians(0.01))
+    assert speed[: first_pitch + 1].max() > T.rated_rotor_speed  # the gust came first
+
+
+def test_torque_law_is_the_schedule_and_continuous_at_rated_speed():
+    """Below rated speed with the blades at fine pitch the torque is min(k Omega^2, P_r / Omega)
+    with the schedule's tracking k (steady_operation at 8 m/s gives the same k); at rated speed
+    it meets the rated torque without a step (it used to switch at 0.98 Omega_r, with
+    k = M_r / Omega_r^2, 20 % low)."""
+    from model import rotor
+
+    k = rotor.tracking_torque_constant()
+    op8 = rotor.steady_operation(8.0)
+    assert op8.generator_torque / op8.rotor_speed**2 == pytest.approx(k, rel=1e-9)
+    ctrl = time_domain.Controller(None, T.rated_rotor_speed, RATED_TORQUE, k, 0.0, math.radians(10.0))
+    w_r = T.rated_rotor_speed
+    assert ctrl.torque(w_r * (1 - 1e-9), 0.0) == pytest.approx(RATED_TORQUE, rel=1e-6)
+    assert ctrl.torque(w_r, 0.0) == RATED_TORQUE and ctrl.torque(0.9 * w_r, 0.05) == RATED_TORQUE
+    assert ctrl.torque(op8.rotor_speed, 0.0) == pytest.approx(op8.generator_torque, rel=1e-9)

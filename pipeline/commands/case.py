@@ -84,18 +84,23 @@ def run(args) -> int:
 
         t = DTU10MW()
         _, op = linear_model(dm, case.wind_speed)  # the frequency domain's operating point (inflow at the mean pitch)
+        # below rated the PI wakes only when a gust drives the rotor past rated speed
+        pitch_gains = None if res.gains.region == "above" else time_domain.rated_pitch_gains(
+            dm, res.platform_damping if dm.nodes is not None else None, args.controller)
         ts = time_domain.simulate(
             dm, case, op, res.gains, duration=args.duration, transient=TRANSIENT, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
             drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
             drift_coefficient=res.drift_coefficient, drift_omega=res.drift_omega,  # its closed-loop drift
-            progress=_time_domain_progress(TRANSIENT + args.duration),
+            progress=_time_domain_progress(TRANSIENT + args.duration), pitch_gains=pitch_gains,
         )
         out["time_domain"] = {
             "duration": args.duration, "transient": TRANSIENT, "seed": args.seed,
             "std": dict(zip(names, ts.std().tolist())), "mean": dict(zip(names, ts.mean().tolist())),
             "del_tower_base_rainflow": time_domain.rainflow_del(ts),
         }
+        if pitch_gains is not None:
+            out["time_domain"]["pitch_gains_above_rated"] = {"kp": pitch_gains.kp, "ki": pitch_gains.ki}
     if args.spectra:
         ds = xr.Dataset(
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"PSD of {n}"}) for i, n in enumerate(names)},
