@@ -15,6 +15,7 @@ import os
 import sys
 from pathlib import Path
 
+from model.control import TuningError
 from model.validation import InfeasibleDesignError, InputError
 
 # Commands in the order shown by --help; a module that is not there yet is skipped.
@@ -107,6 +108,9 @@ def main(argv: list[str] | None = None) -> int:
     except USER_ERRORS as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
+    except TuningError as err:  # a model outcome, not bad input: one line, status 1
+        print(f"error: the controller cannot be tuned with the required margins: {err}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:  # done results are in the store; submit resumes from them
         resume = "; results already written are kept, submit again to resume" if args.command == "submit" else ""
         print(f"interrupted: {args.command} stopped{resume}", file=sys.stderr)

@@ -799,3 +799,16 @@ def test_time_domain_options_without_time_domain_are_an_error():
     assert p.returncode == 2 and p.stderr.strip() == "error: --duration applies only with --time-domain", p.stderr
     p = cli("case", "--onshore", "--wind-speed", "13.9", "--duration", "100", "--seed", "3")
     assert p.returncode == 2 and "--duration and --seed apply only with --time-domain" in p.stderr
+
+
+def test_a_controller_that_cannot_be_tuned_is_one_line_status_1(monkeypatch, capsys):
+    """TuningError is a model outcome ("a controller that cannot be stabilised is reported as
+    such"), not a traceback."""
+    import pipeline.commands.case as case_command
+    from model.control import TuningError
+    from pipeline.cli import main
+
+    monkeypatch.setattr(case_command, "solve_wind_speed", lambda *a, **k: (_ for _ in ()).throw(TuningError("slowest fails")))
+    assert main(["case", "--onshore", "--wind-speed", "13.9"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err == "error: the controller cannot be tuned with the required margins: slowest fails"
