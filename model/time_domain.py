@@ -121,9 +121,13 @@ class Controller:
 
     def torque(self, rotor_speed: float, blade_pitch: float) -> float:
         """Rated torque at or above rated speed or with the blades pitched off their minimum;
-        else the below-rated law min(k Omega^2, P_rated / Omega), continuous at rated speed
-        (P_rated / Omega_r = M_r; until 2026-12-16 the law above rated took k = M_r / Omega_r^2,
-        20 % below the schedule's, and switched at 0.98 Omega_r with a step)."""
+        else the below-rated law min(k Omega^2, P_rated / Omega). With the schedule's tracking k
+        it is continuous at rated speed (P_rated / Omega_r = M_r; until 2026-12-16 the law above
+        rated took k = M_r / Omega_r^2, 20 % below the schedule's, and switched at 0.98 Omega_r
+        with a step). Where k Omega^2 > M_r (0.894-1 Omega_r with the tracking k) the law at
+        minimum pitch exceeds M_r by up to 7.7 % (the schedule's constant-power band), so the
+        torque steps by that much when the pitch leaves or reaches its minimum there; a
+        below-rated case's own k (e.g. 0.94 M_r at Omega_r at 7.1 m/s) steps at rated speed."""
         if rotor_speed >= self.rated_speed or blade_pitch > self.min_pitch + 1e-3:
             return self.rated_torque
         return min(self.torque_constant * rotor_speed**2, self.rated_torque * self.rated_speed / rotor_speed)
@@ -139,8 +143,10 @@ def rated_pitch_gains(dm: DesignModel, platform_damping: np.ndarray | None = Non
     from . import rotor
     from .control import reference_gains, tune_controller
     from .frequency_domain import with_linear_damping
+    from .control import check_controller_rule
     from .system import linear_model
 
+    check_controller_rule(controller)
     lin, op = linear_model(dm, rotor.rated_wind_speed() + margin_wind)
     if platform_damping is not None and dm.nodes is not None:
         lin = with_linear_damping(lin, platform_damping)
@@ -205,6 +211,10 @@ def simulate(
     if not above and (pitch_gains is None or pitch_gains.region != "above"):
         raise InputError("pitch_gains", pitch_gains, "the above-rated PI gains of a below-rated case "
                                                      "(model.time_domain.rated_pitch_gains)")
+    if above and pitch_gains is not None:
+        raise InputError("pitch_gains", "given", "None for an above-rated case (its own gains are the PI's)")
+    if not above and torque_constant is not None:
+        raise InputError("torque_constant", torque_constant, "None for a below-rated case (its law is the operating point's)")
     if above:
         from .rotor import tracking_torque_constant
 
@@ -267,6 +277,9 @@ def simulate(
         k3, _, _ = rhs(t + time_step / 2, x + time_step / 2 * k2, vm)
         k4, _, _ = rhs(t + time_step, x + time_step * k3, v1)
         x = x + time_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        # anti-windup as a bound: a step that starts above it with a negative error could end
+        # below it and stay there (the derivative is frozen only once at the bound; review)
+        x[-1] = max(x[-1], integral_min)
         if not np.all(np.isfinite(x)):
             raise RuntimeError(f"time-domain simulation diverged at t = {t:.1f} s")
     if progress is not None:

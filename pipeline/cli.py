@@ -109,7 +109,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except TuningError as err:  # a model outcome, not bad input: one line, status 1
-        print(f"error: the controller cannot be tuned with the required margins: {err}", file=sys.stderr)
+        print(f"error: controller: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # done results are in the store; submit resumes from them
         resume = "; results already written are kept, submit again to resume" if args.command == "submit" else ""

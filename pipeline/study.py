@@ -327,6 +327,8 @@ def _check_spectral(c: _Checker, spectral: dict) -> None:
             check_response_grid(grid, speed)
         except InputError as err:
             key = "f_max" if str(err.value).startswith("max") else "spacing" if "spacing" in str(err.value) else ""
+            if key == "spacing" and spectral["f_split"] > 0.95 * 3 * speed / (2 * math.pi):
+                key = "f_split"  # 3P in the log-spaced part: its split, not the uniform spacing
             c.fail(f"spectral.{key}" if key else "spectral", str(err))
 
 

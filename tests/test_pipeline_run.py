@@ -811,4 +811,4 @@ def test_a_controller_that_cannot_be_tuned_is_one_line_status_1(monkeypatch, cap
     monkeypatch.setattr(case_command, "solve_wind_speed", lambda *a, **k: (_ for _ in ()).throw(TuningError("slowest fails")))
     assert main(["case", "--onshore", "--wind-speed", "13.9"]) == 1
     err = capsys.readouterr().err.strip()
-    assert err == "error: the controller cannot be tuned with the required margins: slowest fails"
+    assert err == "error: controller: slowest fails"

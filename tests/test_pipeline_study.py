@@ -89,6 +89,7 @@ BAD = [
     (lambda r: r["spectral"].__setitem__("spacing", 1e-8), "spectral.spacing"),
     (lambda r: r["spectral"].__setitem__("n_low", 10**7), "spectral.n_low"),
     (lambda r: r["spectral"].__setitem__("f_min", 100.0), "spectral.f_min"),
+    (lambda r: r["spectral"].__setitem__("f_split", 0.5), "spectral.f_split"),  # 3P in the log part
     (lambda r: r.setdefault("analysis", {}).__setitem__("significant_wave_height", 100.0), "analysis.significant_wave_height"),
     (lambda r: r.setdefault("controller", {}).__setitem__("rotor", "tuned"), "controller.rotor"),
 ]

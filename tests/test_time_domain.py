@@ -79,9 +79,9 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
     assert abs(f[band][np.argmax(p[band])] - fp) < 0.35 * fp
 
 
-_MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1 with the one-hour FD grid "
-                            "TD/FD platform pitch 1.219, rotor speed 1.214 (tower-base moment 1.192 meets the band); "
-                            "default mesh 1.219, 1.207 (1.192): the nonlinear response to turbulence")
+_MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
+                            "1.222, rotor speed 1.270 (tower-base moment 1.192 meets the band); default mesh 1.220, "
+                            "1.271 (1.192): the nonlinear response to turbulence near rated (thrust curvature)")
 
 
 @pytest.mark.slow
@@ -92,7 +92,10 @@ def test_one_hour_std_within_20_percent(one_hour, name):
     default mesh). Measured 2026-12-16 with the FD grid from 1/3600 Hz (the one-hour record's
     band), coarse: moment 1.192, pitch 1.219, rotor speed 1.214 (blade pitch 1.267, surge 1.067);
     with the 0.002 Hz grid before: 1.227, 1.241, 1.216; default mesh (eighth session): 1.192,
-    1.219, 1.207. Each quantity is its own strict xfail."""
+    1.219, 1.207. With the time domain's controller corrections of the ninth session (schedule
+    torque law, wind spectrum on the synthesis grid, sampling at the step): coarse 1.192, 1.222,
+    1.270 (blade pitch 1.271, surge 1.064); default mesh 1.192, 1.220, 1.271 (1.273, 1.052).
+    Each quantity is its own strict xfail."""
     fd, ts = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
@@ -250,3 +253,34 @@ def test_torque_law_is_the_schedule_and_continuous_at_rated_speed():
     assert ctrl.torque(w_r * (1 - 1e-9), 0.0) == pytest.approx(RATED_TORQUE, rel=1e-6)
     assert ctrl.torque(w_r, 0.0) == RATED_TORQUE and ctrl.torque(0.9 * w_r, 0.05) == RATED_TORQUE
     assert ctrl.torque(op8.rotor_speed, 0.0) == pytest.approx(op8.generator_torque, rel=1e-9)
+
+
+def test_low_wind_case_rests_at_its_scheduled_pitch_and_refuses_misplaced_settings():
+    """At 5 m/s the schedule's pitch is above fine (2.9 deg): the PI rests there exactly, the
+    torque law is the operating point's (the pitch never reads as 'pitched'), and settings that
+    do not apply to the case's region are refused (onshore, 60 s)."""
+    from model.system import onshore_design_model
+    from model.validation import InputError
+
+    dm = onshore_design_model()
+    case = [c for c in paper_load_cases() if c.wind_speed == 5.0][1]
+    _, op = linear_model(dm, 5.0)
+    fd = solve_wind_speed(dm, [case])
+    assert fd.gains.region == "below" and op.pitch > math.radians(1.0)
+    gains = time_domain.rated_pitch_gains(dm)
+    settings = dict(duration=60.0, transient=0.0, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
+    ts = time_domain.simulate(dm, case, op, fd.gains, **settings, pitch_gains=gains)
+    assert np.all(ts.series("blade_pitch") == pytest.approx(op.pitch, abs=1e-12))
+    torque = ts.series("generator_torque")
+    speed = ts.series("rotor_speed")
+    k = op.generator_torque / op.rotor_speed**2
+    assert np.allclose(torque, k * speed**2, rtol=1e-12)
+    with pytest.raises(InputError, match="torque_constant"):
+        time_domain.simulate(dm, case, op, fd.gains, **settings, pitch_gains=gains, torque_constant=1e7)
+    above = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    _, op_above = linear_model(dm, 13.9)
+    with pytest.raises(InputError, match="pitch_gains"):
+        time_domain.simulate(dm, above, op_above, solve_wind_speed(dm, [above]).gains, **settings, pitch_gains=gains)
+    ctrl = time_domain.Controller(gains, T.rated_rotor_speed, RATED_TORQUE, k, op.pitch, math.radians(10.0))
+    assert ctrl.torque(op.rotor_speed, op.pitch) == pytest.approx(op.generator_torque, rel=1e-12)
+    assert ctrl.torque(op.rotor_speed, op.pitch + math.radians(0.1)) == RATED_TORQUE

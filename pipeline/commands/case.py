@@ -85,8 +85,16 @@ def run(args) -> int:
         t = DTU10MW()
         _, op = linear_model(dm, case.wind_speed)  # the frequency domain's operating point (inflow at the mean pitch)
         # below rated the PI wakes only when a gust drives the rotor past rated speed
-        pitch_gains = None if res.gains.region == "above" else time_domain.rated_pitch_gains(
-            dm, res.platform_damping if dm.nodes is not None else None, args.controller)
+        pitch_gains = None
+        if res.gains.region != "above":
+            from model.control import TuningError
+
+            try:
+                pitch_gains = time_domain.rated_pitch_gains(dm, res.platform_damping if dm.nodes is not None else None,
+                                                            args.controller)
+            except TuningError as err:
+                raise TuningError(f"the time domain's PI gains for gusts past rated speed (tuned 1 m/s above rated "
+                                  f"wind): {err}") from None
         ts = time_domain.simulate(
             dm, case, op, res.gains, duration=args.duration, transient=TRANSIENT, seed=args.seed, rated_speed=t.rated_rotor_speed,
             rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
@@ -100,7 +108,9 @@ def run(args) -> int:
             "del_tower_base_rainflow": time_domain.rainflow_del(ts),
         }
         if pitch_gains is not None:
-            out["time_domain"]["pitch_gains_above_rated"] = {"kp": pitch_gains.kp, "ki": pitch_gains.ki}
+            out["time_domain"]["pitch_gains_above_rated"] = {
+                "kp": pitch_gains.kp, "ki": pitch_gains.ki, "bandwidth": pitch_gains.bandwidth,
+                "limited_by": pitch_gains.limited_by, "sensitivity_peak": pitch_gains.sensitivity_peak}
     if args.spectra:
         ds = xr.Dataset(
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"PSD of {n}"}) for i, n in enumerate(names)},
