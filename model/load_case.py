@@ -273,7 +273,7 @@ def solve_wind_speed(
         for c, env in zip(cases, envs):
             resp = spectral_response(closed_loop(lin, gains), env, None, None)
             sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
-            results.append(_case_result(c, lin, sol, None, margins=margins))  # the reference rule's are not met by construction
+            results.append(_case_result(c, lin, sol, None, margins=margins))  # the tuned rule meets them; the reference's are checked
         return WindSpeedResult(v, tuple(results), gains, 1, True)
 
     if controller == "reference":  # fixed gains: the drag fixed points alone

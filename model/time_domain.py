@@ -42,7 +42,7 @@ from .coupled import OUTPUT_NAMES, outputs
 from .drag import wave_particle_velocity
 from .environment import LoadCase
 from .load_case import interpolate_complex
-from .rotor import OperatingPoint
+from .rotor import OperatingPoint, tracking_torque_constant
 from .structure import state_derivative
 from .system import DesignModel
 from .validation import InputError, check_range, check_seed
@@ -141,9 +141,8 @@ def rated_pitch_gains(dm: DesignModel, platform_damping: np.ndarray | None = Non
     fixed-point drag, 3x3) as the drag linearisation. A gain schedule ends at its above-rated
     points; this is the one next to rated."""
     from . import rotor
-    from .control import reference_gains, tune_controller
+    from .control import check_controller_rule, reference_gains, tune_controller
     from .frequency_domain import with_linear_damping
-    from .control import check_controller_rule
     from .system import linear_model
 
     check_controller_rule(controller)
@@ -215,12 +214,12 @@ def simulate(
         raise InputError("pitch_gains", "given", "None for an above-rated case (its own gains are the PI's)")
     if not above and torque_constant is not None:
         raise InputError("torque_constant", torque_constant, "None for a below-rated case (its law is the operating point's)")
-    if above:
-        from .rotor import tracking_torque_constant
-
-        k = tracking_torque_constant() if torque_constant is None else check_range("torque_constant", torque_constant, 0.0, low_inclusive=False)
-    else:
+    if not above:
         k = op.generator_torque / op.rotor_speed**2
+    elif torque_constant is None:
+        k = tracking_torque_constant()
+    else:
+        k = check_range("torque_constant", torque_constant, 0.0, low_inclusive=False)
     ctrl = Controller(gains if above else pitch_gains, rated_speed, rated_torque, k,
                       fine_pitch if above else max(fine_pitch, op.pitch), pitch_rate_limit)
     base_pitch = op.pitch if above else ctrl.min_pitch  # the PI's output at zero error and integral
