@@ -383,6 +383,17 @@ def reference_gains(lin: LinearModel | Sequence[LinearModel], pitch: float, regi
     return dataclasses.replace(gains, sensitivity_peak=peak)
 
 
+def controller_gains(rule: str, lin: LinearModel | Sequence[LinearModel], op, region: str, inertia: float,
+                     margins: TuningMargins = TuningMargins()) -> ControllerGains:
+    """The gains of controller ``rule`` (:data:`CONTROLLER_RULES`) at the operating point ``op``
+    (:class:`model.rotor.OperatingPoint`) on the linear model(s) ``lin``: :func:`tune_controller`
+    with op's torque gradients and the drivetrain ``inertia`` [kg m^2], or :func:`reference_gains`
+    at op's blade pitch."""
+    if check_controller_rule(rule) == "reference":
+        return reference_gains(lin, op.pitch, region)
+    return tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+
+
 def tune_controller(
     lin: LinearModel | Sequence[LinearModel],
     dq_domega: float,

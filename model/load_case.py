@@ -20,7 +20,7 @@ import numpy as np
 from . import environment, fatigue
 from . import rotor as rotor_module
 from .control import (
-    ControllerGains, TuningMargins, check_controller_rule, closed_loop, margin_violations, reference_gains,
+    ControllerGains, TuningMargins, check_controller_rule, closed_loop, controller_gains, margin_violations, reference_gains,
     structural_modes, tune_controller,
 )
 from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle_velocity
@@ -264,11 +264,8 @@ def solve_wind_speed(
     envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
                          rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
 
-    if controller == "reference":
-        gains = reference_gains(lin, op.pitch, region)
     if dm.nodes is None:  # onshore: no drag, one tuning
-        if controller == "tuned":
-            gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, inertia, region, margins)
+        gains = controller_gains(controller, lin, op, region, inertia, margins)
         results = []
         for c, env in zip(cases, envs):
             resp = spectral_response(closed_loop(lin, gains), env, None, None)
@@ -277,6 +274,7 @@ def solve_wind_speed(
         return WindSpeedResult(v, tuple(results), gains, 1, True)
 
     if controller == "reference":  # fixed gains: the drag fixed points alone
+        gains = reference_gains(lin, op.pitch, region)
         sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, None, drift) for env, drift in zip(envs, drifts)]
         # the sensitivity peak on every case's fixed-point drag (the gains themselves do not change)
         gains = reference_gains([with_linear_damping(lin, s.platform_damping) for s in sols], op.pitch, region)

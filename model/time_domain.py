@@ -141,7 +141,7 @@ def rated_pitch_gains(dm: DesignModel, platform_damping: np.ndarray | None = Non
     fixed-point drag, 3x3) as the drag linearisation. A gain schedule ends at its above-rated
     points; this is the one next to rated."""
     from . import rotor
-    from .control import check_controller_rule, reference_gains, tune_controller
+    from .control import check_controller_rule, controller_gains
     from .frequency_domain import with_linear_damping
     from .system import linear_model
 
@@ -149,9 +149,7 @@ def rated_pitch_gains(dm: DesignModel, platform_damping: np.ndarray | None = Non
     lin, op = linear_model(dm, rotor.rated_wind_speed() + margin_wind)
     if platform_damping is not None and dm.nodes is not None:
         lin = with_linear_damping(lin, platform_damping)
-    if controller == "reference":
-        return reference_gains(lin, op.pitch, "above")
-    return tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    return controller_gains(controller, lin, op, "above", dm.turbine.drivetrain_inertia)
 
 
 def simulate(

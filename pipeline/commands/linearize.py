@@ -8,7 +8,7 @@ import sys
 import numpy as np
 
 from model.control import (
-    CONTROLLER_RULES, TuningError, margin_violations, named_closed_loop_modes, reference_gains, tune_controller,
+    CONTROLLER_RULES, TuningError, controller_gains, margin_violations, named_closed_loop_modes,
 )
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
@@ -99,10 +99,7 @@ def run(args) -> int:
                       "damping_ratios": {m.name: m.damping_ratio for m in open_modes}},
     }
     try:
-        if args.controller == "reference":
-            gains = reference_gains(lin, op.pitch, region)
-        else:
-            gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, region)
+        gains = controller_gains(args.controller, lin, op, region, dm.turbine.drivetrain_inertia)
     except TuningError as err:
         out.update(controller_status="cannot be stabilised with the required margins", controller_error=str(err), kp=None, ki=None)
         modes = open_modes
