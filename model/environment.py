@@ -9,7 +9,7 @@ Everything the frequency-domain model needs to turn a load case of the paper's T
 - :func:`kaimal_spectrum`, :func:`rotor_coherence_factor`, :func:`rotor_effective_wind_spectrum`:
   IEC 61400-1 normal turbulence (class C), reduced to the rotor-effective wind speed by the IEC
   coherence and, as in the paper (Section 4), re-introducing the 3P forcing by rotational
-  sampling of the blade-effective wind at the nominal rotor speed;
+  sampling of the blade-effective (span-averaged) wind;
 - :func:`slow_drift_force_spectrum`: Newman's approximation of the second-order difference-
   frequency force (paper Section 4, Standing et al. 1986);
 - :func:`spectral_moment`, :func:`standard_deviation`: statistics of one-sided spectra.
@@ -24,6 +24,7 @@ one per rad/s by S_omega(omega) = S_f(omega / 2 pi) / (2 pi). Fixed numbers are 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -367,7 +368,7 @@ class TurbulenceParameters:
     rotor_radius: float = 89.15  # [m]
     rotor_speed: float = RATED_ROTOR_SPEED  # [rad/s] nominal speed for rotational sampling
     number_of_blades: int = 3
-    sampling_radius_fraction: float = 0.7  # [-] representative blade radius / rotor radius
+    sampling_radius_fraction: float = 0.7  # [-] ring radius / rotor radius of the single-ring form
 
     @property
     def turbulence_scale(self) -> float:
@@ -386,7 +387,7 @@ class TurbulenceParameters:
 
     @property
     def sampling_radius(self) -> float:
-        """Blade-effective radius for rotational sampling [m]."""
+        """Ring radius of :func:`rotationally_sampled_spectrum`'s single-ring form [m] (not the default rotor wind)."""
         return self.sampling_radius_fraction * self.rotor_radius
 
     @property
@@ -407,7 +408,8 @@ SOURCES: dict[str, Source] = {
     "rotor_speed": Source("rad/s", "reference", "DTU 10 MW rated rotor speed 9.6 rpm (paper Sec. 5.2: nominal speed)"),
     "number_of_blades": Source("-", "reference", "DTU 10 MW RWT"),
     "sampling_radius_fraction": Source(
-        "-", "estimate", "representative blade-effective radius ~0.7 R (aerodynamic centre of thrust)"
+        "-", "estimate", "ring of the single-radius rotational sampling ~0.7 R (aerodynamic centre of thrust); "
+        "the rotor-effective wind averages over the span instead"
     ),
 }
 
@@ -576,6 +578,13 @@ def rotor_coherence_factor(
     return np.exp(-k[..., None] * r) @ weights
 
 
+def _check_orders(harmonics: object) -> np.ndarray:
+    orders = np.atleast_1d(np.asarray(harmonics))
+    if orders.ndim != 1 or not np.issubdtype(orders.dtype, np.integer) or np.any(orders < 0):
+        raise InputError("harmonics", harmonics, "a 1-D sequence of integers >= 0")
+    return orders
+
+
 # Gauss-Legendre rule for the ring harmonics, phi = (pi/2) s^2 on s in (0, 1), computed once.
 _RING_S, _RING_W = np.polynomial.legendre.leggauss(256)
 _RING_S = 0.5 * (_RING_S + 1.0)
@@ -613,20 +622,124 @@ def ring_coherence_harmonics(
         c_k(f) [-], shape (n_frequency, n_harmonics).
     """
     rb = check_range("radius", radius, 0.0, low_inclusive=False, unit="m")
-    orders = np.atleast_1d(np.asarray(harmonics))
-    if orders.ndim != 1 or not np.issubdtype(orders.dtype, np.integer) or np.any(orders < 0):
-        raise InputError("harmonics", harmonics, "a 1-D sequence of integers >= 0")
+    orders = _check_orders(harmonics)
     k = np.atleast_1d(coherence_decay_rate(frequency, wind_speed, params, low_frequency_term=low_frequency_term))
     kernel = np.exp(-2.0 * rb * k[:, None] * np.sin(_RING_PHI)[None, :])  # (n_f, n_nodes)
     return kernel @ (_RING_W[:, None] * np.cos(2.0 * orders[None, :] * _RING_PHI[:, None]))
 
 
+def _gauss_on_unit_interval(n: int, clustering: str) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on (0, 1) mapped by x = t^2 ("low") or 3t^2 - 2t^3 ("both")."""
+    t, w = np.polynomial.legendre.leggauss(n)
+    t, w = 0.5 * (t + 1.0), 0.5 * w
+    if clustering == "low":
+        return t**2, 2.0 * t * w
+    return 3.0 * t**2 - 2.0 * t**3, 6.0 * t * (1.0 - t) * w
+
+
+# The breakpoint pieces of :func:`_disc_harmonic_density`, clustered at both ends where the
+# integrands have square-root edges.
+_PIECE_X, _PIECE_W = _gauss_on_unit_interval(64, "both")
+# Distance nodes on the unit disc's (0, 2): clustered at small separations on (0, 1), where the
+# coherence concentrates at high frequency; a piece of its own on (1, 2) because p_k (k > 0) has
+# a kink at rho = 1, the disc radius.
+_RHO_LOW, _RHO_LOW_W = _gauss_on_unit_interval(96, "low")
+_RHO_HIGH, _RHO_HIGH_W = _gauss_on_unit_interval(48, "both")
+_RHO_NODES = np.concatenate([_RHO_LOW, 1.0 + _RHO_HIGH])
+_RHO_WEIGHTS = np.concatenate([_RHO_LOW_W, _RHO_HIGH_W])
+
+
+#: Highest azimuthal order :func:`disc_coherence_harmonics` resolves (to 3e-5; 1e-6 up to 6).
+MAX_DISC_HARMONIC = 12
+
+
+@functools.lru_cache(maxsize=16)
+def _disc_harmonic_density(orders: tuple[int, ...]) -> np.ndarray:
+    """p_k(rho) [-] of the unit disc at the distance nodes ``_RHO_NODES``.
+
+    p_k(rho) = E[cos k(psi_1 - psi_2) delta(|x_1 - x_2| - rho)] for two uniform random points
+    of the unit disc at polar angles psi_1, psi_2: the distance density (p_0 =
+    :func:`disc_distance_pdf`) weighted by the azimuthal mode k. With x_1 = (r_1, 0) and
+    x_2 = x_1 + rho (cos a, sin a),
+
+        p_k(rho) = (2 rho / pi) integral_0^1 r_1 integral_{|x_2| <= 1} cos(k psi_2) da dr_1.
+
+    Gauss-Legendre on the pieces of r_1 between the breakpoints rho - 1, 1 - rho and rho (where
+    the admissible arc of a starts or stops being the full circle, and where the circle passes
+    through the centre), 64 x 64 nodes per piece; p_0 matches the closed form to 2e-10.
+    Shape (144, n_orders); computed once per tuple of orders (about 0.2 s).
+    """
+    rho_nodes = _RHO_NODES
+    k = np.asarray(orders, dtype=float)
+    out = np.zeros((rho_nodes.size, k.size))
+    for i, rho in enumerate(rho_nodes):
+        low = max(0.0, rho - 1.0)
+        cuts = sorted({low, min(1.0, max(low, 1.0 - rho)), min(1.0, max(low, rho)), 1.0})
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            if b - a <= 1e-15:
+                continue
+            r1 = a + (b - a) * _PIECE_X
+            cos_edge = np.clip((1.0 - r1**2 - rho**2) / (2.0 * r1 * rho), -1.0, 1.0)
+            edge = np.arccos(cos_edge)  # x_2 inside the disc for a in [edge, 2 pi - edge]
+            span = math.pi - edge
+            angle = edge[:, None] + span[:, None] * _PIECE_X[None, :]
+            psi = np.arctan2(rho * np.sin(angle), r1[:, None] + rho * np.cos(angle))
+            arc = 2.0 * np.einsum("ra,rak->rk", span[:, None] * _PIECE_W[None, :], np.cos(psi[..., None] * k))
+            out[i] += ((b - a) * _PIECE_W * r1) @ arc
+    return out * (2.0 * rho_nodes / math.pi)[:, None]
+
+
+def disc_coherence_harmonics(
+    frequency: object, wind_speed: float, harmonics: object,
+    params: TurbulenceParameters = TurbulenceParameters(), *, radius: float | None = None,
+    low_frequency_term: bool = True,
+) -> np.ndarray:
+    """Azimuthal-mode coherence h_k(f) [-] of the area-weighted blade average over the rotor disc.
+
+    h_k(f) = (1/A^2) double-integral Coh(|x_1 - x_2|, f) cos k(psi_1 - psi_2) dA_1 dA_2
+           = integral_0^{2R} exp(-k(f) rho) p_k(rho) d rho,
+
+    the share of the point spectrum that the k-th azimuthal mode of the wind, averaged over the
+    disc with the actuator disc's area weighting (2 r / R^2 along each blade), carries. h_0 is
+    :func:`rotor_coherence_factor` (to 1e-10); the sum over all k of h_k is the coherence
+    averaged along one blade. Quadrature over rho in two Gauss pieces, (0, R) and (R, 2R),
+    against a nested adaptive (r_1, r_2, theta) integral: 1e-8 (k = 3), 1e-6 (k = 6). Against the single ring of
+    :func:`ring_coherence_harmonics` at 0.7 R, h_3(0) / c_3(0) = 0.57 for the DTU 10 MW rotor:
+    the azimuthal modes are only partly coherent between radii.
+
+    Parameters
+    ----------
+    frequency : array_like
+        f [Hz], 1-D or scalar, >= 0.
+    wind_speed : float
+        V_hub [m/s].
+    harmonics : array_like of int
+        Orders 0 <= k <= :data:`MAX_DISC_HARMONIC`.
+    params : TurbulenceParameters
+        Coherence constants and rotor radius.
+    radius : float, optional
+        Disc radius R [m]; default ``params.rotor_radius``.
+
+    Returns
+    -------
+    numpy.ndarray
+        h_k(f) [-], shape (n_frequency, n_harmonics).
+    """
+    R = params.rotor_radius if radius is None else check_range("radius", radius, 0.0, low_inclusive=False, unit="m")
+    orders = _check_orders(harmonics)
+    if np.any(orders > MAX_DISC_HARMONIC):
+        raise InputError("harmonics", harmonics, f"orders 0..{MAX_DISC_HARMONIC} (the quadrature's resolved range)")
+    k = np.atleast_1d(coherence_decay_rate(frequency, wind_speed, params, low_frequency_term=low_frequency_term))
+    weights = _disc_harmonic_density(tuple(int(o) for o in orders)) * _RHO_WEIGHTS[:, None]
+    return np.exp(-k[:, None] * (R * _RHO_NODES)[None, :]) @ weights
+
+
 def rotationally_sampled_spectrum(
     frequency: object, wind_speed: float, harmonics: object,
     params: TurbulenceParameters = TurbulenceParameters(), *, radius: float | None = None,
-    rotor_speed: float | None = None, low_frequency_term: bool = True,
+    rotor_speed: float | None = None, low_frequency_term: bool = True, disc: bool = False,
 ) -> np.ndarray:
-    """One-sided spectrum [(m/s)^2/Hz] of the wind seen on a ring rotating at Omega, harmonics k.
+    """One-sided spectrum [(m/s)^2/Hz] of the wind seen by a rotating blade, harmonics k.
 
     A point on a ring of radius r_b rotating at Omega sees u(Omega t, t) = sum_k u_k(t) e^{i k
     Omega t}, with u_k the azimuthal modes of the frozen-in-space field (Kristensen & Frandsen
@@ -636,9 +749,12 @@ def rotationally_sampled_spectrum(
         S(f) = c_0(f) S_u(f) + sum_{k in harmonics, k>0} [g_k(|f - k f_1P|) + g_k(f + k f_1P)],
         g_k(f) = c_k(f) S_u(f)
 
-    with c_k from :func:`ring_coherence_harmonics`. For one blade all k count (summing
-    k = 0..inf returns the point variance); for the average of N equally spaced blades only
-    multiples of N survive, giving the 3P, 6P, ... peaks of the collective (rotor) quantity.
+    with c_k from :func:`ring_coherence_harmonics` (one ring of radius r_b) or, with
+    ``disc=True``, h_k from :func:`disc_coherence_harmonics` (each blade's wind averaged over its
+    span with the disc's area weighting, the blade-effective wind of the actuator disc). For one
+    blade all k count (summing k = 0..inf of the ring returns the point variance); for the
+    average of N equally spaced blades only multiples of N survive, giving the 3P, 6P, ... peaks
+    of the collective (rotor) quantity.
 
     Parameters
     ----------
@@ -651,9 +767,12 @@ def rotationally_sampled_spectrum(
     params : TurbulenceParameters
         Turbulence, rotor radius, sampling radius fraction and rotor speed.
     radius : float, optional
-        r_b [m]; default ``params.sampling_radius`` (0.7 R).
+        Ring radius r_b [m] (default ``params.sampling_radius``, 0.7 R), or the disc radius with
+        ``disc=True`` (default ``params.rotor_radius``).
     rotor_speed : float, optional
         Omega [rad/s]; default ``params.rotor_speed`` (rated, 9.6 rpm).
+    disc : bool
+        Span-average over the disc instead of one ring.
 
     Returns
     -------
@@ -663,13 +782,10 @@ def rotationally_sampled_spectrum(
     f = np.asarray(frequency, dtype=float)
     if f.ndim > 1 or not np.all(np.isfinite(f)) or np.any(f < 0.0):
         raise InputError("frequency", _summary(np.atleast_1d(f)), "a 1-D array of finite values >= 0 Hz")
-    rb = params.sampling_radius if radius is None else radius
     omega = params.rotor_speed if rotor_speed is None else check_range(
         "rotor_speed", rotor_speed, 0.0, low_inclusive=False, unit="rad/s"
     )
-    orders = np.atleast_1d(np.asarray(harmonics))
-    if orders.ndim != 1 or not np.issubdtype(orders.dtype, np.integer) or np.any(orders < 0):
-        raise InputError("harmonics", harmonics, "a 1-D sequence of integers >= 0")
+    orders = _check_orders(harmonics)
     f_rot = omega / (2.0 * math.pi)
     f1 = np.atleast_1d(f)
     shifted, columns = [], []  # every shifted frequency axis and the harmonic it belongs to
@@ -678,7 +794,11 @@ def rotationally_sampled_spectrum(
         shifted += pieces
         columns += [column] * len(pieces)
     g = np.concatenate(shifted)
-    ck = ring_coherence_harmonics(g, wind_speed, orders, rb, params, low_frequency_term=low_frequency_term)
+    if disc:
+        ck = disc_coherence_harmonics(g, wind_speed, orders, params, radius=radius, low_frequency_term=low_frequency_term)
+    else:
+        rb = params.sampling_radius if radius is None else radius
+        ck = ring_coherence_harmonics(g, wind_speed, orders, rb, params, low_frequency_term=low_frequency_term)
     pick = np.repeat(np.asarray(columns), f1.size)
     terms = ck[np.arange(g.size), pick] * kaimal_spectrum(g, wind_speed, params)
     return terms.reshape(len(shifted), f1.size).sum(axis=0).reshape(f.shape)
@@ -687,7 +807,7 @@ def rotationally_sampled_spectrum(
 def rotor_effective_wind_spectrum(
     frequency: object, wind_speed: float, params: TurbulenceParameters = TurbulenceParameters(),
     *, rotational_sampling: bool = True, harmonics: tuple[int, ...] | None = None,
-    rotor_speed: float | None = None, low_frequency_term: bool = True,
+    rotor_speed: float | None = None, low_frequency_term: bool = True, sampling_radius: float | None = None,
 ) -> np.ndarray:
     """Spectrum of the rotor-effective wind speed [(m/s)^2/Hz] with the rotational 3P forcing.
 
@@ -696,11 +816,14 @@ def rotor_effective_wind_spectrum(
 
     The first term (:func:`rotor_coherence_factor`) is the disc-averaged wind that drives the
     thrust and torque of the actuator-disc model. The second re-introduces the azimuth-dependent
-    forcing that the disc average removes, as in the paper (Section 4, "rotationally sampled
-    turbulence"; Lemmer 2018): the blade-effective wind at the representative radius 0.7 R,
-    sampled by the three blades at the nominal rotor speed, keeps its azimuthal modes k = 3, 6, ...
-    (:func:`rotationally_sampled_spectrum`), i.e. spectral peaks at 3P and 6P. Deterministic shear
-    adds a 3P line of order 0.1 % of V_hub for shear exponent 0.14 and is not included.
+    forcing that the disc average removes, as in the paper (Section 4, "rotational sampling of the
+    blade-effective wind at the nominal rotor speed"; Lemmer 2018): each blade's wind averaged
+    over its span with the same area weighting as the disc term, sampled by the three blades at
+    the rotor speed, keeps its azimuthal modes k = 3, 6, ... (g_k = h_k S_u with h_k from
+    :func:`disc_coherence_harmonics`), i.e. spectral peaks at 3P and 6P. Both terms are the
+    modes of one quantity, the three-blade average of the area-weighted blade wind, so the k = 0
+    part is exactly the disc term. Deterministic shear adds a 3P line of order 0.1 % of V_hub for
+    shear exponent 0.14 and is not included.
 
     Parameters
     ----------
@@ -718,6 +841,10 @@ def rotor_effective_wind_spectrum(
         Omega [rad/s]; default the rated 9.6 rpm (the paper samples at the nominal speed).
     low_frequency_term : bool
         Keep the IEC low-frequency coherence term (default).
+    sampling_radius : float, optional
+        Sample the 3P/6P part on a single ring of this radius [m] instead of over the span
+        (until 2026-12-17 the model's form, at 0.7 R: it carries 2.1x the 3P and 3.2x the 6P
+        variance of the span average, docs/environment_fatigue.md); for sensitivity studies.
 
     Returns
     -------
@@ -734,8 +861,11 @@ def rotor_effective_wind_spectrum(
         harmonics = (params.number_of_blades, 2 * params.number_of_blades)
     if any(int(k) <= 0 for k in harmonics):
         raise InputError("harmonics", harmonics, "azimuthal orders >= 1 (the k = 0 part is the disc average)")
+    if sampling_radius is not None:
+        check_range("sampling_radius", sampling_radius, 0.0, params.rotor_radius, low_inclusive=False, unit="m")
     return disc + rotationally_sampled_spectrum(
-        f, wind_speed, harmonics, params, rotor_speed=rotor_speed, low_frequency_term=low_frequency_term
+        f, wind_speed, harmonics, params, rotor_speed=rotor_speed, low_frequency_term=low_frequency_term,
+        radius=sampling_radius, disc=sampling_radius is None,
     )
 
 

@@ -213,3 +213,62 @@ def test_wind_functions_reject_bad_inputs():
     with pytest.raises(InputError) as err:
         env.kaimal_band_variance(0.5, 0.1, 10.0)
     assert err.value.field == "high"
+
+
+def test_disc_harmonics_zero_order_is_the_disc_average():
+    # k = 0 of the area-weighted blade average is the disc average itself (two quadratures)
+    f = np.array([0.0, 0.003, 0.05, 0.5, 3.0])
+    for v in (5.0, 17.9):
+        h = env.disc_coherence_harmonics(f, v, [0, 3, 6])
+        np.testing.assert_allclose(h[:, 0], env.rotor_coherence_factor(f, v), rtol=1e-9)
+        # each mode is a variance share of a positive-definite coherence: 0 < h_k < h_0
+        assert np.all(h[:, 1:] > 0.0) and np.all(h[:, 1:] < h[:, :1])
+
+
+def _disc_mode_by_nested_quadrature(q, order):
+    # (1/A^2) integral Coh cos(k dpsi) dA1 dA2 on the unit disc, as nested adaptive integrals
+    # over (r1, r2, theta), the kink of the coherence at r1 = r2 given to quad as a breakpoint
+    def ring_pair(r1, r2):
+        def coherence(theta):
+            return math.exp(-q * math.sqrt(max(r1 * r1 + r2 * r2 - 2 * r1 * r2 * math.cos(theta), 0.0)))
+        return integrate.quad(coherence, 0, math.pi, weight="cos", wvar=order, epsabs=1e-11, limit=200)[0] / math.pi
+
+    def along_r2(r1):
+        return integrate.quad(lambda r2: 4 * r1 * r2 * ring_pair(r1, r2), 0, 1, points=[r1], epsabs=1e-11, limit=200)[0]
+
+    return integrate.quad(along_r2, 0, 1, epsabs=1e-11, limit=200)[0]
+
+
+def test_disc_harmonics_against_a_nested_adaptive_integral():
+    for f, order in ((0.0, 3), (0.0, 6), (0.05, 6)):
+        q = float(env.coherence_decay_rate(f, 11.4)) * P.rotor_radius
+        value = env.disc_coherence_harmonics(f, 11.4, [order])[0, 0]
+        assert value == pytest.approx(_disc_mode_by_nested_quadrature(q, order), rel=1e-5), (f, order)
+
+
+def test_disc_harmonics_limits():
+    # small scales only (high frequency): every low mode carries the disc-average share
+    h = env.disc_coherence_harmonics([2.0, 50.0], 11.4, [0, 3, 6])
+    assert h[0, 1] / h[0, 0] == pytest.approx(1.0, abs=5e-3)
+    assert h[1, 2] / h[1, 0] == pytest.approx(1.0, abs=1e-4)
+    # against a single ring at 0.7 R the span average keeps much less of the azimuthal modes
+    ring = env.ring_coherence_harmonics(0.0, 11.4, [3, 6], P.sampling_radius)[0]
+    disc = env.disc_coherence_harmonics(0.0, 11.4, [3, 6])[0]
+    assert 0.5 < disc[0] / ring[0] < 0.65 and 0.3 < disc[1] / ring[1] < 0.45
+    with pytest.raises(InputError) as err:
+        env.disc_coherence_harmonics(0.0, 11.4, [3, 24])
+    assert err.value.field == "harmonics"
+
+
+def test_rotor_effective_wind_takes_the_span_average_or_a_ring():
+    f = np.linspace(0.0, 2.0, 4001)
+    disc = env.rotor_effective_wind_spectrum(f, 13.9, rotational_sampling=False)
+    span = env.rotor_effective_wind_spectrum(f, 13.9) - disc
+    scale = float(span.max())  # the differences carry the rounding of the disc term
+    np.testing.assert_allclose(span, env.rotationally_sampled_spectrum(f, 13.9, [3, 6], disc=True), atol=1e-12 * scale)
+    ring = env.rotor_effective_wind_spectrum(f, 13.9, sampling_radius=P.sampling_radius) - disc
+    np.testing.assert_allclose(ring, env.rotationally_sampled_spectrum(f, 13.9, [3, 6]), atol=1e-12 * scale)
+    assert 1.8 < integrate.trapezoid(ring, f) / integrate.trapezoid(span, f) < 2.5
+    with pytest.raises(InputError) as err:
+        env.rotor_effective_wind_spectrum(f, 13.9, sampling_radius=100.0)
+    assert err.value.field == "sampling_radius"

@@ -63,9 +63,10 @@ def wind_dominated_moment_psd():
     """Tower-base moment PSD resembling a wind-dominated case near rated (11.4 m/s): broad
     low-frequency turbulence response (2.85e7 N m per m/s of rotor-effective wind, pitch
     resonance 0.04 Hz, 15 % damping) plus the rotationally sampled 3P/6P wind (1.4e7 N m per m/s)
-    through the tower fore-aft mode at 0.55 Hz (5 % damping)."""
+    through the tower fore-aft mode at 0.55 Hz (5 % damping). The 3P/6P part is sampled on the
+    0.7 R ring (the strongest, most bimodal form; docs/environment_fatigue.md's table)."""
     disc = env.rotor_effective_wind_spectrum(F, 11.4, rotational_sampling=False)
-    rotational = env.rotor_effective_wind_spectrum(F, 11.4) - disc
+    rotational = env.rotor_effective_wind_spectrum(F, 11.4, sampling_radius=0.7 * env.TurbulenceParameters().rotor_radius) - disc
     return (2.85e7) ** 2 * disc * _resonance(F, 0.04, 0.15) + (1.4e7) ** 2 * rotational * _resonance(F, 0.55, 0.05)
 
 
