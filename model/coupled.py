@@ -377,9 +377,14 @@ def build_floating_turbine(
         raise ValueError(f"tower mode unstable: the P-delta stiffness {k_geo:.4g} N/m of the tower and RNA weight "
                          f"exceeds the elastic modal stiffness {tower.modal_stiffness:.4g} N/m")
     damping = 2 * tower.damping_ratio * math.sqrt((tower.modal_stiffness + k_geo) * modal_mass)
+    # "Ballasting is such that zero trim is achieved" (paper Sec. 3.1): the ballast's centre of
+    # mass moves by the amount that levels the RNA's upwind offset, so without wind the platform
+    # floats upright (the tower is on the axis; about +1.4 cm for the optimum).
+    trim = -turbine.rna_mass * rna_dx / design.platform_mass
     return FloatingTurbine(
         platform_mass=design.platform_mass,
         platform_cog_z=design.platform_cog_z,
+        platform_cog_x=trim,
         platform_pitch_inertia=design.platform_pitch_inertia,
         buoyancy=rho_g * design.displaced_volume,
         heave_stiffness=design.c33,

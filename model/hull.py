@@ -302,8 +302,9 @@ class PlatformDesign:
 
 
 def _turbine_moments(params: HullParameters) -> MassMoments:
-    """Tower and RNA on the centreline (the RNA's small downwind offset is neglected: the paper
-    ballasts to zero trim), each with its own pitch inertia about its centre-of-mass height
+    """Tower and RNA on the centreline (the RNA's small upwind offset is neglected here: the paper
+    ballasts to zero trim, which :func:`model.coupled.build_floating_turbine` applies as a
+    centimetre shift of the platform's CoG), each with its own pitch inertia about its centre-of-mass height
     (the floating tower's mass distribution, the DTU report's RNA inertia)."""
     tower = point_mass(params.tower_mass, params.tower_cog_z, params.tower_pitch_inertia)
     return tower + point_mass(params.rna_mass, params.rna_cog_z, params.rna_pitch_inertia)

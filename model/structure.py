@@ -95,6 +95,7 @@ class FloatingTurbine:
     aero_loads: Callable  # (v_rel, Omega, theta) -> (thrust, torque)
     drag_nodes: DragNodes | None = None
     mooring: MooringDesign | None = field(default_factory=MooringDesign)
+    platform_cog_x: float = 0.0  # [m] downwind; the ballast trim that levels the RNA's offset
     generator_efficiency: float = 0.94
     shaft_tilt: float = 0.0  # chi, nose up [rad] (DTU 10 MW: 5 deg, set by build_floating_turbine)
     locked_platform: bool = False  # onshore turbine: platform DoFs held at zero
@@ -155,7 +156,7 @@ def mass_points(model: FloatingTurbine, tower_deflection: float) -> MassPoints:
     phi = np.concatenate([[0.0], phi_t, [rna_phi]])
     psi = np.zeros_like(phi)
     psi[-1] = rna_psi
-    xi0 = np.concatenate([[0.0], np.zeros_like(phi_t), [model.rna_offset_x]])
+    xi0 = np.concatenate([[model.platform_cog_x], np.zeros_like(phi_t), [model.rna_offset_x]])
     zeta0 = np.concatenate([[model.platform_cog_z], model.tower_node_z, [model.tower_top_z + model.rna_offset_z]])
     return MassPoints(mass, xi0 + phi * tower_deflection, zeta0 + psi * tower_deflection, phi, psi)
 

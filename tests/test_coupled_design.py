@@ -20,8 +20,9 @@ def test_mean_pitch_at_rated_wind():
     """Finding (docs/response.md): the paper quotes ~3 deg at rated; with C55 = 2.255e9 N m/rad and
     the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.545 MN at the 11.30 m/s inflow the
     tilted rotor sees on the pitched platform) acting ~110 m above the fairleads, the static
-    balance gives 3.96 deg (3 deg would need ~1.17 MN of thrust (the balance is linear in it), or a
-    mooring pitch stiffness of ~7e8 N m/rad, 16x what the catenary lines give)."""
+    balance of the trimmed platform gives 4.07 deg (3 deg would need ~1.14 MN of thrust (the
+    balance is linear in it), or a mooring pitch stiffness of ~8e8 N m/rad, 17x what the catenary
+    lines give)."""
     dm = coarse_design_model(24.0, 4.5)
     lin, op = linear_model(dm, 11.4)
     beta = lin.operating.mean_pitch
@@ -175,3 +176,23 @@ def test_the_model_takes_the_symmetric_part_of_the_panel_added_mass():
         assert np.array_equal(m, m.T)
     assert hc.reference_added_mass[0, 2] == pytest.approx(0.5 * (raw[0, 2] + raw[2, 0]), rel=1e-12)
     assert hc.reference_added_mass[0, 0] == raw[0, 0]
+
+
+def test_ballast_trims_the_platform_upright_without_wind():
+    """Paper Sec. 3.1: "ballasting is such that zero trim is achieved". Without aerodynamic
+    loads the optimum floats level: the platform CoG sits just downwind of the axis so that its
+    moment cancels the RNA's upwind offset (without the trim: -0.11 deg)."""
+    import dataclasses
+
+    from model.coupled import static_equilibrium
+
+    dm = coarse_design_model(24.0, 4.5)
+    still = dataclasses.replace(dm.turbine, aero_loads=lambda v, omega, theta: (0.0, 0.0))
+    op = static_equilibrium(still, wind_speed=0.0, rotor_speed=0.0, blade_pitch=0.0, generator_torque=0.0)
+    # what is left (-3.8e-5 rad) is the tower's own bending under the offset RNA (x_t ~ -1 cm)
+    assert abs(op.mean_pitch) < 1e-4
+    mass_moment = still.platform_mass * still.platform_cog_x + still.rna_mass * still.rna_offset_x
+    assert mass_moment == pytest.approx(0.0, abs=1e-6 * still.rna_mass)
+    assert 0.005 < still.platform_cog_x < 0.03  # centimetres, downwind
+    untrimmed = static_equilibrium(dataclasses.replace(still, platform_cog_x=0.0), 0.0, 0.0, 0.0, 0.0)
+    assert math.degrees(untrimmed.mean_pitch) == pytest.approx(-0.11, abs=0.02)
