@@ -77,6 +77,7 @@ WAVE_OMEGA_MIN = 0.05  # [rad/s] lowest wave component (no energy below it for T
 
 
 MIN_WAVE_COMPONENTS = 400  # resolves the spectrum's shape in short runs
+MAX_DURATION = 86400.0  # [s] one day: memory and run time grow with it (1 h: about a minute)
 
 
 def wave_component_count(record_length: float, omega_max: float = 2.5) -> int:
@@ -178,7 +179,7 @@ def simulate(
     region "below"), required there, e.g. :func:`rated_pitch_gains`; ``torque_constant``: k of
     the below-rated torque law of an above-rated case, default the schedule's tracking constant."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
-    duration = check_range("duration", duration, 0.0, low_inclusive=False, unit="s")
+    duration = check_range("duration", duration, 0.0, MAX_DURATION, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
     time_step = check_range("time_step", time_step, 0.0, 1.0, low_inclusive=False, unit="s")
     output_step = time_step if output_step is None else check_range("output_step", output_step, time_step, duration, unit="s")

@@ -36,7 +36,9 @@ def check_range(
         raise InputError(field, value, "a number") from None
     lo = "-inf" if low is None else f"{low:g}"
     hi = "inf" if high is None else f"{high:g}"
-    bracket = ("[" if low_inclusive else "(") + f"{lo}, {hi}" + ("]" if high_inclusive else ")")
+    # an infinite end is never inside the range of finite values
+    bracket = ("[" if low_inclusive and low is not None else "(") + f"{lo}, {hi}" + (
+        "]" if high_inclusive and high is not None else ")")
     allowed = f"a finite value in {bracket}" + (f" {unit}" if unit else "")
     if not math.isfinite(number):
         raise InputError(field, value, allowed)

@@ -34,7 +34,7 @@ PENDING, DONE, FAILED = 0, 1, 2
 STATUS_ATTRS = {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pending done failed"}
 REGION_CODES = {"below": 1, "above": 2}
 REGION_ATTRS = {"flag_values": [0, 1, 2], "flag_meanings": "unknown below_rated above_rated",
-                "long_name": "controller region: torque law (below) or PI pitch (above)"}
+                "long_name": "controller region: 1 = below rated (torque law), 2 = above rated (PI pitch), 0 = unknown"}
 CUBE_FORMAT = 4  # bump when the layout changes (2: design indicators, 3: closed-loop modes, 4: controller limits, centre-of-rotation residual)
 
 #: Units of model.hull.PlatformDesign's fields (its docstring: masses kg, lengths m, C55 N m/rad,

@@ -446,7 +446,8 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Optimum's lifetime DEL relative to onshore (about = 1.2-1.8)", "about 1.5 (50 % greater)", f"{ratio:.2f}",
                          "reproduced" if 1.2 <= ratio <= 1.8 else "not reproduced"))
     else:
-        out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5", "optimum or onshore not in the store", "not available"))
+        out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5",
+                         _why_missing(ds, opt, ("aggregate_status", "onshore_aggregate_status")), "not available"))
     if opt is not None and int(ds["indicator_status"].values[opt]) == cube.DONE:
         tp = ds["wave_period"].values
         cor_all = ds["centre_of_rotation_z"].values[opt]
@@ -472,7 +473,8 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", f"phase {np.min(np.abs(phase)):.0f}-{np.max(np.abs(phase)):.0f} deg",
                          "reproduced" if np.all(np.abs(phase) > 90) else "not reproduced"))
     else:
-        out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub", "not in the store", "not available"))
+        out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
+                         _why_missing(ds, opt, ("indicator_status",)), "not available"))
     status = ds["indicator_status"].values == cube.DONE
     if np.any(_feasible(ds) & ~status):
         out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)",
@@ -487,27 +489,45 @@ def claims(ds) -> list[Claim]:
     return out
 
 
+RESUME_HINT = "pending (run submit again to resume)"
+
+
+def _why_missing(ds, opt, status_names) -> str:
+    """Why a claim about the paper's optimum has no value: not in the grid, pending or failed."""
+    if opt is None:
+        return "the paper's optimum (d = 24 m, h_hp = 4.5 m) is not in this study's grid"
+    codes = [int(ds[name].values if ds[name].ndim == 0 else ds[name].values[opt]) for name in ("design_status", *status_names)]
+    if cube.FAILED in codes:
+        return "failed (see Gaps)"
+    if cube.PENDING in codes:
+        return RESUME_HINT
+    return "not in the store"
+
+
+def _state(code: int, message) -> str:
+    return f"failed - {message}" if code == cube.FAILED else RESUME_HINT
+
+
 def gaps(ds) -> list[str]:
     """Failed or missing designs and cases, one line each."""
     lines = []
     for i in range(ds.sizes["design"]):
         d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
         if int(ds["design_status"].values[i]) != cube.DONE:
-            lines.append(f"design d = {d:g} m, h_hp = {h:g} m: {'failed' if int(ds['design_status'].values[i]) == cube.FAILED else 'pending'}"
-                         f" - {ds['design_message'].values[i]}")
+            lines.append(f"design d = {d:g} m, h_hp = {h:g} m: {_state(int(ds['design_status'].values[i]), ds['design_message'].values[i])}")
             continue
         if int(ds["indicator_status"].values[i]) != cube.DONE:
-            flag = "failed" if int(ds["indicator_status"].values[i]) == cube.FAILED else "pending"
-            lines.append(f"indicators d = {d:g} m, h_hp = {h:g} m: {flag} - {ds['indicator_message'].values[i]}")
+            lines.append(f"indicators d = {d:g} m, h_hp = {h:g} m: "
+                         f"{_state(int(ds['indicator_status'].values[i]), ds['indicator_message'].values[i])}")
         status = ds["case_status"].values[i]
         bad = np.argwhere(status != cube.DONE)
         for j, s in bad:
             lines.append(f"case d = {d:g} m, h_hp = {h:g} m, v = {ds['wind_speed'].values[j]:g} m/s, Tp = "
-                         f"{ds['peak_period'].values[j, s]:g} s: {'failed' if status[j, s] == cube.FAILED else 'pending'}"
-                         f" - {ds['case_message'].values[i, j, s]}")
+                         f"{ds['peak_period'].values[j, s]:g} s: {_state(status[j, s], ds['case_message'].values[i, j, s])}")
     bad_on = np.argwhere(ds["onshore_status"].values != cube.DONE)
     for j, s in bad_on:
-        lines.append(f"onshore v = {ds['wind_speed'].values[j]:g} m/s, sea state {s + 1}: not done - {ds['onshore_message'].values[j, s]}")
+        lines.append(f"onshore v = {ds['wind_speed'].values[j]:g} m/s, sea state {s + 1}: "
+                     f"{_state(ds['onshore_status'].values[j, s], ds['onshore_message'].values[j, s])}")
     return lines
 
 

@@ -21,6 +21,7 @@ import os
 import shutil
 import sys
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
@@ -108,6 +109,21 @@ def template(study: Study) -> xr.Dataset:
     return ds
 
 
+STALE_ALLOCATION_AGE = 600.0  # [s] an allocation takes about a second; older ones were killed
+
+
+def _remove_stale_allocations(path: Path) -> None:
+    """Remove temporary allocations of ``path`` left by a submit killed mid-allocation (SIGKILL
+    skips the clean-up); recent ones may belong to a concurrent submit and are left alone."""
+    now = time.time()
+    for stale in path.parent.glob(f".{path.name}.allocating-*"):
+        try:
+            if now - stale.stat().st_mtime > STALE_ALLOCATION_AGE:
+                shutil.rmtree(stale, ignore_errors=True)
+        except OSError:
+            pass
+
+
 def create_store(path: str | os.PathLike, study: Study) -> bool:
     """Allocate the store of ``study`` at ``path``; returns True if this call created it.
 
@@ -116,6 +132,7 @@ def create_store(path: str | os.PathLike, study: Study) -> bool:
     the rename fails; the temporary directory is removed and the existing store is checked with
     :func:`open_store` (so it must be this study's, of this model code) and False returned."""
     path = Path(path)
+    _remove_stale_allocations(path)
     # a unique directory (pids repeat across hosts or containers sharing the file system)
     tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.allocating-"))
     try:

@@ -31,6 +31,11 @@ Schema (every key is required unless a default is given; unknown keys are errors
     water_depth = 130.0                  # [m], or inf (deep water; hydrodynamics and wave
                                          # kinematics only, the mooring keeps the site's 130 m)
 
+    [analysis]                           # optional: the case of the design indicators
+    wind_speed = 13.9                    # [m/s] (harmonic response, minimum control action);
+    significant_wave_height = 3.0        # [m] its drag fixed point and tuned controller are
+    peak_period = 9.5                    # [s] the indicators' (default: Table 6, 13.9 m/s, Tp2)
+
     [controller]                         # optional: how the above-rated PI gains are set
     floating = "tuned"                   # "tuned" (per design and wind speed, the paper's
     onshore = "tuned"                    # procedure) or "reference" (the DTU 10 MW's own gains,

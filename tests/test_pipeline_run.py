@@ -271,7 +271,8 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
         assert (out / name).stat().st_size > 10_000, name
     page = (out / "report.md").read_text()
     assert "design d = 15 m, h_hp = 1 m: failed" in page
-    assert "| Optimum's lifetime DEL relative to onshore | about 1.5 | optimum or onshore not in the store | not available |" in page
+    assert ("| Optimum's lifetime DEL relative to onshore | about 1.5 | the paper's optimum (d = 24 m, h_hp = 4.5 m) is "
+            "not in this study's grid | not available |") in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page
     # The controller section: per above-rated wind speed, the store's limits counted.
     limit, = _arrays(store, "controller_limit").values()
@@ -284,6 +285,23 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
             line = next(l for l in page.splitlines() if l.startswith(f"- v = {v:g} m/s: omega_c"))
             for name in set(tuned):
                 assert f"{name} ({tuned.count(name)})" in line, line
+
+
+def test_report_of_an_interrupted_store_says_pending_not_missing(tiny, tmp_path):
+    """Before any task ran, the claims said "not in the store" and the Gaps lines ended in an
+    empty reason (walkthrough review 2026-12-17): pending results say how to get them."""
+    import xarray as xr
+
+    from pipeline import report
+    from pipeline.store import create_store
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "pending.zarr"
+    create_store(store, study)
+    ds = xr.open_zarr(store)
+    lines = report.gaps(ds)
+    assert lines and all(line.endswith("pending (run submit again to resume)") for line in lines), lines
+    assert report._why_missing(ds, 0, ("aggregate_status", "onshore_aggregate_status")) == "pending (run submit again to resume)"
 
 
 # ---- defects fixed: errors stored per task, resume, indicators, query, CLI paths -----------------
@@ -355,6 +373,52 @@ def test_case_time_domain_is_printed_and_reports_progress(reference, tiny, monke
     assert lines[-1].startswith("  tower-base DEL (rainflow, m=4, 1 Hz eq.)")
     progress = [line for line in captured.err.splitlines() if line.startswith("time domain:")]
     assert progress[0].startswith("time domain:   0 % of 25 s") and progress[-1].startswith("time domain: 100 %")
+
+
+def _failing_solve(real):
+    """solve_wind_speed whose first case comes back not converged, as the reference gains on a
+    deep draft do (closed loop unstable with the fixed-point drag)."""
+    import dataclasses
+
+    def solve(*args, **kwargs):
+        result = real(*args, **kwargs)
+        bad = dataclasses.replace(result.cases[0], converged=False, message="closed loop unstable with the fixed-point drag")
+        return dataclasses.replace(result, cases=[bad, *result.cases[1:]], converged=False)
+
+    return solve
+
+
+def test_case_table_names_why_a_case_failed(reference, tiny, monkeypatch, capsys):
+    """Without --json, a failed case said only converged=False above a normal-looking table
+    (walkthrough review 2026-12-17): it now prints the reason and says the statistics are not
+    meaningful, and exits 1."""
+    import pipeline.commands.case as case_cmd
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    monkeypatch.setattr(case_cmd, "solve_wind_speed", _failing_solve(case_cmd.solve_wind_speed))
+    rc = main(["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5"])
+    out = capsys.readouterr().out
+    assert rc == 1
+    assert "NOT CONVERGED: closed loop unstable with the fixed-point drag; the statistics below are not meaningful" in out
+
+
+def test_indicators_of_a_failed_case_are_refused(reference, tiny, monkeypatch, capsys):
+    """`indicators` printed the harmonic response of an unstable closed loop with exit 0 (the
+    store marks the same analysis failed; walkthrough review 2026-12-17)."""
+    import pipeline.commands.indicators as ind_cmd
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))
+    monkeypatch.setattr(ind_cmd, "model_for", lambda args: dm)
+    monkeypatch.setattr(ind_cmd, "solve_wind_speed", _failing_solve(ind_cmd.solve_wind_speed))
+    rc = main(["indicators", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--json"])
+    captured = capsys.readouterr()
+    assert rc == 1 and captured.out == ""
+    assert "closed loop unstable with the fixed-point drag; no indicators for this case" in captured.err
 
 
 def test_task_exception_is_stored_as_failed_and_the_study_carries_on(reference, tiny, tmp_path, monkeypatch):
@@ -560,6 +624,9 @@ def _no_compute(*args, **kwargs):
      "--cache-dir /dev/null: exists and is not a directory"),
     (["linearize", "--wind-speed", "13.9"], "--spacing and --heave-plate-height are required (the design)"),
     (["case", "--heave-plate-height", "4.5", "--wind-speed", "13.9"], "--spacing is required (the design)"),
+    # a huge --duration ran into a 74.5 GiB allocation (walkthrough review 2026-12-17)
+    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--time-domain", "--duration", "1e9"],
+     "duration = 1000000000.0 is not allowed: expected a finite value in (0, 86400] s"),
 ])
 def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypatch, capsys, argv, expected):
     import model.hydrodynamics
@@ -639,6 +706,26 @@ def test_ctrl_c_is_one_line_and_the_study_resumes(reference, tiny, tmp_path):
     p = submit(study, store, cache, "--workers", "2")
     assert p.returncode == 0, p.stderr
     assert_identical(reference[0], store)
+
+
+def test_allocation_left_by_a_killed_submit_is_removed(tiny, tmp_path):
+    """A submit killed during allocation (SIGKILL skips the clean-up) left its hidden temporary
+    directory beside the store for good (walkthrough review 2026-12-17); the next allocation
+    removes it, but not a recent one, which may be a concurrent submit's."""
+    import os
+    import time
+
+    from pipeline.store import STALE_ALLOCATION_AGE, create_store
+
+    store = tmp_path / "s.zarr"
+    old, recent = tmp_path / ".s.zarr.allocating-old", tmp_path / ".s.zarr.allocating-new"
+    for d in (old, recent):
+        d.mkdir()
+        (d / "zarr.json").write_text("{}")
+    then = time.time() - 2 * STALE_ALLOCATION_AGE
+    os.utime(old, (then, then))
+    assert create_store(store, _tiny_study(tiny))
+    assert not old.exists() and recent.exists()
 
 
 def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, monkeypatch):

@@ -206,7 +206,11 @@ def _closed_port() -> int:
     (["--scheduler", "{tmp}/garbage"], "error: --scheduler {tmp}/garbage: not a Dask scheduler file"),
     # the file's address is checked up front too (it was found only after a 30 s connect timeout)
     (["--scheduler", "{tmp}/unreachable.json"], "error: --scheduler {tmp}/unreachable.json: cannot connect (address tcp://127.0.0.1:{port} in the file)"),
-], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store", "scheduler-garbage", "scheduler-file-address"])
+    # a directory whose permission bits allow writing but which refuses new entries (for root
+    # too): the store's temporary allocation failed after the cluster had started, naming it
+    (["--store", "/proc/x.zarr", "--workers", "1"], "error: --store /proc/x.zarr: "),
+], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store", "scheduler-garbage", "scheduler-file-address",
+        "store-unwritable"])
 def test_submit_checks_arguments_before_allocating_the_store(tmp_path, args, message):
     """A cache directory that cannot be created, --workers < 1 or an unreachable scheduler is a
     one-line error (status 2) before any store is allocated or anything is computed."""

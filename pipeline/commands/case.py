@@ -10,7 +10,7 @@ from model.load_case import solve_wind_speed
 from model.system import linear_model
 
 from ..output import print_json
-from .linearize import add_controller_argument, add_design_arguments, model_for
+from .linearize import CACHE_DIR_HELP, add_controller_argument, add_design_arguments, model_for
 
 TRANSIENT = 300.0  # [s] simulated before the statistics start (the time domain's start-up)
 
@@ -18,16 +18,16 @@ TRANSIENT = 300.0  # [s] simulated before the statistics start (the time domain'
 def register(sub) -> None:
     p = sub.add_parser("case", help="one load case: spectra, STDs, means, tower-base DEL")
     add_design_arguments(p)
-    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
+    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s], 4..25 (cut-in to cut-out)")
     p.add_argument("--tp", type=float, help="peak period [s] (default: Tp2 of the paper's Table 6 row)")
     p.add_argument("--hs", type=float, help="significant wave height [m] (default: the paper's Table 6 row)")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW under the same wind")
     add_controller_argument(p)
     p.add_argument("--time-domain", action="store_true", help="also run the nonlinear time-domain model")
-    p.add_argument("--duration", type=float, default=None, help="time-domain duration after the transient [s] (default 3600)")
+    p.add_argument("--duration", type=float, default=None, help="time-domain duration after the transient [s] (default 3600, at most 86400)")
     p.add_argument("--seed", type=int, default=None, help="random seed of the time-domain wind and waves (default 1)")
     p.add_argument("--spectra", metavar="FILE", help="write the output spectra as netCDF")
-    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
+    p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -55,6 +55,12 @@ def run(args) -> int:
         raise UserError(f"{' and '.join(given)} appl{'ies' if len(given) == 1 else 'y'} only with --time-domain")
     args.duration = 3600.0 if args.duration is None else args.duration
     args.seed = 1 if args.seed is None else args.seed
+    if args.time_domain:  # before the frequency-domain solve
+        from model.time_domain import MAX_DURATION
+        from model.validation import check_range, check_seed
+
+        check_range("duration", args.duration, 0.0, MAX_DURATION, low_inclusive=False, unit="s")
+        check_seed(args.seed)
     case = load_case_for(args)
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
@@ -123,7 +129,10 @@ def run(args) -> int:
         print_json(out)
     else:
         sea = "no waves (onshore)" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
-        print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iterations)")
+        print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iterations "
+              f"in the last of {result.outer_iterations} drag-controller passes)")
+        if not res.converged:
+            print(f"  NOT CONVERGED: {res.message or 'no reason recorded'}; the statistics below are not meaningful")
         for n in names:
             i = names.index(n)
             print(f"  {n:24s} mean {res.mean[i]: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")

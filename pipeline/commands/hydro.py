@@ -11,6 +11,7 @@ from model.hull import design_platform
 from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_water_depth
 
 from ..output import print_json
+from .linearize import CACHE_DIR_HELP, cache_dir_flag
 
 
 def register(sub) -> None:
@@ -20,7 +21,7 @@ def register(sub) -> None:
     p.add_argument("--out", required=True, help="output netCDF file (complex values split into re/im)")
     p.add_argument("--mesh-size", type=float, default=DEFAULT_MESH_SIZE, help=f"target panel size [m] (default {DEFAULT_MESH_SIZE})")
     p.add_argument("--water-depth", default=str(SITE_WATER_DEPTH), help="water depth [m] or 'inf' (default 130)")
-    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory (default ~/.cache/fowt-hullshape/hydro)")
+    p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--no-cache", action="store_true", help="solve without reading or writing the cache")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
@@ -68,7 +69,7 @@ def run(args) -> int:
     depth = check_water_depth(args.water_depth)
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if not args.no_cache:
-        check_directory("--cache-dir", cache_directory(args.cache_dir))
+        check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
     t0 = time.perf_counter()
     if args.no_cache:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 from model.control import closed_loop
 from model.frequency_domain import with_linear_damping
 from model.indicators import IndicatorScaling, design_indicators
@@ -10,17 +12,17 @@ from model.system import linear_model
 
 from ..output import print_json
 from .case import load_case_for
-from .linearize import add_controller_argument, add_design_arguments, model_for
+from .linearize import CACHE_DIR_HELP, add_controller_argument, add_design_arguments, model_for
 
 
 def register(sub) -> None:
     p = sub.add_parser("indicators", help="harmonic centre-line response and minimum required control action")
     add_design_arguments(p, onshore=False)
-    p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s]")
+    p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s], 4..25 (default 13.9)")
     p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s]")
     p.add_argument("--hs", type=float, help="its significant wave height [m]")
     add_controller_argument(p)
-    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
+    p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -30,6 +32,11 @@ def run(args) -> int:
     case = load_case_for(args)
     dm = model_for(args)
     result = solve_wind_speed(dm, [case], controller=args.controller).cases[0]
+    if not result.converged:  # e.g. the reference gains on a deep draft: an unstable closed loop
+        print(f"error: d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m at {args.wind_speed:g} m/s "
+              f"(controller {args.controller}): {result.message or 'the drag/controller fixed point did not converge'}; "
+              "no indicators for this case", file=sys.stderr)
+        return 1
     lin, _ = linear_model(dm, args.wind_speed)
     lin = with_linear_damping(lin, result.platform_damping)
     ind = design_indicators(dm, lin, closed_loop(lin, result.gains), node_damping=result.node_damping)

@@ -25,13 +25,13 @@ from ..output import format_fields, print_json
 def register(sub) -> None:
     p = sub.add_parser("linearize", help="equilibrium, modes and tuned PI gains of the coupled linear model")
     add_design_arguments(p)
-    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s]")
+    p.add_argument("--wind-speed", type=float, required=True, help="hub-height mean wind speed [m/s], 4..25 (cut-in to cut-out)")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW instead of a floating design")
     add_controller_argument(p)
     p.add_argument("--drag-velocity-std", type=float, default=DragIteration().initial_velocity_std,
                    help="nodal relative-velocity STD for the Borgman drag linearisation [m/s] (the load-case "
                         "command iterates it to a fixed point)")
-    p.add_argument("--cache-dir", default=None, help="hydrodynamics cache directory")
+    p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -51,6 +51,18 @@ def add_controller_argument(p) -> None:
                         "controller's gain-scheduled onshore gains")
 
 
+CACHE_DIR_HELP = "hydrodynamics cache directory (default $FOWT_HYDRO_CACHE or ~/.cache/fowt-hullshape/hydro)"
+
+
+def cache_dir_flag(cache_dir) -> str:
+    """How an error names the cache directory: the option, or where its default came from."""
+    if cache_dir is not None:
+        return "--cache-dir"
+    import os
+
+    return "--cache-dir (default, from $FOWT_HYDRO_CACHE)" if os.environ.get("FOWT_HYDRO_CACHE") else "--cache-dir (default)"
+
+
 def model_for(args):
     """The design model of ``args`` (or the onshore turbine), hydrodynamics from the cache. The
     design and the cache directory are checked first, and a cold panel solve is announced."""
@@ -63,7 +75,7 @@ def model_for(args):
                if value is None]
     if missing:
         raise UserError(f"{' and '.join(missing)} {'is' if len(missing) == 1 else 'are'} required (the design)")
-    directory = check_directory("--cache-dir", cache_directory(args.cache_dir))
+    directory = check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
     if not is_cached(design, cache_dir=args.cache_dir):
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m (no entry in "

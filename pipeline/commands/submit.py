@@ -175,6 +175,22 @@ def allocate_store(study, store: str) -> None:
         f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
 
 
+def check_store_location(store: str) -> None:
+    """Check that a new store can be made at ``store``: create and remove a probe directory in
+    its nearest existing parent (permission bits alone miss read-only or virtual file systems,
+    e.g. /proc, and root's rights)."""
+    import tempfile
+
+    from ..cli import check_directory, existing_ancestor
+
+    check_directory("--store", store)
+    where = existing_ancestor(Path(store).parent)
+    try:
+        os.rmdir(tempfile.mkdtemp(dir=where, prefix=f".{Path(store).name}.probe-"))
+    except OSError as err:
+        raise UserError(f"--store {store}: cannot create it in {where} ({err.strerror or err})") from None
+
+
 def check_arguments(args) -> None:
     """Everything that can be checked on the client before a store is allocated or a worker
     started: --workers, the hydrodynamics cache directory, the scheduler's reachability."""
@@ -182,6 +198,8 @@ def check_arguments(args) -> None:
 
     if args.workers is not None and args.workers < 1:
         raise UserError(f"--workers {args.workers}: need at least 1")
+    if not Path(args.store).exists():
+        check_store_location(args.store)
     if args.hydro_cache is not None:
         check_directory("--hydro-cache", args.hydro_cache)
     elif not args.scheduler:  # local workers inherit this process's default; remote ones have their own

@@ -16,7 +16,7 @@ POINT_KEYS = (
     "dtorque_dwind", "dtorque_drotor_speed", "dtorque_dpitch",
 )
 TABLE_COLUMNS = [
-    ("wind_speed", "v [m/s]", ".2f"),
+    ("wind_speed", "v [m/s]", ".3f"),
     ("pitch_deg", "pitch [deg]", ".2f"),
     ("rotor_speed_rpm", "rotor [rpm]", ".3f"),
     ("power_mw", "P [MW]", ".3f"),
@@ -29,7 +29,7 @@ TABLE_COLUMNS = [
 def register(sub) -> None:
     p = sub.add_parser("turbine", help="DTU 10 MW: BEM rotor, steady operation, tower mode, drivetrain")
     p.add_argument("--turbine", default="DTU10MW", help="turbine data set (DTU10MW)")
-    p.add_argument("--wind-speed", type=float, action="append", help="wind speed(s) [m/s], 3..25 (repeatable)")
+    p.add_argument("--wind-speed", type=float, action="append", help="wind speed(s) [m/s], 3..25 (repeatable; the coupled model's commands take 4..25)")
     p.add_argument("--cp-table", type=Path, metavar="FILE", help="write the Cp/Ct/Cq surfaces in ROSCO format")
     p.add_argument("--read-cp-table", type=Path, metavar="FILE", help="use a ROSCO Cp/Ct/Cq file instead of the default")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
