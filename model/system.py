@@ -152,7 +152,10 @@ def onshore_design_model(turbine: DTU10MW = DTU10MW()) -> DesignModel:
     params = replace(HullParameters(), tower_base_z=0.0)
     dummy = _OnshoreFoundation()
     model = build_floating_turbine(dummy, np.zeros((3, 3)), tower_input(tower), default_aero_loads(), turbine, params)
-    model = replace(model, locked_platform=True, mooring=None, buoyancy=0.0, heave_stiffness=0.0, pitch_buoyancy_stiffness=0.0)
+    # A rigid ground carries the RNA's offset itself: no ballast trim (build_floating_turbine's
+    # trim divides by the inert 1 kg foundation).
+    model = replace(model, locked_platform=True, mooring=None, buoyancy=0.0, heave_stiffness=0.0, pitch_buoyancy_stiffness=0.0,
+                    platform_cog_x=0.0)
     return DesignModel(dummy, None, model, None, tower, onshore=True)
 
 

@@ -104,6 +104,9 @@ def test_onshore_tower_mode_of_the_coupled_model_equals_the_tower_fe_mode():
     cl = closed_loop(lin, ControllerGains("below", 0.0, 0.0, 2 * op.generator_torque / op.rotor_speed))
     (tower,) = [m for m in cl.modes() if m.name == "tower"]
     assert tower.frequency_hz == pytest.approx(default_onshore_tower().frequency, rel=5e-3)
+    # the ground carries the RNA's offset: no ballast trim of the inert 1 kg foundation (it was
+    # put 433 km downwind, harmless only while the platform stays locked; review 2026-12-17)
+    assert dm.turbine.platform_cog_x == 0.0
 
 
 def test_thrust_acts_along_the_tilted_shaft():
