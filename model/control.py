@@ -290,18 +290,21 @@ def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray
         plant = pitch_loop_plant(lin, gains.torque_gain, omega)
     sensitivity = lambda w, g: np.abs(1.0 / (1.0 - (gains.kp + gains.ki / (1j * w)) * g))
     coarse = sensitivity(omega, plant)
-    # Refine between the grid neighbours of the highest few local maxima: a lightly damped peak
-    # can fall between grid points (600 log points: 1.990 against 2.001 on a 20,000-point grid),
-    # and so read lower than a broad one that is lower in fact (the optimum at 25 m/s: 1.0892
-    # for the platform-pitch peak at 0.038 rad/s, truly 1.0968, against 1.0949 at 0.21 rad/s).
+    # Refine between the grid neighbours of every local maximum near the highest: a lightly
+    # damped peak can fall between grid points (600 log points: 1.990 against 2.001 on a
+    # 20,000-point grid), and so read lower than a broad one that is lower in fact (the optimum
+    # at 25 m/s: the platform-pitch peak at 0.038 rad/s read 1.0892, truly 1.0968, against the
+    # broad one at 0.21 rad/s, read 1.0949, refined 1.0952).
     padded = np.concatenate([[-np.inf], coarse, [-np.inf]])
     peaks = np.flatnonzero((padded[1:-1] >= padded[:-2]) & (padded[1:-1] >= padded[2:]))
-    peaks = peaks[np.argsort(coarse[peaks])[::-1][:_REFINED_PEAKS]]
+    peaks = peaks[coarse[peaks] >= _REFINED_PEAK_FRACTION * coarse.max()]
+    if peaks.size == 0:  # NaN in the grid (an ill-posed loop): refine where argmax points, as before
+        peaks = np.array([int(np.argmax(coarse))])
     fine = np.concatenate([np.linspace(omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)], 65) for i in peaks])
     return float(max(coarse.max(), np.max(sensitivity(fine, pitch_loop_plant(lin, gains.torque_gain, fine)))))
 
 
-_REFINED_PEAKS = 3  # local maxima of the coarse sensitivity refined by sensitivity_peak
+_REFINED_PEAK_FRACTION = 0.8  # sensitivity_peak refines the local maxima within 20 % of the grid's highest
 
 
 def _pitch_mode_damping(cl: ClosedLoop) -> float:
