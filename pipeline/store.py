@@ -21,7 +21,6 @@ import os
 import shutil
 import sys
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
@@ -112,16 +111,22 @@ def template(study: Study) -> xr.Dataset:
 STALE_ALLOCATION_AGE = 600.0  # [s] an allocation takes about a second; older ones were killed
 
 
-def _remove_stale_allocations(path: Path) -> None:
+def _remove_stale_allocations(path: Path, own: Path) -> None:
     """Remove temporary allocations of ``path`` left by a submit killed mid-allocation (SIGKILL
-    skips the clean-up); recent ones may belong to a concurrent submit and are left alone."""
-    now = time.time()
+    skips the clean-up). Ages are taken against the mtime of ``own`` (this call's fresh
+    allocation), i.e. on the file server's clock, not this host's; recent ones may be a
+    concurrent submit's and are left alone. A stale one is first renamed out of the way, so a
+    late owner's rename into ``path`` cannot race the deletion."""
+    now = own.stat().st_mtime
     for stale in path.parent.glob(f".{path.name}.allocating-*"):
         try:
-            if now - stale.stat().st_mtime > STALE_ALLOCATION_AGE:
-                shutil.rmtree(stale, ignore_errors=True)
+            if stale == own or now - stale.stat().st_mtime <= STALE_ALLOCATION_AGE:
+                continue
+            trash = stale.with_name(f"{stale.name}.removing")
+            os.rename(stale, trash)
         except OSError:
-            pass
+            continue  # gone meanwhile, or renamed by its owner
+        shutil.rmtree(trash, ignore_errors=True)
 
 
 def create_store(path: str | os.PathLike, study: Study) -> bool:
@@ -132,9 +137,9 @@ def create_store(path: str | os.PathLike, study: Study) -> bool:
     the rename fails; the temporary directory is removed and the existing store is checked with
     :func:`open_store` (so it must be this study's, of this model code) and False returned."""
     path = Path(path)
-    _remove_stale_allocations(path)
     # a unique directory (pids repeat across hosts or containers sharing the file system)
     tmp = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.allocating-"))
+    _remove_stale_allocations(path, tmp)
     try:
         ds = template(study)
         with warnings.catch_warnings():

@@ -726,6 +726,7 @@ def test_allocation_left_by_a_killed_submit_is_removed(tiny, tmp_path):
     os.utime(old, (then, then))
     assert create_store(store, _tiny_study(tiny))
     assert not old.exists() and recent.exists()
+    assert not any(tmp_path.glob(".s.zarr.allocating-*.removing"))
 
 
 def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, monkeypatch):

@@ -208,7 +208,7 @@ def _closed_port() -> int:
     (["--scheduler", "{tmp}/unreachable.json"], "error: --scheduler {tmp}/unreachable.json: cannot connect (address tcp://127.0.0.1:{port} in the file)"),
     # a directory whose permission bits allow writing but which refuses new entries (for root
     # too): the store's temporary allocation failed after the cluster had started, naming it
-    (["--store", "/proc/x.zarr", "--workers", "1"], "error: --store /proc/x.zarr: "),
+    (["--store", "/proc/x.zarr", "--workers", "1"], "error: --store /proc/x.zarr: cannot create it in /proc ("),
 ], ids=["hydro-cache", "workers", "scheduler-address", "scheduler-file", "store", "scheduler-garbage", "scheduler-file-address",
         "store-unwritable"])
 def test_submit_checks_arguments_before_allocating_the_store(tmp_path, args, message):

@@ -183,12 +183,13 @@ def check_store_location(store: str) -> None:
 
     from ..cli import check_directory, existing_ancestor
 
-    check_directory("--store", store)
     where = existing_ancestor(Path(store).parent)
-    try:
-        os.rmdir(tempfile.mkdtemp(dir=where, prefix=f".{Path(store).name}.probe-"))
-    except OSError as err:
-        raise UserError(f"--store {store}: cannot create it in {where} ({err.strerror or err})") from None
+    if where.is_dir():
+        try:
+            os.rmdir(tempfile.mkdtemp(dir=where, prefix=f".{Path(store).name}.probe-"))
+        except OSError as err:
+            raise UserError(f"--store {store}: cannot create it in {where} ({err.strerror or err})") from None
+    check_directory("--store", store)  # the other reasons: an ancestor that is a file
 
 
 def check_arguments(args) -> None:
