@@ -18,7 +18,7 @@ from model.load_case import solve_wind_speed
 
 def test_mean_pitch_at_rated_wind():
     """Finding (docs/response.md): the paper quotes ~3 deg at rated; with C55 = 2.255e9 N m/rad and
-    the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.545 MN at the 11.30 m/s inflow the
+    the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.544 MN at the 11.29 m/s inflow the
     tilted rotor sees on the pitched platform) acting ~110 m above the fairleads, the static
     balance of the trimmed platform gives 4.07 deg (3 deg would need ~1.14 MN of thrust (the
     balance is linear in it), or a mooring pitch stiffness of ~8e8 N m/rad, 17x what the catenary
@@ -27,7 +27,7 @@ def test_mean_pitch_at_rated_wind():
     lin, op = linear_model(dm, 11.4)
     beta = lin.operating.mean_pitch
     assert 3.8 < math.degrees(beta) < 4.5
-    assert op.thrust == pytest.approx(1.545e6, rel=0.02)  # regression pin: this model's BEM at 11.30 m/s
+    assert op.thrust == pytest.approx(1.545e6, rel=0.02)  # regression pin: this model's BEM at 11.29 m/s
     assert op.wind_speed == pytest.approx(11.4 * math.cos(math.radians(5.0) + beta) / math.cos(math.radians(5.0)), rel=2e-3)
 
 
