@@ -900,3 +900,14 @@ def test_a_controller_that_cannot_be_tuned_is_one_line_status_1(monkeypatch, cap
     assert main(["case", "--onshore", "--wind-speed", "13.9"]) == 1
     err = capsys.readouterr().err.strip()
     assert err == "error: controller: slowest fails"
+
+
+def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
+    """`linearize --onshore --spacing 24` ran the fixed-base turbine and said nothing about the
+    design it was given (walkthrough review 2026-12-17)."""
+    from pipeline.cli import main
+
+    assert main(["linearize", "--onshore", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "note: --spacing and --heave-plate-height ignored with --onshore" in captured.err
+    assert json.loads(captured.out)["spacing"] is None

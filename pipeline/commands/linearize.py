@@ -67,6 +67,11 @@ def model_for(args):
     """The design model of ``args`` (or the onshore turbine), hydrodynamics from the cache. The
     design and the cache directory are checked first, and a cold panel solve is announced."""
     if getattr(args, "onshore", False):
+        ignored = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height))
+                   if value is not None]
+        if ignored:  # silently ignored until 2026-12-17 (walkthrough review)
+            print(f"note: {' and '.join(ignored)} ignored with --onshore (the fixed-base turbine has no platform)",
+                  file=sys.stderr)
         return onshore_design_model()
     from ..cli import UserError, check_directory
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached
