@@ -50,11 +50,11 @@ def response_frequency_grid(f_min: float = 1.0 / RECORD_DURATION, f_split: float
     rotor-effective wind variance (1.610 -> 1.264 (m/s)^2 at 13.9 m/s), which the below-rated
     rotor follows quasi-statically (rotor-speed STD +26-61 % at 5-10.3 m/s with the full band,
     tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects most of it (0-2.5 %).
-    200 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-8 % damped).
+    200 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-10 % damped).
 
     The uniform part resolves 1P, 3P and 6P at any rotor speed of the DTU 10 MW (3P = 0.30 Hz at
     6 rpm: spacing <= 1 % of 3P, see :func:`check_response_grid`) and reaches 1.2 Hz to cover the
-    floating tower's fore-aft mode (~0.65 Hz coupled) and 6P at rated speed (0.96 Hz), which the
+    floating tower's fore-aft mode (~0.62 Hz coupled) and 6P at rated speed (0.96 Hz), which the
     tower-base DEL feels. One grid for all cases keeps the spectra of a study on one dimension."""
     low = np.geomspace(f_min, f_split, n_low, endpoint=False)
     high = np.arange(f_split, f_max + 0.5 * spacing, spacing)

@@ -57,7 +57,7 @@ from .validation import InputError, check_range
 
 AIR_DENSITY = 1.225  # [kg/m^3] ISA sea level (DTU 10 MW report)
 N_ELEMENTS = 50
-# Default surface grid (ROSCO table): TSR 2..16 by 0.25, pitch -5..30 deg by 0.5 deg.
+# Default surface grid (ROSCO table): TSR 2..20 by 0.25, pitch -5..30 deg by 0.5 deg.
 # TSR up to 20: the schedule's lowest wind (3 m/s) at the 6 rpm minimum runs at TSR 18.7.
 DEFAULT_TSR = np.round(np.arange(2.0, 20.0 + 1e-9, 0.25), 6)
 DEFAULT_PITCH_DEG = np.round(np.arange(-5.0, 30.0 + 1e-9, 0.5), 6)
