@@ -335,6 +335,28 @@ ACTUATOR_FREQUENCY = 2 * math.pi * 1.0  # [rad/s] estimate: blade-pitch servo ba
 ACTUATOR_DAMPING = 0.7  # [-] estimate
 
 
+MOORING_BALANCE_TOLERANCE = 5e-3  # [-] relative; the default line carries the calibrated pull to 7e-5
+
+
+def check_mooring_matches_hull(mooring, design, params) -> None:
+    """Refuse a mooring whose still-water vertical pull or fairleads differ from those the hull's
+    ballast was closed with (``design.mooring_vertical_load``, ``params.fairlead_*``): the coupled
+    model would start out of vertical balance by the difference (review 2026-12-22: a 3 MN pull in
+    the hull parameters left the default 1.706 MN lines 1.3 MN short, silently)."""
+    from .mooring import line_fairlead_forces
+
+    for name in ("fairlead_z", "fairlead_radius"):
+        if not math.isclose(getattr(mooring, name), getattr(params, name), rel_tol=1e-9, abs_tol=1e-9):
+            raise ValueError(f"mooring.{name} = {getattr(mooring, name):g} m differs from the hull parameters' "
+                             f"{name} = {getattr(params, name):g} m")
+    _, vertical = line_fairlead_forces(mooring, mooring.neutral_span, mooring.neutral_height)
+    pull = vertical * len(mooring.azimuths_deg)
+    if not math.isclose(pull, design.mooring_vertical_load, rel_tol=MOORING_BALANCE_TOLERANCE):
+        raise ValueError(f"mooring: the lines pull {pull:.4g} N down in still water but the hull's ballast was closed "
+                         f"with mooring_vertical_load = {design.mooring_vertical_load:.4g} N (allowed difference "
+                         f"{MOORING_BALANCE_TOLERANCE:.1%}); resize the lines or the load")
+
+
 def build_floating_turbine(
     design,
     added_mass: np.ndarray,
@@ -381,6 +403,8 @@ def build_floating_turbine(
     # mass moves by the amount that levels the RNA's upwind offset, so without wind the platform
     # floats upright (the tower is on the axis; about +1.4 cm for the optimum).
     trim = -turbine.rna_mass * rna_dx / design.platform_mass
+    mooring = MooringDesign() if mooring is None else mooring
+    check_mooring_matches_hull(mooring, design, params)
     return FloatingTurbine(
         platform_mass=design.platform_mass,
         platform_cog_z=design.platform_cog_z,
@@ -412,7 +436,7 @@ def build_floating_turbine(
         actuator_damping=ACTUATOR_DAMPING,
         aero_loads=aero_loads,
         drag_nodes=drag_nodes,
-        mooring=MooringDesign() if mooring is None else mooring,
+        mooring=mooring,
         generator_efficiency=turbine.generator_efficiency,
         gravity=params.gravity,
         water_density=params.water_density,

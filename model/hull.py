@@ -239,20 +239,23 @@ def hydrostatics(geometry: HullGeometry, params: HullParameters = HullParameters
     return Hydrostatics(volume, moment / volume, area, inertia, rho_g * area)
 
 
-def pitch_restoring(hydro: Hydrostatics, system_cog_z: float, params: HullParameters = HullParameters()) -> float:
-    """Hydrostatic pitch restoring C55 = rho g V GM = rho g (I_wp + V z_B) - rho g V z_G
-    about the still-water origin [N m/rad] (paper Eq. 2).
+def pitch_restoring(hydro: Hydrostatics, system_mass: float, system_cog_z: float,
+                    params: HullParameters = HullParameters()) -> float:
+    """Hydrostatic and gravitational pitch restoring of the floating system about the still-water
+    origin [N m/rad]: C55 = rho g (I_wp + V z_B) - m g z_G, with m and z_G those of the structure
+    (platform, tower, RNA) and the mooring excluded (the convention of facts.md and the issue; paper
+    Eq. 2 writes it rho g V GM, which equals this for a freely floating body, rho V = m).
 
-    GM is the distance from the overall centre of mass to the metacentre and the weight term uses
-    the displaced mass rho V. With a vertical mooring pull F_z this equals
-    rho g (I_wp + V z_B) - m g z_G - F_z z_G, i.e. the pull counted at the system CoG; the
-    literal "m g z_G" form with m the structural mass alone gives C55 lower by F_z |z_G| and makes
-    the deep-draft designs need about 1 m more draft (docs/hull.md).
+    The mooring's vertical pull F_z acts at the fairleads, where the coupled model applies it
+    (MoorPy's stiffness holds its -F_z z_fairlead), so this C55 is exactly the buoyancy-and-gravity
+    restoring of the coupled model and the same for every design. Until 2026-12-22 the weight term
+    was rho g V z_G (the pull counted at the system CoG), which made the coupled model's restoring
+    F_z |z_G| lower than the target: 2.173-2.243e9 N m/rad over the grid, the deep drafts the
+    lowest (review 2026-12-22; docs/hull.md).
     """
     rho_g = params.water_density * params.gravity
-    return rho_g * (
-        hydro.waterplane_inertia + hydro.displaced_volume * hydro.buoyancy_centre_z - hydro.displaced_volume * system_cog_z
-    )
+    return (rho_g * (hydro.waterplane_inertia + hydro.displaced_volume * hydro.buoyancy_centre_z)
+            - system_mass * params.gravity * system_cog_z)
 
 
 @dataclass(frozen=True)
@@ -345,7 +348,7 @@ def _evaluate(spacing: float, heave_plate_height: float, draft: float, params: H
         ballast_top = floor.z_bottom
     platform = concrete + tripod_mm + ballast
     system = platform + turbine
-    c55 = pitch_restoring(hydro, system.cog_z, params)
+    c55 = pitch_restoring(hydro, system.mass, system.cog_z, params)
     return geom, hydro, concrete, tripod, ballast, ballast_top, platform, system, c55
 
 

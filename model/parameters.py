@@ -55,7 +55,7 @@ class HullParameters:
     column_top_lid_thickness: float = 0.4
     column_radius_fraction: float = 0.52
     heave_plate_radius_ratio_initial: float = 2.0
-    freeboard: float = 9.3843
+    freeboard: float = 9.2456
     target_c55: float = 2.255e9
     max_draft: float = 80.0
     # Tripod (paper Table 3 end points) as three thin-walled square box struts, width and wall

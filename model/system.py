@@ -172,6 +172,8 @@ class _OnshoreFoundation:
     buoyancy_centre_z: float = 0.0
     spacing: float = float("nan")
     heave_plate_height: float = float("nan")
+    # what the default lines carry, so the assembly's mooring check passes; the model drops them
+    mooring_vertical_load: float = HullParameters.mooring_vertical_load
 
 
 def check_operating_wind_speed(wind_speed) -> float:

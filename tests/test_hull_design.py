@@ -113,14 +113,15 @@ def test_grid_designs_solve_with_decreasing_draft(grid):
 
 def test_deep_draft_corner_sits_at_the_80m_bound():
     """Finding (docs/hull.md): with the paper's Table 2 walls and lids, d = 15 m with the thinnest
-    heave plate needs 81.15 m of draft, 1.4 % beyond the paper's 80 m bound. The paper chose
+    heave plate needs 81.67 m of draft, 2.1 % beyond the paper's 80 m bound. The paper chose
     its d range so that the deepest designs just meet the bound; this test pins the size of the
     deviation to 5 cm so a change in the structural model that moves it is noticed (a 0.5 m band
-    missed the floating-tower change of 2026-12-13, which moved it from 80.83 to 81.15 m)."""
+    missed the floating-tower change of 2026-12-13, which moved it from 80.83 to 81.15 m; the C55
+    convention of 2026-12-22 moved it to 81.67 m)."""
     with pytest.raises(InfeasibleDesignError, match="max_draft"):
         design_platform(15.0, 1.0)
     p80 = dataclasses.replace(P, max_draft=85.0)
-    assert design_platform(15.0, 1.0, p80).draft == pytest.approx(81.15, abs=0.05)
+    assert design_platform(15.0, 1.0, p80).draft == pytest.approx(81.67, abs=0.05)
 
 
 def test_system_pitch_inertia_is_the_sum_of_its_parts(grid):
@@ -186,15 +187,17 @@ def _tilted_buoyancy_moment(cylinders_xy, beta, n_r=24, n_phi=96):
     return volume, moment
 
 
-def _fd_c55(cylinders_xy, cog_z, beta=1e-3):
-    """C55 = -dM_y/dbeta from the restoring moment M_y = -rho g int x' dV + rho g V0 z_G sin(beta)
-    (weight rho g V0 at the CoG, paper Eq. 2 convention)."""
+def _fd_c55(cylinders_xy, cog_z, beta=1e-3, weight=None):
+    """C55 = -dM_y/dbeta from the restoring moment M_y = -rho g int x' dV + W z_G sin(beta) with the
+    weight W at the CoG (default rho g V0: a freely floating body; the hull passes its structural
+    weight m g, the mooring's pull acting at the fairleads and not part of C55)."""
     rho_g = P.water_density * P.gravity
     v0, _ = _tilted_buoyancy_moment(cylinders_xy, 0.0)
+    weight = rho_g * v0 if weight is None else weight
 
     def moment(b):
         _, m = _tilted_buoyancy_moment(cylinders_xy, b)
-        return -rho_g * m + rho_g * v0 * cog_z * math.sin(b)
+        return -rho_g * m + weight * cog_z * math.sin(b)
 
     return -(moment(beta) - moment(-beta)) / (2 * beta), v0
 
@@ -214,7 +217,7 @@ def test_c55_equals_finite_difference_of_restoring_moment(spacing, height):
     design = design_platform(spacing, height)
     geom = geometry_of(design)
     parts = [((float(x), float(y)), c) for x, y in geom.column_centres() for c in geom.outer]
-    c55_fd, volume = _fd_c55(parts, design.system_cog_z)
+    c55_fd, volume = _fd_c55(parts, design.system_cog_z, weight=design.system_mass * P.gravity)
     assert volume == pytest.approx(design.displaced_volume, rel=1e-9)
     # the acceptance asks 1 %; measured <= 6e-7, so 1e-4 (as the single cylinder) also catches a
     # 1 % waterplane-inertia error (test audit 2026-12-16)

@@ -68,8 +68,9 @@ def test_mesh_hydrostatics_match_hull_module(design):
     assert hs.stiffness[2, 2] == pytest.approx(design.c33, rel=0.01)
     c55_buoyancy = RHO_G * (design.waterplane_inertia + design.displaced_volume * design.buoyancy_centre_z)
     assert hs.stiffness[4, 4] == pytest.approx(c55_buoyancy, rel=0.01)
-    # with the weight term counted as in the hull module the target C55 is recovered
-    c55 = hs.stiffness[4, 4] - RHO_G * hs.displaced_volume * design.system_cog_z
+    # with the weight term counted as in the hull module (m g z_G, mooring left out) the target
+    # C55 is recovered
+    c55 = hs.stiffness[4, 4] - design.system_mass * GRAVITY * design.system_cog_z
     assert c55 == pytest.approx(design.c55, rel=0.01)
     assert hs.stiffness[3, 3] == pytest.approx(hs.stiffness[4, 4], rel=0.01)  # 3-fold symmetry
     off = hs.stiffness.copy()
@@ -147,7 +148,9 @@ def test_panels_are_graded_towards_the_waterline():
         dz = np.diff(z)
         assert z[-1] == pytest.approx(0.0, abs=1e-9)
         assert dz[-1] < 2 * size * WATERLINE_PANEL_FRACTION  # the top row is fine (uniform panels: = size)
-        assert np.all(np.diff(dz) <= 1e-9)  # spacing shrinks towards the waterline
+        # spacing shrinks towards the waterline; the rows are rounded to 1e-9 m above, so a
+        # difference of two spacings carries up to 2e-9 m of that rounding
+        assert np.all(np.diff(dz) <= 2e-9)
         assert dz.max() <= size * (1 + 1e-9)
         # every panel within the spacing rule at its depth (distance from the waterline circle)
         depth_mid = -0.5 * (z[1:] + z[:-1])

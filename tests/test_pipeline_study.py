@@ -183,7 +183,7 @@ def test_study_deeper_than_no_draft_is_refused(tmp_path):
     text = CI.read_text()
     assert "water_depth = 130.0" in text
     study = _write(tmp_path, text.replace("water_depth = 130.0", "water_depth = 40.0"))
-    with pytest.raises(StudyError, match=r"hydrodynamics.water_depth: 40 m is not deeper than the draft 55.5\d m of d = 18 m"):
+    with pytest.raises(StudyError, match=r"hydrodynamics.water_depth: 40 m is not deeper than the draft 55.8\d m of d = 18 m"):
         load_study(study)
 
 

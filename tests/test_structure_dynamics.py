@@ -241,3 +241,55 @@ def test_tower_base_moment_balances_the_platform_side():
         above = tower_base_moment(model, x, u, d)
         assert above > 1e7  # the thrust bends the tower downwind: positive
         assert above == pytest.approx(-below, rel=1e-9)
+
+
+def _assembled(spacing, heave_plate_height, params=None, mooring=None):
+    from model.coupled import build_floating_turbine
+    from model.hull import design_platform
+    from model.system import default_floating_tower, tower_input
+
+    design = design_platform(spacing, heave_plate_height) if params is None else design_platform(spacing, heave_plate_height, params)
+    return design, build_floating_turbine(design, np.zeros((3, 3)), tower_input(default_floating_tower()),
+                                          lambda v, w, th: (0.0, 0.0), params=params, mooring=mooring)
+
+
+@pytest.mark.parametrize("spacing, heave_plate_height", [(24.0, 4.5), (15.0, 4.5), (18.0, 8.0)])
+def test_design_c55_is_the_assembled_model_s_restoring_without_mooring(spacing, heave_plate_height):
+    """The hull routines size the draft for C55 = 2.255e9 N m/rad (paper: the same restoring for
+    every design). The assembled nonlinear model, with its mooring removed and the tower mode held,
+    must have exactly that pitch stiffness: buoyancy, waterplane and the weight of every mass point
+    of the rigid structure, by central differences of its pitch moment. (Until 2026-12-22 the
+    design's weight term was rho g V z_G, and the model's restoring was 0.7 % (d = 24 m) to 3.5 %
+    (d = 15 m) below the target.)"""
+    import dataclasses
+
+    design, model = _assembled(spacing, heave_plate_height)
+    model = dataclasses.replace(model, mooring=None)
+
+    def pitch_moment(beta):
+        x = np.zeros(11)
+        x[2] = beta
+        qdd = state_derivative(model, x, [0.0, 0.0], [0.0, 0.0, 0.0, 0.0])[N_Q : 2 * N_Q]
+        mass, _ = mass_matrix_and_convective(model, x[:N_Q], np.zeros(N_Q))
+        return float((mass @ qdd)[2])
+
+    h = 1e-4
+    stiffness = -(pitch_moment(h) - pitch_moment(-h)) / (2 * h)
+    assert design.c55 == pytest.approx(2.255e9, rel=1e-6)
+    assert stiffness == pytest.approx(design.c55, rel=1e-4)
+
+
+def test_mooring_that_does_not_carry_the_hull_s_pull_is_refused():
+    """The ballast closes the vertical balance with the hull parameters' mooring pull; lines that
+    pull otherwise (or hang from other fairleads) would start the model out of balance."""
+    import dataclasses
+
+    from model.mooring import MooringDesign
+    from model.parameters import HullParameters
+
+    heavier = dataclasses.replace(HullParameters(), mooring_vertical_load=3.0e6)
+    with pytest.raises(ValueError, match="mooring_vertical_load"):
+        _assembled(24.0, 4.5, params=heavier)
+    with pytest.raises(ValueError, match="fairlead_radius"):
+        _assembled(24.0, 4.5, mooring=MooringDesign(fairlead_radius=30.0))
+    _assembled(24.0, 4.5)  # the defaults agree

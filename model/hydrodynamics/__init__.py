@@ -187,7 +187,8 @@ def solve_hydrodynamics(
     if design is not None:
         mass = inertia_matrix(design)
         # Restoring: mesh buoyancy part + weight and mooring pull counted at the system CoG,
-        # -rho g V z_G (the hull module's C55 definition, docs/hull.md).
+        # -rho g V z_G: the pull stands in for the lines this free-floating RAO leaves out
+        # (design.c55 excludes it, -m g z_G; docs/hull.md).
         stiff = hydro.stiffness.copy()
         stiff[3, 3] -= rho * g * hydro.displaced_volume * design.system_cog_z
         stiff[4, 4] -= rho * g * hydro.displaced_volume * design.system_cog_z
