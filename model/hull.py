@@ -168,6 +168,9 @@ def tripod_design(spacing: float, params: HullParameters = HullParameters()) -> 
     # The struts sit on the column tops; centroid at half the strut height above the freeboard.
     cog_z = params.freeboard + 0.5 * width
     # Radial rods from the centreline to radius d: sum over struts of int x^2 dm = M d^2 * 1.5 / 9.
+    # The rods carry the mass of struts L = 0.988 d + 9.34 m long spread over radius d: with rods
+    # of length L the pitch inertia would be 0.6 % (optimum; d = 15 m: 0.1 %) of the platform's
+    # higher, 0.3 % of the system's (review 2026-12-22; left as is, the strut layout is not published).
     inertia = mass * spacing**2 * _SUM_X2_PER_D2 / (3 * N_COLUMNS) + mass * (cog_z**2 + width**2 / 6)
     return TripodDesign(width, wall, length, mass, cog_z, inertia)
 
@@ -386,9 +389,14 @@ def design_platform(
     values = np.array([residual(t) for t in drafts])
     crossing = np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]
     if values[0] >= 0:
+        # C55 rises with draft here (the ballast sinks the CoG faster than z_B falls), so a hull
+        # that is too stiff at its shallowest draft stays too stiff: d >= 25 m at h_hp = 4.5 m.
+        k = int(np.argmin(values))
         raise InfeasibleDesignError(
-            f"design d={d:g} m, h_hp={h:g} m exceeds the target C55 already at the shallowest draft "
-            f"{drafts[0]:.2f} m"
+            f"design d={d:g} m, h_hp={h:g} m exceeds the target C55 = {params.target_c55:.4g} N m/rad already "
+            f"at the shallowest draft {drafts[0]:.2f} m (least C55 over the drafts up to {params.max_draft:g} m: "
+            f"{values[k] + params.target_c55:.4g} N m/rad at {drafts[k]:.1f} m); its waterplane is too stiff, "
+            "a smaller spacing gives a softer one"
         )
     if crossing.size == 0:
         raise InfeasibleDesignError(

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -122,6 +123,20 @@ def test_deep_draft_corner_sits_at_the_80m_bound():
         design_platform(15.0, 1.0)
     p80 = dataclasses.replace(P, max_draft=85.0)
     assert design_platform(15.0, 1.0, p80).draft == pytest.approx(81.67, abs=0.05)
+
+
+def test_too_wide_spacing_is_refused_with_the_least_reachable_c55():
+    """Beyond d = 24.5 m (h_hp = 4.5 m) the waterplane is stiffer than the target at every draft:
+    C55 rises with draft here, so the error names the least C55 the drafts reach, checked against
+    the hull's own C55 at that draft."""
+    from model.hull import _evaluate
+
+    assert design_platform(24.5, 4.5).draft < design_platform(24.0, 4.5).draft
+    with pytest.raises(InfeasibleDesignError, match=r"d=25 m.*already at the shallowest draft 4.55 m") as err:
+        design_platform(25.0, 4.5)
+    least, at = re.search(r"least C55 .*: ([0-9.e+]+) N m/rad at ([0-9.]+) m", str(err.value)).groups()
+    assert float(least) > P.target_c55
+    assert _evaluate(25.0, 4.5, float(at), P, strict=False)[-1] == pytest.approx(float(least), rel=1e-3)
 
 
 def test_system_pitch_inertia_is_the_sum_of_its_parts(grid):
