@@ -21,9 +21,19 @@ counter-phase (``centre_of_rotation_residual``; review of 2026-12-16).
 Minimum required control action (paper Eq. 4, Skogestad & Postlethwaite 2005): for the square
 open-loop plant G(j omega) from u = [M_g, theta] to y = [Omega, x_t] and the disturbance model
 G_d, the input that cancels a unit disturbance is u = -G^-1 G_d d; it is computed with the SVD of
-the scaled G (the pseudo-inverse, i.e. the most effective input direction) and U*_min is its
-2-norm. Scaling (Skogestad): each signal divided by its largest allowed deviation, so a scaled
-value above 1 exceeds its design limit (:class:`IndicatorScaling`, values documented there; the
+the scaled G and U*_min is its 2-norm. For a square, non-singular G the SVD's pseudo-inverse is
+G^-1 itself, so this exact inversion has no freedom left to choose inputs. The paper's caption
+("assuming the strongest combination of control inputs") and footnote ("the most effective
+combination of them, through a SVD of G") suggest a second reading, which is also stored: the
+least input that can produce an output as large as the disturbance's at all,
+||g_d|| / sigma_max(G). Since ||G u|| <= sigma_max ||u||, it is a lower bound of the exact U*_min,
+reached when g_d lies along G's strongest output direction. The two differ in kind for the wind:
+wind and blade pitch act through the same thrust and torque derivatives, so G^-1 g_wind is nearly
+the same static ratio for every design and frequency, while the bound varies near the platform
+and tower eigenfrequencies (paper: the wind part "does not show a large variation over the
+different platforms, except for the changing eigenfrequencies"; docs/response.md, finding 4).
+Scaling (Skogestad): each signal divided by its largest allowed deviation, so a scaled value
+above 1 exceeds its design limit (:class:`IndicatorScaling`, values documented there; the
 paper's scaling of its reference [Lemmer] is not published).
 """
 
@@ -124,11 +134,27 @@ def square_plant(lin: LinearModel, omega: np.ndarray, wave_force: np.ndarray, sc
 
 
 def minimum_control_action(g: np.ndarray, g_d: np.ndarray) -> np.ndarray:
-    """U*_min = ||G^+ g_d||_2 per frequency with G^+ from the SVD (paper Eq. 4)."""
+    """U*_min = ||G^+ g_d||_2 per frequency [-, scaled] with G^+ from the SVD (paper Eq. 4,
+    u = -G^-1 G_d d for d = 1); g (n, 2, 2), g_d (n, 2). A singular G (rank deficient to
+    numpy's matrix_rank tolerance, sigma_min <= 2 eps sigma_max) gives inf: no finite input cancels
+    the disturbance there."""
     u, s, vh = np.linalg.svd(g)
-    inv = np.conj(np.swapaxes(vh, -1, -2)) @ (np.conj(np.swapaxes(u, -1, -2)) / s[..., :, None])
-    action = -inv @ g_d[..., None]
-    return np.linalg.norm(action[..., 0], axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.conj(np.swapaxes(vh, -1, -2)) @ (np.conj(np.swapaxes(u, -1, -2)) / s[..., :, None])
+        action = -inv @ g_d[..., None]
+        out = np.linalg.norm(action[..., 0], axis=-1)
+    singular = s[..., -1] <= s[..., 0] * g.shape[-1] * np.finfo(float).eps
+    return np.where(singular, np.inf, out)
+
+
+def control_action_lower_bound(g: np.ndarray, g_d: np.ndarray) -> np.ndarray:
+    """||g_d||_2 / sigma_max(G) per frequency [-, scaled]: the least input norm that can produce
+    an output as large as the disturbance's, with the strongest input direction (the reading of the
+    paper's caption and footnote, module doc). A lower bound of :func:`minimum_control_action`
+    (||G u|| <= sigma_max ||u||), equal to it when g_d lies along G's strongest output direction."""
+    s = np.linalg.svd(g, compute_uv=False)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.linalg.norm(g_d, axis=-1) / s[..., 0]
 
 
 WAVE_PERIODS = np.linspace(5.0, 20.0, 16)  # [s] paper Fig. HarmonicResponse / Umin range
@@ -142,8 +168,9 @@ class DesignIndicators:
 
     wave_periods [s], wind_frequencies [Hz], elevations [m] (NaN amplitude below the keel);
     centre_of_rotation_z, surge_pitch_phase_deg and centre_of_rotation_residual (the amplitude left
-    there over the still-water-level amplitude) per wave period; u_min_wave, u_min_wind;
-    wave_amplitude (n_periods, n_z) [m/m] and wind_amplitude (n_freq, n_z) [m/(m/s)]."""
+    there over the still-water-level amplitude) per wave period; u_min_wave, u_min_wind (exact
+    inversion, paper Eq. 4) and u_min_bound_wave, u_min_bound_wind (||g_d|| / sigma_max(G), the
+    caption's strongest input combination) [-, scaled]; wave_amplitude (n_periods, n_z) [m/m] and wind_amplitude (n_freq, n_z) [m/(m/s)]."""
 
     wave_periods: np.ndarray
     wind_frequencies: np.ndarray
@@ -156,6 +183,8 @@ class DesignIndicators:
     wave_amplitude: np.ndarray
     wind_amplitude: np.ndarray
     centre_of_rotation_residual: np.ndarray
+    u_min_bound_wave: np.ndarray
+    u_min_bound_wind: np.ndarray
 
 
 def design_indicators(
@@ -203,5 +232,5 @@ def design_indicators(
         np.asarray(wave_periods, float), np.asarray(wind_frequencies, float), z,
         waves.centre_of_rotation_z, waves.surge_pitch_phase_deg, minimum_control_action(g, g_wave),
         wind.centre_of_rotation_z, minimum_control_action(gw, g_wind), full(waves.amplitude), full(wind.amplitude),
-        waves.centre_of_rotation_residual,
+        waves.centre_of_rotation_residual, control_action_lower_bound(g, g_wave), control_action_lower_bound(gw, g_wind),
     )

@@ -118,8 +118,12 @@ def variables() -> dict[str, dict]:
     v["surge_pitch_phase"] = _v((D, TP), "f8", "deg", "angle of G_surge / G_pitch under waves (|.| > 90: counter-phase); " + ind)
     v["centre_of_rotation_residual"] = _v((D, TP), "f8", "-", "rigid-body amplitude left at the centre of rotation under waves over "
                                           "the amplitude at still-water level, |sin(surge_pitch_phase)|; " + ind)
-    v["u_min_wave"] = _v((D, TP), "f8", "-", "minimum scaled control action cancelling a 1 m wave; " + ind)
-    v["u_min_wind"] = _v((D, WF), "f8", "-", "minimum scaled control action cancelling 1 m/s of wind; " + ind)
+    v["u_min_wave"] = _v((D, TP), "f8", "-", "scaled control action cancelling a 1 m wave, ||G^-1 g_d|| (paper Eq. 4); " + ind)
+    v["u_min_wind"] = _v((D, WF), "f8", "-", "scaled control action cancelling 1 m/s of wind, ||G^-1 g_d|| (paper Eq. 4); " + ind)
+    v["u_min_bound_wave"] = _v((D, TP), "f8", "-", "least scaled control action that can match a 1 m wave's output, "
+                               "||g_d|| / sigma_max(G) (the paper caption's strongest input combination; <= u_min_wave); " + ind)
+    v["u_min_bound_wind"] = _v((D, WF), "f8", "-", "least scaled control action that can match 1 m/s of wind's output, "
+                               "||g_d|| / sigma_max(G) (<= u_min_wind); " + ind)
     v["wind_centre_of_rotation_z"] = _v((D, WF), "f8", "m", "centre of rotation under harmonic wind, -Re(G_surge / G_pitch); " + ind)
     v["wave_centre_line_amplitude"] = _v((D, TP, Z), "f8", "m/m", "|Phi(z)| per unit wave amplitude (NaN below the keel); " + ind)
     v["wind_centre_line_amplitude"] = _v((D, WF, Z), "f8", "m/(m/s)", "|Phi(z)| per unit wind speed; " + ind)

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from model.load_case import WOHLER_EXPONENT
 from model.turbine import DTU10MW
 
 from . import cube
@@ -53,7 +54,8 @@ def _plt():
 
 CASE_RESULTS = ("std", "mean", "del_tower_base", "mean_drift_force", "psd", "natural_frequency", "damping_ratio",
                 "heave_plate_kc_max", "heave_plate_clipped_fraction")
-INDICATOR_RESULTS = ("centre_of_rotation_z", "surge_pitch_phase", "centre_of_rotation_residual", "u_min_wave", "u_min_wind", "wind_centre_of_rotation_z",
+INDICATOR_RESULTS = ("centre_of_rotation_z", "surge_pitch_phase", "centre_of_rotation_residual", "u_min_wave", "u_min_wind",
+                     "u_min_bound_wave", "u_min_bound_wind", "wind_centre_of_rotation_z",
                      "wave_centre_line_amplitude", "wind_centre_line_amplitude")
 ONSHORE_RESULTS = ("onshore_std", "onshore_mean", "onshore_del_tower_base", "onshore_psd", "onshore_natural_frequency",
                    "onshore_damping_ratio")
@@ -264,31 +266,40 @@ def figure_harmonic(ds, path: Path) -> None:
 
 
 def figure_u_min(ds, path: Path) -> None:
+    """Fig. Umin_designspace: wind (top) and waves (bottom) for h_hp = 4.5 m, darker = larger d;
+    left the exact inversion ||G^-1 g_d|| (paper Eq. 4), right, where the store holds it, the
+    strongest-input bound ||g_d|| / sigma_max(G) (the caption's reading, model.indicators)."""
     plt = _plt()
     heights = np.unique(ds["heave_plate_height"].values)
     h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
     idx = [i for i in np.nonzero(np.isclose(ds["heave_plate_height"].values, h))[0]]
     idx = sorted(idx, key=lambda i: ds["spacing"].values[i])
-    fig, axes = plt.subplots(2, 1, figsize=(8, 7))
-    for i, colour in zip(idx, _shades(len(idx), "Greys")):
-        d = ds["spacing"].values[i]
-        axes[0].semilogx(ds["wind_frequency"].values, ds["u_min_wind"].values[i], color=colour, label=f"d = {d:g} m")
-        axes[1].plot(1.0 / ds["wave_period"].values, ds["u_min_wave"].values[i], color=colour, label=f"d = {d:g} m")
-    axes[0].set_xlabel("wind frequency [Hz]")
-    axes[0].set_ylabel("U*min, wind [-]")
-    # Absolute scale from zero: the wind indicator varies little (docs/response.md, finding 4) and
-    # an offset axis would magnify differences of 1e-5.
-    wind = ds["u_min_wind"].values[idx] if idx else np.array([np.nan])
-    top = np.nanmax(wind) if np.any(np.isfinite(wind)) else np.nan  # all NaN: no warning
-    if np.isfinite(top):
-        axes[0].set_ylim(0.0, 1.2 * top)
-    axes[0].ticklabel_format(axis="y", useOffset=False, style="plain")
-    axes[1].set_xlabel("wave frequency [Hz]")
-    axes[1].set_ylabel("U*min, waves [-]")
-    axes[1].set_yscale("log")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    _legend(axes[1], fontsize=8, ncol=2)
+    readings = [("u_min", "||G^-1 g_d|| (Eq. 4)")]
+    if "u_min_bound_wind" in ds:
+        readings.append(("u_min_bound", "||g_d|| / sigma_max(G)"))
+    fig, axes = plt.subplots(2, len(readings), figsize=(7 * len(readings), 7), squeeze=False)
+    for c, (key, title) in enumerate(readings):
+        top_ax, bottom_ax = axes[0, c], axes[1, c]
+        for i, colour in zip(idx, _shades(len(idx), "Greys")):
+            d = ds["spacing"].values[i]
+            top_ax.semilogx(ds["wind_frequency"].values, ds[f"{key}_wind"].values[i], color=colour, label=f"d = {d:g} m")
+            bottom_ax.plot(1.0 / ds["wave_period"].values, ds[f"{key}_wave"].values[i], color=colour, label=f"d = {d:g} m")
+        top_ax.set_title(title, fontsize=10)
+        top_ax.set_xlabel("wind frequency [Hz]")
+        top_ax.set_ylabel("U*min, wind [-]")
+        # Absolute scale from zero: the wind indicator varies little (docs/response.md, finding 4) and
+        # an offset axis would magnify differences of 1e-5.
+        wind = ds[f"{key}_wind"].values[idx] if idx else np.array([np.nan])
+        finite = wind[np.isfinite(wind)]
+        if finite.size:  # all NaN or inf: leave the axis to matplotlib, no warning
+            top_ax.set_ylim(0.0, 1.2 * float(np.max(finite)))
+        top_ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+        bottom_ax.set_xlabel("wave frequency [Hz]")
+        bottom_ax.set_ylabel("U*min, waves [-]")
+        bottom_ax.set_yscale("log")
+        for ax in (top_ax, bottom_ax):
+            ax.grid(alpha=0.3)
+        _legend(bottom_ax, fontsize=8, ncol=2)
     fig.suptitle(f"Minimum required control action (scaled; h_hp = {h:g} m; darker = larger d)")
     _save(fig, path)
 
@@ -437,13 +448,18 @@ def claims(ds) -> list[Claim]:
             detail += f"; the paper's optimum is {100 * (del_abs[opt] / del_abs[i_min] - 1):.1f} % higher"
         out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", detail, verdict))
         spread = (np.nanmax(del_abs[ok]) - np.nanmin(del_abs[ok])) / np.nanmin(del_abs[ok])
-        out.append(Claim("Variation of the lifetime DEL across the grid ((max - min) / min)", "more than 30 % (damage variation)", f"{100 * spread:.0f} %",
+        # The paper's wording is "damage"; its figure shows DELs. Damage goes as DEL^m, so the
+        # claim is judged on the DEL (the figure) and the damage reading is shown beside it.
+        damage_spread = (1 + spread) ** WOHLER_EXPONENT - 1
+        out.append(Claim("Variation of the lifetime DEL across the grid ((max - min) / min)", "more than 30 % (damage variation)",
+                         f"{100 * spread:.0f} % (in damage, DEL^{WOHLER_EXPONENT:g}: {100 * damage_spread:.0f} %)",
                          "reproduced" if spread > 0.30 else "not reproduced"))
     else:
         out.append(Claim("Design with the minimum lifetime tower-base DEL", "d = 24 m, h_hp = 4.5 m", "no complete design", "not available"))
     if opt is not None and np.isfinite(del_n[opt]):
         ratio = float(del_n[opt])
-        out.append(Claim("Optimum's lifetime DEL relative to onshore (about = 1.2-1.8)", "about 1.5 (50 % greater)", f"{ratio:.2f}",
+        out.append(Claim("Optimum's lifetime DEL relative to onshore (about = 1.2-1.8)", "about 1.5 (50 % greater)",
+                         f"{ratio:.2f} (in damage, DEL^{WOHLER_EXPONENT:g}: {ratio ** WOHLER_EXPONENT:.1f})",
                          "reproduced" if 1.2 <= ratio <= 1.8 else "not reproduced"))
     else:
         out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5",
@@ -456,22 +472,22 @@ def claims(ds) -> list[Claim]:
         centre = (tp >= 8) & (tp <= 10)
         cor = cor_all[centre]
         out.append(Claim(f"Optimum's centre of rotation under waves, Tp 8-10 s (near = {lo:.0f}-{hi:.0f} m)",
-                         f"near the rotor hub ({HUB_HEIGHT:.0f} m)", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
-                         "reproduced" if near(cor) else "not reproduced"))
+                         f"near the rotor hub ({HUB_HEIGHT:.0f} m)", _span(cor, "{:.0f}", " to ", " m"),
+                         _verdict(cor, near(cor))))
         left = ds["centre_of_rotation_residual"].values[opt][centre]
         hub = _hub_over_still_water(ds, opt, centre)
         out.append(Claim(f"Optimum's amplitude at its centre of rotation, Tp 8-10 s (near-zero = at most {NEAR_ZERO:.0%} "
                          "of the still-water-level amplitude)", "near-zero amplitude",
-                         f"{np.min(left):.0%} to {np.max(left):.0%} (the hub moves {np.min(hub):.0%} to {np.max(hub):.0%} of it)",
-                         "reproduced" if np.all(left <= NEAR_ZERO) else "not reproduced"))
+                         _span(left, "{:.0%}", " to ") + " (the hub moves " + _span(hub, "{:.0%}", " to ") + " of it)",
+                         _verdict(left, np.all(left <= NEAR_ZERO))))
         band = (tp >= 7) & (tp <= 12)
         cor = cor_all[band]
         out.append(Claim(f"Optimum's centre of rotation over Tp 7-12 s (stays within {lo:.0f}-{hi:.0f} m)",
-                         "does not move significantly with the wave period", f"{np.min(cor):.0f} to {np.max(cor):.0f} m",
-                         "reproduced" if near(cor) else "not reproduced"))
+                         "does not move significantly with the wave period", _span(cor, "{:.0f}", " to ", " m"),
+                         _verdict(cor, near(cor))))
         phase = ds["surge_pitch_phase"].values[opt][band]
-        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", f"phase {np.min(np.abs(phase)):.0f}-{np.max(np.abs(phase)):.0f} deg",
-                         "reproduced" if np.all(np.abs(phase) > 90) else "not reproduced"))
+        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", "phase " + _span(np.abs(phase), "{:.0f}", "-", " deg"),
+                         _verdict(phase, np.all(np.abs(phase) > 90))))
     else:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
                          _why_missing(ds, opt, ("indicator_status",)), "not available"))
@@ -480,13 +496,68 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)",
                          f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)", "not available"))
     elif status.any():
-        u = ds["u_min_wave"].values
-        mean_u = np.full(u.shape[0], np.nan)
-        mean_u[status] = np.nanmean(u[status], axis=1)
-        i_u = int(np.nanargmin(mean_u))
-        out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)", label(i_u),
-                         "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
+        out.extend(_control_action_claims(ds, status, label))
     return out
+
+
+WIND_SPREAD_SMALL = 0.10  # [-] "does not show a large variation": median across-design spread at most 10 %
+
+
+def _control_action_claims(ds, status, label) -> list[Claim]:
+    """The paper's two U*min statements, for each reading the store holds: Eq. 4's exact inversion
+    (u_min_*) and the caption's strongest-input bound (u_min_bound_*, model.indicators)."""
+    out = []
+    readings = [("U*min", "u_min"), ("U*min bound ||g_d||/sigma_max(G)", "u_min_bound")]
+    for name, key in readings:
+        if f"{key}_wave" not in ds:  # a store written before the bound was kept
+            continue
+        u = ds[f"{key}_wave"].values[status]
+        finite = np.isfinite(u)
+        mean_u = np.where(finite.any(axis=1), np.nansum(np.where(finite, u, 0.0), axis=1) / np.maximum(finite.sum(axis=1), 1), np.nan)
+        claim = f"Design with the smallest wave {name} (mean over 5-20 s)"
+        if not np.isfinite(mean_u).any():
+            out.append(Claim(claim, "d = 24 m (largest spacing)", "no finite value", "not available"))
+        else:
+            i_u = int(np.flatnonzero(status)[np.nanargmin(mean_u)])
+            out.append(Claim(claim, "d = 24 m (largest spacing)", label(i_u),
+                             "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
+        if f"{key}_wind" not in ds:
+            continue
+        w = ds[f"{key}_wind"].values[status]
+        ok = np.all(np.isfinite(w), axis=0) & (np.min(w, axis=0) > 0)
+        claim = (f"Wind {name}: spread over the designs, (max - min) / min per frequency "
+                 f"(small = median at most {WIND_SPREAD_SMALL:.0%})")
+        if w.shape[0] < 2 or not ok.any():
+            out.append(Claim(claim, "small, except near the eigenfrequencies", "fewer than two designs with finite values", "not available"))
+            continue
+        spread = (np.max(w[:, ok], axis=0) - np.min(w[:, ok], axis=0)) / np.min(w[:, ok], axis=0)
+        f = ds["wind_frequency"].values[ok]
+        k = int(np.argmax(spread))
+        median = float(np.median(spread))
+        out.append(Claim(claim, "small, except near the eigenfrequencies",
+                         f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz",
+                         "reproduced" if median <= WIND_SPREAD_SMALL else "not reproduced"))
+    return out
+
+
+def _span(values, fmt: str, sep: str, unit: str = "") -> str:
+    """'min<sep>max<unit>' of the finite values, or why there is none (an empty band, NaN or inf
+    from a singular transfer function), so a claim never reads 'nan to nan'."""
+    v = np.asarray(values, float)
+    finite = v[np.isfinite(v)]
+    if not finite.size:
+        return "no finite value" if v.size else "no value in the band"
+    text = fmt.format(np.min(finite)) + sep + fmt.format(np.max(finite)) + unit
+    return text if finite.size == v.size else f"{text} ({v.size - finite.size} of {v.size} not finite)"
+
+
+def _verdict(values, passed) -> str:
+    """A band claim's verdict: not available without a finite value, else reproduced only when
+    every value is finite and the test passed."""
+    v = np.asarray(values, float)
+    if not np.isfinite(v).any():
+        return "not available"
+    return "reproduced" if bool(passed) and np.isfinite(v).all() else "not reproduced"
 
 
 RESUME_HINT = "pending (run submit again to resume)"

@@ -291,6 +291,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
         "centre_of_rotation_z": (region, ind.centre_of_rotation_z), "surge_pitch_phase": (region, ind.surge_pitch_phase_deg),
         "centre_of_rotation_residual": (region, ind.centre_of_rotation_residual),
         "u_min_wave": (region, ind.u_min_wave), "u_min_wind": (region, ind.u_min_wind),
+        "u_min_bound_wave": (region, ind.u_min_bound_wave), "u_min_bound_wind": (region, ind.u_min_bound_wind),
         "wind_centre_of_rotation_z": (region, ind.wind_centre_of_rotation_z),
         "wave_centre_line_amplitude": (region, ind.wave_amplitude), "wind_centre_line_amplitude": (region, ind.wind_amplitude),
         "indicator_message": (region, "" if res.converged else (res.message or "model reported not converged")[:MESSAGE_LIMIT]),

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from model.control import ClosedLoop, ControllerGains
-from model.indicators import centre_line_response, minimum_control_action
+from model.indicators import centre_line_response, control_action_lower_bound, minimum_control_action
 
 
 def test_minimum_control_action_of_a_known_2x2_system():
@@ -14,6 +14,28 @@ def test_minimum_control_action_of_a_known_2x2_system():
     g_d = np.array([[2.0, 4.0], [3.0, 1.0]], complex)
     # u = -G^-1 g_d: first [-1, -1] (norm sqrt 2); second G^-1 = [[1, -1], [0, 1]] -> [-2, -1].
     assert minimum_control_action(g, g_d) == pytest.approx([np.sqrt(2.0), np.sqrt(5.0)], rel=1e-12)
+
+
+def test_control_action_of_complex_plants_against_direct_solves():
+    """Complex G (as G(j omega) is): the SVD route equals the direct solve of G u = -g_d; the
+    strongest-input bound ||g_d|| / sigma_max(G) never exceeds it and is reached when g_d lies
+    along G's strongest output direction, not along the weakest; a singular G needs infinite input."""
+    rng = np.random.default_rng(7)
+    g = rng.normal(size=(50, 2, 2)) + 1j * rng.normal(size=(50, 2, 2))
+    g_d = rng.normal(size=(50, 2)) + 1j * rng.normal(size=(50, 2))
+    exact = np.linalg.norm(np.linalg.solve(g, -g_d[..., None])[..., 0], axis=-1)
+    np.testing.assert_allclose(minimum_control_action(g, g_d), exact, rtol=1e-10)
+    bound = control_action_lower_bound(g, g_d)
+    assert np.all(bound <= exact * (1 + 1e-12))
+    assert np.min(exact / bound) < 1.5 < np.max(exact / bound)  # a bound, not a rescaling
+    u, s, _ = np.linalg.svd(g)
+    strong, weak = 3.0 * u[:, :, 0], 3.0 * u[:, :, 1]
+    np.testing.assert_allclose(minimum_control_action(g, strong), control_action_lower_bound(g, strong), rtol=1e-10)
+    np.testing.assert_allclose(control_action_lower_bound(g, strong), 3.0 / s[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(minimum_control_action(g, weak), 3.0 / s[:, 1], rtol=1e-10)
+    singular = np.array([[[1.0, 2.0], [2.0, 4.0]]], complex)
+    assert minimum_control_action(singular, np.array([[1.0, 0.0]], complex))[0] == np.inf
+    assert control_action_lower_bound(singular, np.array([[1.0, 0.0]], complex))[0] == pytest.approx(1 / 5.0)
 
 
 def test_centre_of_rotation_of_a_pure_pitch_rotation():
@@ -85,6 +107,10 @@ def test_optimum_rotates_about_a_high_point_in_counter_phase():
     assert np.all(out[15.0].centre_of_rotation_z[wind_sea] < 0.0)
     assert np.all(np.abs(out[15.0].surge_pitch_phase_deg[wind_sea]) < 90.0)
     assert np.all(out[24.0].u_min_wave[wind_sea] < out[15.0].u_min_wave[wind_sea])
+    assert np.all(out[24.0].u_min_bound_wave[wind_sea] < out[15.0].u_min_bound_wave[wind_sea])
+    for d in (24.0, 15.0):
+        assert np.all(out[d].u_min_bound_wave <= out[d].u_min_wave)
+        assert np.all(out[d].u_min_bound_wind <= out[d].u_min_wind)
 
 
 def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():

@@ -271,6 +271,10 @@ def test_report_claims_verdicts_follow_the_store():
     assert good["Design with the minimum lifetime tower-base DEL"] == "reproduced"
     assert good["Optimum's lifetime DEL relative to onshore"] == "reproduced"
     assert good["Design with the smallest wave U*min"] == "reproduced"
+    # judged on the DEL (the paper's figure), with the damage (DEL^4) reading of "damage" beside it
+    by_claim = {c.claim.split(" (")[0]: c for c in claims(_claims_store(at_hub, np.full(tp.size, -150.0)))}
+    assert by_claim["Variation of the lifetime DEL across the grid"].store == "50 % (in damage, DEL^4: 406 %)"
+    assert by_claim["Optimum's lifetime DEL relative to onshore"].store == "1.50 (in damage, DEL^4: 5.1)"
     rising = np.where((tp >= 7) & (tp <= 12), 66.0 + 30.0 * (tp - 7), 0.0)  # 66 -> 216 m, 126 m at 9 s
     moved = verdict(_claims_store(rising, np.full(tp.size, 150.0), del_24=9.5e7, onshore_ratio=2.5))
     assert moved["Optimum's centre of rotation under waves"] == "not reproduced"  # 96-156 m at 8-10 s
@@ -285,6 +289,48 @@ def test_report_claims_verdicts_follow_the_store():
     sharp = claims(_claims_store(at_hub, np.full(tp.size, -170.0)))
     near_zero = next(c for c in sharp if c.claim.startswith("Optimum's amplitude at its centre of rotation"))
     assert near_zero.verdict == "reproduced" and "17% to 17%" in near_zero.store and "the hub moves 50% to 50%" in near_zero.store
+
+
+def test_report_control_action_claims_for_both_readings():
+    """Both U*min readings get the paper's two claims, each from its own variables: the smallest
+    wave value names its design, and the wind's across-design spread (median over frequency) is
+    judged small up to 10 %, with the largest spread and its frequency shown."""
+    from pipeline.report import claims
+
+    tp = np.arange(5.0, 21.0)
+    ds = _claims_store(np.full(tp.size, 119.0), np.full(tp.size, -150.0))
+    f = np.geomspace(0.005, 0.2, 9)
+    ds = ds.assign_coords(wind_frequency=f)
+    ds["u_min_wind"] = (("design", "wind_frequency"), np.full((2, f.size), 0.96))
+    ds["u_min_bound_wave"] = (("design", "wave_period"), np.stack([np.full(tp.size, 0.1), np.full(tp.size, 0.2)]))
+    bump = np.where(np.isclose(f, f[4]), 0.6, 0.36)  # one design differs near an eigenfrequency
+    ds["u_min_bound_wind"] = (("design", "wind_frequency"), np.stack([np.full(f.size, 0.36), bump]))
+    out = {c.claim: c for c in claims(ds)}
+    assert out["Design with the smallest wave U*min (mean over 5-20 s)"].verdict == "reproduced"
+    bound = out["Design with the smallest wave U*min bound ||g_d||/sigma_max(G) (mean over 5-20 s)"]
+    assert bound.verdict == "not reproduced" and bound.store.startswith("d = 15")
+    exact_wind = next(c for k, c in out.items() if k.startswith("Wind U*min:"))
+    assert exact_wind.verdict == "reproduced" and exact_wind.store.startswith("median 0.0%, largest 0%")
+    bound_wind = next(c for k, c in out.items() if k.startswith("Wind U*min bound"))
+    assert bound_wind.verdict == "reproduced" and f"largest 67% at {f[4]:.3g} Hz" in bound_wind.store
+    ds["u_min_bound_wind"][1] = 0.5  # 39 % apart everywhere
+    bound_wind = next(c for c in claims(ds) if c.claim.startswith("Wind U*min bound"))
+    assert bound_wind.verdict == "not reproduced"
+
+
+def test_report_band_claims_with_nan_values():
+    """A centre of rotation that is NaN (G_pitch = 0) in the band makes its claim "not available"
+    (no "nan to nan m"); a partly NaN band is not reproduced and says how many values are missing."""
+    from pipeline.report import claims
+
+    tp = np.arange(5.0, 21.0)
+    cor = np.full(tp.size, 119.0)
+    cor[(tp >= 8) & (tp <= 10)] = np.nan
+    out = {c.claim.split(" (")[0].split(",")[0]: c for c in claims(_claims_store(cor, np.full(tp.size, -150.0)))}
+    assert out["Optimum's centre of rotation under waves"].verdict == "not available"
+    assert out["Optimum's centre of rotation under waves"].store == "no finite value"
+    wide = out["Optimum's centre of rotation over Tp 7-12 s"]
+    assert wide.verdict == "not reproduced" and wide.store == "119 to 119 m (3 of 6 not finite)"
 
 
 def test_report_claims_need_every_feasible_design():

@@ -47,9 +47,11 @@ def run(args) -> int:
         "surge_pitch_phase_deg": ind.surge_pitch_phase_deg.tolist(),
         "centre_of_rotation_residual": ind.centre_of_rotation_residual.tolist(),
         "u_min_wave": ind.u_min_wave.tolist(),
+        "u_min_bound_wave": ind.u_min_bound_wave.tolist(),
         "wind_frequencies_hz": ind.wind_frequencies.tolist(),
         "wind_centre_of_rotation_z": ind.wind_centre_of_rotation_z.tolist(),
         "u_min_wind": ind.u_min_wind.tolist(),
+        "u_min_bound_wind": ind.u_min_bound_wind.tolist(),
         "system_cog_z": dm.design.system_cog_z, "buoyancy_centre_z": dm.design.buoyancy_centre_z,
         "scaling": vars(IndicatorScaling()),
         "controller": {"rule": args.controller, "kp": result.gains.kp, "ki": result.gains.ki},
@@ -60,8 +62,10 @@ def run(args) -> int:
     else:
         print(f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m, v = {args.wind_speed:g} m/s")
         print(f"  harmonic response (drag linearised in Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s)")
-        print("  wave period [s]  centre of rotation z [m]  amplitude there / at SWL [-]  surge/pitch phase [deg]  U*min wave [-]")
-        for tp, zc, r, ph, u in zip(out["wave_periods"], out["centre_of_rotation_z"], out["centre_of_rotation_residual"],
-                                    out["surge_pitch_phase_deg"], out["u_min_wave"]):
-            print(f"  {tp:15.1f}  {zc:24.1f}  {r:28.2f}  {ph:23.1f}  {u:14.3g}")
+        print("  wave period [s]  centre of rotation z [m]  amplitude there / at SWL [-]  surge/pitch phase [deg]"
+              "  U*min wave [-]  bound [-]")
+        for tp, zc, r, ph, u, b in zip(out["wave_periods"], out["centre_of_rotation_z"], out["centre_of_rotation_residual"],
+                                       out["surge_pitch_phase_deg"], out["u_min_wave"], out["u_min_bound_wave"]):
+            print(f"  {tp:15.1f}  {zc:24.1f}  {r:28.2f}  {ph:23.1f}  {u:14.3g}  {b:9.3g}")
+        print("  U*min: ||G^-1 g_d|| (paper Eq. 4); bound: ||g_d|| / sigma_max(G) (strongest input combination)")
     return 0
