@@ -339,10 +339,12 @@ MOORING_BALANCE_TOLERANCE = 5e-3  # [-] relative; the default line carries the c
 
 
 def check_mooring_matches_hull(mooring, design, params) -> None:
-    """Refuse a mooring whose still-water vertical pull or fairleads differ from those the hull's
-    ballast was closed with (``design.mooring_vertical_load``, ``params.fairlead_*``): the coupled
-    model would start out of vertical balance by the difference (review 2026-12-22: a 3 MN pull in
-    the hull parameters left the default 1.706 MN lines 1.3 MN short, silently)."""
+    """Refuse a mooring whose still-water vertical pull differs from the one the hull's ballast
+    was closed with (``design.mooring_vertical_load`` [N], to MOORING_BALANCE_TOLERANCE): the
+    coupled model would start out of vertical balance by the difference (review 2026-12-22: a 3 MN
+    pull in the hull parameters left the default 1.706 MN lines 1.3 MN short, silently). The
+    fairleads must also be at ``params.fairlead_z`` / ``fairlead_radius`` [m], where the model
+    attaches the lines; the hull's ballast does not depend on them."""
     from .mooring import line_fairlead_forces
 
     for name in ("fairlead_z", "fairlead_radius"):

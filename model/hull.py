@@ -375,8 +375,9 @@ def design_platform(
     """Run the design routines for column spacing ``spacing`` = d [m] and heave-plate height
     ``heave_plate_height`` = h_hp [m] (paper Section 3).
 
-    The draft is the root of C55(draft) = target on (h_hp, max_draft] (brentq on the first sign
-    change of a scan); ballast closes rho g V = (m_platform + m_tower + m_RNA) g + F_mooring,z.
+    The draft is the root of C55(draft) = target on (h_hp, max_draft] (brentq on the first upward
+    crossing of a scan, C55 from below the target to above it); ballast closes
+    rho g V = (m_platform + m_tower + m_RNA) g + F_mooring,z.
     Raises :class:`InputError` for free variables out of range and
     :class:`InfeasibleDesignError` when no draft up to 80 m meets the target.
     """
@@ -387,16 +388,17 @@ def design_platform(
 
     drafts = np.linspace(h + 0.05, params.max_draft, 160)
     values = np.array([residual(t) for t in drafts])
-    crossing = np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]
-    if values[0] >= 0:
-        # C55 rises with draft here (the ballast sinks the CoG faster than z_B falls), so a hull
-        # that is too stiff at its shallowest draft stays too stiff: d >= 25 m at h_hp = 4.5 m.
+    # The root is the first upward crossing: C55 falls with draft at the shallowest drafts (the
+    # waterplane's share) and rises beyond ~9 m (ballast sinks the CoG faster than z_B falls), so
+    # near d = 24.9 m (h_hp = 4.5 m) a dip below the target gives a second, downward root at a few
+    # metres of draft; the upward one continues the family of drafts from the grid's designs.
+    crossing = np.nonzero((values[:-1] < 0) & (values[1:] >= 0))[0]
+    if crossing.size == 0 and values.min() >= 0:
         k = int(np.argmin(values))
         raise InfeasibleDesignError(
-            f"design d={d:g} m, h_hp={h:g} m exceeds the target C55 = {params.target_c55:.4g} N m/rad already "
-            f"at the shallowest draft {drafts[0]:.2f} m (least C55 over the drafts up to {params.max_draft:g} m: "
-            f"{values[k] + params.target_c55:.4g} N m/rad at {drafts[k]:.1f} m); its waterplane is too stiff, "
-            "a smaller spacing gives a softer one"
+            f"design d={d:g} m, h_hp={h:g} m exceeds the target C55 = {params.target_c55:.4g} N m/rad at every "
+            f"draft from {drafts[0]:.2f} to {params.max_draft:g} m (least {values[k] + params.target_c55:.4g} N m/rad "
+            f"at {drafts[k]:.1f} m); its waterplane is too stiff, a smaller spacing gives a softer one"
         )
     if crossing.size == 0:
         raise InfeasibleDesignError(

@@ -136,8 +136,9 @@ def square_plant(lin: LinearModel, omega: np.ndarray, wave_force: np.ndarray, sc
 def minimum_control_action(g: np.ndarray, g_d: np.ndarray) -> np.ndarray:
     """U*_min = ||G^+ g_d||_2 per frequency [-, scaled] with G^+ from the SVD (paper Eq. 4,
     u = -G^-1 G_d d for d = 1); g (n, 2, 2), g_d (n, 2). A singular G (rank deficient to
-    numpy's matrix_rank tolerance, sigma_min <= 2 eps sigma_max) gives inf: no finite input cancels
-    the disturbance there."""
+    numpy's matrix_rank tolerance, sigma_min <= 2 eps sigma_max) gives inf: G^-1 does not exist
+    there (a g_d that happens to lie in G's range could still be cancelled by a finite input,
+    which this indicator does not look for)."""
     u, s, vh = np.linalg.svd(g)
     with np.errstate(divide="ignore", invalid="ignore"):
         inv = np.conj(np.swapaxes(vh, -1, -2)) @ (np.conj(np.swapaxes(u, -1, -2)) / s[..., :, None])

@@ -291,7 +291,7 @@ def figure_u_min(ds, path: Path) -> None:
         # an offset axis would magnify differences of 1e-5.
         wind = ds[f"{key}_wind"].values[idx] if idx else np.array([np.nan])
         finite = wind[np.isfinite(wind)]
-        if finite.size:  # all NaN or inf: leave the axis to matplotlib, no warning
+        if finite.size and np.max(finite) > 0:  # all NaN, inf or 0: leave the axis to matplotlib
             top_ax.set_ylim(0.0, 1.2 * float(np.max(finite)))
         top_ax.ticklabel_format(axis="y", useOffset=False, style="plain")
         bottom_ax.set_xlabel("wave frequency [Hz]")
@@ -478,7 +478,8 @@ def claims(ds) -> list[Claim]:
         hub = _hub_over_still_water(ds, opt, centre)
         out.append(Claim(f"Optimum's amplitude at its centre of rotation, Tp 8-10 s (near-zero = at most {NEAR_ZERO:.0%} "
                          "of the still-water-level amplitude)", "near-zero amplitude",
-                         _span(left, "{:.0%}", " to ") + " (the hub moves " + _span(hub, "{:.0%}", " to ") + " of it)",
+                         _span(left, "{:.0%}", " to ") + (f" (the hub moves {_span(hub, '{:.0%}', ' to ')} of it)"
+                                                           if np.isfinite(hub).any() else ""),
                          _verdict(left, np.all(left <= NEAR_ZERO))))
         band = (tp >= 7) & (tp <= 12)
         cor = cor_all[band]
@@ -486,57 +487,71 @@ def claims(ds) -> list[Claim]:
                          "does not move significantly with the wave period", _span(cor, "{:.0f}", " to ", " m"),
                          _verdict(cor, near(cor))))
         phase = ds["surge_pitch_phase"].values[opt][band]
-        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", "phase " + _span(np.abs(phase), "{:.0f}", "-", " deg"),
+        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", ("phase " if np.isfinite(phase).any() else "") + _span(np.abs(phase), "{:.0f}", "-", " deg"),
                          _verdict(phase, np.all(np.abs(phase) > 90))))
     else:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
                          _why_missing(ds, opt, ("indicator_status",)), "not available"))
     status = ds["indicator_status"].values == cube.DONE
     if np.any(_feasible(ds) & ~status):
-        out.append(Claim("Design with the smallest wave U*min (mean over 5-20 s)", "d = 24 m (largest spacing)",
-                         f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)", "not available"))
+        why = f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)"
+        for name, key in _CONTROL_ACTION_READINGS:
+            if f"{key}_wave" in ds:
+                out.append(Claim(_WAVE_CLAIM.format(name), "d = 24 m (largest spacing)", why, "not available"))
+            if f"{key}_wind" in ds:
+                out.append(Claim(_WIND_CLAIM.format(name), _WIND_PAPER, why, "not available"))
     elif status.any():
         out.extend(_control_action_claims(ds, status, label))
     return out
 
 
 WIND_SPREAD_SMALL = 0.10  # [-] "does not show a large variation": median across-design spread at most 10 %
+_CONTROL_ACTION_READINGS = (("U*min", "u_min"), ("U*min bound ||g_d||/sigma_max(G)", "u_min_bound"))
+_WAVE_CLAIM = "Design with the smallest wave {} (mean over 5-20 s)"
+_WIND_CLAIM = ("Wind {}: spread over the designs, (max - min) / min per frequency "
+               f"(small = median at most {WIND_SPREAD_SMALL:.0%})")
+_WIND_PAPER = "small, except near the eigenfrequencies"
 
 
 def _control_action_claims(ds, status, label) -> list[Claim]:
     """The paper's two U*min statements, for each reading the store holds: Eq. 4's exact inversion
-    (u_min_*) and the caption's strongest-input bound (u_min_bound_*, model.indicators)."""
+    (u_min_*) and the caption's strongest-input bound (u_min_bound_*, model.indicators). An
+    infinite U*min (singular G) counts as the largest; NaN values are left out of a design's mean.
+    The wind claim judges "small"; where the spread peaks is shown, not judged."""
     out = []
-    readings = [("U*min", "u_min"), ("U*min bound ||g_d||/sigma_max(G)", "u_min_bound")]
-    for name, key in readings:
+    for name, key in _CONTROL_ACTION_READINGS:
         if f"{key}_wave" not in ds:  # a store written before the bound was kept
             continue
         u = ds[f"{key}_wave"].values[status]
-        finite = np.isfinite(u)
-        mean_u = np.where(finite.any(axis=1), np.nansum(np.where(finite, u, 0.0), axis=1) / np.maximum(finite.sum(axis=1), 1), np.nan)
-        claim = f"Design with the smallest wave {name} (mean over 5-20 s)"
+        counted = ~np.isnan(u)
+        with np.errstate(invalid="ignore"):
+            mean_u = np.where(counted.any(axis=1), np.sum(np.where(counted, u, 0.0), axis=1) / np.maximum(counted.sum(axis=1), 1), np.nan)
+        claim = _WAVE_CLAIM.format(name)
         if not np.isfinite(mean_u).any():
-            out.append(Claim(claim, "d = 24 m (largest spacing)", "no finite value", "not available"))
+            out.append(Claim(claim, "d = 24 m (largest spacing)", "no design with a finite value", "not available"))
         else:
-            i_u = int(np.flatnonzero(status)[np.nanargmin(mean_u)])
+            i_u = int(np.flatnonzero(status)[np.nanargmin(np.where(np.isfinite(mean_u), mean_u, np.nan))])
             out.append(Claim(claim, "d = 24 m (largest spacing)", label(i_u),
                              "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
         if f"{key}_wind" not in ds:
             continue
         w = ds[f"{key}_wind"].values[status]
+        claim = _WIND_CLAIM.format(name)
+        if w.shape[0] < 2:
+            out.append(Claim(claim, _WIND_PAPER, "fewer than two designs with indicators", "not available"))
+            continue
         ok = np.all(np.isfinite(w), axis=0) & (np.min(w, axis=0) > 0)
-        claim = (f"Wind {name}: spread over the designs, (max - min) / min per frequency "
-                 f"(small = median at most {WIND_SPREAD_SMALL:.0%})")
-        if w.shape[0] < 2 or not ok.any():
-            out.append(Claim(claim, "small, except near the eigenfrequencies", "fewer than two designs with finite values", "not available"))
+        if not ok.any():
+            out.append(Claim(claim, _WIND_PAPER, "no frequency with a finite, positive value for every design", "not available"))
             continue
         spread = (np.max(w[:, ok], axis=0) - np.min(w[:, ok], axis=0)) / np.min(w[:, ok], axis=0)
         f = ds["wind_frequency"].values[ok]
         k = int(np.argmax(spread))
         median = float(np.median(spread))
-        out.append(Claim(claim, "small, except near the eigenfrequencies",
-                         f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz",
-                         "reproduced" if median <= WIND_SPREAD_SMALL else "not reproduced"))
+        text = f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz"
+        if not ok.all():
+            text += f" ({int(np.sum(~ok))} of {ok.size} frequencies left out: not finite for every design)"
+        out.append(Claim(claim, _WIND_PAPER, text, "reproduced" if median <= WIND_SPREAD_SMALL else "not reproduced"))
     return out
 
 

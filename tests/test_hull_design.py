@@ -126,15 +126,19 @@ def test_deep_draft_corner_sits_at_the_80m_bound():
 
 
 def test_too_wide_spacing_is_refused_with_the_least_reachable_c55():
-    """Beyond d = 24.5 m (h_hp = 4.5 m) the waterplane is stiffer than the target at every draft:
-    C55 rises with draft here, so the error names the least C55 the drafts reach, checked against
-    the hull's own C55 at that draft."""
+    """C55(draft) dips to a minimum near 9 m of draft and rises beyond. Up to d = 24.88 m
+    (h_hp = 4.5 m) the dip reaches below the target and the draft is the upward root, continuing
+    the grid's family (the draft keeps falling with d); from d = 24.9 m the waterplane is stiffer
+    than the target at every draft, and the error names the least C55 the drafts reach, checked
+    against the hull's own C55 at that draft."""
     from model.hull import _evaluate
 
-    assert design_platform(24.5, 4.5).draft < design_platform(24.0, 4.5).draft
-    with pytest.raises(InfeasibleDesignError, match=r"d=25 m.*already at the shallowest draft 4.55 m") as err:
+    drafts = [design_platform(d, 4.5).draft for d in (24.0, 24.5, 24.8, 24.88)]
+    assert all(a > b for a, b in zip(drafts, drafts[1:])) and drafts[-1] > 9.0
+    assert _evaluate(24.88, 4.5, 4.55, P, strict=False)[-1] > P.target_c55  # above at the shallowest draft too
+    with pytest.raises(InfeasibleDesignError, match=r"d=25 m.*exceeds the target C55 .* at every draft from 4.55 to 80 m") as err:
         design_platform(25.0, 4.5)
-    least, at = re.search(r"least C55 .*: ([0-9.e+]+) N m/rad at ([0-9.]+) m", str(err.value)).groups()
+    least, at = re.search(r"\(least ([0-9.e+]+) N m/rad at ([0-9.]+) m\)", str(err.value)).groups()
     assert float(least) > P.target_c55
     assert _evaluate(25.0, 4.5, float(at), P, strict=False)[-1] == pytest.approx(float(least), rel=1e-3)
 

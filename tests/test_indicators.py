@@ -109,8 +109,8 @@ def test_optimum_rotates_about_a_high_point_in_counter_phase():
     assert np.all(out[24.0].u_min_wave[wind_sea] < out[15.0].u_min_wave[wind_sea])
     assert np.all(out[24.0].u_min_bound_wave[wind_sea] < out[15.0].u_min_bound_wave[wind_sea])
     for d in (24.0, 15.0):
-        assert np.all(out[d].u_min_bound_wave <= out[d].u_min_wave)
-        assert np.all(out[d].u_min_bound_wind <= out[d].u_min_wind)
+        assert np.all(out[d].u_min_bound_wave <= out[d].u_min_wave * (1 + 1e-12))
+        assert np.all(out[d].u_min_bound_wind <= out[d].u_min_wind * (1 + 1e-12))
 
 
 def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():

@@ -295,6 +295,7 @@ def test_report_control_action_claims_for_both_readings():
     """Both U*min readings get the paper's two claims, each from its own variables: the smallest
     wave value names its design, and the wind's across-design spread (median over frequency) is
     judged small up to 10 %, with the largest spread and its frequency shown."""
+    from pipeline import cube
     from pipeline.report import claims
 
     tp = np.arange(5.0, 21.0)
@@ -316,6 +317,16 @@ def test_report_control_action_claims_for_both_readings():
     ds["u_min_bound_wind"][1] = 0.5  # 39 % apart everywhere
     bound_wind = next(c for c in claims(ds) if c.claim.startswith("Wind U*min bound"))
     assert bound_wind.verdict == "not reproduced"
+    # an infinite U*min (singular G) is the largest, not left out: d = 15 m is smaller elsewhere
+    u = np.full(tp.size, 0.5)
+    u[3] = np.inf
+    ds["u_min_wave"][0] = u
+    smallest = next(c for c in claims(ds) if c.claim.startswith("Design with the smallest wave U*min ("))
+    assert smallest.store.startswith("d = 24") and smallest.verdict == "reproduced"
+    # a feasible design without indicators: all four rows are not available
+    ds["indicator_status"][0] = cube.FAILED
+    rows = [c for c in claims(ds) if "U*min" in c.claim]
+    assert len(rows) == 4 and all(c.verdict == "not available" and "without indicators" in c.store for c in rows)
 
 
 def test_report_band_claims_with_nan_values():
