@@ -41,6 +41,8 @@ PAPER_OPTIMUM = (24.0, 4.5)
 HUB_HEIGHT = DTU10MW().hub_height  # [m]
 NEAR_HUB = 0.25  # "near the rotor hub": within +-25 % of the hub height (89-149 m), this report's reading
 NEAR_ZERO = 0.25  # "near-zero amplitude" (paper Sec. 6.1): at most 25 % of the still-water-level amplitude, this report's reading
+NEAR_COM = 10.0  # [m] "a centre of rotation equal to the CM" under wind (paper Sec. 6.1): within 10 m, this report's reading
+WIND_COM_FROM = 0.02  # [Hz] judged from here up: below it surge on the mooring dominates and the centre runs off
 
 
 def _plt():
@@ -493,6 +495,8 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
                          _why_missing(ds, opt, ("indicator_status",)), "not available"))
     status = ds["indicator_status"].values == cube.DONE
+    out.append(_wind_centre_claim(ds, status))
+    out.append(_deep_draft_centre_claim(ds, status))
     if np.any(_feasible(ds) & ~status):
         why = f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)"
         for name, key in _CONTROL_ACTION_READINGS:
@@ -503,6 +507,57 @@ def claims(ds) -> list[Claim]:
     elif status.any():
         out.extend(_control_action_claims(ds, status, label))
     return out
+
+
+def _wind_centre_claim(ds, status) -> Claim:
+    """Paper Sec. 6.1: under harmonic wind the centre of rotation is the overall CoM, for all
+    platforms. Judged over the wind frequencies from WIND_COM_FROM up, every design with
+    indicators; the offsets below that band are shown beside."""
+    claim = (f"Centre of rotation under harmonic wind, {WIND_COM_FROM:g}-{np.max(ds['wind_frequency'].values):.2g} Hz, "
+             f"every design (equal = within {NEAR_COM:g} m of the overall CoM)") if "wind_frequency" in ds.coords else \
+        "Centre of rotation under harmonic wind"
+    paper = "the overall centre of mass, for all platforms"
+    if np.any(_feasible(ds) & ~status):
+        return Claim(claim, paper, f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)", "not available")
+    if "wind_centre_of_rotation_z" not in ds or "hull_system_cog_z" not in ds or "wind_frequency" not in ds.coords:
+        return Claim(claim, paper, "not in this store", "not available")
+    if not status.any():
+        return Claim(claim, paper, "no design with indicators", "not available")
+    f = ds["wind_frequency"].values
+    offset = ds["wind_centre_of_rotation_z"].values[status] - ds["hull_system_cog_z"].values[status][:, None]
+    band = f >= WIND_COM_FROM
+    inside, below = offset[:, band], offset[:, ~band]
+    text = _span(inside, "{:+.1f}", " to ", " m from it")
+    if below.size and np.isfinite(below).any():
+        text += f" (below {WIND_COM_FROM:g} Hz: " + _span(np.abs(below), "{:.0f}", " to ", " m away") + ")"
+    return Claim(claim, paper, text, _verdict(inside, np.all(np.abs(inside) <= NEAR_COM)))
+
+
+DEEP_DRAFT_SPACING = 22.0  # [m] "the platforms of deep draft": d up to 22 m, this report's reading (d = 23 m is in between)
+
+
+def _deep_draft_centre_claim(ds, status) -> Claim:
+    """Paper Sec. 6.1: under waves the deep drafts rotate about a point below the platform CoM.
+    Judged for every design with d <= DEEP_DRAFT_SPACING at the paper figure's h_hp = 4.5 m (the
+    middle height if the grid lacks it), Tp 7-12 s as the optimum's claims."""
+    claim = f"Deep drafts' centre of rotation under waves, Tp 7-12 s (d <= {DEEP_DRAFT_SPACING:g} m)"
+    paper = "below the platform's centre of mass"
+    heights = np.unique(ds["heave_plate_height"].values)
+    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+    deep = (ds["spacing"].values <= DEEP_DRAFT_SPACING) & np.isclose(ds["heave_plate_height"].values, h)
+    claim = claim[:-1] + f", h_hp = {h:g} m)"
+    if np.any(deep & _feasible(ds) & ~status):
+        return Claim(claim, paper, f"{int(np.sum(deep & _feasible(ds) & ~status))} deep design(s) without indicators (see Gaps)", "not available")
+    deep &= status
+    if "hull_platform_cog_z" not in ds:
+        return Claim(claim, paper, "not in this store", "not available")
+    if not deep.any():
+        return Claim(claim, paper, "no deep-draft design with indicators", "not available")
+    tp = ds["wave_period"].values
+    band = (tp >= 7) & (tp <= 12)
+    above = ds["centre_of_rotation_z"].values[deep][:, band] - ds["hull_platform_cog_z"].values[deep][:, None]
+    text = _span(above, "{:+.0f}", " to ", " m from it") + f" ({int(np.sum(deep))} designs)"
+    return Claim(claim, paper, text, _verdict(above, np.all(above < 0)))
 
 
 WIND_SPREAD_SMALL = 0.10  # [-] "does not show a large variation": median across-design spread at most 10 %
@@ -636,7 +691,8 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     lines = [f"# Study report: {ds.attrs.get('study_name', '')}", "", ds.attrs.get("study_description", ""), "",
              f"{ds.sizes['design']} designs x {ds.sizes['wind_speed']} wind speeds x {ds.sizes['sea_state']} sea states.", "",
              "## The paper's claims", "", "| claim | paper | this store | verdict |", "|---|---|---|---|"]
-    lines += [f"| {c.claim} | {c.paper} | {c.store} | {c.verdict} |" for c in claims(raw)]
+    cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
+    lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]
     lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]
     for title, name, _ in figures:
         lines += [f"## {title}", "", f"![{title}]({name})", ""]

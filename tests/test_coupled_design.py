@@ -18,9 +18,9 @@ from model.load_case import solve_wind_speed
 
 def test_mean_pitch_at_rated_wind():
     """Finding (docs/response.md): the paper quotes ~3 deg at rated; with C55 = 2.255e9 N m/rad and
-    the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.544 MN at the 11.29 m/s inflow the
+    the DTU 10 MW's rated thrust (1.59 MN at 11.4 m/s; 1.545 MN at the 11.29 m/s inflow the
     tilted rotor sees on the pitched platform) acting ~110 m above the fairleads, the static
-    balance of the trimmed platform gives 4.07 deg (3 deg would need ~1.14 MN of thrust (the
+    balance of the trimmed platform gives 4.04 deg on the default mesh (3 deg would need ~1.15 MN of thrust (the
     balance is linear in it), or a mooring pitch stiffness of ~8e8 N m/rad, 17x what the catenary
     lines give)."""
     dm = coarse_design_model(24.0, 4.5)

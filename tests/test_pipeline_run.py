@@ -274,6 +274,11 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert ("| Optimum's lifetime DEL relative to onshore | about 1.5 | the paper's optimum (d = 24 m, h_hp = 4.5 m) is "
             "not in this study's grid | not available |") in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page
+    # every claims row has its four cells: the bars of a norm (||g_d||) are escaped
+    import re
+    rows = [l for l in page.splitlines() if l.startswith("| ") and "U*min" in l]
+    assert len(rows) == 4 and any("\\|\\|g_d\\|\\|" in l for l in rows)
+    assert all(len(re.findall(r"(?<!\\)\|", l)) == 5 for l in rows), rows
     # The controller section: per above-rated wind speed, the store's limits counted.
     limit, = _arrays(store, "controller_limit").values()
     import xarray as xr

@@ -329,6 +329,32 @@ def test_report_control_action_claims_for_both_readings():
     assert len(rows) == 4 and all(c.verdict == "not available" and "without indicators" in c.store for c in rows)
 
 
+def test_report_centre_of_rotation_claims_for_wind_and_deep_drafts():
+    """Paper Sec. 6.1: under wind the centre of rotation is the overall CoM (judged within 10 m
+    from 0.02 Hz up; the far-off centres below are shown, not judged); under waves the deep drafts
+    rotate about a point below the platform CoM. Each verdict flips with the stored values."""
+    from pipeline.report import claims
+
+    tp = np.arange(5.0, 21.0)
+    ds = _claims_store(np.full(tp.size, 119.0), np.full(tp.size, -150.0))  # d = 15 m centre at -40 m
+    f = np.array([0.005, 0.01, 0.02, 0.05, 0.1])
+    ds = ds.assign_coords(wind_frequency=f)
+    ds["hull_system_cog_z"] = ("design", [-47.0, -9.0])
+    ds["hull_platform_cog_z"] = ("design", [-52.0, -13.7])
+    ds["wind_centre_of_rotation_z"] = (("design", "wind_frequency"), [[500.0, 60.0, -40.0, -46.0, -49.0], [-900.0, 70.0, -3.0, -12.0, -15.0]])
+    find = lambda ds, start: next(c for c in claims(ds) if c.claim.startswith(start))
+    wind = find(ds, "Centre of rotation under harmonic wind")
+    assert wind.verdict == "reproduced" and wind.store == "-6.0 to +7.0 m from it (below 0.02 Hz: 79 to 891 m away)"
+    ds["wind_centre_of_rotation_z"][1, 2] = 2.0  # 11 m above the CoM at 0.02 Hz
+    assert find(ds, "Centre of rotation under harmonic wind").verdict == "not reproduced"
+    deep = find(ds, "Deep drafts' centre of rotation under waves")
+    assert deep.verdict == "not reproduced" and deep.store == "+12 to +12 m from it (1 designs)"  # -40 m is above -52 m
+    ds["hull_platform_cog_z"][0] = -30.0
+    assert find(ds, "Deep drafts' centre of rotation under waves").verdict == "reproduced"
+    bare = _claims_store(np.full(tp.size, 119.0), np.full(tp.size, -150.0))
+    assert find(bare, "Centre of rotation under harmonic wind").store == "not in this store"
+
+
 def test_report_band_claims_with_nan_values():
     """A centre of rotation that is NaN (G_pitch = 0) in the band makes its claim "not available"
     (no "nan to nan m"); a partly NaN band is not reproduced and says how many values are missing."""
