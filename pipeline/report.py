@@ -509,62 +509,80 @@ def claims(ds) -> list[Claim]:
     return out
 
 
+def _figure_height(ds) -> float:
+    """The heave-plate height of the paper's Figs. HarmonicResponse / Umin_designspace (4.5 m), or
+    the grid's middle height if it lacks 4.5 m."""
+    heights = np.unique(ds["heave_plate_height"].values)
+    return 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+
+
 def _wind_centre_claim(ds, status) -> Claim:
-    """Paper Sec. 6.1: under harmonic wind the centre of rotation is the overall CoM, for all
-    platforms. Judged over the wind frequencies from WIND_COM_FROM up, every design with
-    indicators; the offsets below that band are shown beside."""
-    claim = (f"Centre of rotation under harmonic wind, {WIND_COM_FROM:g}-{np.max(ds['wind_frequency'].values):.2g} Hz, "
-             f"every design (equal = within {NEAR_COM:g} m of the overall CoM)") if "wind_frequency" in ds.coords else \
-        "Centre of rotation under harmonic wind"
+    """Paper Sec. 6.1: under harmonic wind the centre of rotation is the overall CoM, "generally
+    observable for all platforms". Judged, as the paper's figure shows it, for the designs at its
+    h_hp (4.5 m) over the wind frequencies from WIND_COM_FROM up; every height and the offsets
+    below that band are shown beside (the verdict depends on that lower end: just below it the
+    optimum's centre is 14 m off, docs/response.md finding 4)."""
+    h = _figure_height(ds)
     paper = "the overall centre of mass, for all platforms"
+    f = ds["wind_frequency"].values if "wind_frequency" in ds.coords else np.array([])
+    top = f"-{np.max(f):.2g} Hz" if f.size else " Hz up"
+    claim = (f"Centre of rotation under harmonic wind, {WIND_COM_FROM:g}{top}, h_hp = {h:g} m "
+             f"(equal = within {NEAR_COM:g} m of the overall CoM)")
     if np.any(_feasible(ds) & ~status):
         return Claim(claim, paper, f"{int(np.sum(_feasible(ds) & ~status))} feasible design(s) without indicators (see Gaps)", "not available")
-    if "wind_centre_of_rotation_z" not in ds or "hull_system_cog_z" not in ds or "wind_frequency" not in ds.coords:
+    if "wind_centre_of_rotation_z" not in ds or "hull_system_cog_z" not in ds or not f.size:
         return Claim(claim, paper, "not in this store", "not available")
-    if not status.any():
+    at_h = status & np.isclose(ds["heave_plate_height"].values, h)
+    if not at_h.any():
         return Claim(claim, paper, "no design with indicators", "not available")
-    f = ds["wind_frequency"].values
-    offset = ds["wind_centre_of_rotation_z"].values[status] - ds["hull_system_cog_z"].values[status][:, None]
+    offset = ds["wind_centre_of_rotation_z"].values - ds["hull_system_cog_z"].values[:, None]
     band = f >= WIND_COM_FROM
-    inside, below = offset[:, band], offset[:, ~band]
+    inside = offset[at_h][:, band]
     text = _span(inside, "{:+.1f}", " to ", " m from it")
+    if np.any(status & ~at_h):
+        text += "; every height: " + _span(offset[status][:, band], "{:+.1f}", " to ", " m")
+    below = offset[status][:, ~band]
     if below.size and np.isfinite(below).any():
-        text += f" (below {WIND_COM_FROM:g} Hz: " + _span(np.abs(below), "{:.0f}", " to ", " m away") + ")"
+        text += f"; below {WIND_COM_FROM:g} Hz: " + _span(np.abs(below), "{:.0f}", " to ", " m away")
     return Claim(claim, paper, text, _verdict(inside, np.all(np.abs(inside) <= NEAR_COM)))
 
 
-DEEP_DRAFT_SPACING = 22.0  # [m] "the platforms of deep draft": d up to 22 m, this report's reading (d = 23 m is in between)
+DEEP_DRAFT_SPACING = 22.0  # [m] "the platforms of deep draft": d up to 22 m, this report's reading (d = 23 m is shown beside)
 
 
 def _deep_draft_centre_claim(ds, status) -> Claim:
     """Paper Sec. 6.1: under waves the deep drafts rotate about a point below the platform CoM.
-    Judged for every design with d <= DEEP_DRAFT_SPACING at the paper figure's h_hp = 4.5 m (the
-    middle height if the grid lacks it), Tp 7-12 s as the optimum's claims."""
-    claim = f"Deep drafts' centre of rotation under waves, Tp 7-12 s (d <= {DEEP_DRAFT_SPACING:g} m)"
+    Judged for every design with d <= DEEP_DRAFT_SPACING at the paper figure's h_hp (4.5 m),
+    Tp 7-12 s as the optimum's claims; the designs between that and the largest spacing are shown
+    beside, since where "deep" ends is a reading."""
+    h = _figure_height(ds)
+    claim = f"Deep drafts' centre of rotation under waves, Tp 7-12 s (d <= {DEEP_DRAFT_SPACING:g} m, h_hp = {h:g} m)"
     paper = "below the platform's centre of mass"
-    heights = np.unique(ds["heave_plate_height"].values)
-    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
-    deep = (ds["spacing"].values <= DEEP_DRAFT_SPACING) & np.isclose(ds["heave_plate_height"].values, h)
-    claim = claim[:-1] + f", h_hp = {h:g} m)"
+    at_h = np.isclose(ds["heave_plate_height"].values, h)
+    deep = (ds["spacing"].values <= DEEP_DRAFT_SPACING) & at_h
     if np.any(deep & _feasible(ds) & ~status):
         return Claim(claim, paper, f"{int(np.sum(deep & _feasible(ds) & ~status))} deep design(s) without indicators (see Gaps)", "not available")
-    deep &= status
     if "hull_platform_cog_z" not in ds:
         return Claim(claim, paper, "not in this store", "not available")
+    deep &= status
     if not deep.any():
         return Claim(claim, paper, "no deep-draft design with indicators", "not available")
     tp = ds["wave_period"].values
     band = (tp >= 7) & (tp <= 12)
-    above = ds["centre_of_rotation_z"].values[deep][:, band] - ds["hull_platform_cog_z"].values[deep][:, None]
-    text = _span(above, "{:+.0f}", " to ", " m from it") + f" ({int(np.sum(deep))} designs)"
-    return Claim(claim, paper, text, _verdict(above, np.all(above < 0)))
+    above = ds["centre_of_rotation_z"].values[:, band] - ds["hull_platform_cog_z"].values[:, None]
+    n = int(np.sum(deep))
+    text = _span(above[deep], "{:+.0f}", " to ", " m from it") + f" ({n} design{'s' if n != 1 else ''})"
+    between = status & at_h & (ds["spacing"].values > DEEP_DRAFT_SPACING) & (ds["spacing"].values < np.nanmax(ds["spacing"].values))
+    for i in np.flatnonzero(between):
+        text += f"; d = {ds['spacing'].values[i]:g} m: " + _span(above[i], "{:+.0f}", " to ", " m")
+    return Claim(claim, paper, text, _verdict(above[deep], np.all(above[deep] < 0)))
 
 
 WIND_SPREAD_SMALL = 0.10  # [-] "does not show a large variation": median across-design spread at most 10 %
 _CONTROL_ACTION_READINGS = (("U*min", "u_min"), ("U*min bound ||g_d||/sigma_max(G)", "u_min_bound"))
 _WAVE_CLAIM = "Design with the smallest wave {} (mean over 5-20 s)"
 _WIND_CLAIM = ("Wind {}: spread over the designs, (max - min) / min per frequency "
-               f"(small = median at most {WIND_SPREAD_SMALL:.0%})")
+               f"(small = median at most {WIND_SPREAD_SMALL:.0%}; apart somewhere = largest above it)")
 _WIND_PAPER = "small, except near the eigenfrequencies"
 
 
@@ -572,7 +590,9 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
     """The paper's two U*min statements, for each reading the store holds: Eq. 4's exact inversion
     (u_min_*) and the caption's strongest-input bound (u_min_bound_*, model.indicators). An
     infinite U*min (singular G) counts as the largest; NaN values are left out of a design's mean.
-    The wind claim judges "small"; where the spread peaks is shown, not judged."""
+    The wind claim needs both halves of the paper's sentence: a small median spread, and a spread
+    above that somewhere (shown with its frequency; whether it is an eigenfrequency is read from
+    the figure, not judged)."""
     out = []
     for name, key in _CONTROL_ACTION_READINGS:
         if f"{key}_wave" not in ds:  # a store written before the bound was kept
@@ -603,10 +623,15 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
         f = ds["wind_frequency"].values[ok]
         k = int(np.argmax(spread))
         median = float(np.median(spread))
-        text = f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz"
+        if spread[k] > WIND_SPREAD_SMALL:
+            text = f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz"
+        else:  # nothing stands out: no frequency to name
+            text = f"median {median:.1%}, largest {spread[k]:.2g}: the same for every design at every frequency"
         if not ok.all():
             text += f" ({int(np.sum(~ok))} of {ok.size} frequencies left out: not finite for every design)"
-        out.append(Claim(claim, _WIND_PAPER, text, "reproduced" if median <= WIND_SPREAD_SMALL else "not reproduced"))
+        # both halves: small in general, and apart somewhere (the eigenfrequencies, which differ by design)
+        both = median <= WIND_SPREAD_SMALL and spread[k] > WIND_SPREAD_SMALL
+        out.append(Claim(claim, _WIND_PAPER, text, "reproduced" if both else "not reproduced"))
     return out
 
 

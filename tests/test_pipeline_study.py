@@ -310,8 +310,10 @@ def test_report_control_action_claims_for_both_readings():
     assert out["Design with the smallest wave U*min (mean over 5-20 s)"].verdict == "reproduced"
     bound = out["Design with the smallest wave U*min bound ||g_d||/sigma_max(G) (mean over 5-20 s)"]
     assert bound.verdict == "not reproduced" and bound.store.startswith("d = 15")
+    # the same for every design everywhere: small, but never apart, so only half the sentence holds
     exact_wind = next(c for k, c in out.items() if k.startswith("Wind U*min:"))
-    assert exact_wind.verdict == "reproduced" and exact_wind.store.startswith("median 0.0%, largest 0%")
+    assert exact_wind.verdict == "not reproduced"
+    assert exact_wind.store == "median 0.0%, largest 0: the same for every design at every frequency"
     bound_wind = next(c for k, c in out.items() if k.startswith("Wind U*min bound"))
     assert bound_wind.verdict == "reproduced" and f"largest 67% at {f[4]:.3g} Hz" in bound_wind.store
     ds["u_min_bound_wind"][1] = 0.5  # 39 % apart everywhere
@@ -344,15 +346,19 @@ def test_report_centre_of_rotation_claims_for_wind_and_deep_drafts():
     ds["wind_centre_of_rotation_z"] = (("design", "wind_frequency"), [[500.0, 60.0, -40.0, -46.0, -49.0], [-900.0, 70.0, -3.0, -12.0, -15.0]])
     find = lambda ds, start: next(c for c in claims(ds) if c.claim.startswith(start))
     wind = find(ds, "Centre of rotation under harmonic wind")
-    assert wind.verdict == "reproduced" and wind.store == "-6.0 to +7.0 m from it (below 0.02 Hz: 79 to 891 m away)"
+    assert wind.verdict == "reproduced" and wind.store == "-6.0 to +7.0 m from it; below 0.02 Hz: 79 to 891 m away"
     ds["wind_centre_of_rotation_z"][1, 2] = 2.0  # 11 m above the CoM at 0.02 Hz
     assert find(ds, "Centre of rotation under harmonic wind").verdict == "not reproduced"
     deep = find(ds, "Deep drafts' centre of rotation under waves")
-    assert deep.verdict == "not reproduced" and deep.store == "+12 to +12 m from it (1 designs)"  # -40 m is above -52 m
+    assert deep.verdict == "not reproduced" and deep.store == "+12 to +12 m from it (1 design)"  # -40 m is above -52 m
     ds["hull_platform_cog_z"][0] = -30.0
     assert find(ds, "Deep drafts' centre of rotation under waves").verdict == "reproduced"
     bare = _claims_store(np.full(tp.size, 119.0), np.full(tp.size, -150.0))
     assert find(bare, "Centre of rotation under harmonic wind").store == "not in this store"
+    # judged at the paper figure's h_hp = 4.5 m; another height off the CoM is shown, not judged
+    ds = ds.assign_coords(heave_plate_height=("design", [4.5, 1.0]))
+    wind = find(ds, "Centre of rotation under harmonic wind")
+    assert wind.verdict == "reproduced" and wind.store.startswith("-2.0 to +7.0 m from it; every height: -6.0 to +11.0 m")
 
 
 def test_report_band_claims_with_nan_values():

@@ -80,7 +80,7 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 
 _MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
-                            "1.227, tower-base moment 1.221, rotor speed 1.276; default mesh 1.223, 1.220, 1.276: the "
+                            "1.227, tower-base moment 1.221, rotor speed 1.276; default mesh 1.224, 1.220, 1.276: the "
                             "nonlinear response to turbulence near rated (thrust curvature)")
 
 
@@ -98,8 +98,9 @@ def test_one_hour_std_within_20_percent(one_hour, name):
     With the 3P/6P wind averaged over the blade span and the ballast trim (2026-12-17): coarse
     1.221, 1.227, 1.276 (1.274, 1.070); default mesh 1.220, 1.223, 1.276 (1.276, 1.058). The
     span average cuts the 3P wind variance 2.1-fold in both domains; the nonlinear excess, below
-    0.06 Hz, stays, so the moment's ratio rose past the band. Each quantity is its own strict
-    xfail."""
+    0.06 Hz, stays, so the moment's ratio rose past the band. After the C55 change of
+    2026-12-22 (measured 2026-12-23): coarse unchanged, default mesh 1.220, 1.224, 1.276
+    (1.276, 1.058). Each quantity is its own strict xfail."""
     fd, ts = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
