@@ -346,17 +346,19 @@ def check_mooring_matches_hull(mooring, design, params) -> None:
     fairleads must also be at ``params.fairlead_z`` / ``fairlead_radius`` [m], where the model
     attaches the lines; the hull's ballast does not depend on them."""
     from .mooring import line_fairlead_forces
+    from .validation import InputError
 
     for name in ("fairlead_z", "fairlead_radius"):
         if not math.isclose(getattr(mooring, name), getattr(params, name), rel_tol=1e-9, abs_tol=1e-9):
-            raise ValueError(f"mooring.{name} = {getattr(mooring, name):g} m differs from the hull parameters' "
-                             f"{name} = {getattr(params, name):g} m")
+            raise InputError(f"mooring.{name}", getattr(mooring, name),
+                             f"{getattr(params, name):g} m, the hull parameters' {name}")
     _, vertical = line_fairlead_forces(mooring, mooring.neutral_span, mooring.neutral_height)
     pull = vertical * len(mooring.azimuths_deg)
     if not math.isclose(pull, design.mooring_vertical_load, rel_tol=MOORING_BALANCE_TOLERANCE):
-        raise ValueError(f"mooring: the lines pull {pull:.4g} N down in still water but the hull's ballast was closed "
-                         f"with mooring_vertical_load = {design.mooring_vertical_load:.4g} N (allowed difference "
-                         f"{MOORING_BALANCE_TOLERANCE:.1%}); resize the lines or the load")
+        raise InputError("mooring (still-water vertical pull of the lines, N)", round(pull),
+                         f"within {MOORING_BALANCE_TOLERANCE:.1%} of mooring_vertical_load = "
+                         f"{design.mooring_vertical_load:.4g} N, which the hull's ballast was closed with; "
+                         "resize the lines or the load")
 
 
 def build_floating_turbine(

@@ -29,8 +29,8 @@ least input that can produce an output as large as the disturbance's at all,
 ||g_d|| / sigma_max(G). Since ||G u|| <= sigma_max ||u||, it is a lower bound of the exact U*_min,
 reached when g_d lies along G's strongest output direction. The two differ in kind for the wind:
 wind and blade pitch act through the same thrust and torque derivatives, so G^-1 g_wind is nearly
-the same static ratio for every design and frequency, while the bound varies near the platform
-and tower eigenfrequencies (paper: the wind part "does not show a large variation over the
+the same static ratio for every design and frequency, while the bound varies near the platform's
+surge and pitch eigenfrequencies (paper: the wind part "does not show a large variation over the
 different platforms, except for the changing eigenfrequencies"; docs/response.md, finding 4).
 Scaling (Skogestad): each signal divided by its largest allowed deviation, so a scaled value
 above 1 exceeds its design limit (:class:`IndicatorScaling`, values documented there; the
@@ -171,7 +171,8 @@ class DesignIndicators:
     centre_of_rotation_z, surge_pitch_phase_deg and centre_of_rotation_residual (the amplitude left
     there over the still-water-level amplitude) per wave period; u_min_wave, u_min_wind (exact
     inversion, paper Eq. 4) and u_min_bound_wave, u_min_bound_wind (||g_d|| / sigma_max(G), the
-    caption's strongest input combination) [-, scaled]; wave_amplitude (n_periods, n_z) [m/m] and wind_amplitude (n_freq, n_z) [m/(m/s)]."""
+    caption's strongest input combination) [-, scaled]; wave_amplitude (n_periods, n_z) [m/m] and
+    wind_amplitude (n_freq, n_z) [m/(m/s)]."""
 
     wave_periods: np.ndarray
     wind_frequencies: np.ndarray

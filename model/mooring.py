@@ -4,8 +4,8 @@ Three chain lines (two upwind, one downwind) with fairleads 8.7 m above still wa
 from the centreline (paper) in the site's 130 m of water. The fairlead radius is the paper's
 for every design, so it is not on a column's outer wall: the columns (centres at radius d, radius
 0.45 d) reach 26 m only from d = 17.9 m, and for d < 17.9 m the fairleads sit up to 4.2 m outboard
-of them (d = 15 m); the lines' loads act at those points (review 2026-12-22). The line is an estimate: the paper's
-mooring (TripleSpar, Lemmer 2016) is not public. The optimum's buoyancy surplus leaves
+of them (d = 15 m); the lines' loads act at those points (review 2026-12-22). The line is an
+estimate: the paper's mooring (TripleSpar, Lemmer 2016) is not public. The optimum's buoyancy surplus leaves
 ``HullParameters.mooring_vertical_load`` = 1.706 MN for the three lines (model.calibration),
 0.569 MN each. The public LIFES50+ proxy chain (facts.md: 3200.6 N/m) cannot hang that little at
 a useful pretension (0.57 MN is 178 m of it, a nearly slack line), so a lighter studless chain

@@ -286,10 +286,11 @@ def test_mooring_that_does_not_carry_the_hull_s_pull_is_refused():
 
     from model.mooring import MooringDesign
     from model.parameters import HullParameters
+    from model.validation import InputError
 
     heavier = dataclasses.replace(HullParameters(), mooring_vertical_load=3.0e6)
-    with pytest.raises(ValueError, match="mooring_vertical_load"):
+    with pytest.raises(InputError, match="mooring_vertical_load"):
         _assembled(24.0, 4.5, params=heavier)
-    with pytest.raises(ValueError, match="fairlead_radius"):
+    with pytest.raises(InputError, match="fairlead_radius"):
         _assembled(24.0, 4.5, mooring=MooringDesign(fairlead_radius=30.0))
     _assembled(24.0, 4.5)  # the defaults agree
