@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from model.control import ClosedLoop, ControllerGains
-from model.indicators import centre_line_response, control_action_lower_bound, minimum_control_action
+from model.indicators import centre_line_response, control_action_lower_bound, minimum_control_action, mode_shape_along
 
 
 def test_minimum_control_action_of_a_known_2x2_system():
@@ -36,6 +36,21 @@ def test_control_action_of_complex_plants_against_direct_solves():
     singular = np.array([[[1.0, 2.0], [2.0, 4.0]]], complex)
     assert minimum_control_action(singular, np.array([[1.0, 0.0]], complex))[0] == np.inf
     assert control_action_lower_bound(singular, np.array([[1.0, 0.0]], complex))[0] == pytest.approx(1 / 5.0)
+
+
+def test_tower_mode_shape_along_the_centre_line():
+    """Zero on the platform (below the tower base), the node values at the nodes, linear between
+    them, and held at the top value above the tower top (the RNA rides on the top)."""
+    base, nodes, phi = 10.0, np.array([40.0, 70.0, 115.6]), np.array([0.1, 0.45, 1.0])
+    z = np.array([-20.0, 9.99, 10.0, 25.0, 40.0, 55.0, 70.0, 115.6, 119.0])
+    shape = mode_shape_along(z, base, nodes, phi)
+    np.testing.assert_allclose(shape, [0.0, 0.0, 0.0, 0.05, 0.1, 0.275, 0.45, 1.0, 1.0], atol=1e-12)
+    # on the assembled optimum: 1 at the top node, 0 at the base, rising in between
+    from hydro_fixtures import coarse_design_model
+
+    t = coarse_design_model(24.0, 4.5).turbine
+    along = mode_shape_along(np.linspace(t.tower_base_z, t.tower_node_z[-1], 50), t.tower_base_z, t.tower_node_z, t.tower_node_phi)
+    assert along[0] == 0.0 and along[-1] == pytest.approx(1.0) and np.all(np.diff(along) >= 0)
 
 
 def test_centre_of_rotation_of_a_pure_pitch_rotation():
