@@ -125,8 +125,7 @@ def _design_index(ds, spacing: float, height: float) -> int | None:
 
 def _reference_designs(ds) -> dict[str, int]:
     """Deep, medium and shallow draft at the middle heave-plate height present (paper: 4.5 m)."""
-    heights = np.unique(ds["heave_plate_height"].values)
-    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+    h = _figure_height(ds)
     idx = np.nonzero(np.isclose(ds["heave_plate_height"].values, h))[0]
     ok = [i for i in idx if int(ds["design_status"].values[i]) == cube.DONE]
     if not ok:
@@ -272,8 +271,7 @@ def figure_u_min(ds, path: Path) -> None:
     left the exact inversion ||G^-1 g_d|| (paper Eq. 4), right, where the store holds it, the
     strongest-input bound ||g_d|| / sigma_max(G) (the caption's reading, model.indicators)."""
     plt = _plt()
-    heights = np.unique(ds["heave_plate_height"].values)
-    h = 4.5 if np.any(np.isclose(heights, 4.5)) else float(heights[len(heights) // 2])
+    h = _figure_height(ds)
     idx = [i for i in np.nonzero(np.isclose(ds["heave_plate_height"].values, h))[0]]
     idx = sorted(idx, key=lambda i: ds["spacing"].values[i])
     readings = [("u_min", "||G^-1 g_d|| (Eq. 4)")]
