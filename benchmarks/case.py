@@ -4,7 +4,10 @@ case_median_s: one load case (drag fixed point included, with the slow drift re-
 closed-loop RAO every iteration as the study does; controller gains and the linear model of the
 wind speed already built), median of repeated runs; static_drift_median_s: the same with the
 hydrodynamics' fixed drift; loop_ratio: the case with the spectra computed by a per-frequency
-Python loop of linear solves, divided by case_median_s (same run)."""
+Python loop of linear solves, divided by case_median_s (same run); second_order_median_s: the
+second-order aerodynamic response of the solved case (rotor Hessian and square-law spectra,
+``model.load_case.solve_wind_speed(..., second_order_aero=True)`` adds it per case) and
+second_order_ratio = second_order_median_s / case_median_s."""
 
 from __future__ import annotations
 
@@ -40,6 +43,16 @@ def main() -> None:
     vectorised = median_time(run, repeat=31)  # a few ms each: many repeats steady the median
     static = median_time(lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env), repeat=31)
 
+    from dataclasses import replace
+
+    from model.control import closed_loop
+    from model.coupled import rotor_quadratic
+
+    env_final = replace(env, drift_psd=drift.force_psd(sol.drift_coefficient))
+    cl = closed_loop(fdm.with_linear_damping(lin, sol.platform_damping), gains)
+    second = median_time(lambda: fdm.second_order_aero_psd(cl, rotor_quadratic(dm.turbine, lin.operating, lin.state_names),
+                                                           env_final, dm.nodes, sol.node_damping), repeat=11)
+
     original = fdm._Resolvent
 
     class LoopResolvent(original):
@@ -57,7 +70,8 @@ def main() -> None:
         fdm._Resolvent = original
     print(json.dumps({
         "case_median_s": round(vectorised, 5), "static_drift_median_s": round(static, 5), "loop_median_s": round(looped, 5),
-        "loop_ratio": round(looped / vectorised, 2), "drag_iterations": sol.iterations,
+        "loop_ratio": round(looped / vectorised, 2), "second_order_median_s": round(second, 5),
+        "second_order_ratio": round(second / vectorised, 2), "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
     }))
 

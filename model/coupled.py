@@ -445,3 +445,74 @@ def build_floating_turbine(
         gravity=params.gravity,
         water_density=params.water_density,
     )
+
+
+ROTOR_ARGUMENTS = ("rotor_inflow", "rotor_speed", "blade_pitch")
+# Central-difference steps of the rotor-load Hessian [m/s, rad/s, rad]: below the surfaces' knot
+# spacing (0.25 TSR, 0.5 deg) at every operating point; 0.25x and 4x these move the STD ratios
+# with the second-order response at 13.9 m/s by at most 1 % point (docs/response.md).
+HESSIAN_STEPS = np.array([0.05, 0.002, 0.002])
+
+
+@dataclass(frozen=True)
+class RotorQuadratic:
+    """Second-order Taylor term of the rotor loads about an operating state, for the second-order
+    aerodynamic response (:func:`model.frequency_domain.second_order_aero_psd`).
+
+    argument_rows (3, n_x) and argument_disturbance_rows (3, n_d): the rotor's arguments
+    ROTOR_ARGUMENTS (inflow along the shaft [m/s], rotor speed [rad/s], blade pitch [rad]) as
+    linear functions of the linear model's states and disturbances; hessian (2, 3, 3): second
+    derivatives of (thrust [N], aerodynamic torque [N m]) with respect to them; load_columns
+    (n_x, 2): dx'/d(thrust, torque) of an additive load at the hub; load_output_rows (n_y, 2):
+    dy/d(thrust, torque)."""
+
+    argument_rows: np.ndarray
+    argument_disturbance_rows: np.ndarray
+    hessian: np.ndarray
+    load_columns: np.ndarray
+    load_output_rows: np.ndarray
+
+    def loads_mean_shift(self, argument_covariance: np.ndarray) -> np.ndarray:
+        """E[1/2 xi^T H xi] = 1/2 tr(H Sigma) of (thrust, torque) for Gaussian arguments of
+        covariance ``argument_covariance`` (3, 3)."""
+        return 0.5 * np.einsum("aij,ij->a", self.hessian, argument_covariance)
+
+
+def rotor_quadratic(model: FloatingTurbine, op: OperatingState, state_names: tuple[str, ...] = STATE_NAMES,
+                    steps: np.ndarray = HESSIAN_STEPS) -> RotorQuadratic:
+    """The rotor's quadratic load term about ``op`` (:class:`RotorQuadratic`), its rows and
+    columns on the linear model's ``state_names`` (the onshore model drops the platform's). The
+    Hessian is a central difference of ``model.aero_loads`` with ``steps`` (inflow, rotor speed,
+    blade pitch) [m/s, rad/s, rad]."""
+    x0, u0, d0 = op.state, op.inputs, op.disturbances
+
+    def arguments(x, d):
+        hub = hub_kinematics(model, x[:N_Q], x[N_Q : 2 * N_Q])
+        return np.array([hub.inflow(d[0], model.shaft_tilt), x[8], x[9]])
+
+    rows = _jacobian(lambda x: arguments(x, d0), x0, STATE_STEPS)
+    rows_d = _jacobian(lambda d: arguments(x0, d), d0, np.array([1e-3, 1e2, 1e2, 1e3]))
+    centre = arguments(x0, d0)
+    loads = lambda p: np.array(model.aero_loads(p[0], p[1], p[2]), float)
+    hessian = np.empty((2, 3, 3))
+    for i, hi in enumerate(steps):
+        for j, hj in enumerate(steps):
+            ei, ej = np.eye(3)[i] * hi, np.eye(3)[j] * hj
+            hessian[:, i, j] = (loads(centre + ei + ej) - loads(centre + ei - ej) - loads(centre - ei + ej)
+                                + loads(centre - ei - ej)) / (4 * hi * hj)
+    hessian = 0.5 * (hessian + hessian.transpose(0, 2, 1))
+
+    def offset(load):
+        base = model.aero_loads
+        return replace(model, aero_loads=lambda v, w, th: tuple(np.asarray(base(v, w, th), float) + load))
+
+    step = 1e3  # [N, N m]: the model is linear in an additive load
+    columns, output_rows = [], []
+    for k in range(2):
+        e = np.zeros(2)
+        e[k] = step
+        plus, minus = offset(e), offset(-e)
+        columns.append((state_derivative(plus, x0, u0, d0) - state_derivative(minus, x0, u0, d0)) / (2 * step))
+        output_rows.append((outputs(plus, x0, u0, d0) - outputs(minus, x0, u0, d0)) / (2 * step))
+    keep = [STATE_NAMES.index(n) for n in state_names]
+    return RotorQuadratic(rows[:, keep], rows_d, hessian, np.array(columns).T[keep], np.array(output_rows).T)

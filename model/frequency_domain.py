@@ -26,7 +26,7 @@ import numpy as np
 
 from . import environment
 from .control import ClosedLoop, ControllerGains, closed_loop
-from .coupled import LinearModel
+from .coupled import LinearModel, RotorQuadratic
 from .drag import DragNodes, borgman_coefficients, drag_wave_excitation, heave_plate_drag_coefficient, keulegan_carpenter
 from .hydrodynamics.drift import drift_from_quadratic_form
 from .validation import InputError, check_range
@@ -281,6 +281,114 @@ def spectral_response(
     m0, m2 = _node_moments(jac, env, pre, x_wind, x_wave, x_drift)
     period = np.where(m2 > 0, np.sqrt(m0 / np.maximum(m2, 1e-300)), np.inf)
     return Response(f, psd, std, np.sqrt(m0), period, cl.output_names)
+
+
+
+def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hessian: np.ndarray,
+                            resolution: float = 1.0 / RECORD_DURATION) -> np.ndarray:
+    """One-sided cross-spectra (n_f, p, p) of q_a = 1/2 xi^T H_a xi for a zero-mean Gaussian
+    process xi with one-sided cross-spectra ``argument_csd`` (n_f, m, m) on ``frequency`` [Hz];
+    ``hessian`` (p, m, m) symmetric.
+
+    By Isserlis' theorem the covariance of q_a(t) and q_b(t + tau) is
+    1/2 sum H_a,ij H_b,kl R_ik(tau) R_jl(tau), so its two-sided spectrum is
+    1/2 sum H_a,ij H_b,kl (S_ik * S_jl)(f), a convolution of the two-sided cross-spectra: the sum-
+    and difference-frequency content of the quadratic term (as Newman's second-order wave force,
+    Bendat & Piersol, Random Data, ch. 14 on square-law systems). Evaluated by FFT on a uniform
+    grid of step ``resolution`` (the record's 1/3600 Hz by default) up to the last frequency, to
+    which the cross-spectra are interpolated linearly; sum frequencies beyond it are dropped."""
+    f = np.asarray(frequency, float)
+    g = np.asarray(argument_csd, complex)
+    h = np.asarray(hessian, float)
+    n_uniform = int(math.floor(f[-1] / resolution + 1e-9))
+    fu = resolution * np.arange(1, n_uniform + 1)
+    m = g.shape[1]
+    flat = g.reshape(f.size, m * m)
+    gu = np.stack([np.interp(fu, f, c.real, left=0.0, right=0.0) + 1j * np.interp(fu, f, c.imag, left=0.0, right=0.0)
+                   for c in flat.T])  # (m m, n_u)
+    # two-sided on -n_u..n_u (zero at f = 0): S(f) = G(f) / 2, S(-f) = conj(S(f))
+    two = np.zeros((m * m, 2 * n_uniform + 1), complex)
+    two[:, n_uniform + 1 :] = 0.5 * gu
+    two[:, :n_uniform] = 0.5 * np.conj(gu[:, ::-1])
+    # A circular convolution of length > 3 n_u leaves the wanted indices 2 n_u + 1 .. 3 n_u of
+    # the linear one (length 4 n_u + 1) free of wrap-around.
+    size = 1 << int(math.ceil(math.log2(3 * n_uniform + 2)))
+    transform = np.moveaxis(np.fft.fft(two, size, axis=1).reshape(m, m, size), 2, 0)  # (size, m, m)
+    # sum_ijkl H_a,ij H_b,kl A_ik A_jl = sum_il (A H_b)_il (H_a A)_il per frequency: two GEMMs
+    # per Hessian and an elementwise sum instead of batched 3 x 3 products
+    right = [(transform.reshape(-1, m) @ hb).reshape(size, m, m) for hb in h]  # A H_b
+    left = [np.tensordot(transform, ha, axes=([1], [1])).transpose(0, 2, 1) for ha in h]  # H_a A
+    product = 0.5 * np.array([[np.sum(la * rb, axis=(1, 2)) for rb in right] for la in left])  # (p, p, size)
+    convolved = np.fft.ifft(product, axis=2) * resolution  # index n <-> frequency (n - 2 n_u) resolution
+    positive = convolved[:, :, 2 * n_uniform + 1 : 3 * n_uniform + 1]  # (p, p, n_u) at fu
+    one_sided = 2.0 * np.moveaxis(positive, 2, 0)
+    out = np.empty((f.size,) + one_sided.shape[1:], complex)
+    for a in range(h.shape[0]):
+        for b in range(h.shape[0]):
+            c = one_sided[:, a, b]
+            out[:, a, b] = np.interp(f, fu, c.real, left=0.0, right=0.0) + 1j * np.interp(f, fu, c.imag, left=0.0, right=0.0)
+    return out
+
+
+@dataclass(frozen=True)
+class SecondOrderAero:
+    """Second-order aerodynamic response of one load case (:func:`second_order_aero_psd`).
+
+    psd (n_f, n_y): output spectra added to the first-order ones [unit^2/Hz]; mean (n_y,): the
+    outputs' mean shift; argument_covariance (3, 3): covariance of the rotor's arguments
+    (inflow, rotor speed, blade pitch) in the first-order response; load_psd (n_f, 2): spectra
+    of the quadratic thrust [N^2/Hz] and torque [(N m)^2/Hz]; mean_loads (2,) [N, N m]."""
+
+    psd: np.ndarray
+    mean: np.ndarray
+    argument_covariance: np.ndarray
+    load_psd: np.ndarray
+    mean_loads: np.ndarray
+
+
+def second_order_aero_psd(cl: ClosedLoop, quadratic: RotorQuadratic, env: SeaAndWind, nodes: DragNodes | None,
+                          node_damping: np.ndarray | None) -> SecondOrderAero:
+    """Second-order (Volterra) response of the closed loop ``cl`` to the rotor's quadratic loads.
+
+    The rotor's arguments xi = (inflow, rotor speed, blade pitch) of the first-order response are
+    Gaussian (a linear system driven by Gaussian wind and waves); the quadratic term of the
+    loads' Taylor series, 1/2 xi^T H xi (``quadratic.hessian``), is then a non-Gaussian force at
+    the sum and difference frequencies of the response (:func:`quadratic_form_spectrum`), which
+    drives the same closed loop through an additive thrust and torque; its response is
+    uncorrelated with the first-order one (odd moments of a Gaussian vanish), so the spectra add.
+    The drag linearisation and the controller tuning are not revisited with it. This is a
+    correction beyond the paper's linear model (docs/response.md, "Second-order aerodynamic
+    response")."""
+    f = env.frequency
+    omega = 2 * math.pi * f
+    n_d = cl.bd.shape[1]
+    n_x = quadratic.argument_rows.shape[1]
+    n_cl = cl.a.shape[0]
+    rows = np.zeros((3, n_cl))
+    rows[:, :n_x] = quadratic.argument_rows  # closed-loop states: the plant's, then the controller's
+    wave_force = env.wave_force
+    if nodes is not None and nodes.count:
+        wave_force = wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
+    wave_input = np.zeros((f.size, n_d), complex)
+    wave_input[:, FORCE_INPUTS] = wave_force
+    unit = np.eye(n_d)
+    resolvent = _Resolvent(cl.a, cl.bd, omega)
+    csd = np.zeros((f.size, 3, 3), complex)
+    for u, psd in ((unit[0], env.wind_psd), (wave_input, env.wave_psd), (unit[1], env.drift_psd[:, 0, 0])):
+        xi = resolvent.apply(u) @ rows.T + np.broadcast_to(u, (f.size, n_d)) @ quadratic.argument_disturbance_rows.T
+        csd += psd[:, None, None] * xi[:, :, None] * xi.conj()[:, None, :]
+    covariance = np.real(np.einsum("f,fij->ij", trapezoid_weights(f), csd))
+    load_csd = quadratic_form_spectrum(f, csd, quadratic.hessian)
+    columns = np.zeros((n_cl, 2))
+    columns[:n_x] = quadratic.load_columns
+    load_resolvent = _Resolvent(cl.a, columns, omega)
+    transfer = np.stack([load_resolvent.apply(np.eye(2)[k]) @ cl.c.T + quadratic.load_output_rows[:, k] for k in range(2)],
+                        axis=2)  # (n_f, n_y, 2)
+    psd = np.real(np.einsum("fya,fab,fyb->fy", transfer, load_csd, transfer.conj()))
+    mean_loads = quadratic.loads_mean_shift(covariance)
+    static = -cl.c @ np.linalg.solve(cl.a, columns) + quadratic.load_output_rows
+    load_psd = np.real(np.stack([load_csd[:, 0, 0], load_csd[:, 1, 1]], axis=1))
+    return SecondOrderAero(np.maximum(psd, 0.0), static @ mean_loads, covariance, load_psd, mean_loads)
 
 
 PLATFORM_STATES = ("surge", "heave", "pitch")

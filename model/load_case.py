@@ -27,8 +27,10 @@ from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle
 from .environment import LoadCase
 from .frequency_domain import (
     FORCE_INPUTS, RECORD_DURATION, CaseSolution, DragIteration, SeaAndWind, SlowDrift, check_response_grid,
-    plate_keulegan_carpenter, response_frequency_grid, solve_drag_fixed_point, spectral_response, with_linear_damping,
+    SecondOrderAero, plate_keulegan_carpenter, response_frequency_grid, second_order_aero_psd, solve_drag_fixed_point,
+    spectral_response, trapezoid_weights, with_linear_damping,
 )
+from .coupled import rotor_quadratic
 from .system import DesignModel, HydroCoefficients, linear_model
 
 WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
@@ -166,6 +168,8 @@ class CaseResult:
     # the wave frequencies of drift_coefficient [rad/s]: drift_frequency_grid when the drift
     # follows the closed loop's motion, else the panel-code grid of the hydrodynamics' own drift
     drift_omega: np.ndarray | None = None
+    # the second-order aerodynamic response included in std, mean, psd and DEL (None: linear only)
+    second_order: SecondOrderAero | None = None
 
     @property
     def heave_plate_clipped_fraction(self) -> float:
@@ -202,9 +206,14 @@ def _plate_kc(nodes: DragNodes | None, resp) -> np.ndarray | None:
 
 
 def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None,
-                 margins: TuningMargins | None = None) -> CaseResult:
+                 margins: TuningMargins | None = None, second_order: SecondOrderAero | None = None) -> CaseResult:
     resp = sol.response
+    if second_order is not None:  # uncorrelated with the first order: the spectra add
+        psd = resp.psd + second_order.psd
+        resp = replace(resp, psd=psd, std=np.sqrt(trapezoid_weights(resp.frequency) @ psd))
     mean = lin.output_at_operating.copy()
+    if second_order is not None:
+        mean = mean + second_order.mean
     drift, drift_force, drift_omega = None, 0.0, None
     damped = with_linear_damping(lin, sol.platform_damping)
     cl = closed_loop(damped, sol.gains)
@@ -230,14 +239,25 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
         message = (message + "; " if message else "") + f"drag fixed point not converged (residual {sol.residual:.2e})"
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
                       sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping,
-                      sol.node_damping, drift, drift_force, modes, _plate_kc(nodes, resp), drift_omega)
+                      sol.node_damping, drift, drift_force, modes, _plate_kc(nodes, sol.response), drift_omega, second_order)
+
+
+def _second_order(dm: DesignModel, lin, quadratic, sol: CaseSolution, env: SeaAndWind, drift: SlowDrift | None) -> SecondOrderAero | None:
+    """The second-order aerodynamic response of one solved case with its final drift spectrum
+    (None when ``quadratic`` is None: linear only)."""
+    if quadratic is None:
+        return None
+    if drift is not None and sol.drift_coefficient is not None:
+        env = replace(env, drift_psd=drift.force_psd(sol.drift_coefficient))
+    cl = closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains)
+    return second_order_aero_psd(cl, quadratic, env, dm.nodes, sol.node_damping if dm.nodes is not None else None)
 
 
 def solve_wind_speed(
     dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
     margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
     max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True, drift_follows_motion: bool = True,
-    controller: str = "tuned",
+    controller: str = "tuned", second_order_aero: bool = False,
 ) -> WindSpeedResult:
     """Solve all ``cases`` of one wind speed with the drag <-> controller iteration.
 
@@ -245,13 +265,17 @@ def solve_wind_speed(
     RAO inside the drag fixed point (:class:`model.frequency_domain.SlowDrift`); False keeps the
     hydrodynamics' 5 %-damped free-floating drift. ``controller``: "tuned" (tune_controller, per
     design and wind speed) or "reference" (the DTU 10 MW's gains, reference_gains; one pass, the
-    cases' margins checked and reported like the tuned rule's)."""
+    cases' margins checked and reported like the tuned rule's). ``second_order_aero``: add the
+    second-order response to the rotor's quadratic loads to every case's spectra, STDs, means
+    and DEL (:func:`model.frequency_domain.second_order_aero_psd`; beyond the paper's linear
+    model, off by default)."""
     check_controller_rule(controller)
     speeds = {c.wind_speed for c in cases}
     if len(speeds) != 1:
         raise ValueError(f"solve_wind_speed needs cases of one wind speed, got {sorted(speeds)}")
     v = speeds.pop()
     lin, op = linear_model(dm, v)
+    quadratic = rotor_quadratic(dm.turbine, lin.operating, lin.state_names) if second_order_aero else None
     f = response_frequency_grid() if frequency is None else np.asarray(frequency, float)
     check_response_grid(f, op.rotor_speed)
     rated = rotor_module.rated_wind_speed()
@@ -270,7 +294,9 @@ def solve_wind_speed(
         for c, env in zip(cases, envs):
             resp = spectral_response(closed_loop(lin, gains), env, None, None)
             sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
-            results.append(_case_result(c, lin, sol, None, margins=margins))  # the tuned rule meets them; the reference's are checked
+            # the tuned rule meets the margins; the reference's are checked
+            results.append(_case_result(c, lin, sol, None, margins=margins,
+                                        second_order=_second_order(dm, lin, quadratic, sol, env, None)))
         return WindSpeedResult(v, tuple(results), gains, 1, True)
 
     if controller == "reference":  # fixed gains: the drag fixed points alone
@@ -279,8 +305,9 @@ def solve_wind_speed(
         # the sensitivity peak on every case's fixed-point drag (the gains themselves do not change)
         gains = reference_gains([with_linear_damping(lin, s.platform_damping) for s in sols], op.pitch, region)
         sols = [replace(s, gains=gains) for s in sols]
-        return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins)
-                                        for c, s in zip(cases, sols)), gains, 1, True)
+        return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins,
+                                                     second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                        for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, 1, True)
 
     jac = dm.nodes.jacobian()
     b_tune = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, drag.initial_velocity_std))
@@ -308,10 +335,12 @@ def solve_wind_speed(
                 for env, start, drift in zip(envs, starts, drifts)]
         starts = [s.node_damping for s in sols]
         if region == "below" or same(gains, previous):
-            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, note, nodes=dm.nodes, margins=margins)
-                                            for c, s in zip(cases, sols)), gains, outer, True)
+            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, note, nodes=dm.nodes, margins=margins,
+                                                         second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                            for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, outer, True)
         before_previous, previous = previous, gains
         tune_on = [with_linear_damping(lin, s.platform_damping) for s in sols]
     msg = f"drag <-> controller iteration not settled after {max_outer} passes"
-    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins)
-                                    for c, s in zip(cases, sols)), gains, max_outer, False)
+    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins,
+                                                 second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                    for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, max_outer, False)

@@ -346,6 +346,17 @@ def controller_rules(ds) -> dict[str, str]:
     return {k: stored.get(k, v) for k, v in CONTROLLER_DEFAULTS.items()}
 
 
+def response_options(ds) -> dict:
+    """The study's [response] options from the store's ``study_json`` (defaults where absent)."""
+    from .study import RESPONSE_DEFAULTS
+
+    try:
+        stored = json.loads(ds.attrs.get("study_json", "{}")).get("response", {})
+    except (TypeError, ValueError):
+        stored = {}
+    return {k: stored.get(k, v) for k, v in RESPONSE_DEFAULTS.items()}
+
+
 def controller_limits(ds) -> list[str]:
     """One line per wind speed: how many designs' above-rated tunings each margin limited
     (``controller_limit``), the grid top included, with the bandwidth range; for the reference
@@ -736,6 +747,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
               "\"reference\": the DTU gains, whose K_p range is given instead):", ""]
     lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
     lines += [""]
+    second_order = response_options(raw)["second_order_aero"]
+    lines += ["## Response model", "",
+              "Frequency domain of the linear model (paper Section 5)" + (
+                  ", with the second-order response to the rotor's quadratic loads added (model.frequency_domain."
+                  "second_order_aero_psd; beyond the paper)." if second_order else
+                  "; the second-order aerodynamic response is not included (study [response] second_order_aero = false)."), ""]
     missing = gaps(raw)
     lines += ["## Gaps (failed or missing results; NaN in the figures)", ""]
     lines += [f"- {m}" for m in missing] if missing else ["None: every design and case is done."]

@@ -41,6 +41,11 @@ Schema (every key is required unless a default is given; unknown keys are errors
     onshore = "tuned"                    # procedure) or "reference" (the DTU 10 MW's own gains,
                                          # model.control.reference_gains); default "tuned"
 
+    [response]                           # optional
+    second_order_aero = false            # add the second-order response to the rotor's
+                                         # quadratic loads (model.load_case.solve_wind_speed;
+                                         # beyond the paper's linear model); default false
+
     [iteration]                          # model.load_case.solve_wind_speed settings
     drag_relaxation = 0.8                # DragIteration.relaxation [-]
     drag_tolerance = 1e-3                # DragIteration.tolerance [-]
@@ -101,9 +106,11 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
     # the drag linearisation and the controller the harmonic response is computed with.
     "analysis": {"wind_speed": False, "significant_wave_height": False, "peak_period": False},
     "controller": {"floating": False, "onshore": False},
+    "response": {"second_order_aero": False},
 }
-OPTIONAL_SECTIONS = {"analysis", "spectral", "controller"}  # every key of these has a default
+OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response"}  # every key of these has a default
 CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
+RESPONSE_DEFAULTS = {"second_order_aero": False}
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
@@ -146,6 +153,7 @@ class Study:
     analysis_peak_period: float = ANALYSIS_DEFAULTS["peak_period"]
     floating_controller: str = CONTROLLER_DEFAULTS["floating"]  # model.control.CONTROLLER_RULES
     onshore_controller: str = CONTROLLER_DEFAULTS["onshore"]
+    second_order_aero: bool = RESPONSE_DEFAULTS["second_order_aero"]
 
     def analysis_case(self) -> LoadCase:
         """The sea state and wind of the design indicators."""
@@ -189,7 +197,8 @@ class Study:
         floating designs or (``onshore``) the onshore reference."""
         return dict(frequency=self.frequency(), drag=self.drag_iteration(), max_outer=self.max_outer,
                     gain_tolerance=self.gain_tolerance,
-                    controller=self.onshore_controller if onshore else self.floating_controller)
+                    controller=self.onshore_controller if onshore else self.floating_controller,
+                    second_order_aero=self.second_order_aero)
 
     def to_dict(self) -> dict:
         """The study as a TOML-shaped dict (sections as in the file)."""
@@ -213,6 +222,7 @@ class Study:
                          "significant_wave_height": self.analysis_significant_wave_height,
                          "peak_period": self.analysis_peak_period},
             "controller": {"floating": self.floating_controller, "onshore": self.onshore_controller},
+            "response": {"second_order_aero": self.second_order_aero},
         }
 
     def canonical_json(self) -> str:
@@ -221,6 +231,8 @@ class Study:
         d.pop("study")
         if d["controller"] == CONTROLLER_DEFAULTS:
             d.pop("controller")  # the digest of a study without the section is the one it had before it existed
+        if d["response"] == RESPONSE_DEFAULTS:
+            d.pop("response")  # likewise
         d["schema_version"] = SCHEMA_VERSION
         return json.dumps(d, sort_keys=True, separators=(",", ":"))
 
@@ -453,9 +465,13 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
         if rules[key] not in CONTROLLER_RULES:
             c.fail(f"controller.{key}", f"{rules[key]!r} is not one of {', '.join(map(repr, CONTROLLER_RULES))}")
 
+    second_order = raw.get("response", {}).get("second_order_aero", RESPONSE_DEFAULTS["second_order_aero"])
+    if not isinstance(second_order, bool):
+        c.fail("response.second_order_aero", f"{second_order!r} is not true or false")
+
     return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
                  tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol,
-                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"])
+                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"], bool(second_order))
 
 
 def load_study(path: str | Path) -> Study:

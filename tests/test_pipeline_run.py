@@ -8,6 +8,7 @@ cache for the session.
 import csv
 import io
 import json
+import math
 import os
 import signal
 import subprocess
@@ -350,6 +351,28 @@ def test_case_time_domain_uses_the_drag_fixed_point(reference, tiny, monkeypatch
     assert seen.get("drag_coefficients") is not None
     np.testing.assert_array_equal(seen["drag_coefficients"], expected)
     assert not np.array_equal(expected, dm.nodes.drag_coefficient)  # the fixed point moved the plates' C_D
+
+
+def test_case_second_order_aero_flag_reaches_the_solver_and_the_json(tiny, monkeypatch, capsys):
+    """`case --second-order-aero` solves with the second-order aerodynamic response: its STDs are
+    the linear ones plus its own (variances add) and the JSON reports both."""
+    import pipeline.commands.case as case_cmd
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    args = ["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5", "--json"]
+    assert main(args) in (0, 1)
+    linear = json.loads(capsys.readouterr().out)
+    assert main(args + ["--second-order-aero"]) in (0, 1)
+    second = json.loads(capsys.readouterr().out)
+    assert linear["second_order_aero"] is False and "second_order" not in linear and second["second_order_aero"] is True
+    for name in ("pitch", "tower_base_moment", "rotor_speed"):
+        total = math.hypot(linear["std"][name], second["second_order"]["std"][name])
+        assert second["std"][name] == pytest.approx(total, rel=1e-9), name
+        assert second["std"][name] > linear["std"][name]
+    assert second["del_tower_base"] > linear["del_tower_base"]
 
 
 def test_case_time_domain_is_printed_and_reports_progress(reference, tiny, monkeypatch, capsys):
@@ -695,17 +718,22 @@ def test_ctrl_c_is_one_line_and_the_study_resumes(reference, tiny, tmp_path):
     """Ctrl-C (SIGINT to the process group, as a terminal sends it) mid-run: exit 130 with one
     line instead of dozens of traceback lines; the store resumes to the reference result."""
     study, cache = tiny
-    store = tmp_path / "interrupted.zarr"
-    proc = submit(study, store, cache, "--workers", "2", wait=False)
-    deadline = time.time() + 600
-    while time.time() < deadline and not (_case_flags(store) is not None and np.any(_case_flags(store)[1:] == 1)):
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.01)
-    os.killpg(proc.pid, signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    _wait_session_gone(proc.pid)
-    if proc.returncode == 0:
-        pytest.skip("the study finished before the interrupt landed")
+    # Interrupt once a case is done; should the whole study finish before the signal lands
+    # (a fast machine), start again and interrupt as soon as the store exists: the test always
+    # interrupts a running study (it used to skip itself then).
+    triggers = [lambda flags: flags is not None and np.any(flags[1:] == 1), lambda flags: flags is not None]
+    for attempt, trigger in enumerate(triggers):
+        store = tmp_path / f"interrupted-{attempt}.zarr"
+        proc = submit(study, store, cache, "--workers", "2", wait=False)
+        deadline = time.time() + 600
+        while time.time() < deadline and not trigger(_case_flags(store)):
+            assert proc.poll() is None, proc.communicate()
+            time.sleep(0.01)
+        os.killpg(proc.pid, signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        _wait_session_gone(proc.pid)
+        if proc.returncode != 0:
+            break
     assert proc.returncode == 130, err
     assert "Traceback" not in err and err.strip().splitlines()[-1].startswith("interrupted: submit stopped"), err
     p = submit(study, store, cache, "--workers", "2")

@@ -92,6 +92,8 @@ BAD = [
     (lambda r: r["spectral"].__setitem__("f_split", 0.5), "spectral.f_split"),  # 3P in the log part
     (lambda r: r.setdefault("analysis", {}).__setitem__("significant_wave_height", 100.0), "analysis.significant_wave_height"),
     (lambda r: r.setdefault("controller", {}).__setitem__("rotor", "tuned"), "controller.rotor"),
+    (lambda r: r.setdefault("response", {}).__setitem__("second_order_aero", "yes"), "response.second_order_aero"),
+    (lambda r: r.setdefault("response", {}).__setitem__("third_order", True), "response.third_order"),
 ]
 
 
@@ -437,6 +439,24 @@ def test_controller_section_is_optional_and_reaches_the_solver():
     assert s.digest() != base.digest()
     assert s.solver_options(onshore=True)["controller"] == "reference"
     assert s.solver_options()["controller"] == "tuned"
+    assert study_from_dict(s.to_dict()) == s
+
+
+def test_response_section_is_optional_and_reaches_the_solver():
+    """Without [response] the second-order aerodynamic response is off and the digest is the one
+    a study had before the section existed; on, it reaches solve_wind_speed for the designs and
+    the onshore reference and changes the digest."""
+    r = raw()
+    assert "response" not in r
+    base = study_from_dict(r)
+    assert base.second_order_aero is False and "response" not in base.canonical_json()
+    assert base.solver_options()["second_order_aero"] is False
+    r["response"] = {"second_order_aero": False}
+    assert study_from_dict(r).digest() == base.digest()
+    r["response"]["second_order_aero"] = True
+    s = study_from_dict(r)
+    assert s.digest() != base.digest()
+    assert s.solver_options()["second_order_aero"] is True and s.solver_options(onshore=True)["second_order_aero"] is True
     assert study_from_dict(s.to_dict()) == s
 
 

@@ -50,7 +50,19 @@ def op_speed():
 def one_hour(request):
     """One hour, seed 1, on the coarse test hydrodynamics and on the default mesh the pipeline
     and `pipeline case --time-domain` use (the acceptance's design)."""
-    return _run(duration=3600.0, transient=300.0, mesh=request.param)
+    fd, ts = _run(duration=3600.0, transient=300.0, mesh=request.param)
+    return fd, ts, request.param
+
+
+@pytest.fixture(scope="module")
+def one_hour_second_order(one_hour):
+    """The same case solved with the second-order aerodynamic response (same gains and drag:
+    the correction does not revisit them), with the one-hour time domain of ``one_hour``."""
+    fd, ts, mesh = one_hour
+    dm = (coarse_design_model if mesh == "coarse" else default_design_model)(24.0, 4.5)
+    fd2 = solve_wind_speed(dm, [c for c in paper_load_cases() if c.wind_speed == 13.9], second_order_aero=True).cases[1]
+    assert fd2.gains == fd.gains and np.array_equal(fd2.drag_coefficients, fd.drag_coefficients)
+    return fd, fd2, ts
 
 
 @pytest.mark.slow
@@ -65,7 +77,7 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
     test below closes it), which the paper (Sec. 5.2) reports too. So the direction is asserted
     here and the 20 % band is tested per quantity below (strict xfails since 2026-12-17; the
     moment met it before)."""
-    fd, ts = one_hour
+    fd, ts, _ = one_hour
     names = fd.output_names
     for name in ("rotor_speed", "pitch", "tower_base_moment"):
         i = names.index(name)
@@ -81,7 +93,8 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 _MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
                             "1.227, tower-base moment 1.221, rotor speed 1.276; default mesh 1.224, 1.220, 1.276: the "
-                            "nonlinear response to turbulence near rated (thrust curvature)")
+                            "nonlinear response to turbulence near rated (thrust curvature); with the second-order aerodynamic "
+                            "response added to the FD: 1.102, 1.116, 1.186 (test below)")
 
 
 @pytest.mark.slow
@@ -101,10 +114,41 @@ def test_one_hour_std_within_20_percent(one_hour, name):
     0.06 Hz, stays, so the moment's ratio rose past the band. After the C55 change of
     2026-12-22 (measured 2026-12-23): coarse unchanged, default mesh 1.220, 1.224, 1.276
     (1.276, 1.058). Each quantity is its own strict xfail."""
-    fd, ts = one_hour
+    fd, ts, _ = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
 
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["tower_base_moment", "pitch", "rotor_speed"])
+def test_one_hour_std_within_20_percent_of_the_second_order_frequency_domain(one_hour_second_order, name):
+    """Acceptance (issue 6) for the frequency domain with the second-order aerodynamic response
+    (``solve_wind_speed(..., second_order_aero=True)``, docs/response.md "Second-order
+    aerodynamic response"): TD STD within 20 % of it, seed 1, both meshes, and closer to it than
+    to the linear FD. Expected from the FD ratios (second-order / linear, coarse mesh, Tp 9.5 s:
+    pitch 1.113, moment 1.094, rotor speed 1.076, measured 2026-12-23) and the TD/FD ratios
+    above: pitch 1.10, moment 1.12, rotor speed 1.19; measured (2026-12-23) coarse 1.102, 1.116,
+    1.186, default mesh 1.100, 1.115, 1.185."""
+    fd, fd2, ts = one_hour_second_order
+    i = fd.output_names.index(name)
+    assert fd2.std[i] > fd.std[i], name
+    assert abs(ts.std()[i] - fd2.std[i]) < abs(ts.std()[i] - fd.std[i]), name
+    assert ts.std()[i] == pytest.approx(fd2.std[i], rel=0.20), name
+
+
+@pytest.mark.slow
+def test_second_order_means_move_towards_the_time_domain(one_hour_second_order):
+    """The second-order mean loads 1/2 tr(H Sigma) close most of the gap between the linear FD's
+    means (the static equilibrium) and the time domain's for platform pitch, tower-base moment
+    and thrust: measured 71, 76 and 78 % of it (coarse mesh, 2026-12-23); asserted: more than
+    half."""
+    fd, fd2, ts = one_hour_second_order
+    for name in ("pitch", "tower_base_moment", "rotor_thrust"):
+        i = fd.output_names.index(name)
+        gap = ts.mean()[i] - fd.mean[i]
+        assert gap > 0, name  # the time domain's means are higher
+        assert abs(ts.mean()[i] - fd2.mean[i]) < 0.5 * abs(gap), name
 
 @pytest.mark.slow
 def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():

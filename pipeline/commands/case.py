@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numpy as np
 import xarray as xr
 
 from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
+from model.frequency_domain import trapezoid_weights
 from model.load_case import solve_wind_speed
 from model.system import linear_model
 
@@ -23,6 +25,8 @@ def register(sub) -> None:
     p.add_argument("--hs", type=float, help="significant wave height [m] (default: the paper's Table 6 row)")
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW under the same wind")
     add_controller_argument(p)
+    p.add_argument("--second-order-aero", action="store_true",
+                   help="add the second-order response to the rotor's quadratic loads (beyond the paper's linear model)")
     p.add_argument("--time-domain", action="store_true", help="also run the nonlinear time-domain model")
     p.add_argument("--duration", type=float, default=None, help="time-domain duration after the transient [s] (default 3600, at most 86400)")
     p.add_argument("--seed", type=int, default=None, help="random seed of the time-domain wind and waves (default 1)")
@@ -65,7 +69,7 @@ def run(args) -> int:
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
     dm = model_for(args)  # checks the design and --cache-dir before any solve
-    result = solve_wind_speed(dm, [case], controller=args.controller)
+    result = solve_wind_speed(dm, [case], controller=args.controller, second_order_aero=args.second_order_aero)
     res = result.cases[0]
     names = res.output_names
     out = {
@@ -83,7 +87,15 @@ def run(args) -> int:
         "converged": res.converged,
         "message": res.message,
         "controller": {"rule": args.controller, "region": res.gains.region, "kp": res.gains.kp, "ki": res.gains.ki},
+        "second_order_aero": args.second_order_aero,
     }
+    if res.second_order is not None:
+        so = res.second_order
+        out["second_order"] = {
+            "std": dict(zip(names, np.sqrt(trapezoid_weights(res.frequency) @ so.psd).tolist())),
+            "mean_shift": dict(zip(names, so.mean.tolist())),
+            "mean_thrust_shift": float(so.mean_loads[0]), "mean_torque_shift": float(so.mean_loads[1]),
+        }
     if args.time_domain:
         from model import time_domain
         from model.turbine import DTU10MW
@@ -122,7 +134,8 @@ def run(args) -> int:
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"PSD of {n}"}) for i, n in enumerate(names)},
             coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
             attrs={"wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
-                   "peak_period": case.peak_period, "onshore": int(args.onshore)},
+                   "peak_period": case.peak_period, "onshore": int(args.onshore),
+                   "second_order_aero": int(args.second_order_aero)},
         )
         ds.to_netcdf(args.spectra)
     if args.json:
@@ -131,6 +144,8 @@ def run(args) -> int:
         sea = "no waves (onshore)" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
         print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iterations "
               f"in the last of {result.outer_iterations} drag-controller passes)")
+        if res.second_order is not None:
+            print("  with the second-order aerodynamic response (statistics below include it; its own STDs under --json)")
         if not res.converged:
             print(f"  NOT CONVERGED: {res.message or 'no reason recorded'}; the statistics below are not meaningful")
         for n in names:
