@@ -5,9 +5,10 @@ closed-loop RAO every iteration as the study does; controller gains and the line
 wind speed already built), median of repeated runs; static_drift_median_s: the same with the
 hydrodynamics' fixed drift; loop_ratio: the case with the spectra computed by a per-frequency
 Python loop of linear solves, divided by case_median_s (same run); second_order_median_s: the
-second-order aerodynamic response of the solved case (rotor Hessian and square-law spectra,
-``model.load_case.solve_wind_speed(..., second_order_aero=True)`` adds it per case) and
-second_order_ratio = second_order_median_s / case_median_s."""
+second-order aerodynamic response of the solved case (square-law spectra and their response;
+``model.load_case.solve_wind_speed(..., second_order_aero=True)`` adds it per case),
+second_order_ratio = second_order_median_s / case_median_s, and rotor_quadratic_median_s: the
+rotor's Hessian and load columns, built once per wind speed."""
 
 from __future__ import annotations
 
@@ -50,8 +51,9 @@ def main() -> None:
 
     env_final = replace(env, drift_psd=drift.force_psd(sol.drift_coefficient))
     cl = closed_loop(fdm.with_linear_damping(lin, sol.platform_damping), gains)
-    second = median_time(lambda: fdm.second_order_aero_psd(cl, rotor_quadratic(dm.turbine, lin.operating, lin.state_names),
-                                                           env_final, dm.nodes, sol.node_damping), repeat=11)
+    quadratic = rotor_quadratic(dm.turbine, lin.operating, lin.state_names)  # once per wind speed
+    second = median_time(lambda: fdm.second_order_aero_psd(cl, quadratic, env_final, dm.nodes, sol.node_damping), repeat=11)
+    hessian = median_time(lambda: rotor_quadratic(dm.turbine, lin.operating, lin.state_names), repeat=11)
 
     original = fdm._Resolvent
 
@@ -71,7 +73,8 @@ def main() -> None:
     print(json.dumps({
         "case_median_s": round(vectorised, 5), "static_drift_median_s": round(static, 5), "loop_median_s": round(looped, 5),
         "loop_ratio": round(looped / vectorised, 2), "second_order_median_s": round(second, 5),
-        "second_order_ratio": round(second / vectorised, 2), "drag_iterations": sol.iterations,
+        "second_order_ratio": round(second / vectorised, 2), "rotor_quadratic_median_s": round(hessian, 5),
+        "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
     }))
 

@@ -172,6 +172,7 @@ def _jacobian(fun, x0, steps):
 
 
 STATE_STEPS = np.array([1e-3, 1e-3, 1e-5, 1e-4, 1e-3, 1e-3, 1e-5, 1e-4, 1e-4, 1e-5, 1e-5])
+DISTURBANCE_STEPS = np.array([1e-3, 1e2, 1e2, 1e3])  # [m/s, N, N, N m]
 
 
 def linearize(model: FloatingTurbine, op: OperatingState) -> LinearModel:
@@ -182,7 +183,7 @@ def linearize(model: FloatingTurbine, op: OperatingState) -> LinearModel:
         raise ValueError("linearize: use the Borgman-linearised drag (drag_nodes=None, viscous_damping set)")
     x0, u0, d0 = op.state, op.inputs, op.disturbances
     u_steps = np.array([max(1.0, 1e-5 * abs(u0[0])), 1e-5])
-    d_steps = np.array([1e-3, 1e2, 1e2, 1e3])
+    d_steps = DISTURBANCE_STEPS
     fx = lambda x: state_derivative(model, x, u0, d0)
     fu = lambda u: state_derivative(model, x0, u, d0)
     fd = lambda d: state_derivative(model, x0, u0, d)
@@ -491,7 +492,7 @@ def rotor_quadratic(model: FloatingTurbine, op: OperatingState, state_names: tup
         return np.array([hub.inflow(d[0], model.shaft_tilt), x[8], x[9]])
 
     rows = _jacobian(lambda x: arguments(x, d0), x0, STATE_STEPS)
-    rows_d = _jacobian(lambda d: arguments(x0, d), d0, np.array([1e-3, 1e2, 1e2, 1e3]))
+    rows_d = _jacobian(lambda d: arguments(x0, d), d0, DISTURBANCE_STEPS)
     centre = arguments(x0, d0)
     loads = lambda p: np.array(model.aero_loads(p[0], p[1], p[2]), float)
     hessian = np.empty((2, 3, 3))

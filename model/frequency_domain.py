@@ -290,8 +290,9 @@ def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hes
     process xi with one-sided cross-spectra ``argument_csd`` (n_f, m, m) on ``frequency`` [Hz];
     ``hessian`` (p, m, m) symmetric.
 
-    By Isserlis' theorem the covariance of q_a(t) and q_b(t + tau) is
-    1/2 sum H_a,ij H_b,kl R_ik(tau) R_jl(tau), so its two-sided spectrum is
+    Cross-spectra as X_i X_k^* of the complex amplitudes (the Fourier transform of
+    R_ik(tau) = E[xi_i(t + tau) xi_k(t)]). By Isserlis' theorem the covariance
+    E[q_a(t + tau) q_b(t)] is 1/2 sum H_a,ij H_b,kl R_ik(tau) R_jl(tau), so its two-sided spectrum is
     1/2 sum H_a,ij H_b,kl (S_ik * S_jl)(f), a convolution of the two-sided cross-spectra: the sum-
     and difference-frequency content of the quadratic term (as Newman's second-order wave force,
     Bendat & Piersol, Random Data, ch. 14 on square-law systems). Evaluated by FFT on a uniform
@@ -334,10 +335,12 @@ def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hes
 class SecondOrderAero:
     """Second-order aerodynamic response of one load case (:func:`second_order_aero_psd`).
 
-    psd (n_f, n_y): output spectra added to the first-order ones [unit^2/Hz]; mean (n_y,): the
-    outputs' mean shift; argument_covariance (3, 3): covariance of the rotor's arguments
-    (inflow, rotor speed, blade pitch) in the first-order response; load_psd (n_f, 2): spectra
-    of the quadratic thrust [N^2/Hz] and torque [(N m)^2/Hz]; mean_loads (2,) [N, N m]."""
+    psd (n_f, n_y): output spectra added to the first-order ones [unit^2/Hz, units of
+    model.coupled.OUTPUT_UNITS]; mean (n_y,): the outputs' mean shift [OUTPUT_UNITS];
+    argument_covariance (3, 3): covariance of the rotor's arguments (inflow [m/s], rotor speed
+    [rad/s], blade pitch [rad]) in the first-order response [(m/s)^2, (rad/s)^2, rad^2 and
+    products]; load_psd (n_f, 2): spectra of the quadratic thrust [N^2/Hz] and torque
+    [(N m)^2/Hz]; mean_loads (2,): their means [N, N m]."""
 
     psd: np.ndarray
     mean: np.ndarray
@@ -358,7 +361,15 @@ def second_order_aero_psd(cl: ClosedLoop, quadratic: RotorQuadratic, env: SeaAnd
     uncorrelated with the first-order one (odd moments of a Gaussian vanish), so the spectra add.
     The drag linearisation and the controller tuning are not revisited with it. This is a
     correction beyond the paper's linear model (docs/response.md, "Second-order aerodynamic
-    response")."""
+    response").
+
+    ``cl``: the closed loop with the case's fixed-point drag damping (plant states first, then
+    the controller's, as :func:`model.control.closed_loop` orders them); ``quadratic``:
+    :func:`model.coupled.rotor_quadratic` at the same operating state; ``env``: the case's
+    inputs with its final slow-drift spectrum; ``nodes`` / ``node_damping``: the drag nodes and
+    their Borgman coefficients [N s/m] (for the drag excitation of the waves; None onshore).
+    The slow-drift part of xi is not Gaussian (a second-order wave force); it is treated as if
+    it were: it carries 0.4-0.7 % of xi's variances (optimum, 13.9 m/s, Tp 9.5 s, coarse mesh)."""
     f = env.frequency
     omega = 2 * math.pi * f
     n_d = cl.bd.shape[1]

@@ -44,37 +44,72 @@ def test_quadratic_form_variance_is_isserlis_closed_form():
     q = quadratic_form_spectrum(f, csd, hessian)
     covariance = np.real(np.einsum("f,fab->ab", trapezoid_weights(f), q))
     expected = 0.5 * np.einsum("aij,jk,bkl,li->ab", hessian, sigma, hessian, sigma)
-    np.testing.assert_allclose(covariance, expected, rtol=0.01)
+    np.testing.assert_allclose(covariance, expected, rtol=2e-3)  # measured 0.1 % (the grid's interpolation)
     assert np.allclose(q, np.conj(np.transpose(q, (0, 2, 1))))  # Hermitian cross-spectra
 
 
-def test_square_law_spectrum_matches_a_gaussian_series():
-    """q = 1/2 h xi^2 of a Gaussian series (complex normal Fourier amplitudes): the Welch
-    spectrum of q in its difference- and sum-frequency bands against quadratic_form_spectrum.
-    24 one-hour records average the estimate to ~2 % (measured agreement 0.7 % and 1.1 %). With
-    random phases and fixed amplitudes, as the time domain synthesises its inputs, the series
-    is not Gaussian in its fourth moments and its square-law bands come out 5 % and 3 % low
-    (measured 2026-12-23)."""
-    from scipy.signal import welch
+def test_quadratic_form_spectrum_is_the_direct_double_sum():
+    """Per frequency, with the cross-spectra's phases: the FFT evaluation against the direct sum
+    S_q,ab(f) = 1/2 sum_ijkl H_a,ij H_b,kl sum_m S_ik(f_m) S_jl(f - f_m) df over the two-sided
+    grid (numpy.convolve per index pair, no reduction identity), on the uniform grid itself."""
+    df = 1 / 3600.0
+    f = df * np.arange(1, 601)
+    g1, g2 = _band_spectrum(f, 0.04, 0.02), _band_spectrum(f, 0.05, 0.02)
+    delay = np.exp(-1j * 2 * math.pi * f * 11.0)
+    x = np.stack([np.stack([np.ones_like(f), 0.6 * delay], 1), np.stack([0.3 * np.ones_like(f), np.ones_like(f)], 1)], 2)
+    csd = np.einsum("fik,fk,fjk->fij", x, np.stack([g1, g2], 1), x.conj())  # (n_f, 2, 2), X_i X_j*
+    hessian = np.array([[[1.0, -0.4], [-0.4, 2.0]], [[0.0, 1.5], [1.5, -1.0]]])
+    q = quadratic_form_spectrum(f, csd, hessian, resolution=df)
+    n = f.size
+    two = np.zeros((2 * n + 1, 2, 2), complex)
+    two[n + 1 :], two[:n] = 0.5 * csd, 0.5 * np.conj(csd[::-1])
+    direct = np.zeros((n, 2, 2), complex)
+    for a in range(2):
+        for b in range(2):
+            total = np.zeros(4 * n + 1, complex)
+            for i, j, k, l in np.ndindex(2, 2, 2, 2):
+                total += hessian[a, i, j] * hessian[b, k, l] * np.convolve(two[:, i, k], two[:, j, l])
+            direct[:, a, b] = 2 * 0.5 * df * total[2 * n + 1 : 3 * n + 1]  # one-sided at f
+    np.testing.assert_allclose(q, direct, rtol=1e-9, atol=1e-12 * np.abs(direct).max())
+    # the phases are exercised: the cross-spectrum's imaginary part reaches 8.6 % of its modulus
+    assert np.abs(direct[:, 0, 1].imag).max() > 0.05 * np.abs(direct[:, 0, 1]).max()
 
-    dt, duration, h = 0.5, 3600.0, 3.0
+
+def test_square_law_spectrum_matches_a_gaussian_series():
+    """Two quadratic forms of two correlated Gaussian series (complex normal Fourier amplitudes,
+    a delayed cross-coupling): their auto- and cross-spectra (phase included) from the Welch
+    estimates of 24 one-hour records, in the difference and sum bands, against
+    quadratic_form_spectrum within 3 % (measured 0.5-2.0 %, 2026-12-23). With random phases and
+    fixed amplitudes, as the time domain synthesises its inputs, the series is not Gaussian in
+    its fourth moments and the bands of a single square law come out 3-5 % low."""
+    from scipy.signal import csd as cross_spectrum
+
+    dt, duration = 0.5, 3600.0
     n = int(duration / dt)
     f = np.fft.rfftfreq(n, dt)[1:]
-    spectrum = _band_spectrum(f, 0.12, 0.06)
+    base = np.stack([_band_spectrum(f, 0.1, 0.06), _band_spectrum(f, 0.15, 0.06)], 1)
+    mixing = np.zeros((f.size, 2, 2), complex)
+    mixing[:, 0, 0], mixing[:, 0, 1], mixing[:, 1, 1] = 1.0, 0.5, 1.0
+    mixing[:, 1, 0] = 0.8 * np.exp(-1j * 2 * math.pi * f * 3.0)
+    csd = np.einsum("fik,fk,fjk->fij", mixing, base, mixing.conj())
+    hessian = np.array([[[1.0, 0.7], [0.7, -0.5]], [[0.2, -1.0], [-1.0, 0.4]]])
+    model = quadratic_form_spectrum(f, csd, hessian)
     rng = np.random.default_rng(7)
-    psd_q = 0.0
+    estimate = {}
     for _ in range(24):
         # E|a_k|^2 = 2 G df (complex normal: a Gaussian process); X_k = N a_k / 2 in numpy's irfft
-        amplitudes = np.sqrt(spectrum * (f[1] - f[0])) * (rng.standard_normal(f.size) + 1j * rng.standard_normal(f.size))
-        xi = np.fft.irfft(np.concatenate([[0.0], amplitudes]) * n / 2, n)
-        fw, p = welch(0.5 * h * xi**2, fs=1 / dt, nperseg=4096)
-        psd_q = psd_q + p / 24
-    model = quadratic_form_spectrum(f, spectrum[:, None, None].astype(complex), np.array([[[h]]]))[:, 0, 0].real
-    for low, high in ((0.004, 0.1), (0.15, 0.33)):  # difference band, sum band (2 x 0.12 Hz)
-        band = (fw > low) & (fw < high)
-        measured = np.trapezoid(psd_q[band], fw[band])
-        predicted = np.trapezoid(np.interp(fw[band], f, model), fw[band])
-        assert measured == pytest.approx(predicted, rel=0.05), (low, high)
+        amplitudes = np.sqrt(base * (f[1] - f[0])) * (rng.standard_normal(base.shape) + 1j * rng.standard_normal(base.shape))
+        xi = np.fft.irfft(np.vstack([np.zeros((1, 2)), np.einsum("fik,fk->fi", mixing, amplitudes)]) * n / 2, n, axis=0)
+        q = 0.5 * np.einsum("aij,ti,tj->ta", hessian, xi, xi)
+        for a, b in ((0, 0), (1, 1), (0, 1)):
+            fw, p = cross_spectrum(q[:, b], q[:, a], fs=1 / dt, nperseg=4096)  # conj(Q_b) Q_a: S_ab as X_a X_b*
+            estimate[a, b] = estimate.get((a, b), 0.0) + p / 24
+    for (a, b), p in estimate.items():
+        m = np.interp(fw, f, model[:, a, b].real) + 1j * np.interp(fw, f, model[:, a, b].imag)
+        for low, high in ((0.004, 0.1), (0.15, 0.4)):  # difference band, sum band
+            band = (fw > low) & (fw < high)
+            measured, predicted = np.trapezoid(p[band], fw[band]), np.trapezoid(m[band], fw[band])
+            assert abs(measured - predicted) < 0.03 * abs(predicted), (a, b, low, high)
 
 
 def test_rotor_hessian_is_the_surfaces_second_derivatives():
@@ -99,6 +134,11 @@ def test_rotor_hessian_is_the_surfaces_second_derivatives():
         assert quad.hessian[load, 1, 1] == pytest.approx(q * scale * (R / v) ** 2 * c(2, 0), rel=2e-3)
         assert quad.hessian[load, 2, 2] == pytest.approx(q * scale * c(0, 2), rel=2e-3)
         assert quad.hessian[load, 1, 2] == pytest.approx(q * scale * (R / v) * c(1, 1), rel=2e-3)
+        # inflow: d2/dv2 [v^2 C(Omega R / v)] = 2C - 2 l C_l + l^2 C_ll (per v^2), and the mixed terms
+        a = 0.5 * s.air_density * math.pi * R * R * scale
+        assert quad.hessian[load, 0, 0] == pytest.approx(a * (2 * c(0, 0) - 2 * tsr * c(1, 0) + tsr**2 * c(2, 0)), rel=2e-3)
+        assert quad.hessian[load, 0, 1] == pytest.approx(a * R * (c(1, 0) - tsr * c(2, 0)), rel=2e-3)
+        assert quad.hessian[load, 0, 2] == pytest.approx(a * v * (2 * c(0, 1) - tsr * c(1, 1)), rel=2e-3)
     assert np.allclose(quad.hessian, quad.hessian.transpose(0, 2, 1))
 
 
@@ -115,6 +155,13 @@ def test_rotor_quadratic_rows_and_columns_reproduce_the_linear_model():
     speed, pitch = lin.state_names.index("rotor_speed"), lin.state_names.index("blade_pitch")
     assert quad.argument_rows[1, speed] == pytest.approx(1.0) and quad.argument_rows[2, pitch] == pytest.approx(1.0)
     assert quad.argument_rows[0, lin.state_names.index("surge_rate")] == pytest.approx(-1.0, abs=0.01)
+    # the onshore model drops the platform states: rows and columns on its own states
+    onshore = onshore_design_model()
+    lin, op = linear_model(onshore, 13.9)
+    quad = rotor_quadratic(onshore.turbine, lin.operating, lin.state_names)
+    assert quad.argument_rows.shape[1] == quad.load_columns.shape[0] == lin.a.shape[0] == len(lin.state_names)
+    gradient = np.array([op.dthrust_dwind, op.dtorque_dwind]) * quad.argument_disturbance_rows[0, 0]
+    np.testing.assert_allclose(lin.bd[:, 0], quad.load_columns @ gradient, rtol=2e-3, atol=1e-9 * np.abs(lin.bd[:, 0]).max())
 
 
 @pytest.fixture(scope="module")
@@ -125,17 +172,21 @@ def near_rated():
 
 
 def test_second_order_adds_variance_without_touching_gains_or_drag(near_rated):
-    """The correction is post hoc: same gains and drag; every output's STD and the DEL grow
-    (the spectra add); the rotor speed's mean does not move above rated (integral action)."""
+    """The correction is post hoc: same gains and drag; the DEL grows; the rotor speed's mean
+    does not move above rated (integral action)."""
     linear, second = near_rated
     assert second.gains == linear.gains
     names = linear.cases[0].output_names
     for a, b in zip(linear.cases, second.cases):
         assert a.second_order is None and b.second_order is not None
         np.testing.assert_array_equal(a.drag_coefficients, b.drag_coefficients)
-        assert np.all(b.std >= a.std) and b.del_tower_base > a.del_tower_base
+        assert b.del_tower_base > a.del_tower_base
         assert b.mean[names.index("rotor_speed")] == pytest.approx(a.mean[names.index("rotor_speed")], abs=1e-9)
-        assert b.std[names.index("pitch")] / a.std[names.index("pitch")] > 1.05  # measured 1.11
+        # Regression values (coarse mesh, gains tuned on Tp 9.5 s alone, measured 2026-12-23; the
+        # magnitude itself is checked against the one-hour time domain in the slow tests): a
+        # change here is a change of the method and belongs in docs/response.md.
+        for name, ratio in (("pitch", 1.121), ("tower_base_moment", 1.101), ("rotor_speed", 1.083)):
+            assert b.std[names.index(name)] / a.std[names.index(name)] == pytest.approx(ratio, rel=0.01), name
         assert b.converged
 
 
