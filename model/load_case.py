@@ -206,17 +206,24 @@ def _plate_kc(nodes: DragNodes | None, resp) -> np.ndarray | None:
 
 
 def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None,
-                 margins: TuningMargins | None = None, second_order: SecondOrderAero | None = None) -> CaseResult:
-    resp = sol.response
-    if second_order is not None:  # uncorrelated with the first order: the spectra add
-        psd = resp.psd + second_order.psd
-        resp = replace(resp, psd=psd, std=np.sqrt(trapezoid_weights(resp.frequency) @ psd))
-    mean = lin.output_at_operating.copy()
-    if second_order is not None:
-        mean = mean + second_order.mean
-    drift, drift_force, drift_omega = None, 0.0, None
+                 margins: TuningMargins | None = None, quadratic=None, env: SeaAndWind | None = None,
+                 slow_drift: SlowDrift | None = None) -> CaseResult:
+    """The case's statistics; with ``quadratic`` (model.coupled.RotorQuadratic) its second-order
+    aerodynamic response to ``env`` (the case's inputs; ``slow_drift`` re-evaluated at the fixed
+    point's drift coefficient when the drift follows the motion) is included."""
     damped = with_linear_damping(lin, sol.platform_damping)
     cl = closed_loop(damped, sol.gains)
+    resp = sol.response
+    mean = lin.output_at_operating.copy()
+    second_order = None
+    if quadratic is not None:
+        if slow_drift is not None and sol.drift_coefficient is not None:
+            env = replace(env, drift_psd=slow_drift.force_psd(sol.drift_coefficient))
+        second_order = second_order_aero_psd(cl, quadratic, env, nodes, sol.node_damping if nodes is not None else None)
+        psd = resp.psd + second_order.psd  # uncorrelated with the first order: the spectra add
+        resp = replace(resp, psd=psd, std=np.sqrt(trapezoid_weights(resp.frequency) @ psd))
+        mean = mean + second_order.mean
+    drift, drift_force, drift_omega = None, 0.0, None
     if hydro is not None:
         if sol.drift_coefficient is None:
             drift, drift_omega = hydro.mean_drift, hydro.omega
@@ -240,17 +247,6 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
     return CaseResult(case, resp.std, mean, del_tb, resp.frequency, resp.psd, resp.output_names, sol.gains,
                       sol.iterations, sol.residual, converged, message, sol.drag_coefficients, sol.platform_damping,
                       sol.node_damping, drift, drift_force, modes, _plate_kc(nodes, sol.response), drift_omega, second_order)
-
-
-def _second_order(dm: DesignModel, lin, quadratic, sol: CaseSolution, env: SeaAndWind, drift: SlowDrift | None) -> SecondOrderAero | None:
-    """The second-order aerodynamic response of one solved case with its final drift spectrum
-    (None when ``quadratic`` is None: linear only)."""
-    if quadratic is None:
-        return None
-    if drift is not None and sol.drift_coefficient is not None:
-        env = replace(env, drift_psd=drift.force_psd(sol.drift_coefficient))
-    cl = closed_loop(with_linear_damping(lin, sol.platform_damping), sol.gains)
-    return second_order_aero_psd(cl, quadratic, env, dm.nodes, sol.node_damping if dm.nodes is not None else None)
 
 
 def solve_wind_speed(
@@ -295,8 +291,7 @@ def solve_wind_speed(
             resp = spectral_response(closed_loop(lin, gains), env, None, None)
             sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
             # the tuned rule meets the margins; the reference's are checked
-            results.append(_case_result(c, lin, sol, None, margins=margins,
-                                        second_order=_second_order(dm, lin, quadratic, sol, env, None)))
+            results.append(_case_result(c, lin, sol, None, margins=margins, quadratic=quadratic, env=env))
         return WindSpeedResult(v, tuple(results), gains, 1, True)
 
     if controller == "reference":  # fixed gains: the drag fixed points alone
@@ -306,7 +301,7 @@ def solve_wind_speed(
         gains = reference_gains([with_linear_damping(lin, s.platform_damping) for s in sols], op.pitch, region)
         sols = [replace(s, gains=gains) for s in sols]
         return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins,
-                                                     second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                                     quadratic=quadratic, env=env, slow_drift=drift)
                                         for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, 1, True)
 
     jac = dm.nodes.jacobian()
@@ -336,11 +331,11 @@ def solve_wind_speed(
         starts = [s.node_damping for s in sols]
         if region == "below" or same(gains, previous):
             return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, note, nodes=dm.nodes, margins=margins,
-                                                         second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                                         quadratic=quadratic, env=env, slow_drift=drift)
                                             for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, outer, True)
         before_previous, previous = previous, gains
         tune_on = [with_linear_damping(lin, s.platform_damping) for s in sols]
     msg = f"drag <-> controller iteration not settled after {max_outer} passes"
     return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins,
-                                                 second_order=_second_order(dm, lin, quadratic, s, env, drift))
+                                                 quadratic=quadratic, env=env, slow_drift=drift)
                                     for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, max_outer, False)
