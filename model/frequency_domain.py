@@ -283,7 +283,6 @@ def spectral_response(
     return Response(f, psd, std, np.sqrt(m0), period, cl.output_names)
 
 
-
 def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hessian: np.ndarray,
                             resolution: float = 1.0 / RECORD_DURATION) -> np.ndarray:
     """One-sided cross-spectra (n_f, p, p) of q_a = 1/2 xi^T H_a xi for a zero-mean Gaussian

@@ -30,7 +30,7 @@ from .frequency_domain import (
     SecondOrderAero, plate_keulegan_carpenter, response_frequency_grid, second_order_aero_psd, solve_drag_fixed_point,
     spectral_response, trapezoid_weights, with_linear_damping,
 )
-from .coupled import rotor_quadratic
+from .coupled import RotorQuadratic, rotor_quadratic
 from .system import DesignModel, HydroCoefficients, linear_model
 
 WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
@@ -206,9 +206,9 @@ def _plate_kc(nodes: DragNodes | None, resp) -> np.ndarray | None:
 
 
 def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, nodes: DragNodes | None = None,
-                 margins: TuningMargins | None = None, quadratic=None, env: SeaAndWind | None = None,
+                 margins: TuningMargins | None = None, quadratic: RotorQuadratic | None = None, env: SeaAndWind | None = None,
                  slow_drift: SlowDrift | None = None) -> CaseResult:
-    """The case's statistics; with ``quadratic`` (model.coupled.RotorQuadratic) its second-order
+    """The case's statistics; with ``quadratic`` its second-order
     aerodynamic response to ``env`` (the case's inputs; ``slow_drift`` re-evaluated at the fixed
     point's drift coefficient when the drift follows the motion) is included."""
     damped = with_linear_damping(lin, sol.platform_damping)

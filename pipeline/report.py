@@ -334,27 +334,28 @@ def harmonic_crossings(ds) -> list[str]:
     return lines
 
 
-def controller_rules(ds) -> dict[str, str]:
-    """The study's controller rules ({"floating": ..., "onshore": ...}) from the store's
-    ``study_json``; "tuned" where the study (or a store older than the option) does not say."""
-    from .study import CONTROLLER_DEFAULTS
-
+def _study_section(ds, section: str, defaults: dict) -> dict:
+    """One optional section of the study from the store's ``study_json``, each key at its
+    default where the study (or a store older than the option) does not say."""
     try:
-        stored = json.loads(ds.attrs.get("study_json", "{}")).get("controller", {})
+        stored = json.loads(ds.attrs.get("study_json", "{}")).get(section, {})
     except (TypeError, ValueError):
         stored = {}
-    return {k: stored.get(k, v) for k, v in CONTROLLER_DEFAULTS.items()}
+    return {k: stored.get(k, v) for k, v in defaults.items()}
+
+
+def controller_rules(ds) -> dict[str, str]:
+    """The study's controller rules ({"floating": ..., "onshore": ...}); "tuned" where unsaid."""
+    from .study import CONTROLLER_DEFAULTS
+
+    return _study_section(ds, "controller", CONTROLLER_DEFAULTS)
 
 
 def response_options(ds) -> dict:
-    """The study's [response] options from the store's ``study_json`` (defaults where absent)."""
+    """The study's [response] options ({"second_order_aero": ...}); off where unsaid."""
     from .study import RESPONSE_DEFAULTS
 
-    try:
-        stored = json.loads(ds.attrs.get("study_json", "{}")).get("response", {})
-    except (TypeError, ValueError):
-        stored = {}
-    return {k: stored.get(k, v) for k, v in RESPONSE_DEFAULTS.items()}
+    return _study_section(ds, "response", RESPONSE_DEFAULTS)
 
 
 def controller_limits(ds) -> list[str]:

@@ -914,6 +914,33 @@ def test_onshore_reference_controller_reaches_the_store_and_the_report(tiny, tmp
     assert controller_limits(ds) == [f"onshore: 13.9 m/s K_p {expected.kp:.3g} rad/(rad/s) (reference)"]
 
 
+def test_second_order_aero_option_reaches_the_store_and_the_report(tiny, tmp_path):
+    """[response] second_order_aero = true: the onshore task stores the DELs of the solve with the
+    second-order aerodynamic response (above the linear ones at 13.9 m/s), and the report reads
+    the option back."""
+    from model.load_case import solve_wind_speed
+    from model.system import onshore_design_model
+    from pipeline import schedule
+    from pipeline.report import response_options
+    from pipeline.store import create_store
+    from pipeline.study import study_from_dict
+
+    raw = tomllib.loads(tiny[0].read_text())
+    raw["response"] = {"second_order_aero": True}
+    study = study_from_dict(raw, "second-order.toml")
+    store = tmp_path / "second-order.zarr"
+    create_store(store, study)
+    j = study.wind_speed.index(13.9)
+    assert schedule.onshore_task(study, str(store), j)["done"] == study.n_sea_states
+    stored = _arrays(store, "onshore_del_tower_base")["onshore_del_tower_base"][j]
+    options = study.solver_options(onshore=True)
+    with_it = solve_wind_speed(onshore_design_model(), study.load_cases(j), **options)
+    without = solve_wind_speed(onshore_design_model(), study.load_cases(j), **(options | {"second_order_aero": False}))
+    np.testing.assert_allclose(stored, [c.del_tower_base for c in with_it.cases], rtol=1e-12)
+    assert all(a.del_tower_base < b.del_tower_base for a, b in zip(without.cases, with_it.cases))
+    assert response_options(xr.open_zarr(store)) == {"second_order_aero": True}
+
+
 def test_time_domain_options_without_time_domain_are_an_error():
     """--duration and --seed were silently ignored without --time-domain (review 2026-12-16)."""
     p = cli("case", "--onshore", "--wind-speed", "13.9", "--duration", "100")
