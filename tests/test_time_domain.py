@@ -261,6 +261,7 @@ def test_a_drift_grid_that_is_not_increasing_is_refused():
                              drift_omega=[0.5, 0.4, 0.6], rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE)
 
 
+@pytest.mark.slow  # a 1200 s nonlinear simulation, 45-70 s: the default suite sat at 9.5 of its 10 minutes
 def test_below_rated_case_pitches_only_when_a_gust_passes_rated_speed():
     """Below rated the PI rests at the scheduled pitch and pitches when the rotor exceeds rated
     speed (with the gains tuned next to rated); until 2026-12-16 the time domain held the pitch
