@@ -741,6 +741,34 @@ def test_ctrl_c_is_one_line_and_the_study_resumes(reference, tiny, tmp_path):
     assert_identical(reference[0], store)
 
 
+def test_the_sync_cancel_race_traceback_is_dropped_and_nothing_else():
+    """The traceback distributed logs when Ctrl-C lands before sync()'s coroutine started (a
+    NameError on 'future' in distributed/utils.py; CI 2026-12-23) is filtered; other errors are not."""
+    import logging
+    import sys
+
+    from distributed import utils as dask_utils
+    from pipeline.commands.submit import SYNC_CANCEL_RACE
+
+    def record_of(fn):
+        try:
+            fn()
+        except Exception:
+            return logging.LogRecord("tornado.application", logging.ERROR, "x", 1, "Exception in callback", None, sys.exc_info())
+
+    code = compile("def cancel():\n    raise NameError(\"cannot access free variable 'future'\")\n", dask_utils.__file__, "exec")
+    namespace = {}
+    exec(code, namespace)
+    assert not SYNC_CANCEL_RACE.filter(record_of(namespace["cancel"]))
+
+    def elsewhere():
+        raise NameError("cannot access free variable 'future'")
+
+    assert SYNC_CANCEL_RACE.filter(record_of(elsewhere))
+    assert SYNC_CANCEL_RACE.filter(record_of(lambda: 1 / 0))
+    assert SYNC_CANCEL_RACE.filter(logging.LogRecord("tornado.application", logging.ERROR, "x", 1, "plain", None, None))
+
+
 def test_allocation_left_by_a_killed_submit_is_removed(tiny, tmp_path):
     """A submit killed during allocation (SIGKILL skips the clean-up) left its hidden temporary
     directory beside the store for good (walkthrough review 2026-12-17); the next allocation

@@ -105,6 +105,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     if n < 1:
         raise UserError(f"--workers {n}: need at least 1")
     os.environ.update(BLAS_ENV)  # inherited by the worker processes
+    logging.getLogger("tornado.application").addFilter(SYNC_CANCEL_RACE)
     # Ctrl-C reaches the whole process group: the workers ignore SIGINT (pipeline.worker_setup),
     # so only this client handles it and closes them.
     cluster = client = None
@@ -127,6 +128,24 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
             if closable is not None:
                 with contextlib.suppress(Exception):
                     closable.close()
+
+
+class _SyncCancelRace(logging.Filter):
+    """Drops the one traceback distributed's ``utils.sync`` logs (through tornado) when Ctrl-C lands
+    before its coroutine has started: its cancel callback then reads the unassigned ``future``
+    and raises NameError (upstream race; seen once in CI, 2026-12-23). Every other record passes."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        error = record.exc_info[1] if record.exc_info else None
+        if not isinstance(error, NameError) or "'future'" not in str(error):
+            return True
+        tb = error.__traceback__
+        while tb is not None and tb.tb_next is not None:
+            tb = tb.tb_next
+        return not (tb is not None and tb.tb_frame.f_code.co_filename.endswith(os.path.join("distributed", "utils.py")))
+
+
+SYNC_CANCEL_RACE = _SyncCancelRace()
 
 
 def _quiet_logs() -> None:
