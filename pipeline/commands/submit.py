@@ -88,6 +88,7 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
 
     from ..schedule import BLAS_ENV
 
+    logging.getLogger("tornado.application").addFilter(SYNC_CANCEL_RACE)  # either client runs sync()
     if scheduler:
         try:
             if Path(scheduler).is_file() or scheduler.endswith(".json"):
@@ -105,7 +106,6 @@ def dask_client(workers: int | None = None, scheduler: str | None = None):
     if n < 1:
         raise UserError(f"--workers {n}: need at least 1")
     os.environ.update(BLAS_ENV)  # inherited by the worker processes
-    logging.getLogger("tornado.application").addFilter(SYNC_CANCEL_RACE)
     # Ctrl-C reaches the whole process group: the workers ignore SIGINT (pipeline.worker_setup),
     # so only this client handles it and closes them.
     cluster = client = None
