@@ -41,7 +41,7 @@ from .control import ControllerGains
 from .coupled import OUTPUT_NAMES, outputs
 from .drag import wave_particle_velocity
 from .environment import LoadCase
-from .load_case import interpolate_complex
+from .load_case import CaseResult, interpolate_complex
 from .rotor import OperatingPoint, tracking_torque_constant
 from .structure import state_derivative
 from .system import DesignModel
@@ -77,7 +77,7 @@ WAVE_OMEGA_MIN = 0.05  # [rad/s] lowest wave component (no energy below it for T
 
 
 MIN_WAVE_COMPONENTS = 400  # resolves the spectrum's shape in short runs
-MAX_DURATION = 86400.0  # [s] one day: memory and run time grow with it (1 h: about a minute)
+MAX_DURATION = 86400.0  # [s] one day: run time grows with it (1 h: about 2 min on one core at 0.1 s steps)
 
 
 def wave_component_count(record_length: float, omega_max: float = 2.5) -> int:
@@ -102,6 +102,43 @@ def newman_slow_drift(phasor: np.ndarray, drift: np.ndarray) -> np.ndarray:
     Re[(sum_i p_i D_i) conj(sum_j p_j)] for component phasors p = a e^{i(omega t + phi)} [m]
     (last axis: components; leading axes e.g. time) and mean drift coefficients D [N/m^2]."""
     return (np.tensordot(phasor, drift, axes=(-1, 0)) * np.conj(phasor.sum(axis=-1))).real
+
+
+class PhasorSums:
+    """S_m = sum_k c_k exp(i omega_k m tau) for m = 0, 1, 2, ... on a uniform time grid tau [s],
+    for components on an equally spaced frequency grid omega [rad/s] and coefficient columns
+    c (n_components, n_columns): the wave forces, nodal velocities and slow-drift phasor sums
+    of the whole run at every Runge-Kutta stage. Evaluated by chirp-z transforms
+    (scipy.signal.czt: sum_k c'_k W^{k r}, W = exp(i d_omega tau)) over blocks of BLOCK time
+    points, each block's start phase exp(i omega_k m_0 tau) applied exactly, so the error stays
+    near 1e-11 of the sum (one transform over a whole hour: 2e-9 at its end), and only one block
+    is held (memory does not grow with the duration). Until 2026-12-23 the sums were evaluated
+    at every stage directly, O(n_components) per stage: 40 % of an hour's run time with its
+    1522 components."""
+
+    BLOCK = 2048
+
+    def __init__(self, omega: np.ndarray, coefficients: np.ndarray, tau: float):
+        omega = np.asarray(omega, float)
+        d_omega = np.diff(omega)
+        if omega.size > 1 and not np.allclose(d_omega, d_omega[0], rtol=1e-9, atol=0.0):
+            raise ValueError("PhasorSums needs an equally spaced frequency grid")
+        self.omega, self.coefficients, self.tau = omega, np.asarray(coefficients, complex), float(tau)
+        self._ratio = np.exp(1j * (d_omega[0] if omega.size > 1 else 0.0) * self.tau)
+        self._start, self._block = -1, None
+
+    def at(self, m: int) -> np.ndarray:
+        """S_m, (n_columns,) complex."""
+        start = (m // self.BLOCK) * self.BLOCK
+        if start != self._start:
+            from scipy.signal import czt
+
+            r = np.arange(self.BLOCK)
+            shifted = self.coefficients * np.exp(1j * self.omega * (start * self.tau))[:, None]
+            self._block = czt(shifted, m=self.BLOCK, w=self._ratio, a=1.0, axis=0) * np.exp(
+                1j * self.omega[0] * self.tau * r)[:, None]
+            self._start = start
+        return self._block[m - start]
 
 
 @dataclass(frozen=True)
@@ -226,26 +263,33 @@ def simulate(
     pi = ctrl.gains
     model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
 
-    def environment_at(t: float):
+    if use_waves:  # the wave sums on the half-step grid of the Runge-Kutta stages
+        sums = PhasorSums(comp.omega, (comp.amplitude * np.exp(1j * comp.phase))[:, None] * np.column_stack(
+            [force, velocity, drift, np.ones_like(drift)]), time_step / 2)
+        n_nodes = velocity.shape[1]
+
+    def environment_at(m: int):
+        """Wave forces (first order and Newman's slow drift) and nodal water velocities at
+        t = m time_step / 2."""
         if not use_waves:
             return np.zeros(3), None
-        phasor = comp.amplitude * np.exp(1j * (comp.omega * t + comp.phase))
-        f_wave = (phasor @ force).real
-        u_nodes = (phasor @ velocity).real
-        f_wave[0] += float(newman_slow_drift(phasor, drift))
+        row = sums.at(m)
+        f_wave = row[:3].real.copy()
+        u_nodes = row[3 : 3 + n_nodes].real
+        f_wave[0] += float((row[-2] * np.conj(row[-1])).real)  # newman_slow_drift of the same phasors
         return f_wave, u_nodes
 
     # Augmented state: structural state (11) + speed-error integral.
     x = np.concatenate([initial_state if initial_state is not None else _start_state(dm, op, case.wind_speed), [0.0]])
     integral_min = (ctrl.min_pitch - base_pitch) / pi.ki if pi.ki > 0 else -np.inf
 
-    def rhs(t, xa, v):
+    def rhs(m, xa, v):
         xs = xa[:-1]
         speed_error = xs[8] - speed_reference
         demand = base_pitch + pi.kp * speed_error + pi.ki * xa[-1]
         demand = min(max(demand, ctrl.min_pitch), math.radians(90.0))
         torque = ctrl.torque(xs[8], xs[9])
-        f_wave, u_nodes = environment_at(t)
+        f_wave, u_nodes = environment_at(m)
         dx = state_derivative(model, xs, [torque, demand], [v, *f_wave], u_nodes)
         dx[10] = np.clip(dx[10], -1e3, 1e3)
         rate = xs[10]
@@ -266,14 +310,14 @@ def simulate(
         t = k * time_step
         v0, v1 = wind[k], wind[k + 1]
         vm = 0.5 * (v0 + v1)
-        k1, torque, demand = rhs(t, x, v0)
+        k1, torque, demand = rhs(2 * k, x, v0)
         if k >= first and (k - first) % every == 0:
             times.append(t - transient)
-            f_wave, u_nodes = environment_at(t)
+            f_wave, u_nodes = environment_at(2 * k)
             values.append(outputs(model, x[:-1], [torque, demand], [v0, *f_wave], u_nodes))
-        k2, _, _ = rhs(t + time_step / 2, x + time_step / 2 * k1, vm)
-        k3, _, _ = rhs(t + time_step / 2, x + time_step / 2 * k2, vm)
-        k4, _, _ = rhs(t + time_step, x + time_step * k3, v1)
+        k2, _, _ = rhs(2 * k + 1, x + time_step / 2 * k1, vm)
+        k3, _, _ = rhs(2 * k + 1, x + time_step / 2 * k2, vm)
+        k4, _, _ = rhs(2 * k + 2, x + time_step * k3, v1)
         x = x + time_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         # anti-windup as a bound: a step that starts above it with a negative error could end
         # below it and stay there (the derivative is frozen only once at the bound; review)
@@ -283,6 +327,57 @@ def simulate(
     if progress is not None:
         progress(1.0)
     return TimeSeries(np.array(times), np.array(values))
+
+
+@dataclass(frozen=True)
+class CaseRun:
+    """A time-domain run of a solved load case: its outputs and, below rated, the PI gains that
+    pitched the blades when a gust passed rated speed (None above rated: the case's own)."""
+
+    series: TimeSeries
+    pitch_gains: ControllerGains | None
+
+
+def simulate_case(
+    dm: DesignModel, result: CaseResult, *, controller: str = "tuned", duration: float = 3600.0,
+    transient: float = 300.0, time_step: float = 0.05, output_step: float | None = None, seed: int = 1,
+    progress: Callable[[float], None] | None = None,
+) -> CaseRun:
+    """The time-domain run of a load case the frequency domain solved (``result``, from
+    :func:`model.load_case.solve_wind_speed` on ``dm``): the same case, its controller gains,
+    its fixed-point drag coefficients (not the nodes' initial C_D) and its closed-loop surge
+    drift; the operating point of the linearisation (inflow at the mean platform pitch); rated
+    speed and torque of the DTU 10 MW. Below rated the PI that wakes when a gust passes rated
+    speed has the gains of :func:`rated_pitch_gains` with ``controller`` (``"tuned"`` or
+    ``"reference"``, the frequency domain's rule) and the case's drag. The other arguments are
+    :func:`simulate`'s. Raises :class:`model.control.TuningError` when those gains cannot be
+    tuned. At ``time_step`` 0.1 s (``output_step`` 0.1 s) instead of 0.05 s a run takes about
+    60 % of the time (41 s against 68 s for 1500 s); measured on the optimum at 13.9 m/s, Tp 9.5 s, 1200 s: platform pitch and
+    rotor-speed STD within 0.01 %, tower-base moment STD -0.04 %, rainflow DEL -0.15 % (0.2 s:
+    -0.23 % and -0.95 %)."""
+    from .control import TuningError
+    from .system import linear_model
+    from .turbine import DTU10MW
+
+    case = result.case
+    turbine = DTU10MW()
+    _, op = linear_model(dm, case.wind_speed)
+    pitch_gains = None
+    if result.gains.region != "above":
+        damping = result.platform_damping if dm.nodes is not None else None
+        try:
+            pitch_gains = rated_pitch_gains(dm, damping, controller)
+        except TuningError as err:
+            raise TuningError(f"the time domain's PI gains for gusts past rated speed (tuned 1 m/s above rated "
+                              f"wind): {err}") from None
+    series = simulate(
+        dm, case, op, result.gains, duration=duration, transient=transient, time_step=time_step, output_step=output_step,
+        seed=seed, rated_speed=turbine.rated_rotor_speed,
+        rated_torque=turbine.rated_power / turbine.generator_efficiency / turbine.rated_rotor_speed,
+        drag_coefficients=result.drag_coefficients, drift_coefficient=result.drift_coefficient,
+        drift_omega=result.drift_omega, progress=progress, pitch_gains=pitch_gains,
+    )
+    return CaseRun(series, pitch_gains)
 
 
 def _with_drag(dm: DesignModel, drag_coefficients=None):

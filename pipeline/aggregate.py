@@ -12,6 +12,11 @@ For each design, over all cases c = (wind speed, sea state) with probability p_c
 
 Aggregates exist only when every case of the design (and, for the ratios, of the onshore
 reference) is done; otherwise they are NaN and ``aggregate_status`` is failed (2).
+
+Time domain (a study's [time_domain] designs): ``td_lifetime_del`` = (sum_c p_c mean_r DEL_cr^m)^(1/m)
+over the seeds r of each case (the damage of the seeds averaged, as a longer record would), and
+``td_weighted_std`` = sqrt(sum_c p_c mean_r std_cr^2), when every run of the design is done;
+``td_aggregate_status`` as ``aggregate_status``.
 """
 
 from __future__ import annotations
@@ -72,7 +77,29 @@ def aggregate_design_task(onshore: dict, study: Study, store: str, i: int) -> di
     with np.errstate(divide="ignore", invalid="ignore"):
         n_life = life / on_life if onshore["ok"] and on_life > 0 else np.nan
         n_std = np.where(onshore["ok"] & (on_std > 0), wstd / np.where(on_std > 0, on_std, 1.0), np.nan)
-    write_region(store, {"lifetime_del": ((i,), life), "weighted_std": ((i, slice(None)), wstd),
-                         "normalised_lifetime_del": ((i,), n_life), "normalised_weighted_std": ((i, slice(None)), n_std),
-                         "aggregate_status": ((i,), cube.DONE if ok else cube.FAILED)})
+    values = {"lifetime_del": ((i,), life), "weighted_std": ((i, slice(None)), wstd),
+              "normalised_lifetime_del": ((i,), n_life), "normalised_weighted_std": ((i, slice(None)), n_std),
+              "aggregate_status": ((i,), cube.DONE if ok else cube.FAILED)}
+    if study.has_time_domain and i in study.time_domain_designs:
+        values.update(_time_domain_aggregates(study, store, i, n_o))
+    write_region(store, values)
     return {"task": "aggregate", "design": i, "ok": ok, "seconds": time.perf_counter() - t0}
+
+
+def seed_mean_del(dels: np.ndarray, wohler_exponent: float) -> np.ndarray:
+    """Per case, the DEL of the seeds' mean damage (mean_r DEL_r^m)^(1/m) over the last axis."""
+    return np.mean(np.asarray(dels, float) ** wohler_exponent, axis=-1) ** (1.0 / wohler_exponent)
+
+
+def _time_domain_aggregates(study: Study, store: str, i: int, n_o: int) -> dict:
+    from model.load_case import WOHLER_EXPONENT
+
+    a = read_arrays(store, ["td_status", "td_std", "td_del_tower_base"], (i,))
+    ok = bool(np.all(a["td_status"] == cube.DONE))
+    life, wstd = np.nan, np.full(n_o, np.nan)
+    if ok:
+        p = study.case_probability()
+        life = _lifetime(seed_mean_del(a["td_del_tower_base"], WOHLER_EXPONENT), p)
+        wstd = np.sqrt(np.einsum("ws,wso->o", p, np.mean(a["td_std"] ** 2, axis=2)))
+    return {"td_lifetime_del": ((i,), life), "td_weighted_std": ((i, slice(None)), wstd),
+            "td_aggregate_status": ((i,), cube.DONE if ok else cube.FAILED)}

@@ -14,6 +14,11 @@ Variables (the ``chunks`` column of :data:`VARIABLES` is per dimension; ``None``
     residual, case_converged, psd, closed-loop natural_frequency and damping_ratio per mode
     (surge, heave, pitch, tower); onshore reference over (wind_speed, sea_state); aggregates
     (the aggregation tasks): lifetime_del, weighted_std and their onshore-normalised ratios.
+    Only a study with a [time_domain] section: dimension seed, coordinate time_domain(design)
+    (1 for the designs it runs), per run (design, wind speed, sea state, seed; chunked one run
+    per chunk, each its own task's region) td_status/message, td_std, td_mean,
+    td_del_tower_base (rainflow), td_seconds; per design td_lifetime_del, td_weighted_std,
+    td_aggregate_status. The other designs' runs stay pending and are never planned.
 
 Status flags (int8): 0 pending, 1 done, 2 failed. A case is done when the model returned a
 converged, finite result; failed cases keep whatever payload the model returned (NaN when it
@@ -54,16 +59,21 @@ HULL_FIELDS = tuple(f.name for f in dataclasses.fields(PlatformDesign) if f.name
 D, W, S, O, F = "design", "wind_speed", "sea_state", "output", "frequency"
 TP, WF, Z = "wave_period", "wind_frequency", "elevation"  # design indicators (model.indicators)
 MODE = "mode"  # closed-loop structural modes (model.control.structural_modes)
+SEED = "seed"  # time-domain runs (study [time_domain])
+TD_RUN = (D, W, S, SEED)
 MODE_NAMES = POSITION_DOFS
 CASE = (D, W, S)
 
 
-def _v(dims, dtype, units="", long_name="", **attrs):
-    return {"dims": dims, "dtype": dtype, "attrs": {"units": units, "long_name": long_name, **attrs}}
+def _v(dims, dtype, units="", long_name="", chunk_one=(D, W), **attrs):
+    """A variable's spec; ``chunk_one``: the dims chunked one per chunk (a task's region)."""
+    return {"dims": dims, "dtype": dtype, "attrs": {"units": units, "long_name": long_name, **attrs},
+            "chunk_one": chunk_one}
 
 
-def variables() -> dict[str, dict]:
-    """name -> {dims, dtype, attrs} of every data variable of the cube."""
+def variables(study=None) -> dict[str, dict]:
+    """name -> {dims, dtype, attrs, chunk_one} of every data variable of the cube of ``study``
+    (a pipeline.study.Study; the time-domain variables only if it has time-domain runs)."""
     v: dict[str, dict] = {}
     v["design_status"] = _v((D,), "i1", "", "design task status", **STATUS_ATTRS)
     v["design_message"] = _v((D,), "str", "", "why the design failed (empty when done)")
@@ -137,12 +147,36 @@ def variables() -> dict[str, dict]:
     v["onshore_lifetime_del"] = _v((), "f8", "N m", "onshore turbine: lifetime tower-base DEL")
     v["onshore_weighted_std"] = _v((O,), "f8", "see output_unit", "onshore turbine: probability-weighted STD")
     v["onshore_aggregate_status"] = _v((), "i1", "", "onshore aggregates available (1) or not (2)", **STATUS_ATTRS)
+    if study is not None and study.has_time_domain:
+        v.update(time_domain_variables())
     return v
 
 
-def chunks_of(dims: tuple[str, ...], sizes: dict[str, int]) -> tuple[int, ...]:
-    """Chunk shape: design = 1 and wind_speed = 1 (one task's region), every other axis whole."""
-    return tuple(1 if d in (D, W) else sizes[d] for d in dims)
+def time_domain_variables() -> dict[str, dict]:
+    """The variables of the time-domain runs (model.time_domain.simulate_case) and their aggregates."""
+    run = "nonlinear time-domain run (model.time_domain.simulate_case) of the case with this seed, after the transient"
+    v = {
+        "td_status": _v(TD_RUN, "i1", "", "time-domain run completion flag, written after the payload; only designs "
+                        "with time_domain = 1 are run", chunk_one=TD_RUN, **STATUS_ATTRS),
+        "td_message": _v(TD_RUN, "str", "", "time-domain failure reason (empty when done)", chunk_one=TD_RUN),
+        "td_std": _v(TD_RUN + (O,), "f8", "see output_unit", "standard deviation of each output; " + run, chunk_one=TD_RUN),
+        "td_mean": _v(TD_RUN + (O,), "f8", "see output_unit", "mean of each output; " + run, chunk_one=TD_RUN),
+        "td_del_tower_base": _v(TD_RUN, "f8", "N m", "rainflow tower-base DEL (1 Hz-equivalent, m = 4); " + run,
+                                chunk_one=TD_RUN),
+        "td_seconds": _v(TD_RUN, "f8", "s", "wall time of the run (frequency-domain fixed point included)", chunk_one=TD_RUN),
+    }
+    agg = "lifetime over all cases with probability(wind_speed, sea_state), the seeds' damage averaged per case"
+    v["td_lifetime_del"] = _v((D,), "f8", "N m", "time-domain lifetime tower-base DEL (sum p mean_seeds(DEL^m))^(1/m), m = 4; " + agg)
+    v["td_weighted_std"] = _v((D, O), "f8", "see output_unit", "time-domain probability-weighted STD sqrt(sum p mean_seeds(std^2)); " + agg)
+    v["td_aggregate_status"] = _v((D,), "i1", "", "time-domain aggregates computed from all runs done (1) or not "
+                                  "available (2; pending 0 for the designs without runs)", **STATUS_ATTRS)
+    return v
+
+
+def chunks_of(dims: tuple[str, ...], sizes: dict[str, int], chunk_one=(D, W)) -> tuple[int, ...]:
+    """Chunk shape: one per chunk along ``chunk_one`` (one task's region; default design and
+    wind speed), every other axis whole."""
+    return tuple(1 if d in chunk_one else sizes[d] for d in dims)
 
 
 def fill_value(dtype: str):
@@ -171,4 +205,13 @@ def coordinates(study) -> dict:
         WF: ((WF,), WIND_FREQUENCIES, {"units": "Hz", "long_name": "harmonic wind frequency of the indicators"}),
         Z: ((Z,), ELEVATIONS, {"units": "m", "long_name": "elevation on the centre line above still water"}),
         MODE: ((MODE,), np.array(MODE_NAMES, dtype=object), {"long_name": "structural DoF whose open-loop mode this is (model.control.structural_modes)"}),
+    } | (_time_domain_coordinates(study) if study.has_time_domain else {})
+
+
+def _time_domain_coordinates(study) -> dict:
+    chosen = np.zeros(len(study.designs), "i1")
+    chosen[study.time_domain_designs] = 1
+    return {
+        SEED: ((SEED,), np.array(study.time_domain_seeds, dtype="i8"), {"long_name": "random seed of the time-domain wind and waves"}),
+        "time_domain": ((D,), chosen, {"long_name": "1: the study runs this design in the time domain ([time_domain])"}),
     }

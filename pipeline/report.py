@@ -13,7 +13,10 @@ the page. Figures (paper numbering in brackets):
 - ``u_min.png`` minimum required control action over frequency [Fig. Umin_designspace];
 - ``modes.png`` closed-loop natural frequencies and damping of the reference designs over the
   wind speed, the tower mode against the 3P and 6P bands of the operating rotor speed (the
-  paper's "modal properties").
+  paper's "modal properties");
+- ``time_domain.png`` (a study with a [time_domain] section only) the linear model against the
+  nonlinear time-domain model over d and per wind speed [Fig. BruteForceWeightedFast, without
+  FAST] (:mod:`pipeline.report_time_domain`).
 
 Results of cases, indicators or the onshore reference whose status is not done are masked to
 NaN before anything is drawn or compared (:func:`masked`): a failed case keeps its payload in
@@ -36,6 +39,7 @@ from model.load_case import WOHLER_EXPONENT
 from model.turbine import DTU10MW
 
 from . import cube
+from . import report_time_domain as td
 
 PAPER_OPTIMUM = (24.0, 4.5)
 HUB_HEIGHT = DTU10MW().hub_height  # [m]
@@ -77,7 +81,7 @@ def masked(ds):
         for name in names:
             if name in out:
                 out[name] = out[name].where(done)
-    return out
+    return td.mask(out)
 
 
 def _hub_over_still_water(ds, i: int, periods: np.ndarray) -> np.ndarray:
@@ -516,6 +520,8 @@ def claims(ds) -> list[Claim]:
                 out.append(Claim(_WIND_CLAIM.format(name), _WIND_PAPER, why, "not available"))
     elif status.any():
         out.extend(_control_action_claims(ds, status, label))
+    if td.has_time_domain(ds):
+        out.extend(Claim(*c) for c in td.claims(ds))
     return out
 
 
@@ -704,6 +710,8 @@ def gaps(ds) -> list[str]:
     for j, s in bad_on:
         lines.append(f"onshore v = {ds['wind_speed'].values[j]:g} m/s, sea state {s + 1}: "
                      f"{_state(ds['onshore_status'].values[j, s], ds['onshore_message'].values[j, s])}")
+    if td.has_time_domain(ds):
+        lines += td.gaps(ds)
     return lines
 
 
@@ -754,6 +762,10 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
                   ", with the second-order response to the rotor's quadratic loads added (model.frequency_domain."
                   "second_order_aero_psd; beyond the paper)." if second_order else
                   "; the second-order aerodynamic response is not included (study [response] second_order_aero = false)."), ""]
+    if td.has_time_domain(ds):
+        td.figure(ds, out / "time_domain.png")
+        lines += ["## Linear vs nonlinear model (time domain)", "", "![Linear vs nonlinear model](time_domain.png)", ""]
+        lines += td.section(ds) + [""]
     missing = gaps(raw)
     lines += ["## Gaps (failed or missing results; NaN in the figures)", ""]
     lines += [f"- {m}" for m in missing] if missing else ["None: every design and case is done."]

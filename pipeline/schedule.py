@@ -14,6 +14,11 @@ Task graph (all submitted at once; dependencies through futures):
 - ``indicators-i`` (after ``design-i``): the design indicators of model.indicators at the
   study's analysis case (harmonic centre-line response, centre of rotation, minimum control
   action), region design = i.
+- ``td-i-j-k-r`` (:func:`time_domain_task`, after ``design-i``; only a study with a
+  [time_domain] section, its designs): the nonlinear time-domain run of case (wind speed j,
+  sea state k) with seed r, after the case's own frequency-domain fixed point (solved again in
+  the task: about a second against minutes of simulation); region (i, j, k, r). Lowest priority,
+  so the frequency-domain results come first.
 - ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
 
 The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
@@ -299,6 +304,42 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
     return {"task": "indicators", "design": i, "ok": bool(res.converged), "seconds": time.perf_counter() - t0}
 
 
+def time_domain_task(design_result: dict, study: Study, store: str, i: int, j: int, k: int, r: int,
+                     cache_dir: str | None) -> dict:
+    """Time-domain run of design ``i``, wind speed ``j``, sea state ``k`` with seed index ``r``
+    (model.time_domain.simulate_case on the case's frequency-domain fixed point); writes region
+    (i, j, k, r). A model error, a case whose frequency domain did not converge and a non-finite
+    result are stored as failed with the reason."""
+    require_store_code(store)
+    from model.load_case import solve_wind_speed
+    from model.time_domain import rainflow_del, simulate_case
+
+    t0 = time.perf_counter()
+    region = (i, j, k, r)
+    n_o = len(cube.coordinates(study)[cube.O][1])
+    values = {"td_std": (region, np.full(n_o, np.nan)), "td_mean": (region, np.full(n_o, np.nan)),
+              "td_del_tower_base": (region, np.nan)}
+    status, message = cube.FAILED, f"design failed: {design_result.get('message', '')}"
+    if design_result["ok"]:
+        try:
+            dm = _design_model(study, i, cache_dir)
+            res = solve_wind_speed(dm, study.load_cases(j), **study.solver_options()).cases[k]
+            if not res.converged:
+                raise RuntimeError(f"the case's frequency domain did not converge ({res.message or 'not converged'})")
+            series = simulate_case(dm, res, seed=study.time_domain_seeds[r], **study.time_domain_options()).series
+            std, mean, dl = series.std(), series.mean(), rainflow_del(series)
+            values.update({"td_std": (region, std), "td_mean": (region, mean), "td_del_tower_base": (region, dl)})
+            finite = bool(np.all(np.isfinite(std)) and np.all(np.isfinite(mean)) and math.isfinite(dl))
+            status, message = (cube.DONE, "") if finite else (cube.FAILED, "non-finite result")
+        except _model_errors() as err:
+            message = _message(err)
+    seconds = time.perf_counter() - t0
+    values.update({"td_message": (region, message), "td_seconds": (region, seconds)})
+    _write_flagged(store, "td_status", region, values, status)
+    return {"task": "td", "design": i, "wind": j, "sea_state": k, "seed": r, "done": int(status == cube.DONE),
+            "failed": int(status != cube.DONE), "seconds": seconds}
+
+
 # ---- client side -----------------------------------------------------------------------------
 
 @dataclass
@@ -311,20 +352,30 @@ class Plan:
     cases_total: int
     cases_done_before: int
     onshore_done_before: int
+    time_domain_tasks: list[tuple[int, int, int, int]] = field(default_factory=list)  # (design, wind, sea state, seed)
+    time_domain_total: int = 0
+    time_domain_done_before: int = 0
 
     @property
     def designs(self) -> list[int]:
-        return sorted({i for i, _ in self.wind_tasks} | set(self.indicator_tasks))
+        return sorted({i for i, _ in self.wind_tasks} | set(self.indicator_tasks) | {t[0] for t in self.time_domain_tasks})
 
 
 def plan(study: Study, store: str) -> Plan:
-    """Everything not done (pending or failed) is recomputed; the unit is one wind speed."""
+    """Everything not done (pending or failed) is recomputed; the unit is one wind speed (one
+    run for the time domain, of the study's time-domain designs only)."""
     a = read_arrays(store, ["case_status", "onshore_status", "indicator_status"])
     case, onshore = a["case_status"], a["onshore_status"]
     todo = [(int(i), int(j)) for i, j in zip(*np.nonzero(np.any(case != cube.DONE, axis=2)))]
     on = [int(j) for j in np.nonzero(np.any(onshore != cube.DONE, axis=1))[0]]
     ind = [int(i) for i in np.nonzero(a["indicator_status"] != cube.DONE)[0]]
-    return Plan(todo, on, ind, int(case.size), int(np.sum(case == cube.DONE)), int(np.sum(onshore == cube.DONE)))
+    p = Plan(todo, on, ind, int(case.size), int(np.sum(case == cube.DONE)), int(np.sum(onshore == cube.DONE)))
+    if study.has_time_domain:
+        td = read_arrays(store, ["td_status"])["td_status"][study.time_domain_designs]
+        p.time_domain_total, p.time_domain_done_before = int(td.size), int(np.sum(td == cube.DONE))
+        p.time_domain_tasks = [(study.time_domain_designs[int(n)], int(j), int(k), int(r))
+                               for n, j, k, r in zip(*np.nonzero(td != cube.DONE))]
+    return p
 
 
 @dataclass
@@ -338,26 +389,38 @@ class RunSummary:
     designs_failed: int = 0
     onshore_failed: int = 0
     indicators_failed: int = 0
+    time_domain_computed: int = 0
+    time_domain_done: int = 0
+    time_domain_failed: int = 0
     task_errors: list = field(default_factory=list)  # "task: message" of tasks that raised
     results: list = field(default_factory=list)
 
 
 class Progress:
-    """One-line progress on stderr: cases done/failed of those to compute, elapsed, estimate."""
+    """One-line progress on stderr: cases done/failed of those to compute, elapsed, estimate;
+    with ``runs`` (time-domain runs to compute, minutes each against a second per case) their
+    count and an estimate of their own, from the time since the first of them finished."""
 
-    def __init__(self, total: int, enabled: bool = True, stream=None):
+    def __init__(self, total: int, enabled: bool = True, stream=None, runs: int = 0):
         stream = sys.stderr if stream is None else stream  # the current stderr, not the one at import
         self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
+        self.runs, self.runs_done, self.runs_failed, self._first_run = runs, 0, 0, None
         self.t0 = time.perf_counter()
         self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self._last = 0.0
 
-    def update(self, done: int, failed: int, force: bool = False) -> None:
-        self.done += done
-        self.failed += failed
+    def update(self, done: int, failed: int, force: bool = False, run: bool = False) -> None:
+        if run:
+            self.runs_done += done
+            self.runs_failed += failed
+        else:
+            self.done += done
+            self.failed += failed
+        now = time.perf_counter()
+        if run and self._first_run is None and done + failed:
+            self._first_run = (now, self.runs_done + self.runs_failed)
         if not self.enabled:
             return
-        now = time.perf_counter()
         if not force and not self.tty and now - self._last < 5.0:
             return
         self._last = now
@@ -368,6 +431,17 @@ class Progress:
         bar = "#" * int(width * n / self.total) if self.total else ""
         line = (f"[{bar:<{width}}] cases {n}/{self.total} (floating and onshore; done {self.done}, "
                 f"failed {self.failed}) elapsed {elapsed:6.1f} s, {eta}")
+        if self.runs:
+            m = self.runs_done + self.runs_failed
+            if self._first_run is None:
+                run_eta = "remaining: after the first runs"
+            elif m > self._first_run[1]:  # the rate since the first finished, when the workers were all on runs
+                rate = (now - self._first_run[0]) / (m - self._first_run[1])
+                run_eta = f"remaining ~{rate * (self.runs - m) / 60:6.1f} min"
+            else:
+                run_eta = f"remaining ~{(now - self.t0) * (self.runs - m) / m / 60:6.1f} min"
+            line += (f"; time-domain runs {m}/{self.runs} (done {self.runs_done}, failed {self.runs_failed}), "
+                     f"{run_eta}")
         self.stream.write(("\r" + line) if self.tty else (line + "\n"))
         self.stream.flush()
 
@@ -393,8 +467,12 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len(p.designs)} designs; "
         f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds "
         f"({len(p.onshore_tasks) * n_s} cases)")
+    if study.has_time_domain:
+        log(f"time domain: {p.time_domain_total} runs of {study.time_domain_duration:g} s over "
+            f"{len(study.time_domain_designs)} designs, {p.time_domain_done_before} already done; computing "
+            f"{len(p.time_domain_tasks)} (each a few minutes per simulated hour on one core)")
     run = uuid.uuid4().hex[:8]
-    summary = RunSummary(cases_computed=to_compute)
+    summary = RunSummary(cases_computed=to_compute, time_domain_computed=len(p.time_domain_tasks))
     design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)
                       for i in p.designs}
     tasks = {design_futures[i].key: ("design", i, None) for i in p.designs}  # future key -> (kind, design, wind)
@@ -410,7 +488,13 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         futures.append(client.submit(indicators_task, design_futures[i], study, store, i, cache_dir,
                                      key=f"indicators-{i}-{run}"))
         tasks[futures[-1].key] = ("indicators", i, None)
-    bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks)) > 0)
+    for i, j, k, r in p.time_domain_tasks:
+        futures.append(client.submit(time_domain_task, design_futures[i], study, store, i, j, k, r, cache_dir,
+                                     key=f"td-{i}-{j}-{k}-{r}-{run}", priority=-10))
+        tasks[futures[-1].key] = ("td", i, (j, k, r))
+    n_td = len(p.time_domain_tasks)
+    bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks) + n_td) > 0,
+                   runs=n_td)
     bar.update(0, 0, force=True)
     for fut in as_completed(futures + list(design_futures.values())):
         kind, i, j = tasks[fut.key]
@@ -430,12 +514,15 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         if r["task"] == "indicators":
             summary.indicators_failed += int(not r["ok"])
             continue
-        if r["task"] == "wind":
+        if r["task"] == "td":
+            summary.time_domain_done += r["done"]
+            summary.time_domain_failed += r["failed"]
+        elif r["task"] == "wind":
             summary.cases_done += r["done"]
             summary.cases_failed += r["failed"]
         else:
             summary.onshore_failed += r["failed"]
-        bar.update(r["done"], r["failed"])
+        bar.update(r["done"], r["failed"], run=r["task"] == "td")
         fut.release()
     bar.update(0, 0, force=True)
     bar.close()
@@ -448,7 +535,7 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
             r = fut.result()
         except Exception as err:  # noqa: BLE001
             i = aggs.get(fut)
-            r = _record_aggregate_error(store, i, err)
+            r = _record_aggregate_error(store, study, i, err)
             if i is None or onshore.status != "error":  # not just the onshore aggregate's error passed on
                 summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
                 log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
@@ -482,13 +569,20 @@ def _record_task_error(store: str, study: Study, kind: str, i: int | None, j: in
     if kind == "onshore":
         done = _fail_not_done(store, "onshore_status", "onshore_message", (j, slice(None)), f"onshore task raised {message}")
         return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": 0.0, "design_raised": False}
+    if kind == "td":
+        j, k, r = j
+        text = f"design task raised {message}" if design_raised else f"time-domain task raised {message}"
+        region = (i, j, k, r)
+        _write_flagged(store, "td_status", region, {"td_message": (region, text)}, cube.FAILED)
+        return {"task": "td", "design": i, "wind": j, "sea_state": k, "seed": r, "done": 0, "failed": 1,
+                "seconds": 0.0, "design_raised": design_raised}
     # indicators
     text = f"design task raised {message}" if design_raised else f"indicators task raised {message}"
     _write_flagged(store, "indicator_status", (i,), {"indicator_message": ((i,), text)}, cube.FAILED)
     return {"task": "indicators", "design": i, "ok": False, "seconds": 0.0, "design_raised": design_raised}
 
 
-def _record_aggregate_error(store: str, i: int | None, err: BaseException) -> dict:
+def _record_aggregate_error(store: str, study: Study, i: int | None, err: BaseException) -> dict:
     """An aggregation task raised: its aggregates NaN and flagged failed (``i`` None: onshore)."""
     if i is None:
         write_region(store, {"onshore_lifetime_del": ((), np.nan), "onshore_weighted_std": ((slice(None),), np.nan),
@@ -497,4 +591,7 @@ def _record_aggregate_error(store: str, i: int | None, err: BaseException) -> di
     write_region(store, {"lifetime_del": ((i,), np.nan), "weighted_std": ((i, slice(None)), np.nan),
                          "normalised_lifetime_del": ((i,), np.nan), "normalised_weighted_std": ((i, slice(None)), np.nan),
                          "aggregate_status": ((i,), cube.FAILED)})
+    if study.has_time_domain and i in study.time_domain_designs:
+        write_region(store, {"td_lifetime_del": ((i,), np.nan), "td_weighted_std": ((i, slice(None)), np.nan),
+                             "td_aggregate_status": ((i,), cube.FAILED)})
     return {"task": "aggregate", "design": i, "ok": False, "message": _message(err), "seconds": 0.0}

@@ -75,12 +75,13 @@ def model_digest() -> str:
 def template(study: Study) -> xr.Dataset:
     """The empty cube of ``study`` (lazy dask arrays of fill values, chunks aligned with tasks)."""
     coords = {name: xr.Variable(dims, values, attrs) for name, (dims, values, attrs) in cube.coordinates(study).items()}
-    sizes = {name: coords[name].size for name in (cube.D, cube.W, cube.S, cube.O, cube.F, cube.TP, cube.WF, cube.Z, cube.MODE)}
+    sizes = {name: coords[name].size for name in (cube.D, cube.W, cube.S, cube.O, cube.F, cube.TP, cube.WF, cube.Z, cube.MODE,
+                                                  cube.SEED) if name in coords}
     data = {}
-    for name, spec in cube.variables().items():
+    for name, spec in cube.variables(study).items():
         dims = spec["dims"]
         shape = tuple(sizes[d] for d in dims)
-        chunks = cube.chunks_of(dims, sizes)
+        chunks = cube.chunks_of(dims, sizes, spec["chunk_one"])
         fill = cube.fill_value(spec["dtype"])
         if spec["dtype"] == "str":  # written eagerly (object dtype cannot be lazy); "" chunks are skipped
             values = np.full(shape, "", dtype=object)
@@ -100,7 +101,7 @@ def template(study: Study) -> xr.Dataset:
         "study_json": json.dumps(study.to_dict(), sort_keys=True),
         "cube_format": cube.CUBE_FORMAT,
         "model_digest": model_digest(),
-        "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status, indicator_status)",
+        "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status, indicator_status, td_status)",
         "weighted_std": "sqrt(sum_cases probability * std^2): the lifetime RMS of the fluctuation about each case's mean",
         "lifetime_del": "model.fatigue.lifetime_del(del_tower_base, probability, wohler_exponent=4)",
         "normalisation": "ratios to the onshore DTU 10 MW (model.system.onshore_design_model) under the same winds, no waves",

@@ -46,6 +46,15 @@ Schema (every key is required unless a default is given; unknown keys are errors
                                          # quadratic loads (model.load_case.solve_wind_speed;
                                          # beyond the paper's linear model); default false
 
+    [time_domain]                        # optional: the nonlinear time-domain model (paper
+    spacing = [15.0, 24.0]               # Section 5.3) on the designs spacing x heave_plate_height,
+    heave_plate_height = [4.5]           # each a value of design_grid; every case of theirs,
+    seeds = [1]                          # once per seed (wind and waves; integers >= 0, default [1]),
+    duration = 3600.0                    # [s] after the transient (default 3600, at most 86400)
+    transient = 300.0                    # [s] simulated before the statistics (default 300)
+    time_step = 0.1                      # [s] Runge-Kutta step and output sampling (default 0.1,
+                                         # at most 0.2; model.time_domain.simulate_case)
+
     [iteration]                          # model.load_case.solve_wind_speed settings
     drag_relaxation = 0.8                # DragIteration.relaxation [-]
     drag_tolerance = 1e-3                # DragIteration.tolerance [-]
@@ -107,10 +116,15 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
     "analysis": {"wind_speed": False, "significant_wave_height": False, "peak_period": False},
     "controller": {"floating": False, "onshore": False},
     "response": {"second_order_aero": False},
+    "time_domain": {"spacing": True, "heave_plate_height": True, "seeds": False, "duration": False,
+                    "transient": False, "time_step": False},
 }
-OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response"}  # every key of these has a default
+# every key of these has a default, except time_domain's designs (the section is optional, its designs are not)
+OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response", "time_domain"}
 CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 RESPONSE_DEFAULTS = {"second_order_aero": False}
+TIME_DOMAIN_DEFAULTS = {"seeds": (1,), "duration": 3600.0, "transient": 300.0, "time_step": 0.1}
+MAX_TIME_STEP = 0.2  # [s] measured: rainflow DEL -0.95 % against 0.05 s (model.time_domain.simulate_case)
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
@@ -154,6 +168,13 @@ class Study:
     floating_controller: str = CONTROLLER_DEFAULTS["floating"]  # model.control.CONTROLLER_RULES
     onshore_controller: str = CONTROLLER_DEFAULTS["onshore"]
     second_order_aero: bool = RESPONSE_DEFAULTS["second_order_aero"]
+    # [time_domain]: empty spacing = no time-domain runs
+    time_domain_spacing: tuple[float, ...] = ()
+    time_domain_heave_plate_height: tuple[float, ...] = ()
+    time_domain_seeds: tuple[int, ...] = TIME_DOMAIN_DEFAULTS["seeds"]
+    time_domain_duration: float = TIME_DOMAIN_DEFAULTS["duration"]
+    time_domain_transient: float = TIME_DOMAIN_DEFAULTS["transient"]
+    time_domain_time_step: float = TIME_DOMAIN_DEFAULTS["time_step"]
 
     def analysis_case(self) -> LoadCase:
         """The sea state and wind of the design indicators."""
@@ -164,6 +185,22 @@ class Study:
     def designs(self) -> list[tuple[float, float]]:
         """(d, h_hp) of every design, h_hp outer and d inner (as model.hull.paper_grid)."""
         return [(d, h) for h in self.heave_plate_height for d in self.spacing]
+
+    @property
+    def has_time_domain(self) -> bool:
+        return bool(self.time_domain_spacing)
+
+    @property
+    def time_domain_designs(self) -> list[int]:
+        """Indices (into :attr:`designs`) of the designs the time domain runs, in design order."""
+        chosen = {(d, h) for h in self.time_domain_heave_plate_height for d in self.time_domain_spacing}
+        return [i for i, dh in enumerate(self.designs) if dh in chosen]
+
+    def time_domain_options(self) -> dict:
+        """Keyword arguments of model.time_domain.simulate_case (besides the model, the case and the seed)."""
+        return dict(controller=self.floating_controller, duration=self.time_domain_duration,
+                    transient=self.time_domain_transient, time_step=self.time_domain_time_step,
+                    output_step=self.time_domain_time_step)
 
     @property
     def n_sea_states(self) -> int:
@@ -223,7 +260,11 @@ class Study:
                          "peak_period": self.analysis_peak_period},
             "controller": {"floating": self.floating_controller, "onshore": self.onshore_controller},
             "response": {"second_order_aero": self.second_order_aero},
-        }
+        } | ({"time_domain": {  # only with time-domain runs (its designs are required)
+            "spacing": list(self.time_domain_spacing), "heave_plate_height": list(self.time_domain_heave_plate_height),
+            "seeds": list(self.time_domain_seeds), "duration": self.time_domain_duration,
+            "transient": self.time_domain_transient, "time_step": self.time_domain_time_step}}
+            if self.has_time_domain else {})
 
     def canonical_json(self) -> str:
         """Everything that determines the results (name and description excluded), as JSON."""
@@ -469,9 +510,40 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     if not isinstance(second_order, bool):
         c.fail("response.second_order_aero", f"{second_order!r} is not true or false")
 
+    td = _time_domain_section(c, raw.get("time_domain"), spacing, heights)
+
     return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
                  tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol,
-                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"], bool(second_order))
+                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"], bool(second_order), *td)
+
+
+def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...], heights: tuple[float, ...]) -> tuple:
+    """The Study fields of the optional [time_domain] section (empty designs without it)."""
+    if td is None:
+        return ((), (), *TIME_DOMAIN_DEFAULTS.values())
+    from model.time_domain import MAX_DURATION
+
+    chosen = []
+    for key, grid in (("spacing", spacing), ("heave_plate_height", heights)):
+        values = c.vector(f"time_domain.{key}", td[key])
+        _check_unique_increasing(c, f"time_domain.{key}", values)
+        for k, v in enumerate(values):
+            if v not in grid:
+                c.fail(f"time_domain.{key}[{k}]", f"{v!r} is not one of design_grid.{key} {list(grid)}")
+        chosen.append(values)
+    seeds = td.get("seeds", list(TIME_DOMAIN_DEFAULTS["seeds"]))
+    seeds = tuple(int(x) for x in c.vector("time_domain.seeds", seeds, integer=True, low=0, high=2**32 - 1))
+    if len(set(seeds)) != len(seeds):
+        c.fail("time_domain.seeds", f"{list(seeds)} has duplicates (each seed is one simulation per case)")
+    duration = c.number("time_domain.duration", td.get("duration", TIME_DOMAIN_DEFAULTS["duration"]), low=0.0,
+                        low_open=True, high=MAX_DURATION)
+    transient = c.number("time_domain.transient", td.get("transient", TIME_DOMAIN_DEFAULTS["transient"]), low=0.0,
+                         high=MAX_DURATION)
+    step = c.number("time_domain.time_step", td.get("time_step", TIME_DOMAIN_DEFAULTS["time_step"]), low=0.0,
+                    low_open=True, high=MAX_TIME_STEP)
+    if step > duration:
+        c.fail("time_domain.time_step", f"{step!r} s exceeds time_domain.duration ({duration!r} s)")
+    return (*chosen, seeds, duration, transient, step)
 
 
 def load_study(path: str | Path) -> Study:

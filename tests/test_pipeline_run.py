@@ -999,3 +999,111 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     captured = capsys.readouterr()
     assert "note: --spacing and --heave-plate-height ignored with --onshore" in captured.err
     assert json.loads(captured.out)["spacing"] is None
+
+
+TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 20.0\ntransient = 10.0\n"
+
+
+@pytest.fixture(scope="module")
+def time_domain_store(tiny, tmp_path_factory):
+    """The tiny study with short time-domain runs of d = 15 m (infeasible) and d = 24 m, two seeds,
+    on an in-process cluster (run_study) so a test can check it against the model directly."""
+    from distributed import Client
+
+    from pipeline import schedule
+    from pipeline.store import create_store
+    from pipeline.study import load_study
+
+    d = tmp_path_factory.mktemp("td")
+    path = d / "td.toml"
+    path.write_text(TINY + TD_SECTION)
+    study = load_study(path)
+    store = d / "td.zarr"
+    create_store(store, study)
+    with Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(store), cache_dir=str(tiny[1]), progress=False, log=lambda m: None)
+    return study, store, summary
+
+
+def test_time_domain_runs_are_stored_per_case_and_seed(time_domain_store, reference, tiny):
+    """Each run's statistics are the model's for that case and seed (one recomputed directly with
+    model.time_domain.simulate_case, bit for bit); the infeasible design's runs are failed with its
+    reason, the design without runs stays pending; the frequency-domain results equal a study's
+    without [time_domain]."""
+    from model.load_case import solve_wind_speed
+    from model.time_domain import rainflow_del, simulate_case
+    from pipeline import schedule
+
+    study, store, summary = time_domain_store
+    assert summary.time_domain_computed == 24 and summary.time_domain_done == 12 and summary.time_domain_failed == 12
+    ds = xr.open_zarr(store).load()
+    assert list(ds.time_domain.values) == [1, 0, 1] and list(ds.seed.values) == [1, 7]
+    assert bool((ds.td_status[2] == 1).all()) and bool((ds.td_status[1] == 0).all()) and bool((ds.td_status[0] == 2).all())
+    assert all("design failed" in str(m) and "InfeasibleDesignError" in str(m) for m in ds.td_message.values[0].ravel())
+    assert np.all(np.isfinite(ds.td_std.values[2])) and np.all(ds.td_seconds.values[2] > 0)
+    # the seeds differ (their own wind and waves)
+    assert not np.allclose(ds.td_std.values[2, :, :, 0], ds.td_std.values[2, :, :, 1])
+    j, k, r = 1, 2, 1  # 13.9 m/s, Tp 12 s, seed 7
+    dm = schedule._design_model(study, 2, str(tiny[1]))
+    res = solve_wind_speed(dm, study.load_cases(j), **study.solver_options()).cases[k]
+    assert res.case.peak_period == float(ds.peak_period.values[j, k])
+    series = simulate_case(dm, res, seed=7, **study.time_domain_options()).series
+    assert np.array_equal(ds.td_std.values[2, j, k, r], series.std())
+    assert np.array_equal(ds.td_mean.values[2, j, k, r], series.mean())
+    assert float(ds.td_del_tower_base.values[2, j, k, r]) == rainflow_del(series)
+    ref = xr.open_zarr(reference[0])
+    assert np.array_equal(ds.case_status.values, ref.case_status.values)
+    for name in ("std", "del_tower_base", "lifetime_del"):  # in-process threads vs worker processes: BLAS rounding (5e-12 seen)
+        np.testing.assert_allclose(ds[name].values, ref[name].values, rtol=1e-10, err_msg=name)
+
+
+def test_time_domain_aggregates_follow_model_fatigue(time_domain_store):
+    """td_lifetime_del is (sum p mean_seeds DEL^4)^(1/4) by model.fatigue.lifetime_del on the
+    seeds' mean damage; td_weighted_std the probability-weighted mean variance; the infeasible
+    design's aggregates are failed, the design without runs pending."""
+    study, store, _ = time_domain_store
+    ds = xr.open_zarr(store).load()
+    p = study.case_probability()
+    dels = np.mean(ds.td_del_tower_base.values[2] ** 4, axis=-1) ** 0.25
+    assert float(ds.td_lifetime_del[2]) == pytest.approx(lifetime_del(dels.ravel(), p.ravel(), wohler_exponent=4.0), rel=1e-12)
+    var = np.mean(ds.td_std.values[2] ** 2, axis=2)  # (wind, sea, output)
+    np.testing.assert_allclose(ds.td_weighted_std.values[2], np.sqrt(np.einsum("ws,wso->o", p, var)), rtol=1e-12)
+    assert list(ds.td_aggregate_status.values) == [2, 0, 1] and np.isnan(float(ds.td_lifetime_del[0]))
+
+
+def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path):
+    """`status` counts the runs and names the failed ones; the report draws the comparison (one
+    design per height: its ranking claim not available) and lists no run of a failed design
+    twice; on a resubmit a run reset to pending is recomputed with the same result, beside the
+    failed design's runs (retried, as its cases), and the done runs are kept."""
+    import shutil
+
+    from pipeline import cube
+    from pipeline.store import write_region
+
+    study, store, _ = time_domain_store
+    info = collect(str(store))
+    assert info["complete"] and {k: info["time_domain"][k] for k in ("total", "done", "failed", "pending")} == {
+        "total": 24, "done": 12, "failed": 12, "pending": 0}
+    text = cli("status", store).stdout
+    assert "time domain: 12 done, 12 failed, 0 pending of 24 runs" in text and "failed time-domain run design 0" in text
+    out = tmp_path / "report"
+    p = cli("report", store, "--out", out)
+    assert p.returncode == 0, p.stderr
+    page = (out / "report.md").read_text()
+    assert (out / "time_domain.png").stat().st_size > 10_000 and "## Linear vs nonlinear model (time domain)" in page
+    assert "| d = 24 m, h_hp = 1 m | 12/12 |" in page and "one design only, nothing to rank | not available |" in page
+    assert "time-domain run d = 15 m" not in page  # the failed design's own line covers its runs
+    copy = tmp_path / "copy.zarr"
+    shutil.copytree(store, copy)
+    write_region(str(copy), {"td_status": ((2, 0, 1, 0), cube.PENDING)})
+    info = collect(str(copy))
+    assert not info["complete"] and info["pending"]["time_domain_runs"] == 1
+    p = submit(store.parent / "td.toml", copy, tiny[1], "--workers", "1")
+    assert p.returncode == 0, p.stderr
+    # the failed design's runs are retried (as its cases), the pending one recomputed, the done ones kept
+    assert "24 runs of 20 s over 2 designs, 11 already done; computing 13 (" in p.stderr, p.stderr
+    assert "13 time-domain runs (1 done, 12 failed)" in p.stderr, p.stderr
+    a, b = xr.open_zarr(store), xr.open_zarr(copy)
+    for name in ("td_std", "td_del_tower_base", "td_lifetime_del", "td_status"):
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name

@@ -94,6 +94,18 @@ BAD = [
     (lambda r: r.setdefault("controller", {}).__setitem__("rotor", "tuned"), "controller.rotor"),
     (lambda r: r.setdefault("response", {}).__setitem__("second_order_aero", "yes"), "response.second_order_aero"),
     (lambda r: r.setdefault("response", {}).__setitem__("third_order", True), "response.third_order"),
+    # [time_domain]: its designs must be grid values, the run settings in range
+    (lambda r: r.__setitem__("time_domain", {"spacing": [20.0]}), "time_domain.heave_plate_height"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [21.0], "heave_plate_height": [4.5]}), "time_domain.spacing[0]"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [8.0]}), "time_domain.heave_plate_height[0]"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0, 18.0], "heave_plate_height": [4.5]}), "time_domain.spacing"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "seeds": [3, 3]}), "time_domain.seeds"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "seeds": [1.5]}), "time_domain.seeds[0]"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "duration": 0.0}), "time_domain.duration"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "duration": 1e6}), "time_domain.duration"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "transient": -1.0}), "time_domain.transient"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "time_step": 0.5}), "time_domain.time_step"),
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "step": 0.1}), "time_domain.step"),
 ]
 
 
@@ -458,6 +470,47 @@ def test_response_section_is_optional_and_reaches_the_solver():
     assert s.digest() != base.digest()
     assert s.solver_options()["second_order_aero"] is True and s.solver_options(onshore=True)["second_order_aero"] is True
     assert study_from_dict(s.to_dict()) == s
+
+
+def test_time_domain_section_is_optional_and_selects_grid_designs():
+    """Without [time_domain] a study runs no time domain, has no time-domain variables and keeps
+    its digest; with it, its designs are the grid's (spacing x height, in design order) and the
+    run settings reach model.time_domain.simulate_case (the floating controller rule included)."""
+    from pipeline import cube
+
+    r = raw()
+    base = study_from_dict(r)
+    assert not base.has_time_domain and base.time_domain_designs == [] and "time_domain" not in base.canonical_json()
+    assert not any(name.startswith("td_") for name in cube.variables(base)) and "seed" not in cube.coordinates(base)
+    r["time_domain"] = {"spacing": [24.0], "heave_plate_height": [4.5]}
+    s = study_from_dict(r)
+    assert s.digest() != base.digest() and s.has_time_domain
+    assert [s.designs[i] for i in s.time_domain_designs] == [(24.0, 4.5)]
+    assert s.time_domain_seeds == (1,)
+    assert s.time_domain_options() == {"controller": "tuned", "duration": 3600.0, "transient": 300.0, "time_step": 0.1,
+                                       "output_step": 0.1}
+    r["time_domain"].update(seeds=[4, 2], duration=600.0, transient=60.0, time_step=0.05)
+    r["controller"] = {"floating": "reference"}
+    s = study_from_dict(r)
+    assert s.time_domain_seeds == (4, 2) and s.time_domain_options()["controller"] == "reference"
+    assert study_from_dict(s.to_dict()) == s
+    v = cube.variables(s)
+    assert v["td_std"]["dims"] == ("design", "wind_speed", "sea_state", "seed", "output")
+    # one run per chunk: the runs of a case are written by different tasks at once
+    sizes = {"design": 2, "wind_speed": 2, "sea_state": 3, "seed": 2, "output": 13}
+    assert cube.chunks_of(v["td_std"]["dims"], sizes, v["td_std"]["chunk_one"]) == (1, 1, 1, 1, 13)
+    assert list(cube.coordinates(s)["time_domain"][1]) == [0, 1]
+
+
+def test_paper_time_domain_workflow_is_the_paper_study_plus_its_time_domain():
+    """workflows/paper_time_domain.toml must not drift from paper.toml: without its
+    [time_domain] section it is the same study (same digest)."""
+    import dataclasses
+
+    td = load_study(ROOT / "workflows" / "paper_time_domain.toml")
+    assert td.has_time_domain and [td.designs[i] for i in td.time_domain_designs] == [(15.0, 4.5), (20.0, 4.5), (24.0, 4.5)]
+    plain = dataclasses.replace(td, time_domain_spacing=(), time_domain_heave_plate_height=())
+    assert plain.digest() == load_study(PAPER).digest()
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():

@@ -232,6 +232,31 @@ def test_newman_slow_drift_series_has_the_frequency_domain_statistics():
     assert spectrum[:, omega > 1.2].sum() < 0.01 * spectrum.sum()
 
 
+def test_wave_sums_of_the_runge_kutta_stages_equal_the_direct_sums():
+    """The simulation's wave sums (time_domain.PhasorSums: chirp-z transforms over blocks) against
+    the direct sum over an hour's components at times across an hour, block edges and a step
+    back included, to 1e-10 of the sum; Newman's slow drift from the two drift sums equals
+    newman_slow_drift of the phasors."""
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    n = time_domain.wave_component_count(3900.0)
+    comp = time_domain.wave_components(case, n, seed=3)
+    rng = np.random.default_rng(5)
+    drift = -1e4 * (1 + comp.omega)  # [N/m^2]
+    columns = np.column_stack([rng.normal(size=(n, 3)) + 1j * rng.normal(size=(n, 3)), drift, np.ones(n)])
+    tau = 0.025  # [s] half of 0.05 s steps
+    sums = time_domain.PhasorSums(comp.omega, (comp.amplitude * np.exp(1j * comp.phase))[:, None] * columns, tau)
+    block = time_domain.PhasorSums.BLOCK
+    for m in (0, 1, block - 1, block, block + 1, 100_001, 155_999, 7):
+        phasor = comp.amplitude * np.exp(1j * (comp.omega * m * tau + comp.phase))
+        direct = phasor @ columns
+        got = sums.at(m)
+        assert np.max(np.abs(got - direct)) <= 1e-10 * np.max(np.abs(direct)), m
+        assert float((got[3] * np.conj(got[4])).real) == pytest.approx(float(time_domain.newman_slow_drift(phasor, drift)),
+                                                                        rel=1e-9)
+    with pytest.raises(ValueError, match="equally spaced"):
+        time_domain.PhasorSums(np.array([0.1, 0.2, 0.4]), np.ones((3, 1)), tau)
+
+
 def test_steady_wind_without_waves_stays_at_the_linearisation_point():
     """Steady wind (turbulence_scale 0), no waves: the run starts at linear_model's static
     equilibrium in the case's horizontal wind and stays there (the start used to be the

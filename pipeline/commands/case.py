@@ -9,7 +9,6 @@ from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
 from model.frequency_domain import trapezoid_weights
 from model.load_case import solve_wind_speed
-from model.system import linear_model
 
 from ..output import print_json
 from .linearize import CACHE_DIR_HELP, add_controller_argument, add_design_arguments, model_for
@@ -98,28 +97,11 @@ def run(args) -> int:
         }
     if args.time_domain:
         from model import time_domain
-        from model.turbine import DTU10MW
 
-        t = DTU10MW()
-        _, op = linear_model(dm, case.wind_speed)  # the frequency domain's operating point (inflow at the mean pitch)
-        # below rated the PI wakes only when a gust drives the rotor past rated speed
-        pitch_gains = None
-        if res.gains.region != "above":
-            from model.control import TuningError
-
-            try:
-                pitch_gains = time_domain.rated_pitch_gains(dm, res.platform_damping if dm.nodes is not None else None,
-                                                            args.controller)
-            except TuningError as err:
-                raise TuningError(f"the time domain's PI gains for gusts past rated speed (tuned 1 m/s above rated "
-                                  f"wind): {err}") from None
-        ts = time_domain.simulate(
-            dm, case, op, res.gains, duration=args.duration, transient=TRANSIENT, seed=args.seed, rated_speed=t.rated_rotor_speed,
-            rated_torque=t.rated_power / t.generator_efficiency / t.rated_rotor_speed,
-            drag_coefficients=res.drag_coefficients,  # the frequency domain's fixed point, not the initial C_D
-            drift_coefficient=res.drift_coefficient, drift_omega=res.drift_omega,  # its closed-loop drift
-            progress=_time_domain_progress(TRANSIENT + args.duration), pitch_gains=pitch_gains,
-        )
+        run = time_domain.simulate_case(dm, res, controller=args.controller, duration=args.duration,
+                                        transient=TRANSIENT, seed=args.seed,
+                                        progress=_time_domain_progress(TRANSIENT + args.duration))
+        ts, pitch_gains = run.series, run.pitch_gains
         out["time_domain"] = {
             "duration": args.duration, "transient": TRANSIENT, "seed": args.seed,
             "std": dict(zip(names, ts.std().tolist())), "mean": dict(zip(names, ts.mean().tolist())),

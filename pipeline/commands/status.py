@@ -41,6 +41,24 @@ def collect(path: str) -> dict:
     pending = {name: count(a[key], cube.PENDING) for name, key in (
         ("cases", "case_status"), ("onshore_cases", "onshore_status"), ("indicators", "indicator_status"),
         ("aggregates", "aggregate_status"), ("onshore_aggregates", "onshore_aggregate_status"))}
+    time_domain, failed_runs = None, []
+    if study.has_time_domain:
+        t = read_arrays(path, ["td_status", "td_message", "td_aggregate_status"])
+        chosen = study.time_domain_designs
+        runs = t["td_status"][chosen]
+        time_domain = {"designs": [{"design": i, "spacing": designs[i][0], "heave_plate_height": designs[i][1]} for i in chosen],
+                       "seeds": list(study.time_domain_seeds), "duration": study.time_domain_duration,
+                       "total": int(runs.size), "done": count(runs, cube.DONE), "failed": count(runs, cube.FAILED),
+                       "pending": count(runs, cube.PENDING),
+                       "aggregated": count(t["td_aggregate_status"][chosen], cube.DONE)}
+        pending["time_domain_runs"] = time_domain["pending"]
+        pending["time_domain_aggregates"] = count(t["td_aggregate_status"][chosen], cube.PENDING)
+        for n, j, k, r in zip(*np.nonzero(runs == cube.FAILED)):
+            i = chosen[n]
+            failed_runs.append({"design": i, "spacing": designs[i][0], "heave_plate_height": designs[i][1],
+                                "wind_speed": study.wind_speed[j], "sea_state": int(k) + 1,
+                                "peak_period": study.peak_period[j][k], "seed": study.time_domain_seeds[r],
+                                "message": str(t["td_message"][i, j, k, r])})
     return {
         "store": str(path), "study": study.name, "study_digest": study.digest(),
         "cases": {"total": int(cs.size), "done": count(cs, cube.DONE), "failed": count(cs, cube.FAILED),
@@ -56,6 +74,7 @@ def collect(path: str) -> dict:
         "complete": not any(pending.values()), "pending": pending,
         "failed_designs": failed_designs, "failed_cases": failed_cases, "failed_onshore_cases": failed_onshore,
         "failed_indicators": failed_indicators,
+        "time_domain": time_domain, "failed_time_domain_runs": failed_runs,
     }
 
 
@@ -71,6 +90,11 @@ def run(args) -> int:
     print(f"designs: {d['total']}, {d['failed']} failed, {d['aggregated']} with lifetime aggregates, "
           f"{d['indicators_done']} with indicators ({d['indicators_failed']} failed); "
           f"onshore aggregates {'available' if info['onshore_aggregated'] else 'not available'}")
+    t = info["time_domain"]
+    if t is not None:
+        print(f"time domain: {t['done']} done, {t['failed']} failed, {t['pending']} pending of {t['total']} runs "
+              f"({len(t['designs'])} designs x cases x {len(t['seeds'])} seeds, {t['duration']:g} s each); "
+              f"{t['aggregated']} designs with time-domain aggregates")
     if info["complete"]:
         print("complete")
     else:
@@ -83,6 +107,9 @@ def run(args) -> int:
               f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
     for f in info["failed_indicators"]:
         print(f"failed indicators design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}): {f['message']}")
+    for f in info["failed_time_domain_runs"]:
+        print(f"failed time-domain run design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
+              f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s seed {f['seed']}: {f['message']}")
     for f in info["failed_onshore_cases"]:
         print(f"failed onshore case v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
     return 0

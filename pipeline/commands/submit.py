@@ -232,7 +232,7 @@ def check_arguments(args) -> None:
 
 def _finished(study, store: str) -> bool:
     """Whether an existing store of ``study`` has nothing left: no pending or failed case,
-    onshore case or indicator, and every aggregate done (aggregates are recomputed otherwise)."""
+    onshore case, indicator or time-domain run, and every aggregate done (aggregates are recomputed otherwise)."""
     from .. import cube
     from ..schedule import plan
     from ..store import read_arrays
@@ -240,9 +240,13 @@ def _finished(study, store: str) -> bool:
     if not Path(store).exists():
         return False
     p = plan(study, store)
-    if p.wind_tasks or p.onshore_tasks or p.indicator_tasks:
+    if p.wind_tasks or p.onshore_tasks or p.indicator_tasks or p.time_domain_tasks:
         return False
     a = read_arrays(store, ["aggregate_status", "onshore_aggregate_status"])
+    if study.has_time_domain:
+        td = read_arrays(store, ["td_aggregate_status"])["td_aggregate_status"][study.time_domain_designs]
+        if not np.all(td == cube.DONE):
+            return False
     return bool(np.all(a["aggregate_status"] == cube.DONE) and np.all(a["onshore_aggregate_status"] == cube.DONE))
 
 
@@ -268,8 +272,10 @@ def run(args) -> int:
         summary = run_study(client, study, args.store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
     log(f"finished in {time.perf_counter() - t0:.1f} s: computed {summary.cases_computed} cases "
         f"({summary.cases_done} done, {summary.cases_failed} failed), {summary.hydro_solved} hydrodynamic solves, "
-        f"{summary.designs_failed} designs failed, {summary.onshore_failed} onshore cases failed; "
-        f"task compute {summary.task_compute_s:.1f} s")
+        f"{summary.designs_failed} designs failed, {summary.onshore_failed} onshore cases failed"
+        + (f", {summary.time_domain_computed} time-domain runs ({summary.time_domain_done} done, "
+           f"{summary.time_domain_failed} failed)" if summary.time_domain_computed else "")
+        + f"; task compute {summary.task_compute_s:.1f} s")
     if summary.task_errors:
         log(f"{len(summary.task_errors)} tasks raised an unexpected error (their regions are stored as failed, "
             f"`status` lists them; submit again to retry): " + "; ".join(summary.task_errors[:3])

@@ -1,0 +1,213 @@
+"""The report's time-domain part (a study with a [time_domain] section): the paper's Section 5.3
+comparison of the linear frequency-domain model with the nonlinear time-domain model.
+
+Read from the store only. The lifetime aggregates of both models use the same cases and
+probabilities (pipeline.aggregate); a design's time-domain aggregates exist only when all of
+its runs are done. Claims are returned as (claim, paper, store, verdict) tuples, which
+:mod:`pipeline.report` turns into its table rows.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from . import cube
+
+TD_RUN_RESULTS = ("td_std", "td_mean", "td_del_tower_base", "td_seconds")
+TD_AGGREGATES = ("td_lifetime_del", "td_weighted_std")
+#: The outputs compared (name, label); the paper's Figure BruteForceWeightedFast shows these.
+COMPARED = (("pitch", "platform pitch"), ("rotor_speed", "rotor speed"), ("blade_pitch", "blade pitch"),
+            ("tower_base_moment", "tower-base moment"))
+_OPTIMUM_CLAIM = "Qualitative optimum of the nonlinear time domain (lifetime DEL over its designs)"
+_OPTIMUM_PAPER = "towards large d, as the linear model (\"predicted equally by all models\")"
+_ROTOR_CLAIM = "Linear vs nonlinear model: lifetime-weighted STD of rotor speed and blade pitch"
+_ROTOR_PAPER = "the linearised model underpredicts the variation of the rotor responses"
+_PITCH_CLAIM = "Linear vs nonlinear model: lifetime-weighted platform-pitch STD of the shallowest draft"
+_PITCH_PAPER = "the linearised model underpredicts it for the shallow-draft platforms"
+
+
+def has_time_domain(ds) -> bool:
+    return "td_status" in ds
+
+
+def mask(ds):
+    """``ds`` with the time-domain results of runs (and aggregates) not done set to NaN."""
+    if not has_time_domain(ds):
+        return ds
+    done = ds["td_status"] == cube.DONE
+    for name in TD_RUN_RESULTS:
+        ds[name] = ds[name].where(done)
+    agg = ds["td_aggregate_status"] == cube.DONE
+    for name in TD_AGGREGATES:
+        ds[name] = ds[name].where(agg)
+    return ds
+
+
+def designs(ds) -> list[int]:
+    """Indices of the designs the study runs in the time domain."""
+    return [int(i) for i in np.flatnonzero(ds["time_domain"].values == 1)]
+
+
+def _label(ds, i: int) -> str:
+    return f"d = {ds['spacing'].values[i]:g} m, h_hp = {ds['heave_plate_height'].values[i]:g} m"
+
+
+def _ratios(ds, i: int) -> dict[str, float]:
+    """Nonlinear / linear lifetime DEL and weighted STDs of design ``i`` (NaN where missing)."""
+    outputs = list(ds["output"].values)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        out = {"del": float(ds["td_lifetime_del"].values[i] / ds["lifetime_del"].values[i])}
+        for name, _ in COMPARED:
+            k = outputs.index(name)
+            out[name] = float(ds["td_weighted_std"].values[i, k] / ds["weighted_std"].values[i, k])
+    return out
+
+
+def claims(ds) -> list[tuple[str, str, str, str]]:
+    """The paper's Section 5.3 statements judged on the (masked) store's time-domain designs
+    (those whose hull exists: an infeasible design is not part of the comparison, as in
+    :func:`pipeline.report.claims`)."""
+    from .report import _feasible
+
+    feasible = _feasible(ds)
+    chosen = [i for i in designs(ds) if feasible[i]]
+    complete = [i for i in chosen if np.isfinite(ds["td_lifetime_del"].values[i]) and np.isfinite(ds["lifetime_del"].values[i])]
+    if len(complete) < len(chosen) or not chosen:
+        why = f"{len(chosen) - len(complete)} of {len(chosen)} time-domain designs without both lifetime aggregates (see Gaps)"
+        return [(c, p, why, "not available") for c, p in ((_OPTIMUM_CLAIM, _OPTIMUM_PAPER), (_ROTOR_CLAIM, _ROTOR_PAPER),
+                                                          (_PITCH_CLAIM, _PITCH_PAPER))]
+    heights = sorted({float(ds["heave_plate_height"].values[i]) for i in chosen})
+    texts, optimum_ok, comparable = [], True, True
+    for h in heights:
+        group = sorted((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
+        if len(group) < 2:
+            texts.append(f"h_hp = {h:g} m: one design only, nothing to rank")
+            comparable = False
+            continue
+        td = np.array([ds["td_lifetime_del"].values[i] for i in group])
+        fd = np.array([ds["lifetime_del"].values[i] for i in group])
+        best_td, best_fd = group[int(np.argmin(td))], group[int(np.argmin(fd))]
+        others = ", ".join(f"d = {ds['spacing'].values[i]:g} m {100 * (v / td.min() - 1):+.1f} %" for i, v in zip(group, td) if i != best_td)
+        same_order = bool(np.array_equal(np.argsort(td), np.argsort(fd)))
+        texts.append(f"h_hp = {h:g} m: lowest at d = {ds['spacing'].values[best_td]:g} m ({others}); linear model: "
+                     f"d = {ds['spacing'].values[best_fd]:g} m, ranking {'the same' if same_order else 'different'}")
+        optimum_ok &= best_td == best_fd == group[-1]
+    verdict = "not available" if not comparable else "reproduced" if optimum_ok else "not reproduced"
+    out = [(_OPTIMUM_CLAIM, _OPTIMUM_PAPER, "; ".join(texts), verdict)]
+    r = {i: _ratios(ds, i) for i in chosen}
+    rotor = np.array([[r[i]["rotor_speed"], r[i]["blade_pitch"]] for i in chosen])
+    out.append((_ROTOR_CLAIM, _ROTOR_PAPER,
+                f"nonlinear / linear: rotor speed {np.nanmin(rotor[:, 0]):.2f}-{np.nanmax(rotor[:, 0]):.2f}, blade pitch "
+                f"{np.nanmin(rotor[:, 1]):.2f}-{np.nanmax(rotor[:, 1]):.2f} ({len(chosen)} design{'s' if len(chosen) != 1 else ''})",
+                "reproduced" if bool(np.all(rotor > 1.0)) else "not reproduced"))
+    shallow = [max((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
+               for h in heights]
+    pitch = np.array([r[i]["pitch"] for i in shallow])
+    out.append((_PITCH_CLAIM, _PITCH_PAPER,
+                "; ".join(f"{_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}" for i in shallow),
+                "reproduced" if bool(np.all(pitch > 1.0)) else "not reproduced"))
+    return out
+
+
+def section(ds) -> list[str]:
+    """Markdown lines of the report's time-domain section (after its figure)."""
+    chosen = designs(ds)
+    seeds = ds["seed"].values
+    lines = ["Nonlinear time-domain model (model.time_domain.simulate_case: the equations of motion the linear model "
+             "is linearised from, quadratic drag on the relative velocity, catenary mooring, the aerodynamic surfaces "
+             "and the controller with its region switching and limits) on each case's frequency-domain fixed point "
+             f"(gains, drag coefficients, drift); {len(seeds)} seed(s) ({', '.join(str(int(s)) for s in seeds)}) per case, "
+             "lifetime aggregates over the same cases and probabilities as the linear model's (per case the seeds' damage "
+             "averaged). Nonlinear / linear:", "",
+             "| design | runs done | lifetime DEL linear [MN m] | nonlinear [MN m] | DEL ratio | "
+             + " | ".join(f"STD {label}" for _, label in COMPARED) + " | median run [s] |",
+             "|---" * (6 + len(COMPARED)) + "|"]
+    not_run = [i for i in chosen if int(ds["design_status"].values[i]) != cube.DONE]
+    for i in chosen:
+        if i in not_run:
+            continue
+        status = ds["td_status"].values[i]
+        r = _ratios(ds, i)
+        seconds = ds["td_seconds"].values[i]
+        median = float(np.nanmedian(seconds)) if np.isfinite(seconds).any() else math.nan
+        lines.append(f"| {_label(ds, i)} | {int(np.sum(status == cube.DONE))}/{status.size} | "
+                     f"{ds['lifetime_del'].values[i] / 1e6:.2f} | {ds['td_lifetime_del'].values[i] / 1e6:.2f} | {r['del']:.3f} | "
+                     + " | ".join(f"{r[name]:.3f}" for name, _ in COMPARED) + f" | {median:.0f} |")
+    if not_run:
+        lines += ["", "Not run (the design failed, see Gaps): " + "; ".join(_label(ds, i) for i in not_run) + "."]
+    return lines
+
+
+def figure(ds, path: Path) -> None:
+    """Top: lifetime DEL and weighted STDs over d, linear (line, every design of the heights run)
+    and nonlinear (markers). Bottom: nonlinear / linear per wind speed (cases' DEL from the seeds'
+    mean damage, STDs from the mean variance, both probability-weighted over the sea states)."""
+    from .report import _plt, _save, _shades
+
+    plt = _plt()
+    chosen = designs(ds)
+    outputs = list(ds["output"].values)
+    heights = sorted({float(ds["heave_plate_height"].values[i]) for i in chosen})
+    panels = [("lifetime tower-base DEL [MN m]", "lifetime_del", "td_lifetime_del", None, 1e-6),
+              ("STD platform pitch [deg]", "weighted_std", "td_weighted_std", outputs.index("pitch"), 180 / math.pi),
+              ("STD rotor speed [rpm]", "weighted_std", "td_weighted_std", outputs.index("rotor_speed"), 30 / math.pi)]
+    fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
+    for ax, (label, fd_name, td_name, k, scale) in zip(axes[0], panels):
+        for h, colour in zip(heights, _shades(len(heights), "Blues")):
+            idx = np.flatnonzero(ds["heave_plate_height"].values == h)
+            idx = idx[np.argsort(ds["spacing"].values[idx])]
+            fd = ds[fd_name].values[idx] if k is None else ds[fd_name].values[idx, k]
+            ax.plot(ds["spacing"].values[idx], scale * fd, "-", color=colour, label=f"linear, h_hp = {h:g} m")
+            run = [i for i in idx if i in chosen]
+            td = ds[td_name].values[run] if k is None else ds[td_name].values[run, k]
+            ax.plot(ds["spacing"].values[run], scale * td, "s", color="tab:red", mfc="none", ms=8,
+                    label=f"nonlinear, h_hp = {h:g} m")
+        ax.set_xlabel("column spacing d [m]")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    from .aggregate import seed_mean_del
+    from model.load_case import WOHLER_EXPONENT
+
+    wind = ds["wind_speed"].values
+    p_sea = ds["probability"].values / ds["probability"].values.sum(axis=1, keepdims=True)
+    ratio_panels = [("DEL tower-base moment", None), ("STD platform pitch", outputs.index("pitch")),
+                    ("STD rotor speed", outputs.index("rotor_speed"))]
+    for ax, (label, k) in zip(axes[1], ratio_panels):
+        for i, colour in zip(chosen, _shades(len(chosen), "Reds")):
+            if k is None:
+                td = seed_mean_del(ds["td_del_tower_base"].values[i], WOHLER_EXPONENT)
+                fd = ds["del_tower_base"].values[i]
+                ratio = (np.sum(p_sea * td**WOHLER_EXPONENT, axis=1) / np.sum(p_sea * fd**WOHLER_EXPONENT, axis=1)) ** (1 / WOHLER_EXPONENT)
+            else:
+                td = np.mean(ds["td_std"].values[i, :, :, :, k] ** 2, axis=-1)
+                fd = ds["std"].values[i, :, :, k] ** 2
+                ratio = np.sqrt(np.sum(p_sea * td, axis=1) / np.sum(p_sea * fd, axis=1))
+            ax.plot(wind, ratio, "o-", color=colour, label=_label(ds, i))
+        ax.axhline(1.0, color="k", lw=0.8)
+        ax.set_xlabel("mean wind speed [m/s]")
+        ax.set_ylabel(f"{label}: nonlinear / linear [-]")
+        ax.grid(alpha=0.3)
+    axes[1, 0].legend(fontsize=8)
+    fig.suptitle("Linear frequency-domain vs nonlinear time-domain model (paper Section 5.3, DLC 1.2)")
+    _save(fig, path)
+
+
+def gaps(ds) -> list[str]:
+    """Time-domain runs not done of the study's designs that are, one line each."""
+    from .report import _state
+
+    lines = []
+    seeds = ds["seed"].values
+    for i in designs(ds):
+        if int(ds["design_status"].values[i]) != cube.DONE:
+            continue  # the design's own line says why (pipeline.report.gaps)
+        status = ds["td_status"].values[i]
+        for j, k, r in np.argwhere(status != cube.DONE):
+            lines.append(f"time-domain run {_label(ds, i)}, v = {ds['wind_speed'].values[j]:g} m/s, Tp = "
+                         f"{ds['peak_period'].values[j, k]:g} s, seed {int(seeds[r])}: "
+                         f"{_state(int(status[j, k, r]), ds['td_message'].values[i, j, k, r])}")
+    return lines
