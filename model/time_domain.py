@@ -113,8 +113,8 @@ class PhasorSums:
     points, each block's start phase exp(i omega_k m_0 tau) applied exactly, so the error stays
     near 1e-11 of the sum (one transform over a whole hour: 2e-9 at its end), and only one block
     is held (memory does not grow with the duration). Until 2026-12-23 the sums were evaluated
-    at every stage directly, O(n_components) per stage: 40 % of an hour's run time with its
-    1522 components."""
+    at every stage directly, O(n_components) per stage: with an hour's 1522 components a run
+    took twice as long (benchmarks/time_domain.py, direct_sums_ratio)."""
 
     BLOCK = 2048
 

@@ -80,10 +80,17 @@ def aggregate_design_task(onshore: dict, study: Study, store: str, i: int) -> di
     values = {"lifetime_del": ((i,), life), "weighted_std": ((i, slice(None)), wstd),
               "normalised_lifetime_del": ((i,), n_life), "normalised_weighted_std": ((i, slice(None)), n_std),
               "aggregate_status": ((i,), cube.DONE if ok else cube.FAILED)}
-    if study.has_time_domain and i in study.time_domain_designs:
-        values.update(_time_domain_aggregates(study, store, i, n_o))
     write_region(store, values)
-    return {"task": "aggregate", "design": i, "ok": ok, "seconds": time.perf_counter() - t0}
+    td_error = ""
+    if study.has_time_domain and i in study.time_domain_designs:
+        # on their own: an error here must not fail the frequency-domain aggregates just written
+        try:
+            write_region(store, _time_domain_aggregates(study, store, i, n_o))
+        except Exception as err:  # noqa: BLE001 - stored as failed, reported by run_study
+            td_error = f"{type(err).__name__}: {err}"
+            write_region(store, {"td_lifetime_del": ((i,), np.nan), "td_weighted_std": ((i, slice(None)), np.nan),
+                                 "td_aggregate_status": ((i,), cube.FAILED)})
+    return {"task": "aggregate", "design": i, "ok": ok, "seconds": time.perf_counter() - t0, "td_error": td_error}
 
 
 def seed_mean_del(dels: np.ndarray, wohler_exponent: float) -> np.ndarray:

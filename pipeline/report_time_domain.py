@@ -80,13 +80,13 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
         return [(c, p, why, "not available") for c, p in ((_OPTIMUM_CLAIM, _OPTIMUM_PAPER), (_ROTOR_CLAIM, _ROTOR_PAPER),
                                                           (_PITCH_CLAIM, _PITCH_PAPER))]
     heights = sorted({float(ds["heave_plate_height"].values[i]) for i in chosen})
-    texts, optimum_ok, comparable = [], True, True
+    texts, optimum_ok, ranked = [], True, 0
     for h in heights:
         group = sorted((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
         if len(group) < 2:
             texts.append(f"h_hp = {h:g} m: one design only, nothing to rank")
-            comparable = False
             continue
+        ranked += 1
         td = np.array([ds["td_lifetime_del"].values[i] for i in group])
         fd = np.array([ds["lifetime_del"].values[i] for i in group])
         best_td, best_fd = group[int(np.argmin(td))], group[int(np.argmin(fd))]
@@ -95,7 +95,9 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
         texts.append(f"h_hp = {h:g} m: lowest at d = {ds['spacing'].values[best_td]:g} m ({others}); linear model: "
                      f"d = {ds['spacing'].values[best_fd]:g} m, ranking {'the same' if same_order else 'different'}")
         optimum_ok &= best_td == best_fd == group[-1]
-    verdict = "not available" if not comparable else "reproduced" if optimum_ok else "not reproduced"
+    # judged on the heights with two or more designs; the optimum must sit at the largest spacing
+    # in both models ("towards large d ... predicted equally by all models")
+    verdict = "not available" if not ranked else "reproduced" if optimum_ok else "not reproduced"
     out = [(_OPTIMUM_CLAIM, _OPTIMUM_PAPER, "; ".join(texts), verdict)]
     r = {i: _ratios(ds, i) for i in chosen}
     rotor = np.array([[r[i]["rotor_speed"], r[i]["blade_pitch"]] for i in chosen])
@@ -126,6 +128,7 @@ def section(ds) -> list[str]:
              + " | ".join(f"STD {label}" for _, label in COMPARED) + " | median run [s] |",
              "|---" * (6 + len(COMPARED)) + "|"]
     not_run = [i for i in chosen if int(ds["design_status"].values[i]) != cube.DONE]
+    failed = [i for i in not_run if int(ds["design_status"].values[i]) == cube.FAILED]
     for i in chosen:
         if i in not_run:
             continue
@@ -136,8 +139,11 @@ def section(ds) -> list[str]:
         lines.append(f"| {_label(ds, i)} | {int(np.sum(status == cube.DONE))}/{status.size} | "
                      f"{ds['lifetime_del'].values[i] / 1e6:.2f} | {ds['td_lifetime_del'].values[i] / 1e6:.2f} | {r['del']:.3f} | "
                      + " | ".join(f"{r[name]:.3f}" for name, _ in COMPARED) + f" | {median:.0f} |")
-    if not_run:
-        lines += ["", "Not run (the design failed, see Gaps): " + "; ".join(_label(ds, i) for i in not_run) + "."]
+    if failed:
+        lines += ["", "Not run (the design failed, see Gaps): " + "; ".join(_label(ds, i) for i in failed) + "."]
+    if len(not_run) > len(failed):
+        lines += ["", "Not done yet (the design is pending: submit again to resume): "
+                  + "; ".join(_label(ds, i) for i in not_run if i not in failed) + "."]
     return lines
 
 

@@ -464,7 +464,7 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     n_s = study.n_sea_states
     to_compute = len(p.wind_tasks) * n_s
     log(f"study {study.name!r}: {p.cases_total} cases, {p.cases_done_before} already done; computing "
-        f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len(p.designs)} designs; "
+        f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len({i for i, _ in p.wind_tasks})} designs; "
         f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds "
         f"({len(p.onshore_tasks) * n_s} cases)")
     if study.has_time_domain:
@@ -539,6 +539,9 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
             if i is None or onshore.status != "error":  # not just the onshore aggregate's error passed on
                 summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
                 log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
+        if r.get("td_error"):
+            summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]} (time-domain aggregates): {r['td_error']}")
+            log(f"task {fut.key.rsplit('-', 1)[0]}: time-domain aggregates raised {r['td_error']}; stored as failed")
         summary.results.append(r)
         summary.task_compute_s += r["seconds"]
     summary.wall_s = time.perf_counter() - t0

@@ -125,6 +125,7 @@ CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 RESPONSE_DEFAULTS = {"second_order_aero": False}
 TIME_DOMAIN_DEFAULTS = {"seeds": (1,), "duration": 3600.0, "transient": 300.0, "time_step": 0.1}
 MAX_TIME_STEP = 0.2  # [s] measured: rainflow DEL -0.95 % against 0.05 s (model.time_domain.simulate_case)
+MIN_TIME_DOMAIN_SAMPLES = 10  # [-] output samples of a run at least
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
@@ -541,8 +542,9 @@ def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...
                          high=MAX_DURATION)
     step = c.number("time_domain.time_step", td.get("time_step", TIME_DOMAIN_DEFAULTS["time_step"]), low=0.0,
                     low_open=True, high=MAX_TIME_STEP)
-    if step > duration:
-        c.fail("time_domain.time_step", f"{step!r} s exceeds time_domain.duration ({duration!r} s)")
+    if duration < MIN_TIME_DOMAIN_SAMPLES * step:  # statistics and rainflow need a record, not a few samples
+        c.fail("time_domain.duration", f"{duration!r} s must be at least {MIN_TIME_DOMAIN_SAMPLES} time steps "
+                                       f"({MIN_TIME_DOMAIN_SAMPLES * step:g} s at time_domain.time_step = {step!r} s)")
     return (*chosen, seeds, duration, transient, step)
 
 

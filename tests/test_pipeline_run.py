@@ -1043,7 +1043,7 @@ def test_time_domain_runs_are_stored_per_case_and_seed(time_domain_store, refere
     assert np.all(np.isfinite(ds.td_std.values[2])) and np.all(ds.td_seconds.values[2] > 0)
     # the seeds differ (their own wind and waves)
     assert not np.allclose(ds.td_std.values[2, :, :, 0], ds.td_std.values[2, :, :, 1])
-    j, k, r = 1, 2, 1  # 13.9 m/s, Tp 12 s, seed 7
+    j, k, r = 0, 2, 1  # 7.1 m/s (below rated), Tp 11 s, seed 7: three different indices
     dm = schedule._design_model(study, 2, str(tiny[1]))
     res = solve_wind_speed(dm, study.load_cases(j), **study.solver_options()).cases[k]
     assert res.case.peak_period == float(ds.peak_period.values[j, k])
@@ -1096,7 +1096,9 @@ def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path)
     assert "time-domain run d = 15 m" not in page  # the failed design's own line covers its runs
     copy = tmp_path / "copy.zarr"
     shutil.copytree(store, copy)
-    write_region(str(copy), {"td_status": ((2, 0, 1, 0), cube.PENDING)})
+    n_o = len(xr.open_zarr(store).output)
+    write_region(str(copy), {"td_status": ((2, 0, 1, 0), cube.PENDING), "td_std": ((2, 0, 1, 0), np.full(n_o, np.nan)),
+                             "td_del_tower_base": ((2, 0, 1, 0), np.nan)})  # the recomputation must write them again
     info = collect(str(copy))
     assert not info["complete"] and info["pending"]["time_domain_runs"] == 1
     p = submit(store.parent / "td.toml", copy, tiny[1], "--workers", "1")
@@ -1107,3 +1109,52 @@ def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path)
     a, b = xr.open_zarr(store), xr.open_zarr(copy)
     for name in ("td_std", "td_del_tower_base", "td_lifetime_del", "td_status"):
         assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def test_a_time_domain_task_that_raises_is_stored_failed_and_the_others_run(tiny, tmp_path, monkeypatch):
+    """A run raising an error the model does not report (here an OSError) is stored failed with
+    the task's name, listed in the summary's task errors; the design's other runs, its cases and
+    frequency-domain aggregates are done, its time-domain aggregates failed (not all runs done)."""
+    from distributed import Client
+
+    from pipeline import schedule
+    from pipeline.store import create_store
+    from pipeline.study import load_study
+
+    path = tmp_path / "one.toml"
+    path.write_text(TINY.replace("spacing = [15.0, 20.0, 24.0]", "spacing = [24.0]")
+                    + "\n[time_domain]\nspacing = [24.0]\nheave_plate_height = [1.0]\nduration = 5.0\ntransient = 0.0\n")
+    study = load_study(path)
+    store = tmp_path / "one.zarr"
+    create_store(store, study)
+    real = schedule.time_domain_task
+
+    def task(design_result, s, st, i, j, k, r, cache_dir):
+        if (j, k) == (1, 0):
+            raise OSError(28, "No space left on device")
+        return real(design_result, s, st, i, j, k, r, cache_dir)
+
+    monkeypatch.setattr(schedule, "time_domain_task", task)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(store), cache_dir=str(tiny[1]), progress=False, log=lambda m: None)
+    assert [e.split(":")[0] for e in summary.task_errors] == ["td-0-1-0-0"], summary.task_errors
+    ds = xr.open_zarr(store).load()
+    status = ds.td_status.values[0, :, :, 0]
+    assert status[1, 0] == 2 and "time-domain task raised OSError" in str(ds.td_message.values[0, 1, 0, 0])
+    assert int(np.sum(status == 1)) == 5 and bool((ds.case_status == 1).all()) and int(ds.aggregate_status[0]) == 1
+    assert int(ds.td_aggregate_status[0]) == 2 and np.isnan(float(ds.td_lifetime_del[0]))
+
+
+def test_progress_counts_time_domain_runs_apart():
+    from pipeline.schedule import Progress
+
+    stream = io.StringIO()
+    bar = Progress(6, stream=stream, runs=4)
+    bar.update(6, 0, force=True)
+    bar.update(1, 0, force=True, run=True)
+    bar.update(0, 1, force=True, run=True)
+    lines = stream.getvalue().splitlines()
+    assert "cases 6/6 (floating and onshore; done 6, failed 0)" in lines[-1]
+    assert "time-domain runs 2/4 (done 1, failed 1), remaining ~" in lines[-1] and lines[-1].endswith("min")
+    assert "time-domain runs 1/4" in lines[-2] and "time-domain runs 0/4 (done 0, failed 0), remaining: after the first runs" in lines[0]
+

@@ -106,6 +106,8 @@ BAD = [
     (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "transient": -1.0}), "time_domain.transient"),
     (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "time_step": 0.5}), "time_domain.time_step"),
     (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "step": 0.1}), "time_domain.step"),
+    # a record of a few samples has no statistics (one sample made rainflow raise an IndexError; review)
+    (lambda r: r.__setitem__("time_domain", {"spacing": [24.0], "heave_plate_height": [4.5], "duration": 0.5}), "time_domain.duration"),
 ]
 
 

@@ -257,6 +257,31 @@ def test_wave_sums_of_the_runge_kutta_stages_equal_the_direct_sums():
         time_domain.PhasorSums(np.array([0.1, 0.2, 0.4]), np.ones((3, 1)), tau)
 
 
+def test_runge_kutta_converges_at_fourth_order_with_the_stage_wave_forces():
+    """Steady wind and waves (the sea is the same at every step size: same components, seed and
+    record), 20 s, steps 0.1 / 0.05 / 0.025 s: the differences between successive step sizes fall
+    by 2^4 (ratio 15-16.3 measured on every output but heave, whose differences sit near
+    round-off, 3.2), as RK4 with the wave forces at its stage times t, t + h/2, t + h does; the
+    half-step forces taken at the step start drop the ratio to 2.0-2.2 (measured), so the
+    stages' indices into the wave sums are checked."""
+    dm = coarse_design_model(24.0, 4.5)
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    fd = solve_wind_speed(dm, [case]).cases[0]
+    _, op = linear_model(dm, 13.9)
+    runs = {dt: time_domain.simulate(
+        dm, case, op, fd.gains, duration=20.0, transient=0.0, time_step=dt, output_step=0.1, seed=2, turbulence_scale=0.0,
+        n_wave_components=600, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE,
+        drag_coefficients=fd.drag_coefficients, drift_coefficient=fd.drift_coefficient, drift_omega=fd.drift_omega).values
+        for dt in (0.1, 0.05, 0.025)}
+    scale = np.abs(runs[0.025]).max(axis=0)
+    coarse = np.max(np.abs(runs[0.1] - runs[0.05]), axis=0) / scale
+    fine = np.max(np.abs(runs[0.05] - runs[0.025]), axis=0) / scale
+    names = list(time_domain.OUTPUT_NAMES)
+    for name in ("surge", "pitch", "tower_deflection", "rotor_speed", "blade_pitch", "tower_base_moment"):
+        k = names.index(name)
+        assert coarse[k] / fine[k] > 10.0, (name, coarse[k] / fine[k])
+
+
 def test_steady_wind_without_waves_stays_at_the_linearisation_point():
     """Steady wind (turbulence_scale 0), no waves: the run starts at linear_model's static
     equilibrium in the case's horizontal wind and stays there (the start used to be the

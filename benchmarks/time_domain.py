@@ -1,0 +1,66 @@
+"""Speed of the nonlinear time domain: `python benchmarks/time_domain.py` prints one JSON line.
+
+A 200 s run (0.1 s steps, the study default of ``[time_domain]``) of the optimum at 13.9 m/s,
+Tp 9.5 s, with the wave components of a one-hour run (1522, as a study's hour has), so its cost
+per step is an hour's: run_200s_median_s (median of repeated runs), hour_estimate_s (that
+scaled to 3900 s, transient included), and direct_sums_ratio: the same run with the wave sums
+evaluated directly at every Runge-Kutta stage (the method until 2026-12-23, sum over the
+components per stage) divided by run_200s_median_s (same process, same run). Coarse 4 m mesh
+(benchmarks/_common.py): the panel resolution does not change the time-stepping cost."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from _common import coarse_model, median_time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+import model.time_domain as td  # noqa: E402
+from model.environment import paper_load_cases  # noqa: E402
+from model.load_case import solve_wind_speed  # noqa: E402
+
+SIMULATED = 200.0  # [s]
+HOUR = 3900.0  # [s] one hour plus the 300 s transient
+
+
+class _DirectSums(td.PhasorSums):
+    """The baseline: sum over the components at every stage (O(n_components) each)."""
+
+    def at(self, m: int) -> np.ndarray:
+        return np.exp(1j * self.omega * (m * self.tau)) @ self.coefficients
+
+
+def main() -> None:
+    dm = coarse_model()
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    res = solve_wind_speed(dm, [case]).cases[0]
+    n = td.wave_component_count(HOUR)
+    real = td.simulate
+
+    def with_hour_components(*args, **kwargs):
+        return real(*args, **kwargs, n_wave_components=n)
+
+    td.simulate = with_hour_components
+    run = lambda: td.simulate_case(dm, res, duration=SIMULATED, transient=0.0, time_step=0.1, output_step=0.1, seed=1)
+    fast_series = run().series
+    fast = median_time(run, repeat=3)
+    blocked = td.PhasorSums
+    td.PhasorSums = _DirectSums
+    direct_series = run().series
+    direct = median_time(run, repeat=3)
+    td.PhasorSums = blocked
+    td.simulate = real
+    scale = np.abs(direct_series.values).max(axis=0) + 1e-30
+    print(json.dumps({
+        "run_200s_median_s": round(fast, 3), "hour_estimate_s": round(fast * HOUR / SIMULATED, 1),
+        "direct_sums_median_s": round(direct, 3), "direct_sums_ratio": round(direct / fast, 2),
+        "wave_components": n,
+        "max_relative_difference": float(np.max(np.abs(fast_series.values - direct_series.values) / scale)),
+    }))
+
+
+if __name__ == "__main__":
+    main()
