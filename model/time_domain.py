@@ -114,7 +114,8 @@ class PhasorSums:
     near 1e-11 of the sum (one transform over a whole hour: 2e-9 at its end), and only one block
     is held (memory does not grow with the duration). Until 2026-12-23 the sums were evaluated
     at every stage directly, O(n_components) per stage: with an hour's 1522 components a run
-    took twice as long (benchmarks/time_domain.py, direct_sums_ratio)."""
+    took 1.3 times as long (benchmarks/time_domain.py: direct_sums_ratio 1.31, 2026-12-23;
+    the commit that introduced this said "twice", a measurement on a loaded machine)."""
 
     BLOCK = 2048
 

@@ -17,8 +17,10 @@ Task graph (all submitted at once; dependencies through futures):
 - ``td-i-j-k-r`` (:func:`time_domain_task`, after ``design-i``; only a study with a
   [time_domain] section, its designs): the nonlinear time-domain run of case (wind speed j,
   sea state k) with seed r, after the case's own frequency-domain fixed point (solved again in
-  the task: about a second against minutes of simulation); region (i, j, k, r). Lowest priority,
-  so the frequency-domain results come first.
+  the task: about a second against minutes of simulation); region (i, j, k, r). Lowest priority:
+  a worker takes a ready wind-speed task before a run; the scheduler queues the design tasks,
+  though, so on a busy cluster the runs interleave with the cases (paper_time_domain.toml: the
+  cases done near the end).
 - ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
 
 The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
@@ -470,7 +472,7 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     if study.has_time_domain:
         log(f"time domain: {p.time_domain_total} runs of {study.time_domain_duration:g} s over "
             f"{len(study.time_domain_designs)} designs, {p.time_domain_done_before} already done; computing "
-            f"{len(p.time_domain_tasks)} (each a few minutes per simulated hour on one core)")
+            f"{len(p.time_domain_tasks)} (about 2 min per simulated hour on one core at 0.1 s steps)")
     run = uuid.uuid4().hex[:8]
     summary = RunSummary(cases_computed=to_compute, time_domain_computed=len(p.time_domain_tasks))
     design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)

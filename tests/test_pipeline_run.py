@@ -37,9 +37,15 @@ def submit(study, store, cache, *args, wait=True):
     cmd = [sys.executable, "-m", "pipeline", "submit", str(study), "--store", str(store), "--hydro-cache", str(cache),
            "--no-progress", *args]
     if not wait:
+        # SIGINT as a terminal delivers it: a run started in the background of a script inherits
+        # it ignored (POSIX), and the Ctrl-C test then saw the study run to its end
         return subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                                start_new_session=True)
+                                start_new_session=True, preexec_fn=_default_sigint)
     return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=900)
+
+
+def _default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def cli(*args):
