@@ -17,7 +17,8 @@ Task graph (all submitted at once; dependencies through futures):
 - ``td-i-j-k-r`` (:func:`time_domain_task`, after ``design-i``; only a study with a
   [time_domain] section, its designs): the nonlinear time-domain run of case (wind speed j,
   sea state k) with seed r, after the case's own frequency-domain fixed point (solved again in
-  the task: about a second against minutes of simulation); region (i, j, k, r). Lowest priority:
+  the task, about a second against minutes of simulation, and kept per worker process for the
+  wind speed's other runs); region (i, j, k, r). Lowest priority:
   a worker takes a ready wind-speed task before a run; the scheduler queues the design tasks,
   though, so on a busy cluster the runs interleave with the cases (paper_time_domain.toml: the
   cases done near the end).
@@ -47,6 +48,7 @@ model_digest()  # the code this process loads now (store.model_digest: a later c
 BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 MESSAGE_LIMIT = 500  # characters kept of a failure message
 _MODELS: dict = {}  # per worker process: (design index, store, cache dir) -> DesignModel
+_WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cache dir) -> WindSpeedResult of the time domain's runs
 
 
 def _message(err: BaseException) -> str:
@@ -325,7 +327,12 @@ def time_domain_task(design_result: dict, study: Study, store: str, i: int, j: i
     if design_result["ok"]:
         try:
             dm = _design_model(study, i, cache_dir)
-            res = solve_wind_speed(dm, study.load_cases(j), **study.solver_options()).cases[k]
+            key = (study.digest(), i, j, cache_dir)
+            if key not in _WIND_RESULTS:  # the runs of a wind speed's sea states and seeds share its solve
+                if len(_WIND_RESULTS) >= 4:
+                    _WIND_RESULTS.pop(next(iter(_WIND_RESULTS)))
+                _WIND_RESULTS[key] = solve_wind_speed(dm, study.load_cases(j), **study.solver_options())
+            res = _WIND_RESULTS[key].cases[k]
             if not res.converged:
                 raise RuntimeError(f"the case's frequency domain did not converge ({res.message or 'not converged'})")
             series = simulate_case(dm, res, seed=study.time_domain_seeds[r], **study.time_domain_options()).series

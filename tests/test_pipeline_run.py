@@ -1007,7 +1007,7 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     assert json.loads(captured.out)["spacing"] is None
 
 
-TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 20.0\ntransient = 10.0\n"
+TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"
 
 
 @pytest.fixture(scope="module")
@@ -1077,26 +1077,31 @@ def test_time_domain_aggregates_follow_model_fatigue(time_domain_store):
     assert list(ds.td_aggregate_status.values) == [2, 0, 1] and np.isnan(float(ds.td_lifetime_del[0]))
 
 
-def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path):
+def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path, capsys):
     """`status` counts the runs and names the failed ones; the report draws the comparison (one
     design per height: its ranking claim not available) and lists no run of a failed design
     twice; on a resubmit a run reset to pending is recomputed with the same result, beside the
-    failed design's runs (retried, as its cases), and the done runs are kept."""
+    failed design's runs (retried, as its cases), and the done runs are kept. In process (the
+    commands' own code, no cluster start-up)."""
+    import argparse
     import shutil
 
-    from pipeline import cube
-    from pipeline.store import write_region
+    from distributed import Client
+
+    from pipeline import cube, schedule
+    from pipeline.commands import status as status_cmd
+    from pipeline.report import write_report
+    from pipeline.store import open_dataset, write_region
 
     study, store, _ = time_domain_store
     info = collect(str(store))
     assert info["complete"] and {k: info["time_domain"][k] for k in ("total", "done", "failed", "pending")} == {
         "total": 24, "done": 12, "failed": 12, "pending": 0}
-    text = cli("status", store).stdout
+    status_cmd.run(argparse.Namespace(store=str(store), json=False))
+    text = capsys.readouterr().out
     assert "time domain: 12 done, 12 failed, 0 pending of 24 runs" in text and "failed time-domain run design 0" in text
     out = tmp_path / "report"
-    p = cli("report", store, "--out", out)
-    assert p.returncode == 0, p.stderr
-    page = (out / "report.md").read_text()
+    page = write_report(open_dataset(store).load(), out).read_text()
     assert (out / "time_domain.png").stat().st_size > 10_000 and "## Linear vs nonlinear model (time domain)" in page
     assert "| d = 24 m, h_hp = 1 m | 12/12 |" in page and "one design only, nothing to rank | not available |" in page
     assert "time-domain run d = 15 m" not in page  # the failed design's own line covers its runs
@@ -1107,11 +1112,12 @@ def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path)
                              "td_del_tower_base": ((2, 0, 1, 0), np.nan)})  # the recomputation must write them again
     info = collect(str(copy))
     assert not info["complete"] and info["pending"]["time_domain_runs"] == 1
-    p = submit(store.parent / "td.toml", copy, tiny[1], "--workers", "1")
-    assert p.returncode == 0, p.stderr
+    logs = []
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(copy), cache_dir=str(tiny[1]), progress=False, log=logs.append)
     # the failed design's runs are retried (as its cases), the pending one recomputed, the done ones kept
-    assert "24 runs of 20 s over 2 designs, 11 already done; computing 13 (" in p.stderr, p.stderr
-    assert "13 time-domain runs (1 done, 12 failed)" in p.stderr, p.stderr
+    assert any("24 runs of 10 s over 2 designs, 11 already done; computing 13 (" in m for m in logs), logs
+    assert (summary.time_domain_computed, summary.time_domain_done, summary.time_domain_failed) == (13, 1, 12)
     a, b = xr.open_zarr(store), xr.open_zarr(copy)
     for name in ("td_std", "td_del_tower_base", "td_lifetime_del", "td_status"):
         assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
