@@ -101,7 +101,12 @@ def newman_slow_drift(phasor: np.ndarray, drift: np.ndarray) -> np.ndarray:
     """Newman's slow-drift force [N] with the arithmetic-mean QTF (module docstring):
     Re[(sum_i p_i D_i) conj(sum_j p_j)] for component phasors p = a e^{i(omega t + phi)} [m]
     (last axis: components; leading axes e.g. time) and mean drift coefficients D [N/m^2]."""
-    return (np.tensordot(phasor, drift, axes=(-1, 0)) * np.conj(phasor.sum(axis=-1))).real
+    return newman_from_sums(np.tensordot(phasor, drift, axes=(-1, 0)), phasor.sum(axis=-1))
+
+
+def newman_from_sums(drift_sum, phasor_sum):
+    """:func:`newman_slow_drift` from its two sums, sum_i p_i D_i and sum_j p_j [N]."""
+    return (drift_sum * np.conj(phasor_sum)).real
 
 
 class PhasorSums:
@@ -277,7 +282,7 @@ def simulate(
         row = sums.at(m)
         f_wave = row[:3].real.copy()
         u_nodes = row[3 : 3 + n_nodes].real
-        f_wave[0] += float((row[-2] * np.conj(row[-1])).real)  # newman_slow_drift of the same phasors
+        f_wave[0] += float(newman_from_sums(row[-2], row[-1]))
         return f_wave, u_nodes
 
     # Augmented state: structural state (11) + speed-error integral.

@@ -88,9 +88,14 @@ def aggregate_design_task(onshore: dict, study: Study, store: str, i: int) -> di
             write_region(store, _time_domain_aggregates(study, store, i, n_o))
         except Exception as err:  # noqa: BLE001 - stored as failed, reported by run_study
             td_error = f"{type(err).__name__}: {err}"
-            write_region(store, {"td_lifetime_del": ((i,), np.nan), "td_weighted_std": ((i, slice(None)), np.nan),
-                                 "td_aggregate_status": ((i,), cube.FAILED)})
+            write_region(store, time_domain_aggregates_failed(i))
     return {"task": "aggregate", "design": i, "ok": ok, "seconds": time.perf_counter() - t0, "td_error": td_error}
+
+
+def time_domain_aggregates_failed(i: int) -> dict:
+    """The region values of design ``i``'s time-domain aggregates when their task failed."""
+    return {"td_lifetime_del": ((i,), np.nan), "td_weighted_std": ((i, slice(None)), np.nan),
+            "td_aggregate_status": ((i,), cube.FAILED)}
 
 
 def seed_mean_del(dels: np.ndarray, wohler_exponent: float) -> np.ndarray:

@@ -51,6 +51,15 @@ _MODELS: dict = {}  # per worker process: (design index, store, cache dir) -> De
 _WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cache dir) -> WindSpeedResult of the time domain's runs
 
 
+def _memoised(cache: dict, key, make, size: int = 4):
+    """``cache[key]``, built by ``make()`` on a miss; the oldest entry goes beyond ``size``."""
+    if key not in cache:
+        if len(cache) >= size:
+            cache.pop(next(iter(cache)))
+        cache[key] = make()
+    return cache[key]
+
+
 def _message(err: BaseException) -> str:
     return f"{type(err).__name__}: {err}"[:MESSAGE_LIMIT]
 
@@ -124,14 +133,12 @@ def _design_model(study: Study, i: int, cache_dir):
     from model.hull import design_platform
     from model.system import HydroCoefficients, design_model
 
-    key = (study.digest(), i, cache_dir)
-    if key not in _MODELS:
+    def make():
         design = design_platform(*study.designs[i])
         ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
-        if len(_MODELS) >= 4:
-            _MODELS.pop(next(iter(_MODELS)))
-        _MODELS[key] = design_model(design, HydroCoefficients.from_dataset(ds))
-    return _MODELS[key]
+        return design_model(design, HydroCoefficients.from_dataset(ds))
+
+    return _memoised(_MODELS, (study.digest(), i, cache_dir), make)
 
 
 def _model_errors() -> tuple[type[BaseException], ...]:
@@ -327,12 +334,9 @@ def time_domain_task(design_result: dict, study: Study, store: str, i: int, j: i
     if design_result["ok"]:
         try:
             dm = _design_model(study, i, cache_dir)
-            key = (study.digest(), i, j, cache_dir)
-            if key not in _WIND_RESULTS:  # the runs of a wind speed's sea states and seeds share its solve
-                if len(_WIND_RESULTS) >= 4:
-                    _WIND_RESULTS.pop(next(iter(_WIND_RESULTS)))
-                _WIND_RESULTS[key] = solve_wind_speed(dm, study.load_cases(j), **study.solver_options())
-            res = _WIND_RESULTS[key].cases[k]
+            # the runs of a wind speed's sea states and seeds share its solve
+            res = _memoised(_WIND_RESULTS, (study.digest(), i, j, cache_dir),
+                            lambda: solve_wind_speed(dm, study.load_cases(j), **study.solver_options())).cases[k]
             if not res.converged:
                 raise RuntimeError(f"the case's frequency domain did not converge ({res.message or 'not converged'})")
             series = simulate_case(dm, res, seed=study.time_domain_seeds[r], **study.time_domain_options()).series
@@ -604,6 +608,7 @@ def _record_aggregate_error(store: str, study: Study, i: int | None, err: BaseEx
                          "normalised_lifetime_del": ((i,), np.nan), "normalised_weighted_std": ((i, slice(None)), np.nan),
                          "aggregate_status": ((i,), cube.FAILED)})
     if study.has_time_domain and i in study.time_domain_designs:
-        write_region(store, {"td_lifetime_del": ((i,), np.nan), "td_weighted_std": ((i, slice(None)), np.nan),
-                             "td_aggregate_status": ((i,), cube.FAILED)})
+        from .aggregate import time_domain_aggregates_failed
+
+        write_region(store, time_domain_aggregates_failed(i))
     return {"task": "aggregate", "design": i, "ok": False, "message": _message(err), "seconds": 0.0}
