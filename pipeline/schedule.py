@@ -40,7 +40,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import cube
-from .store import model_digest, read_arrays, require_store_code, write_region
+from .store import StoreRef, StoreReplacedError, model_digest, read_arrays, require_store_code, store_ref, write_region
 from .study import Study
 
 model_digest()  # the code this process loads now (store.model_digest: a later checkout change is not its code)
@@ -463,15 +463,20 @@ class Progress:
             self.stream.write("\n")
 
 
-def run_study(client, study: Study, store: str, *, cache_dir: str | None = None, progress: bool = True,
+def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | None = None, progress: bool = True,
               log=print) -> RunSummary:
-    """Submit every unfinished task of ``study`` to ``client`` and wait; returns the summary."""
+    """Submit every unfinished task of ``study`` to ``client`` and wait; returns the summary.
+
+    ``store``: a path (its allocation now is the one used) or a :class:`~pipeline.store.StoreRef`.
+    Tasks get the reference, so if the store is replaced meanwhile (deleted and allocated again)
+    their writes and this client's raise :class:`~pipeline.store.StoreReplacedError`, which stops
+    the run."""
     from distributed import as_completed
 
     from .aggregate import aggregate_design_task, aggregate_onshore_task
 
     t0 = time.perf_counter()
-    store = os.fspath(store)
+    store = store_ref(store)  # every write checks that the store is still this allocation
     cache_dir = None if cache_dir is None else os.fspath(cache_dir)
     p = plan(study, store)
     n_s = study.n_sea_states
@@ -513,6 +518,8 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
         kind, i, j = tasks[fut.key]
         try:
             r = fut.result()
+        except StoreReplacedError:
+            raise  # the store is not ours any more: stop, write nothing
         except Exception as err:  # noqa: BLE001 - any task error: store its region as failed, carry on
             r = _record_task_error(store, study, kind, i, j, design_futures, err)
             if not r.pop("design_raised"):  # a dependent of a design task that raised: the design's error
@@ -546,6 +553,8 @@ def run_study(client, study: Study, store: str, *, cache_dir: str | None = None,
     for fut in as_completed(list(aggs) + [onshore]):
         try:
             r = fut.result()
+        except StoreReplacedError:
+            raise
         except Exception as err:  # noqa: BLE001
             i = aggs.get(fut)
             r = _record_aggregate_error(store, study, i, err)

@@ -10,7 +10,10 @@ the store opens with plain ``xarray.open_zarr(PATH)``.
 Identity: the store's attributes hold the study's canonical JSON and its SHA-256
 (``study_digest``) and the digest of the model code that computed it (``model_digest``);
 :func:`open_store` with a study (submit, resume) refuses a store of another study or of other
-model code, so one store never mixes results of two model versions.
+model code, so one store never mixes results of two model versions. Each allocation also gets a
+random ``store_id``: a submit addresses the store as a :class:`StoreRef` (path + id), and every
+write through one checks the id first, so a submit left running after its store was deleted and
+allocated again (same study, same code) stops instead of writing into the new store.
 """
 
 from __future__ import annotations
@@ -21,7 +24,9 @@ import os
 import shutil
 import sys
 import tempfile
+import uuid
 import warnings
+from dataclasses import dataclass
 from pathlib import Path
 
 import dask.array as da
@@ -112,6 +117,44 @@ def template(study: Study) -> xr.Dataset:
 STALE_ALLOCATION_AGE = 600.0  # [s] an allocation takes about a second; older ones were killed
 
 
+class StoreReplacedError(RuntimeError):
+    """The store at a :class:`StoreRef`'s path is not the allocation the reference was made for."""
+
+
+@dataclass(frozen=True)
+class StoreRef:
+    """One allocation of a store: its ``path`` and the ``store_id`` attribute it was created with
+    (None for a store made before ids existed: then unguarded). ``str()`` and ``os.fspath()`` give
+    the path, so a reference goes wherever a path does; :func:`write_region` and
+    :func:`require_store_code` check the id."""
+
+    path: str
+    store_id: str | None
+
+    def __str__(self) -> str:
+        return self.path
+
+    def __fspath__(self) -> str:
+        return self.path
+
+    def check(self, attrs=None) -> None:
+        """Raise :class:`StoreReplacedError` if the store at ``path`` is another allocation."""
+        if attrs is None:
+            attrs = zarr.open_group(self.path, mode="r", use_consolidated=False).attrs
+        found = attrs.get("store_id")
+        if found != self.store_id:
+            raise StoreReplacedError(f"the store {self.path} was replaced while this submit ran (store id {found}, "
+                                     f"this submit's {self.store_id}): its results are not written there")
+
+
+def store_ref(path: str | os.PathLike) -> StoreRef:
+    """The reference to the allocation now at ``path`` (read its ``store_id``)."""
+    if isinstance(path, StoreRef):
+        return path
+    key = os.fspath(path)
+    return StoreRef(key, zarr.open_group(key, mode="r", use_consolidated=False).attrs.get("store_id"))
+
+
 def _remove_stale_allocations(path: Path, own: Path) -> None:
     """Remove temporary allocations of ``path`` left by a submit killed mid-allocation (SIGKILL
     skips the clean-up). Ages are taken against the mtime of ``own`` (this call's fresh
@@ -143,6 +186,7 @@ def create_store(path: str | os.PathLike, study: Study) -> bool:
     _remove_stale_allocations(path, tmp)
     try:
         ds = template(study)
+        ds.attrs["store_id"] = uuid.uuid4().hex  # this allocation (StoreRef); not part of the results
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message="Consolidated metadata is currently not part")
             ds.to_zarr(tmp, mode="w", compute=False, zarr_format=3, consolidated=True)
@@ -214,17 +258,24 @@ def require_store_code(path: str | os.PathLike) -> None:
     ``path``: every task calls it before it writes, so a worker that joined after
     :func:`check_worker_code` ran, or runs a stale import, cannot write into the store (its task
     fails and the region is stored as failed with this message). Read every time (a few ms): a
-    store path can be re-created by another submit with other code."""
+    store path can be re-created by another submit with other code. A :class:`StoreRef` is also
+    checked to be the same allocation (:class:`StoreReplacedError`)."""
     key = os.fspath(path)
-    expected = zarr.open_group(key, mode="r", use_consolidated=False).attrs.get("model_digest")
+    attrs = zarr.open_group(key, mode="r", use_consolidated=False).attrs
+    if isinstance(path, StoreRef):
+        path.check(attrs)
+    expected = attrs.get("model_digest")
     if expected != model_digest():
         raise RuntimeError(f"this worker runs other model code (digest {model_digest()[:12]}) than the store {key} "
                            f"({str(expected)[:12]}): restart the worker from the client's checkout")
 
 
 def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:
-    """Write ``{name: (index, array)}`` into the store (index: a tuple of ints/slices)."""
+    """Write ``{name: (index, array)}`` into the store (index: a tuple of ints/slices); to a
+    :class:`StoreRef` only if the store at its path is still that allocation."""
     g = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+    if isinstance(path, StoreRef):
+        path.check(g.attrs)
     for name, (index, value) in values.items():
         arr = g[name]
         if arr.dtype.kind in "OTU" or str(arr.dtype).startswith("<U") or "str" in str(arr.dtype).lower():

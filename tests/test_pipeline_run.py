@@ -53,6 +53,19 @@ def cli(*args):
                           text=True, timeout=300)
 
 
+def cli_here(capsys, *args):
+    """``cli`` in this process (``pipeline.cli.main``): for read-only commands, without the ~3 s
+    of a new interpreter's imports per call; the entry point itself is run by ``cli``/``submit``."""
+    import types
+
+    from pipeline.cli import main
+
+    capsys.readouterr()
+    code = main([str(a) for a in args])
+    out = capsys.readouterr()
+    return types.SimpleNamespace(returncode=code, stdout=out.out, stderr=out.err)
+
+
 @pytest.fixture(scope="session")
 def tiny(tmp_path_factory):
     d = tmp_path_factory.mktemp("pipeline")
@@ -81,7 +94,8 @@ def assert_identical(a, b):
             assert np.array_equal(u.view("u8"), v.view("u8")), name
         else:
             assert [str(t) for t in u.ravel()] == [str(t) for t in v.ravel()], name
-    assert x.attrs == y.attrs
+    assert x.attrs["store_id"] and y.attrs["store_id"]  # each allocation's own (not a result)
+    assert {k: v for k, v in x.attrs.items() if k != "store_id"} == {k: v for k, v in y.attrs.items() if k != "store_id"}
 
 
 def test_study_completes_with_failed_design_stored(reference):
@@ -138,26 +152,27 @@ def test_aggregates_follow_model_fatigue(reference):
         assert all(m for m in ds.onshore_message.values[ds.onshore_status.values == 2])
 
 
-def test_query_formats(reference):
+def test_query_formats(reference, capsys):
     store, _ = reference
-    p = cli("query", store, "--var", "del_tower_base", "--sel", "spacing=24", "--sel", "wind_speed=13.9", "--format", "json")
+    p = cli_here(capsys, "query", store, "--var", "del_tower_base", "--sel", "spacing=24", "--sel", "wind_speed=13.9",
+                 "--format", "json")
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     assert [r["sea_state"] for r in rows] == [1, 2, 3] and all(r["del_tower_base"] > 0 for r in rows)
-    p = cli("query", store, "--var", "std", "--sel", "output=pitch", "--format", "csv")
+    p = cli_here(capsys, "query", store, "--var", "std", "--sel", "output=pitch", "--format", "csv")
     assert p.returncode == 0 and p.stdout.splitlines()[0].startswith("design,wind_speed,sea_state,output,std")
     assert len(p.stdout.splitlines()) == 1 + 18
-    p = cli("query", store, "--var", "lifetime_del")
+    p = cli_here(capsys, "query", store, "--var", "lifetime_del")
     assert p.returncode == 0 and "lifetime_del [N m]" in p.stdout and "spacing [m]" in p.stdout
-    assert cli("query", store, "--var", "nonsense").returncode == 2
-    assert cli("query", store, "--var", "std", "--sel", "spacing=99").returncode == 2
+    assert cli_here(capsys, "query", store, "--var", "nonsense").returncode == 2
+    assert cli_here(capsys, "query", store, "--var", "std", "--sel", "spacing=99").returncode == 2
     # a scalar first among several variables was a traceback (review 2026-12-16): it is repeated per row
-    p = cli("query", store, "--var", "onshore_lifetime_del", "--var", "lifetime_del", "--format", "json")
+    p = cli_here(capsys, "query", store, "--var", "onshore_lifetime_del", "--var", "lifetime_del", "--format", "json")
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     assert len(rows) == 3 and len({r["onshore_lifetime_del"] for r in rows}) == 1
     assert [r["design"] for r in rows] == [0, 1, 2]
-    p = cli("query", store, "--sel", "design=0")
+    p = cli_here(capsys, "query", store, "--sel", "design=0")
     assert p.returncode == 2 and "--sel needs --var" in p.stderr
 
 
@@ -607,15 +622,15 @@ def shared_tp_store(tmp_path):
     return store
 
 
-def test_query_sel_peak_period_prints_only_matching_rows(shared_tp_store):
-    p = cli("query", shared_tp_store, "--var", "del_tower_base", "--sel", "peak_period=8", "--format", "json")
+def test_query_sel_peak_period_prints_only_matching_rows(shared_tp_store, capsys):
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "del_tower_base", "--sel", "peak_period=8", "--format", "json")
     assert p.returncode == 0, p.stderr
     rows = json.loads(p.stdout)
     assert [(r["design"], r["wind_speed"], r["sea_state"]) for r in rows] == [
         (i, w, s) for i in range(3) for w, s in ((7.1, 2), (13.9, 1))]
     assert all(r["peak_period"] == 8.0 for r in rows)
     assert [r["del_tower_base"] for r in rows] == [100.0 * i + 10 * j + k for i in range(3) for j, k in ((0, 1), (1, 0))]
-    p = cli("query", shared_tp_store, "--var", "case_status", "--sel", "peak_period=8", "--sel", "design=1",
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "case_status", "--sel", "peak_period=8", "--sel", "design=1",
             "--format", "csv")
     assert p.returncode == 0, p.stderr
     rows = list(csv.DictReader(io.StringIO(p.stdout)))
@@ -623,14 +638,14 @@ def test_query_sel_peak_period_prints_only_matching_rows(shared_tp_store):
         ("7.1", "2", "8.0", "1"), ("13.9", "1", "8.0", "1")]  # only the matching rows; ints stay ints
 
 
-def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store):
-    p = cli("query", shared_tp_store, "--var", "onshore_lifetime_del", "--sel", "design=0")
+def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store, capsys):
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "onshore_lifetime_del", "--sel", "design=0")
     assert p.returncode == 2 and "Traceback" not in p.stderr
     assert p.stderr.strip() == ("error: --sel design: onshore_lifetime_del has no dimension or coordinate 'design' "
                                 "(dimensions: none, a scalar)")
-    p = cli("query", shared_tp_store, "--var", "onshore_std", "--sel", "spacing=24")
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "onshore_std", "--sel", "spacing=24")
     assert p.returncode == 2 and "has no dimension or coordinate 'spacing' (dimensions: wind_speed, sea_state, output)" in p.stderr
-    p = cli("query", shared_tp_store, "--var", "std", "--sel", "colour=red")
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "std", "--sel", "colour=red")
     assert p.returncode == 2 and "unknown; use one of" in p.stderr and "design" in p.stderr
 
 
@@ -698,7 +713,7 @@ def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):
     assert p.returncode == 2 and p.stderr == f"error: --spectra {tmp_path}: is a directory, give a file name\n"
 
 
-def test_status_is_complete_only_when_indicators_and_aggregates_ran(reference, tmp_path):
+def test_status_is_complete_only_when_indicators_and_aggregates_ran(reference, tmp_path, capsys):
     """A client killed after the last case but before the indicator or aggregation tasks left a
     store that `status` called complete (so nobody resubmitted); it now counts those tasks."""
     import shutil
@@ -713,10 +728,10 @@ def test_status_is_complete_only_when_indicators_and_aggregates_ran(reference, t
     write_region(str(copy), {"indicator_status": ((1,), cube.PENDING), "aggregate_status": ((2,), cube.PENDING)})
     info = collect(str(copy))
     assert not info["complete"] and info["pending"]["indicators"] == 1 and info["pending"]["aggregates"] == 1
-    text = cli("status", copy)
+    text = cli_here(capsys, "status", copy)
     assert "incomplete (1 indicators, 1 aggregates pending)" in text.stdout, text.stdout
     write_region(str(copy), {"indicator_status": ((1,), cube.FAILED), "indicator_message": ((1,), "closed loop unstable")})
-    text = cli("status", copy).stdout
+    text = cli_here(capsys, "status", copy).stdout
     assert "failed indicators design 1" in text and "closed loop unstable" in text
 
 
@@ -833,6 +848,43 @@ def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, 
         create_store(tmp_path / "never.zarr", study)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["race.zarr"]
 
+
+
+def test_a_replaced_store_is_not_written_by_the_submit_it_replaced(tmp_path, tiny):
+    """A submit left running after its store was deleted and allocated again (same study and
+    code, so the digests agree) must not write into the new store (seen 2026-12-22: a client
+    left over from an earlier start wrote into a store re-made under it). Writes through the old
+    allocation's StoreRef and its tasks raise StoreReplacedError, run_study stops with it, and
+    the new store stays untouched."""
+    import shutil
+
+    from distributed import Client
+
+    from pipeline import cube, schedule
+    from pipeline.store import StoreReplacedError, create_store, require_store_code, store_ref, write_region
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "replaced.zarr"
+    assert create_store(store, study)
+    old = store_ref(store)
+    write_region(old, {"case_message": ((0, 0, 0), "own allocation")})  # its own store: written
+    shutil.rmtree(store)
+    assert create_store(store, study)
+    new = store_ref(store)
+    assert old.store_id and new.store_id and new.store_id != old.store_id and str(new) == str(store)
+    with pytest.raises(StoreReplacedError, match="was replaced"):
+        write_region(old, {"case_message": ((0, 0, 0), "stale writer")})
+    with pytest.raises(StoreReplacedError):
+        require_store_code(old)
+    require_store_code(new)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        with pytest.raises(StoreReplacedError):
+            schedule.run_study(client, study, old, cache_dir=str(tiny[1]), progress=False, log=lambda m: None)
+    flags = ["design_status", "case_status", "onshore_status", "indicator_status", "aggregate_status",
+             "onshore_aggregate_status"]
+    a = _arrays(store, *flags, "case_message")
+    assert all(np.all(a[name] == cube.PENDING) for name in flags)
+    assert set(a["case_message"].ravel()) <= {"", None}
 
 def test_workers_with_other_model_code_are_refused(tiny, tmp_path, monkeypatch):
     """With --scheduler the workers run the code they imported; the store's digest is checked on

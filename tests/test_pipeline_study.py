@@ -504,13 +504,17 @@ def test_time_domain_section_is_optional_and_selects_grid_designs():
     assert list(cube.coordinates(s)["time_domain"][1]) == [0, 1]
 
 
-def test_paper_time_domain_workflow_is_the_paper_study_plus_its_time_domain():
-    """workflows/paper_time_domain.toml must not drift from paper.toml: without its
-    [time_domain] section it is the same study (same digest)."""
+@pytest.mark.parametrize("name,designs", [
+    ("paper_time_domain.toml", [(15.0, 4.5), (20.0, 4.5), (24.0, 4.5)]),
+    ("paper_time_domain_heights.toml", [(16.0, 1.0), (20.0, 1.0), (24.0, 1.0), (16.0, 8.0), (20.0, 8.0), (24.0, 8.0)]),
+])
+def test_paper_time_domain_workflow_is_the_paper_study_plus_its_time_domain(name, designs):
+    """The time-domain workflows must not drift from paper.toml: without their [time_domain]
+    section they are the same study (same digest)."""
     import dataclasses
 
-    td = load_study(ROOT / "workflows" / "paper_time_domain.toml")
-    assert td.has_time_domain and [td.designs[i] for i in td.time_domain_designs] == [(15.0, 4.5), (20.0, 4.5), (24.0, 4.5)]
+    td = load_study(ROOT / "workflows" / name)
+    assert td.has_time_domain and [td.designs[i] for i in td.time_domain_designs] == designs
     plain = dataclasses.replace(td, time_domain_spacing=(), time_domain_heave_plate_height=())
     assert plain.digest() == load_study(PAPER).digest()
 
@@ -555,15 +559,39 @@ def test_submit_hands_the_workers_absolute_paths(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(schedule, "run_study", fake_run_study)
     monkeypatch.setattr(submit, "dask_client", lambda *a: _NullClient())
-    monkeypatch.setattr(submit, "allocate_store", lambda study, store: None)
     import pipeline.store
 
+    monkeypatch.setattr(submit, "allocate_store", lambda study, store: pipeline.store.StoreRef(store, None))
     monkeypatch.setattr(pipeline.store, "check_worker_code", lambda client, store: None)  # no store allocated here
     args = argparse.Namespace(study=str(CI), store="rel/out.zarr", workers=1, scheduler=None, hydro_cache="rel/cache",
                               no_progress=True)
     with pytest.raises(SystemExit):
         submit.run(args)
-    assert seen == {"store": str(tmp_path / "rel" / "out.zarr"), "cache": str(tmp_path / "rel" / "cache")}
+    assert {"store": str(seen["store"]), "cache": seen["cache"]} == {"store": str(tmp_path / "rel" / "out.zarr"),
+                                                                  "cache": str(tmp_path / "rel" / "cache")}
+
+
+def test_submit_stops_with_one_line_when_its_store_is_replaced(tmp_path, monkeypatch):
+    """run_study's StoreReplacedError (the store was deleted and allocated again under a running
+    submit) ends the submit with a user error that says so, not a traceback."""
+    import argparse
+
+    import pipeline.commands.submit as submit
+    import pipeline.schedule as schedule
+    import pipeline.store
+    from pipeline.cli import UserError
+
+    def replaced(client, study, store, cache_dir=None, **kw):
+        raise pipeline.store.StoreReplacedError(f"the store {store} was replaced while this submit ran")
+
+    monkeypatch.setattr(schedule, "run_study", replaced)
+    monkeypatch.setattr(submit, "dask_client", lambda *a: _NullClient())
+    monkeypatch.setattr(submit, "allocate_store", lambda study, store: pipeline.store.StoreRef(store, "a"))
+    monkeypatch.setattr(pipeline.store, "check_worker_code", lambda client, store: None)
+    args = argparse.Namespace(study=str(CI), store=str(tmp_path / "out.zarr"), workers=1, scheduler=None,
+                              hydro_cache=str(tmp_path / "cache"), no_progress=True)
+    with pytest.raises(UserError, match="stopped: the store .*out.zarr was replaced"):
+        submit.run(args)
 
 
 class _NullClient:

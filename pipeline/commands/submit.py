@@ -174,10 +174,11 @@ def check_store(study_path: str, store: str):
     return study
 
 
-def allocate_store(study, store: str) -> None:
-    """Allocate the store unless it exists (then it is resumed). The identity check of
-    :func:`check_store` is repeated here: another submit may have created the store since."""
-    from ..store import create_store, is_store, open_store
+def allocate_store(study, store: str):
+    """Allocate the store unless it exists (then it is resumed); returns its
+    :class:`~pipeline.store.StoreRef`. The identity check of :func:`check_store` is repeated
+    here: another submit may have created the store since."""
+    from ..store import create_store, is_store, open_store, store_ref
 
     path = Path(store)
     if path.exists():
@@ -185,13 +186,14 @@ def allocate_store(study, store: str) -> None:
             raise UserError(f"--store {store} exists and is not a study store")
         open_store(path, study)
         log(f"resuming store {store}")
-        return
+        return store_ref(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     if not create_store(path, study):
         log(f"resuming store {store} (allocated by another submit meanwhile)")
-        return
+        return store_ref(path)
     log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
         f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
+    return store_ref(path)
 
 
 def check_store_location(store: str) -> None:
@@ -252,7 +254,7 @@ def _finished(study, store: str) -> bool:
 
 def run(args) -> int:
     from ..schedule import run_study
-    from ..store import check_worker_code
+    from ..store import StoreReplacedError, check_worker_code
 
     # Workers resolve paths in their own working directory (a remote worker's is not ours).
     args.store = str(Path(args.store).expanduser().absolute())
@@ -265,11 +267,14 @@ def run(args) -> int:
         return 0
     t0 = time.perf_counter()
     with dask_client(args.workers, args.scheduler) as client:
-        allocate_store(study, args.store)
+        store = allocate_store(study, args.store)
         check_worker_code(client, args.store)
         n = len(client.scheduler_info().get("workers", {}))
         log(f"dask: {client.scheduler.address} with {n} workers")
-        summary = run_study(client, study, args.store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
+        try:
+            summary = run_study(client, study, store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
+        except StoreReplacedError as err:
+            raise UserError(f"stopped: {err}") from None
     log(f"finished in {time.perf_counter() - t0:.1f} s: computed {summary.cases_computed} cases "
         f"({summary.cases_done} done, {summary.cases_failed} failed), {summary.hydro_solved} hydrodynamic solves, "
         f"{summary.designs_failed} designs failed, {summary.onshore_failed} onshore cases failed"
