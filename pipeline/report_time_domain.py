@@ -162,15 +162,15 @@ def figure(ds, path: Path) -> None:
               ("STD rotor speed [rpm]", "weighted_std", "td_weighted_std", outputs.index("rotor_speed"), 30 / math.pi)]
     fig, axes = plt.subplots(2, 3, figsize=(14, 7.5))
     for ax, (label, fd_name, td_name, k, scale) in zip(axes[0], panels):
-        for h, colour in zip(heights, _shades(len(heights), "Blues")):
+        for n, (h, colour) in enumerate(zip(heights, _shades(len(heights), "Blues"))):
             idx = np.flatnonzero(ds["heave_plate_height"].values == h)
             idx = idx[np.argsort(ds["spacing"].values[idx])]
             fd = ds[fd_name].values[idx] if k is None else ds[fd_name].values[idx, k]
             ax.plot(ds["spacing"].values[idx], scale * fd, "-", color=colour, label=f"linear, h_hp = {h:g} m")
             run = [i for i in idx if i in chosen]
             td = ds[td_name].values[run] if k is None else ds[td_name].values[run, k]
-            ax.plot(ds["spacing"].values[run], scale * td, "s", color="tab:red", mfc="none", ms=8,
-                    label=f"nonlinear, h_hp = {h:g} m")
+            ax.plot(ds["spacing"].values[run], scale * td, "s^ov"[n % 4], color="tab:red", mfc="none", ms=8,
+                    label=f"nonlinear, h_hp = {h:g} m")  # one marker per height: the runs of two heights overlap in d
         ax.set_xlabel("column spacing d [m]")
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
@@ -192,7 +192,8 @@ def figure(ds, path: Path) -> None:
                 td = np.mean(ds["td_std"].values[i, :, :, :, k] ** 2, axis=-1)
                 fd = ds["std"].values[i, :, :, k] ** 2
                 ratio = np.sqrt(np.sum(p_sea * td, axis=1) / np.sum(p_sea * fd, axis=1))
-            ax.plot(wind, ratio, "o-", color=colour, label=_label(ds, i))
+            style = "o" + ["-", "--", ":", "-."][heights.index(float(ds["heave_plate_height"].values[i])) % 4]
+            ax.plot(wind, ratio, style, color=colour, label=_label(ds, i))  # line style: the height, shade: the design
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set_xlabel("mean wind speed [m/s]")
         ax.set_ylabel(f"{label}: nonlinear / linear [-]")
