@@ -47,7 +47,7 @@ model_digest()  # the code this process loads now (store.model_digest: a later c
 
 BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 MESSAGE_LIMIT = 500  # characters kept of a failure message
-_MODELS: dict = {}  # per worker process: (design index, store, cache dir) -> DesignModel
+_MODELS: dict = {}  # per worker process: (study digest, design index, cache dir) -> DesignModel
 _WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cache dir) -> WindSpeedResult of the time domain's runs
 
 

@@ -117,8 +117,10 @@ def template(study: Study) -> xr.Dataset:
 STALE_ALLOCATION_AGE = 600.0  # [s] an allocation takes about a second; older ones were killed
 
 
-class StoreReplacedError(RuntimeError):
-    """The store at a :class:`StoreRef`'s path is not the allocation the reference was made for."""
+class StoreReplacedError(Exception):
+    """The store at a :class:`StoreRef`'s path is not the allocation the reference was made for
+    (deleted, or deleted and allocated again). Not a RuntimeError: the tasks store the model's
+    RuntimeErrors as failed results, and this one must stop the submit instead."""
 
 
 @dataclass(frozen=True)
@@ -138,9 +140,12 @@ class StoreRef:
         return self.path
 
     def check(self, attrs=None) -> None:
-        """Raise :class:`StoreReplacedError` if the store at ``path`` is another allocation."""
+        """Raise :class:`StoreReplacedError` if the store at ``path`` is gone or another allocation."""
         if attrs is None:
-            attrs = zarr.open_group(self.path, mode="r", use_consolidated=False).attrs
+            try:
+                attrs = zarr.open_group(self.path, mode="r", use_consolidated=False).attrs
+            except FileNotFoundError:
+                raise StoreReplacedError(f"the store {self.path} was deleted while this submit ran") from None
         found = attrs.get("store_id")
         if found != self.store_id:
             raise StoreReplacedError(f"the store {self.path} was replaced while this submit ran (store id {found}, "
@@ -261,10 +266,9 @@ def require_store_code(path: str | os.PathLike) -> None:
     store path can be re-created by another submit with other code. A :class:`StoreRef` is also
     checked to be the same allocation (:class:`StoreReplacedError`)."""
     key = os.fspath(path)
-    attrs = zarr.open_group(key, mode="r", use_consolidated=False).attrs
     if isinstance(path, StoreRef):
-        path.check(attrs)
-    expected = attrs.get("model_digest")
+        path.check()
+    expected = zarr.open_group(key, mode="r", use_consolidated=False).attrs.get("model_digest")
     if expected != model_digest():
         raise RuntimeError(f"this worker runs other model code (digest {model_digest()[:12]}) than the store {key} "
                            f"({str(expected)[:12]}): restart the worker from the client's checkout")
@@ -272,10 +276,12 @@ def require_store_code(path: str | os.PathLike) -> None:
 
 def write_region(path: str | os.PathLike, values: dict[str, tuple[tuple, object]]) -> None:
     """Write ``{name: (index, array)}`` into the store (index: a tuple of ints/slices); to a
-    :class:`StoreRef` only if the store at its path is still that allocation."""
-    g = zarr.open_group(str(path), mode="r+", use_consolidated=False)
+    :class:`StoreRef` only if the store at its path is still that allocation, checked just
+    before the writes (a replacement within the milliseconds of the writes themselves is not
+    caught: the arrays are addressed by path)."""
     if isinstance(path, StoreRef):
-        path.check(g.attrs)
+        path.check()
+    g = zarr.open_group(str(path), mode="r+", use_consolidated=False)
     for name, (index, value) in values.items():
         arr = g[name]
         if arr.dtype.kind in "OTU" or str(arr.dtype).startswith("<U") or "str" in str(arr.dtype).lower():

@@ -869,6 +869,9 @@ def test_a_replaced_store_is_not_written_by_the_submit_it_replaced(tmp_path, tin
     old = store_ref(store)
     write_region(old, {"case_message": ((0, 0, 0), "own allocation")})  # its own store: written
     shutil.rmtree(store)
+    with pytest.raises(StoreReplacedError, match="was deleted"):  # gone, not yet re-made
+        write_region(old, {"case_message": ((0, 0, 0), "stale writer")})
+    assert not store.exists()
     assert create_store(store, study)
     new = store_ref(store)
     assert old.store_id and new.store_id and new.store_id != old.store_id and str(new) == str(store)
