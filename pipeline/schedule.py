@@ -506,16 +506,30 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
         futures.append(client.submit(indicators_task, design_futures[i], study, store, i, cache_dir,
                                      key=f"indicators-{i}-{run}"))
         tasks[futures[-1].key] = ("indicators", i, None)
-    for i, j, k, r in p.time_domain_tasks:
-        futures.append(client.submit(time_domain_task, design_futures[i], study, store, i, j, k, r, cache_dir,
-                                     key=f"td-{i}-{j}-{k}-{r}-{run}", priority=-10))
-        tasks[futures[-1].key] = ("td", i, (j, k, r))
+    # The time-domain runs go in once every root task (design, onshore: no dependencies) is done.
+    # Dask's scheduler queues root tasks until a worker has a free slot, while ready dependent
+    # tasks go to the workers at once; runs submitted with the rest filled the workers for hours
+    # and held back the queued design tasks, so a study's frequency-domain results came last.
+    roots_left = len(design_futures) + len(p.onshore_tasks)
     n_td = len(p.time_domain_tasks)
+
+    def submit_runs():
+        for i, j, k, r in p.time_domain_tasks:
+            fut = client.submit(time_domain_task, design_futures[i], study, store, i, j, k, r, cache_dir,
+                                key=f"td-{i}-{j}-{k}-{r}-{run}", priority=-10)
+            tasks[fut.key] = ("td", i, (j, k, r))
+            yield fut
+
     bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks) + n_td) > 0,
                    runs=n_td)
     bar.update(0, 0, force=True)
-    for fut in as_completed(futures + list(design_futures.values())):
+    completed = as_completed(futures + list(design_futures.values()) + ([] if roots_left else list(submit_runs())))
+    for fut in completed:
         kind, i, j = tasks[fut.key]
+        if kind in ("design", "onshore"):
+            roots_left -= 1
+            if roots_left == 0:
+                completed.update(submit_runs())
         try:
             r = fut.result()
         except StoreReplacedError:

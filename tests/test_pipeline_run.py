@@ -1065,6 +1065,53 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
 TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"
 
 
+def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, monkeypatch):
+    """Dask queues tasks without dependencies of a large group (the design and onshore tasks)
+    until a worker has a free slot, while ready dependent tasks go to the workers at once: runs
+    submitted with the rest filled the workers and held the queued design tasks back (seen
+    2026-12-23: the paper study's frequency-domain cases stood still for the two hours of its
+    runs). run_study submits the runs once every design and onshore task is done. The tasks are
+    replaced by instant stand-ins (this is the scheduling alone); eight designs make the design
+    tasks a queued group on one worker thread."""
+    from distributed import Client
+
+    from pipeline import aggregate, schedule
+    from pipeline.store import create_store
+    from pipeline.study import load_study
+
+    path = tmp_path / "eight.toml"
+    path.write_text((ROOT / "workflows" / "ci.toml").read_text().replace(
+        "spacing = [18.0, 24.0]", "spacing = [17.0, 18.0, 19.0, 20.0, 21.0, 22.0, 23.0, 24.0]")
+        + "\n[time_domain]\nspacing = [17.0, 18.0]\nheave_plate_height = [4.5]\nduration = 10.0\ntransient = 5.0\n")
+    study = load_study(path)
+    n_s = study.n_sea_states
+    monkeypatch.setattr(schedule, "design_task", lambda study, store, i, cache: {
+        "task": "design", "design": i, "ok": True, "message": "", "seconds": 0.0, "hydro_solved": False})
+    monkeypatch.setattr(schedule, "wind_speed_task", lambda d, study, store, i, j, cache: {
+        "task": "wind", "design": i, "wind": j, "done": n_s, "failed": 0, "seconds": 0.0})
+    monkeypatch.setattr(schedule, "onshore_task", lambda study, store, j: {
+        "task": "onshore", "wind": j, "done": n_s, "failed": 0, "seconds": 0.0})
+    monkeypatch.setattr(schedule, "indicators_task", lambda d, study, store, i, cache: {
+        "task": "indicators", "design": i, "ok": True, "seconds": 0.0})
+
+    def run(d, study, store, i, j, k, r, cache):
+        time.sleep(0.02)
+        return {"task": "td", "design": i, "done": 1, "failed": 0, "seconds": 0.0}
+
+    monkeypatch.setattr(schedule, "time_domain_task", run)
+    monkeypatch.setattr(aggregate, "aggregate_onshore_task", lambda study, store: {
+        "task": "aggregate-onshore", "ok": True, "lifetime_del": 1.0, "weighted_std": [], "seconds": 0.0})
+    monkeypatch.setattr(aggregate, "aggregate_design_task", lambda onshore, study, store, i: {
+        "task": "aggregate", "design": i, "ok": True, "seconds": 0.0, "td_error": ""})
+    store = tmp_path / "eight.zarr"
+    create_store(store, study)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(store), progress=False, log=lambda m: None)
+    order = [r["task"] for r in summary.results]
+    assert order.count("design") == 8 and order.count("td") == summary.time_domain_done == 2 * 2 * n_s
+    assert max(n for n, t in enumerate(order) if t in ("design", "onshore")) < order.index("td"), order
+
+
 @pytest.fixture(scope="module")
 def time_domain_store(tiny, tmp_path_factory):
     """The tiny study with short time-domain runs of d = 15 m (infeasible) and d = 24 m, two seeds,
