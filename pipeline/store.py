@@ -139,14 +139,12 @@ class StoreRef:
     def __fspath__(self) -> str:
         return self.path
 
-    def check(self, attrs=None) -> None:
+    def check(self) -> None:
         """Raise :class:`StoreReplacedError` if the store at ``path`` is gone or another allocation."""
-        if attrs is None:
-            try:
-                attrs = zarr.open_group(self.path, mode="r", use_consolidated=False).attrs
-            except FileNotFoundError:
-                raise StoreReplacedError(f"the store {self.path} was deleted while this submit ran") from None
-        found = attrs.get("store_id")
+        try:
+            found = zarr.open_group(self.path, mode="r", use_consolidated=False).attrs.get("store_id")
+        except FileNotFoundError:
+            raise StoreReplacedError(f"the store {self.path} was deleted while this submit ran") from None
         if found != self.store_id:
             raise StoreReplacedError(f"the store {self.path} was replaced while this submit ran (store id {found}, "
                                      f"this submit's {self.store_id}): its results are not written there")
