@@ -1,6 +1,7 @@
 """Dask scheduling of a study: tasks that write their own store regions and return small dicts.
 
-Task graph (all submitted at once; dependencies through futures):
+Task graph (dependencies through futures; everything submitted at once except the time-domain
+runs, which follow once the design and onshore tasks are done):
 
 - ``design-i`` (:func:`design_task`): hull design routines and the hydrodynamic solve through
   :func:`pipeline.hydro_cache.cached_hydrodynamics` (cached per geometry on disk, so a resubmit
@@ -18,10 +19,10 @@ Task graph (all submitted at once; dependencies through futures):
   [time_domain] section, its designs): the nonlinear time-domain run of case (wind speed j,
   sea state k) with seed r, after the case's own frequency-domain fixed point (solved again in
   the task, about a second against minutes of simulation, and kept per worker process for the
-  wind speed's other runs); region (i, j, k, r). Lowest priority:
-  a worker takes a ready wind-speed task before a run; the scheduler queues the design tasks,
-  though, so on a busy cluster the runs interleave with the cases (paper_time_domain.toml: the
-  cases done near the end).
+  wind speed's other runs); region (i, j, k, r). Submitted, in one graph update, once every
+  design and onshore task is done (the scheduler queues those tasks without dependencies while
+  ready runs would go to the workers at once and keep them full), with the lowest priority: a
+  worker takes a ready wind-speed or indicators task before a run, so the runs are the tail.
 - ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
 
 The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
@@ -513,17 +514,24 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
     roots_left = len(design_futures) + len(p.onshore_tasks)
     n_td = len(p.time_domain_tasks)
 
-    def submit_runs():
-        for i, j, k, r in p.time_domain_tasks:
-            fut = client.submit(time_domain_task, design_futures[i], study, store, i, j, k, r, cache_dir,
-                                key=f"td-{i}-{j}-{k}-{r}-{run}", priority=-10)
+    def submit_runs() -> list:
+        # one graph update (client.map): submitted one by one, the first runs of a small study
+        # would see a small task group and skip the scheduler's queue ahead of the cases
+        runs = p.time_domain_tasks
+        if not runs:
+            return []
+        n = len(runs)
+        futs = client.map(time_domain_task, [design_futures[t[0]] for t in runs], [study] * n, [store] * n,
+                          *zip(*runs), [cache_dir] * n, key=[f"td-{i}-{j}-{k}-{r}-{run}" for i, j, k, r in runs],
+                          priority=-10)
+        for fut, (i, j, k, r) in zip(futs, runs):
             tasks[fut.key] = ("td", i, (j, k, r))
-            yield fut
+        return futs
 
     bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks) + n_td) > 0,
                    runs=n_td)
     bar.update(0, 0, force=True)
-    completed = as_completed(futures + list(design_futures.values()) + ([] if roots_left else list(submit_runs())))
+    completed = as_completed(futures + list(design_futures.values()) + ([] if roots_left else submit_runs()))
     for fut in completed:
         kind, i, j = tasks[fut.key]
         if kind in ("design", "onshore"):

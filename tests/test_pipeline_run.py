@@ -1071,8 +1071,9 @@ def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, mon
     submitted with the rest filled the workers and held the queued design tasks back (seen
     2026-12-23: the paper study's frequency-domain cases stood still for the two hours of its
     runs). run_study submits the runs once every design and onshore task is done. The tasks are
-    replaced by instant stand-ins (this is the scheduling alone); eight designs make the design
-    tasks a queued group on one worker thread."""
+    replaced by stand-ins (this is the scheduling alone); eight designs make the design tasks a
+    queued group on one worker thread (the first two go to the worker's slots at once, the rest
+    wait in the queue; the runs' designs are those two, so runs became ready first)."""
     from distributed import Client
 
     from pipeline import aggregate, schedule
@@ -1087,8 +1088,12 @@ def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, mon
     n_s = study.n_sea_states
     monkeypatch.setattr(schedule, "design_task", lambda study, store, i, cache: {
         "task": "design", "design": i, "ok": True, "message": "", "seconds": 0.0, "hydro_solved": False})
-    monkeypatch.setattr(schedule, "wind_speed_task", lambda d, study, store, i, j, cache: {
-        "task": "wind", "design": i, "wind": j, "done": n_s, "failed": 0, "seconds": 0.0})
+
+    def wind(d, study, store, i, j, cache):
+        time.sleep(0.01)
+        return {"task": "wind", "design": i, "wind": j, "done": n_s, "failed": 0, "seconds": 0.0}
+
+    monkeypatch.setattr(schedule, "wind_speed_task", wind)
     monkeypatch.setattr(schedule, "onshore_task", lambda study, store, j: {
         "task": "onshore", "wind": j, "done": n_s, "failed": 0, "seconds": 0.0})
     monkeypatch.setattr(schedule, "indicators_task", lambda d, study, store, i, cache: {
@@ -1110,6 +1115,8 @@ def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, mon
     order = [r["task"] for r in summary.results]
     assert order.count("design") == 8 and order.count("td") == summary.time_domain_done == 2 * 2 * n_s
     assert max(n for n, t in enumerate(order) if t in ("design", "onshore")) < order.index("td"), order
+    # and with the lowest priority: every case and indicator task (ready by then) before the runs
+    assert max(n for n, t in enumerate(order) if t in ("wind", "indicators")) < order.index("td"), order
 
 
 @pytest.fixture(scope="module")
