@@ -27,6 +27,18 @@ _ROTOR_CLAIM = "Linear vs nonlinear model: lifetime-weighted STD of rotor speed 
 _ROTOR_PAPER = "the linearised model underpredicts the variation of the rotor responses"
 _PITCH_CLAIM = "Linear vs nonlinear model: lifetime-weighted platform-pitch STD of the shallowest draft"
 _PITCH_PAPER = "the linearised model underpredicts it for the shallow-draft platforms"
+#: How much more the shallowest draft's pitch STD is underpredicted than the deepest's for the
+#: underprediction to count as the shallow drafts' own (a reading: the paper gives no number).
+PARTICULAR_FACTOR = 2.0
+_PARTICULAR_CLAIM = ("Linear vs nonlinear model: platform-pitch underprediction particular to the shallow drafts "
+                     f"(particular = the shallowest's excess over 1 at least {PARTICULAR_FACTOR:g}x the deepest's, every height)")
+_PARTICULAR_PAPER = "for the shallow-draft platforms (the deep drafts not named)"
+#: By how much the two heights' excesses must differ, relative to the larger, to be "distinct" (a
+#: reading of "distinct" as "different"; read as "clear at both heights" the claim above covers it).
+DISTINCT_FRACTION = 0.25
+_DISTINCT_CLAIM = ("Linear vs nonlinear model: shallow-draft pitch underprediction between the heave-plate heights "
+                   f"(distinct = the excesses over 1 differ by more than {100 * DISTINCT_FRACTION:.0f} % of the larger)")
+_DISTINCT_PAPER = "distinct for the two heave plate heights (\"might therefore be due to the simplified radiation model\")"
 
 
 def has_time_domain(ds) -> bool:
@@ -78,11 +90,13 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
     if len(complete) < len(chosen) or not chosen:
         why = f"{len(chosen) - len(complete)} of {len(chosen)} time-domain designs without both lifetime aggregates (see Gaps)"
         return [(c, p, why, "not available") for c, p in ((_OPTIMUM_CLAIM, _OPTIMUM_PAPER), (_ROTOR_CLAIM, _ROTOR_PAPER),
-                                                          (_PITCH_CLAIM, _PITCH_PAPER))]
+                                                          (_PITCH_CLAIM, _PITCH_PAPER), (_PARTICULAR_CLAIM, _PARTICULAR_PAPER),
+                                                          (_DISTINCT_CLAIM, _DISTINCT_PAPER))]
     heights = sorted({float(ds["heave_plate_height"].values[i]) for i in chosen})
+    by_height = {h: sorted((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
+                 for h in heights}  # deepest draft (smallest d) first
     texts, optimum_ok, ranked = [], True, 0
-    for h in heights:
-        group = sorted((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
+    for h, group in by_height.items():
         if len(group) < 2:
             texts.append(f"h_hp = {h:g} m: one design only, nothing to rank")
             continue
@@ -105,12 +119,33 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
                 f"nonlinear / linear: rotor speed {np.nanmin(rotor[:, 0]):.2f}-{np.nanmax(rotor[:, 0]):.2f}, blade pitch "
                 f"{np.nanmin(rotor[:, 1]):.2f}-{np.nanmax(rotor[:, 1]):.2f} ({len(chosen)} design{'s' if len(chosen) != 1 else ''})",
                 "reproduced" if bool(np.all(rotor > 1.0)) else "not reproduced"))
-    shallow = [max((i for i in chosen if ds["heave_plate_height"].values[i] == h), key=lambda i: ds["spacing"].values[i])
-               for h in heights]
+    shallow = [group[-1] for group in by_height.values()]
+    deep = {group[-1]: group[0] for group in by_height.values() if len(group) > 1}
+
+    def deepest(i):
+        return f" (deepest, d = {ds['spacing'].values[deep[i]]:g} m: {r[deep[i]]['pitch']:.2f})" if i in deep else ""
+
     pitch = np.array([r[i]["pitch"] for i in shallow])
     out.append((_PITCH_CLAIM, _PITCH_PAPER,
-                "; ".join(f"{_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}" for i in shallow),
+                "; ".join(f"{_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}{deepest(i)}" for i in shallow),
                 "reproduced" if bool(np.all(pitch > 1.0)) else "not reproduced"))
+    excess = {i: r[i]["pitch"] - 1.0 for i in chosen}
+    if deep:
+        factors = {i: excess[i] / excess[deep[i]] if excess[deep[i]] > 0 else math.inf for i in deep}
+        particular = all(excess[i] > 0 and f >= PARTICULAR_FACTOR for i, f in factors.items())
+        text = "; ".join(f"h_hp = {ds['heave_plate_height'].values[i]:g} m: shallowest {100 * excess[i]:+.1f} %, deepest "
+                         f"{100 * excess[deep[i]]:+.1f} % ({'no deep excess' if math.isinf(f) else f'{f:.2f}x'})"
+                         for i, f in factors.items())
+        out.append((_PARTICULAR_CLAIM, _PARTICULAR_PAPER, text, "reproduced" if particular else "not reproduced"))
+    else:
+        out.append((_PARTICULAR_CLAIM, _PARTICULAR_PAPER, "one design per height: no deep draft to compare", "not available"))
+    if len(shallow) >= 2:
+        values = np.array([excess[i] for i in shallow])
+        spread = float((values.max() - values.min()) / np.abs(values).max()) if np.abs(values).max() > 0 else 0.0
+        text = "; ".join(f"{_label(ds, i)} {100 * excess[i]:+.1f} %" for i in shallow) + f": they differ by {100 * spread:.0f} %"
+        out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, text, "reproduced" if spread > DISTINCT_FRACTION else "not reproduced"))
+    else:
+        out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, "one heave-plate height run: nothing to compare", "not available"))
     return out
 
 

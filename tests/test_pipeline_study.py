@@ -621,3 +621,53 @@ def test_report_reference_designs_with_one_design_done():
     assert _reference_designs(ds) == {"deep draft": 1}
     ds["design_status"][:] = cube.DONE
     assert _reference_designs(ds) == {"deep draft": 0, "medium draft": 1, "shallow draft": 2}
+
+
+def _time_domain_claims_store(pitch_ratios):
+    """Time-domain aggregates of designs (d, h_hp) -> nonlinear / linear platform-pitch STD ratio;
+    the other compared outputs 1.2 x linear, the DELs equal in both models and falling with d."""
+    import xarray as xr
+
+    from pipeline.report_time_domain import COMPARED
+
+    keys = list(pitch_ratios)
+    outputs = [name for name, _ in COMPARED]
+    linear = np.ones((len(keys), len(outputs)))
+    nonlinear = 1.2 * linear
+    nonlinear[:, outputs.index("pitch")] = [pitch_ratios[k] for k in keys]
+    del_ = np.array([1e8 / d for d, _ in keys])
+    return xr.Dataset(
+        {"spacing": ("design", [d for d, _ in keys]), "heave_plate_height": ("design", [h for _, h in keys]),
+         "time_domain": ("design", np.ones(len(keys), int)), "lifetime_del": ("design", del_),
+         "td_lifetime_del": ("design", del_), "weighted_std": (("design", "output"), linear),
+         "td_weighted_std": (("design", "output"), nonlinear)},
+        coords={"output": outputs})
+
+
+def test_report_time_domain_pitch_claims_read_the_deep_drafts_and_the_heights():
+    """Section 5.3's pitch sentences: the shallowest draft underpredicted (ratio > 1), the
+    underprediction particular to it (its excess at least twice the deepest's at every height) and
+    distinct between the heights (excesses more than 25 % apart); each verdict flips with the store."""
+    from pipeline.report_time_domain import claims
+
+    def verdicts(ratios):
+        return {c[0].split(" (")[0]: (c[2], c[3]) for c in claims(_time_domain_claims_store(ratios))}
+
+    shallow = "Linear vs nonlinear model: lifetime-weighted platform-pitch STD of the shallowest draft"
+    particular = "Linear vs nonlinear model: platform-pitch underprediction particular to the shallow drafts"
+    distinct = "Linear vs nonlinear model: shallow-draft pitch underprediction between the heave-plate heights"
+    # as measured on the heights study: every design underpredicted, the shallowest a little more
+    v = verdicts({(16.0, 1.0): 1.078, (24.0, 1.0): 1.099, (16.0, 8.0): 1.085, (24.0, 8.0): 1.104})
+    assert v[shallow] == ("d = 24 m, h_hp = 1 m: nonlinear / linear 1.10 (deepest, d = 16 m: 1.08); "
+                          "d = 24 m, h_hp = 8 m: nonlinear / linear 1.10 (deepest, d = 16 m: 1.08)", "reproduced")
+    assert v[particular][1] == "not reproduced" and "shallowest +9.9 %, deepest +7.8 % (1.27x)" in v[particular][0]
+    assert v[distinct][1] == "not reproduced" and v[distinct][0].endswith("they differ by 5 %")
+    # the paper's reading: deep drafts right, the two heights' shallow drafts apart
+    v = verdicts({(16.0, 1.0): 1.01, (24.0, 1.0): 1.05, (16.0, 8.0): 0.99, (24.0, 8.0): 1.15})
+    assert v[shallow][1] == v[particular][1] == v[distinct][1] == "reproduced"
+    assert "h_hp = 8 m: shallowest +15.0 %, deepest -1.0 % (no deep excess)" in v[particular][0]
+    assert v[distinct][0].endswith("they differ by 67 %")
+    v = verdicts({(16.0, 1.0): 1.01, (24.0, 1.0): 0.98, (16.0, 8.0): 1.0, (24.0, 8.0): 1.15})
+    assert v[shallow][1] == v[particular][1] == "not reproduced"  # h_hp = 1 m overpredicted
+    one = verdicts({(24.0, 1.0): 1.10})
+    assert one[shallow][1] == "reproduced" and one[particular][1] == one[distinct][1] == "not available"
