@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from . import cube
-from .store import read_arrays, require_store_code, write_region
+from .store import StoreReplacedError, read_arrays, require_store_code, write_region
 from .study import Study
 
 
@@ -86,6 +86,8 @@ def aggregate_design_task(onshore: dict, study: Study, store: str, i: int) -> di
         # on their own: an error here must not fail the frequency-domain aggregates just written
         try:
             write_region(store, _time_domain_aggregates(study, store, i, n_o))
+        except StoreReplacedError:
+            raise  # not ours any more: stop, write nothing
         except Exception as err:  # noqa: BLE001 - stored as failed, reported by run_study
             td_error = f"{type(err).__name__}: {err}"
             write_region(store, time_domain_aggregates_failed(i))

@@ -31,7 +31,7 @@ _PITCH_PAPER = "the linearised model underpredicts it for the shallow-draft plat
 #: underprediction to count as the shallow drafts' own (a reading: the paper gives no number).
 PARTICULAR_FACTOR = 2.0
 _PARTICULAR_CLAIM = ("Linear vs nonlinear model: platform-pitch underprediction particular to the shallow drafts "
-                     f"(particular = the shallowest's excess over 1 at least {PARTICULAR_FACTOR:g}x the deepest's, every height)")
+                     f"(particular = the shallowest's excess over 1 at least {PARTICULAR_FACTOR:g}x the deepest's, at every height with two or more designs)")
 _PARTICULAR_PAPER = "for the shallow-draft platforms (the deep drafts not named)"
 #: By how much the two heights' excesses must differ, relative to the larger, to be "distinct" (a
 #: reading of "distinct" as "different"; read as "clear at both heights" the claim above covers it).
@@ -126,16 +126,28 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
         return f" (deepest, d = {ds['spacing'].values[deep[i]]:g} m: {r[deep[i]]['pitch']:.2f})" if i in deep else ""
 
     pitch = np.array([r[i]["pitch"] for i in shallow])
+    missing = [i for i in chosen if not np.isfinite(r[i]["pitch"])]
+    if missing:  # an STD aggregate missing beside the DELs: no pitch claim on part of the designs
+        why = "no platform-pitch STD ratio for " + "; ".join(_label(ds, i) for i in missing)
+        return out + [(c, p, why, "not available") for c, p in ((_PITCH_CLAIM, _PITCH_PAPER),
+                                                                (_PARTICULAR_CLAIM, _PARTICULAR_PAPER),
+                                                                (_DISTINCT_CLAIM, _DISTINCT_PAPER))]
     out.append((_PITCH_CLAIM, _PITCH_PAPER,
                 "; ".join(f"{_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}{deepest(i)}" for i in shallow),
                 "reproduced" if bool(np.all(pitch > 1.0)) else "not reproduced"))
     excess = {i: r[i]["pitch"] - 1.0 for i in chosen}
+
+    def factor(i) -> str:
+        if excess[i] <= 0:
+            return "no shallow excess"
+        return "no deep excess" if excess[deep[i]] <= 0 else f"{excess[i] / excess[deep[i]]:.2f}x"
+
     if deep:
-        factors = {i: excess[i] / excess[deep[i]] if excess[deep[i]] > 0 else math.inf for i in deep}
-        particular = all(excess[i] > 0 and f >= PARTICULAR_FACTOR for i, f in factors.items())
+        # the shallowest underpredicted, and by at least PARTICULAR_FACTOR times the deepest's excess
+        particular = all(excess[i] > 0 and (excess[deep[i]] <= 0 or excess[i] >= PARTICULAR_FACTOR * excess[deep[i]])
+                         for i in deep)
         text = "; ".join(f"h_hp = {ds['heave_plate_height'].values[i]:g} m: shallowest {100 * excess[i]:+.1f} %, deepest "
-                         f"{100 * excess[deep[i]]:+.1f} % ({'no deep excess' if math.isinf(f) else f'{f:.2f}x'})"
-                         for i, f in factors.items())
+                         f"{100 * excess[deep[i]]:+.1f} % ({factor(i)})" for i in deep)
         out.append((_PARTICULAR_CLAIM, _PARTICULAR_PAPER, text, "reproduced" if particular else "not reproduced"))
     else:
         out.append((_PARTICULAR_CLAIM, _PARTICULAR_PAPER, "one design per height: no deep draft to compare", "not available"))
@@ -143,7 +155,9 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
         values = np.array([excess[i] for i in shallow])
         spread = float((values.max() - values.min()) / np.abs(values).max()) if np.abs(values).max() > 0 else 0.0
         text = "; ".join(f"{_label(ds, i)} {100 * excess[i]:+.1f} %" for i in shallow) + f": they differ by {100 * spread:.0f} %"
-        out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, text, "reproduced" if spread > DISTINCT_FRACTION else "not reproduced"))
+        # an underprediction at every height, by amounts more than DISTINCT_FRACTION apart
+        distinct = bool(np.all(values > 0)) and spread > DISTINCT_FRACTION
+        out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, text, "reproduced" if distinct else "not reproduced"))
     else:
         out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, "one heave-plate height run: nothing to compare", "not available"))
     return out

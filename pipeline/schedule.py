@@ -1,7 +1,7 @@
 """Dask scheduling of a study: tasks that write their own store regions and return small dicts.
 
 Task graph (dependencies through futures; everything submitted at once except the time-domain
-runs, which follow once the design and onshore tasks are done):
+runs, which follow once every other task is done):
 
 - ``design-i`` (:func:`design_task`): hull design routines and the hydrodynamic solve through
   :func:`pipeline.hydro_cache.cached_hydrodynamics` (cached per geometry on disk, so a resubmit
@@ -20,9 +20,10 @@ runs, which follow once the design and onshore tasks are done):
   sea state k) with seed r, after the case's own frequency-domain fixed point (solved again in
   the task, about a second against minutes of simulation, and kept per worker process for the
   wind speed's other runs); region (i, j, k, r). Submitted, in one graph update, once every
-  design and onshore task is done (the scheduler queues those tasks without dependencies while
-  ready runs would go to the workers at once and keep them full), with the lowest priority: a
-  worker takes a ready wind-speed or indicators task before a run, so the runs are the tail.
+  other task of the submit (design, wind-speed, onshore, indicators) is done: the scheduler
+  queues tasks of a large group without dependencies, and in a small study their dependents
+  too, while ready runs would go to the workers at once and keep them full for hours; so the
+  runs are the tail, and the cost is at most the last frequency-domain tasks' idle slots.
 - ``aggregate-onshore`` then ``aggregate-i`` (:mod:`pipeline.aggregate`): lifetime aggregates.
 
 The design model is rebuilt in each wind-speed task from the cached hydrodynamics (a ~10 ms
@@ -507,23 +508,22 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
         futures.append(client.submit(indicators_task, design_futures[i], study, store, i, cache_dir,
                                      key=f"indicators-{i}-{run}"))
         tasks[futures[-1].key] = ("indicators", i, None)
-    # The time-domain runs go in once every root task (design, onshore: no dependencies) is done.
-    # Dask's scheduler queues root tasks until a worker has a free slot, while ready dependent
-    # tasks go to the workers at once; runs submitted with the rest filled the workers for hours
-    # and held back the queued design tasks, so a study's frequency-domain results came last.
-    roots_left = len(design_futures) + len(p.onshore_tasks)
+    # The time-domain runs go in once every other task is done. Dask's scheduler queues the tasks
+    # of a large group without dependencies (design, onshore) until a worker has a free slot, and
+    # in a small study (a task group on few dependencies) the wind-speed tasks too, while ready
+    # runs go to the workers at once: submitted with the rest (and, in a small resumed study, even
+    # after the root tasks) they filled the workers for hours and held the frequency-domain cases back.
+    before_runs = len(design_futures) + len(futures)
     n_td = len(p.time_domain_tasks)
 
     def submit_runs() -> list:
-        # one graph update (client.map): submitted one by one, the first runs of a small study
-        # would see a small task group and skip the scheduler's queue ahead of the cases
+        # one graph update (client.map), not hundreds of submits
         runs = p.time_domain_tasks
         if not runs:
             return []
         n = len(runs)
         futs = client.map(time_domain_task, [design_futures[t[0]] for t in runs], [study] * n, [store] * n,
-                          *zip(*runs), [cache_dir] * n, key=[f"td-{i}-{j}-{k}-{r}-{run}" for i, j, k, r in runs],
-                          priority=-10)
+                          *zip(*runs), [cache_dir] * n, key=[f"td-{i}-{j}-{k}-{r}-{run}" for i, j, k, r in runs])
         for fut, (i, j, k, r) in zip(futs, runs):
             tasks[fut.key] = ("td", i, (j, k, r))
         return futs
@@ -531,12 +531,12 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
     bar = Progress(to_compute + len(p.onshore_tasks) * n_s, progress and (to_compute + len(p.onshore_tasks) + n_td) > 0,
                    runs=n_td)
     bar.update(0, 0, force=True)
-    completed = as_completed(futures + list(design_futures.values()) + ([] if roots_left else submit_runs()))
+    completed = as_completed(futures + list(design_futures.values()) + ([] if before_runs else submit_runs()))
     for fut in completed:
         kind, i, j = tasks[fut.key]
-        if kind in ("design", "onshore"):
-            roots_left -= 1
-            if roots_left == 0:
+        if kind != "td":
+            before_runs -= 1
+            if before_runs == 0:
                 completed.update(submit_runs())
         try:
             r = fut.result()

@@ -126,7 +126,8 @@ class StoreReplacedError(Exception):
 @dataclass(frozen=True)
 class StoreRef:
     """One allocation of a store: its ``path`` and the ``store_id`` attribute it was created with
-    (None for a store made before ids existed: then unguarded). ``str()`` and ``os.fspath()`` give
+    (None for a store made before ids existed: its deletion, or a replacement by a store with an
+    id, is still caught, a replacement by another store without one is not). ``str()`` and ``os.fspath()`` give
     the path, so a reference goes wherever a path does; :func:`write_region` and
     :func:`require_store_code` check the id."""
 

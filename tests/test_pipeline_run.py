@@ -811,6 +811,36 @@ def test_allocation_left_by_a_killed_submit_is_removed(tiny, tmp_path):
     assert not any(tmp_path.glob(".s.zarr.allocating-*.removing"))
 
 
+def test_the_store_a_submit_checks_is_the_store_it_writes(tiny, tmp_path, monkeypatch):
+    """allocate_store reads the store's id before checking its study and confirms it after: a
+    store of another study allocated at the path between the two (here: inside the check) stops
+    the submit instead of being written unchecked (review 2026-12-24: the id was read after the
+    check)."""
+    import dataclasses
+    import shutil
+
+    import pipeline.store
+    from pipeline.commands.submit import allocate_store
+    from pipeline.store import StoreReplacedError, create_store, store_ref
+
+    study = _tiny_study(tiny)
+    other = dataclasses.replace(study, drag_tolerance=study.drag_tolerance / 10)
+    store = tmp_path / "swap.zarr"
+    assert create_store(store, study)
+    assert allocate_store(study, str(store)) == store_ref(store)  # resumed: the reference of the store there
+    real = pipeline.store.open_store
+
+    def check_then_swap(path, s=None):
+        out = real(path, s)  # this study's store passes the check ...
+        shutil.rmtree(path)  # ... and another study's takes its place before the submit writes
+        create_store(path, other)
+        return out
+
+    monkeypatch.setattr(pipeline.store, "open_store", check_then_swap)
+    with pytest.raises(StoreReplacedError, match="was replaced"):
+        allocate_store(study, str(store))
+
+
 def test_store_allocated_meanwhile_by_another_submit_is_checked(tiny, tmp_path, monkeypatch):
     """Two submits on one new store path: the check before the cluster starts sees no store, the
     other submit allocates it meanwhile. The later allocation must check the store it finds
@@ -1065,32 +1095,15 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
 TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"
 
 
-def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, monkeypatch):
-    """Dask queues tasks without dependencies of a large group (the design and onshore tasks)
-    until a worker has a free slot, while ready dependent tasks go to the workers at once: runs
-    submitted with the rest filled the workers and held the queued design tasks back (seen
-    2026-12-23: the paper study's frequency-domain cases stood still for the two hours of its
-    runs). run_study submits the runs once every design and onshore task is done. The tasks are
-    replaced by stand-ins (this is the scheduling alone); eight designs make the design tasks a
-    queued group on one worker thread (the first two go to the worker's slots at once, the rest
-    wait in the queue; the runs' designs are those two, so runs became ready first)."""
-    from distributed import Client
-
+def _stand_in_tasks(monkeypatch, n_s, wind_seconds=0.01, run_seconds=0.02):
+    """Replace every task of run_study by a stand-in that sleeps (the scheduling alone)."""
     from pipeline import aggregate, schedule
-    from pipeline.store import create_store
-    from pipeline.study import load_study
 
-    path = tmp_path / "eight.toml"
-    path.write_text((ROOT / "workflows" / "ci.toml").read_text().replace(
-        "spacing = [18.0, 24.0]", "spacing = [17.0, 18.0, 19.0, 20.0, 21.0, 22.0, 23.0, 24.0]")
-        + "\n[time_domain]\nspacing = [17.0, 18.0]\nheave_plate_height = [4.5]\nduration = 10.0\ntransient = 5.0\n")
-    study = load_study(path)
-    n_s = study.n_sea_states
     monkeypatch.setattr(schedule, "design_task", lambda study, store, i, cache: {
         "task": "design", "design": i, "ok": True, "message": "", "seconds": 0.0, "hydro_solved": False})
 
     def wind(d, study, store, i, j, cache):
-        time.sleep(0.01)
+        time.sleep(wind_seconds)
         return {"task": "wind", "design": i, "wind": j, "done": n_s, "failed": 0, "seconds": 0.0}
 
     monkeypatch.setattr(schedule, "wind_speed_task", wind)
@@ -1100,7 +1113,7 @@ def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, mon
         "task": "indicators", "design": i, "ok": True, "seconds": 0.0})
 
     def run(d, study, store, i, j, k, r, cache):
-        time.sleep(0.02)
+        time.sleep(run_seconds)
         return {"task": "td", "design": i, "done": 1, "failed": 0, "seconds": 0.0}
 
     monkeypatch.setattr(schedule, "time_domain_task", run)
@@ -1108,15 +1121,63 @@ def test_time_domain_runs_start_after_the_design_and_onshore_tasks(tmp_path, mon
         "task": "aggregate-onshore", "ok": True, "lifetime_del": 1.0, "weighted_std": [], "seconds": 0.0})
     monkeypatch.setattr(aggregate, "aggregate_design_task", lambda onshore, study, store, i: {
         "task": "aggregate", "design": i, "ok": True, "seconds": 0.0, "td_error": ""})
-    store = tmp_path / "eight.zarr"
-    create_store(store, study)
+
+
+def _task_order(study, store) -> list[str]:
+    from distributed import Client
+
+    from pipeline import schedule
+
     with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
         summary = schedule.run_study(client, study, str(store), progress=False, log=lambda m: None)
-    order = [r["task"] for r in summary.results]
-    assert order.count("design") == 8 and order.count("td") == summary.time_domain_done == 2 * 2 * n_s
-    assert max(n for n, t in enumerate(order) if t in ("design", "onshore")) < order.index("td"), order
-    # and with the lowest priority: every case and indicator task (ready by then) before the runs
-    assert max(n for n, t in enumerate(order) if t in ("wind", "indicators")) < order.index("td"), order
+    return [r["task"] for r in summary.results if not r["task"].startswith("aggregate")]  # the aggregates come after the loop
+
+
+def test_time_domain_runs_start_after_every_frequency_domain_task(tmp_path, monkeypatch):
+    """Dask queues tasks without dependencies of a large group (the design and onshore tasks)
+    until a worker has a free slot, while ready dependent tasks go to the workers at once: runs
+    submitted with the rest filled the workers and held the queued design tasks back (seen
+    2026-12-23: the paper study's frequency-domain cases stood still for the two hours of its
+    runs). run_study submits the runs once every other task is done. Eight designs make the
+    design tasks a queued group on one worker thread (the first two go to the worker's slots at
+    once, the rest wait in the queue; the runs' designs are those two, so runs became ready first)."""
+    from pipeline.store import create_store
+    from pipeline.study import load_study
+
+    path = tmp_path / "eight.toml"
+    path.write_text((ROOT / "workflows" / "ci.toml").read_text().replace(
+        "spacing = [18.0, 24.0]", "spacing = [17.0, 18.0, 19.0, 20.0, 21.0, 22.0, 23.0, 24.0]")
+        + "\n[time_domain]\nspacing = [17.0, 18.0]\nheave_plate_height = [4.5]\nduration = 10.0\ntransient = 5.0\n")
+    study = load_study(path)
+    _stand_in_tasks(monkeypatch, study.n_sea_states)
+    store = tmp_path / "eight.zarr"
+    create_store(store, study)
+    order = _task_order(study, store)
+    assert order.count("design") == 8 and order.count("td") == 2 * 2 * study.n_sea_states
+    assert max(n for n, t in enumerate(order) if t != "td") < order.index("td"), order
+
+
+def test_a_resumed_small_study_runs_its_last_run_after_its_cases(tmp_path, monkeypatch):
+    """A small study (two designs) resumed with one run left: its wind-speed tasks form a group on
+    few dependencies, which the scheduler queues too, so a run submitted once the design and
+    onshore tasks were done (the rule until 2026-12-24) took the only worker slot ahead of them
+    (found in review: 'wind', 'wind', 'td', 'wind', ...). Fails with that rule, passes now."""
+    from pipeline import cube
+    from pipeline.store import create_store, write_region
+    from pipeline.study import load_study
+
+    path = tmp_path / "small.toml"
+    path.write_text((ROOT / "workflows" / "ci.toml").read_text()
+                    + "\n[time_domain]\nspacing = [24.0]\nheave_plate_height = [4.5]\nduration = 10.0\ntransient = 5.0\n")
+    study = load_study(path)
+    _stand_in_tasks(monkeypatch, study.n_sea_states, wind_seconds=0.05, run_seconds=0.5)
+    store = tmp_path / "small.zarr"
+    create_store(store, study)
+    status = np.full((len(study.wind_speed), study.n_sea_states, len(study.time_domain_seeds)), cube.DONE, "i1")
+    status[0, 0, 0] = cube.PENDING
+    write_region(str(store), {"td_status": ((study.time_domain_designs[0],), status)})
+    order = _task_order(study, store)
+    assert order.count("td") == 1 and order[-1] == "td", order
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,7 @@
 """Study definitions (TOML): the shipped workflows and the validation of every field."""
 
 import copy
+import math
 import dataclasses
 import subprocess
 import sys
@@ -667,7 +668,14 @@ def test_report_time_domain_pitch_claims_read_the_deep_drafts_and_the_heights():
     assert v[shallow][1] == v[particular][1] == v[distinct][1] == "reproduced"
     assert "h_hp = 8 m: shallowest +15.0 %, deepest -1.0 % (no deep excess)" in v[particular][0]
     assert v[distinct][0].endswith("they differ by 67 %")
+    # h_hp = 1 m overpredicted: no underprediction there to be particular or distinct (review finding)
     v = verdicts({(16.0, 1.0): 1.01, (24.0, 1.0): 0.98, (16.0, 8.0): 1.0, (24.0, 8.0): 1.15})
-    assert v[shallow][1] == v[particular][1] == "not reproduced"  # h_hp = 1 m overpredicted
+    assert v[shallow][1] == v[particular][1] == v[distinct][1] == "not reproduced"
+    assert "shallowest -2.0 %, deepest +1.0 % (no shallow excess)" in v[particular][0]
+    v = verdicts({(16.0, 1.0): 0.95, (24.0, 1.0): 0.90, (16.0, 8.0): 0.95, (24.0, 8.0): 0.97})
+    assert v[distinct] == ("d = 24 m, h_hp = 1 m -10.0 %; d = 24 m, h_hp = 8 m -3.0 %: they differ by 70 %", "not reproduced")
     one = verdicts({(24.0, 1.0): 1.10})
     assert one[shallow][1] == "reproduced" and one[particular][1] == one[distinct][1] == "not available"
+    # a pitch STD aggregate missing beside the DELs: the pitch claims are not available, not judged on NaN
+    v = verdicts({(16.0, 1.0): math.nan, (24.0, 1.0): 1.10, (16.0, 8.0): 1.08, (24.0, 8.0): 1.10})
+    assert v[shallow] == v[particular] == v[distinct] == ("no platform-pitch STD ratio for d = 16 m, h_hp = 1 m", "not available")

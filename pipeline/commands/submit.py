@@ -178,22 +178,35 @@ def allocate_store(study, store: str):
     """Allocate the store unless it exists (then it is resumed); returns its
     :class:`~pipeline.store.StoreRef`. The identity check of :func:`check_store` is repeated
     here: another submit may have created the store since."""
-    from ..store import create_store, is_store, open_store, store_ref
+    from ..store import create_store, is_store
 
     path = Path(store)
     if path.exists():
         if not is_store(path):
             raise UserError(f"--store {store} exists and is not a study store")
-        open_store(path, study)
+        ref = _checked_ref(path, study)
         log(f"resuming store {store}")
-        return store_ref(path)
+        return ref
     path.parent.mkdir(parents=True, exist_ok=True)
     if not create_store(path, study):
         log(f"resuming store {store} (allocated by another submit meanwhile)")
-        return store_ref(path)
+        return _checked_ref(path, study)
     log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
         f"{len(study.wind_speed)} wind speeds x {study.n_sea_states} sea states)")
-    return store_ref(path)
+    return _checked_ref(path, study)
+
+
+def _checked_ref(path: Path, study):
+    """The reference to the allocation at ``path``, checked to be ``study``'s store of this code:
+    the reference is read first and confirmed after the check (StoreReplacedError), so the store
+    checked is the store written (found in review: read after the check, a store of another study
+    allocated in between would have been written)."""
+    from ..store import open_store, store_ref
+
+    ref = store_ref(path)
+    open_store(path, study)
+    ref.check()
+    return ref
 
 
 def check_store_location(store: str) -> None:
@@ -267,11 +280,11 @@ def run(args) -> int:
         return 0
     t0 = time.perf_counter()
     with dask_client(args.workers, args.scheduler) as client:
-        store = allocate_store(study, args.store)
-        check_worker_code(client, args.store)
-        n = len(client.scheduler_info().get("workers", {}))
-        log(f"dask: {client.scheduler.address} with {n} workers")
         try:
+            store = allocate_store(study, args.store)
+            check_worker_code(client, args.store)
+            n = len(client.scheduler_info().get("workers", {}))
+            log(f"dask: {client.scheduler.address} with {n} workers")
             summary = run_study(client, study, store, cache_dir=args.hydro_cache, progress=not args.no_progress, log=log)
         except StoreReplacedError as err:
             raise UserError(f"stopped: {err}") from None
