@@ -78,6 +78,8 @@ WAVE_OMEGA_MIN = 0.05  # [rad/s] lowest wave component (no energy below it for T
 
 MIN_WAVE_COMPONENTS = 400  # resolves the spectrum's shape in short runs
 MAX_DURATION = 86400.0  # [s] one day: run time grows with it (1 h: about 2 min on one core at 0.1 s steps)
+CASE_TIME_STEP = 0.05  # [s] simulate_case's default RK4 step (the study's runs take 0.1 s: pipeline.study)
+MIN_OUTPUT_SAMPLES = 10  # [-] a run's record at least: statistics and rainflow need a record, not a few samples
 
 
 def wave_component_count(record_length: float, omega_max: float = 2.5) -> int:
@@ -226,6 +228,9 @@ def simulate(
     transient = check_range("transient", transient, 0.0, unit="s")
     time_step = check_range("time_step", time_step, 0.0, 1.0, low_inclusive=False, unit="s")
     output_step = time_step if output_step is None else check_range("output_step", output_step, time_step, duration, unit="s")
+    if duration < MIN_OUTPUT_SAMPLES * output_step:
+        raise InputError("duration", duration, f"at least {MIN_OUTPUT_SAMPLES} output steps "
+                                               f"({MIN_OUTPUT_SAMPLES * output_step:g} s at output_step = {output_step:g} s)")
     seed = check_seed(seed)
     total = transient + duration
     n_steps = int(round(total / time_step))
@@ -346,7 +351,7 @@ class CaseRun:
 
 def simulate_case(
     dm: DesignModel, result: CaseResult, *, controller: str = "tuned", duration: float = 3600.0,
-    transient: float = 300.0, time_step: float = 0.05, output_step: float | None = None, seed: int = 1,
+    transient: float = 300.0, time_step: float = CASE_TIME_STEP, output_step: float | None = None, seed: int = 1,
     progress: Callable[[float], None] | None = None,
 ) -> CaseRun:
     """The time-domain run of a load case the frequency domain solved (``result``, from

@@ -35,7 +35,8 @@ from model.hydrodynamics import (
 )
 from model.parameters import GRAVITY, WATER_DENSITY
 
-DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE", Path.home() / ".cache" / "fowt-hullshape" / "hydro"))
+# an empty $FOWT_HYDRO_CACHE is unset (Path("") would be the working directory)
+DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE") or Path.home() / ".cache" / "fowt-hullshape" / "hydro")
 
 
 SOLVER_MODULES = ("__init__.py", "drift.py", "mesh.py", "solve.py")  # what a solve runs (not references.py)

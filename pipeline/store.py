@@ -241,7 +241,13 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
         raise UserError(f"{path} was computed with other model code (model digest "
                         f"{str(g.attrs.get('model_digest'))[:12]}, this code {model_digest()[:12]}): resuming would mix "
                         "its results with new ones; use another --store")
-    return store_study(path)
+    stored = store_study(path)
+    present = set(zarr.open_group(str(path), mode="r", use_consolidated=False).array_keys())  # on disk, not as consolidated
+    missing = sorted((set(cube.variables(stored)) | set(cube.coordinates(stored))) - present)
+    if missing:  # e.g. a directory deleted by hand: every later read or resume would fail on it
+        raise UserError(f"{path} is damaged: {len(missing)} of its arrays are missing ({', '.join(missing[:5])}"
+                        f"{' ...' if len(missing) > 5 else ''}); it cannot be read or resumed, submit into a new --store")
+    return stored
 
 
 def check_worker_code(client, path: str | os.PathLike) -> None:

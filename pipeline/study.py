@@ -125,7 +125,6 @@ CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 RESPONSE_DEFAULTS = {"second_order_aero": False}
 TIME_DOMAIN_DEFAULTS = {"seeds": (1,), "duration": 3600.0, "transient": 300.0, "time_step": 0.1}
 MAX_TIME_STEP = 0.2  # [s] measured: rainflow DEL -0.95 % against 0.05 s (model.time_domain.simulate_case)
-MIN_TIME_DOMAIN_SAMPLES = 10  # [-] output samples of a run at least
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
 
 
@@ -522,7 +521,7 @@ def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...
     """The Study fields of the optional [time_domain] section (empty designs without it)."""
     if td is None:
         return ((), (), *TIME_DOMAIN_DEFAULTS.values())
-    from model.time_domain import MAX_DURATION
+    from model.time_domain import MAX_DURATION, MIN_OUTPUT_SAMPLES as MIN_TIME_DOMAIN_SAMPLES
 
     chosen = []
     for key, grid in (("spacing", spacing), ("heave_plate_height", heights)):

@@ -281,6 +281,25 @@ def test_kill_worker_midway_run_still_finishes_identically(reference, tiny, tmp_
     assert_identical(reference[0], store)
 
 
+def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, capsys):
+    """A store with an array deleted (by hand, or a copy cut short) is refused by every command
+    with one line naming what is missing, not a KeyError traceback later (status and submit), nor
+    a report calling its cases pending (found in a user-level review, 2026-12-24)."""
+    import shutil
+
+    broken = tmp_path / "broken.zarr"
+    shutil.copytree(reference[0], broken)
+    shutil.rmtree(broken / "case_status")
+    shutil.rmtree(broken / "std")
+    for args in (("status", broken), ("query", broken, "--var", "lifetime_del"), ("report", broken, "--out", tmp_path / "r")):
+        p = cli_here(capsys, *args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, (args, p.stderr)
+        assert "is damaged: 2 of its arrays are missing (case_status, std)" in p.stderr, p.stderr
+    assert not (tmp_path / "r").exists()
+    p = submit(tiny[0], broken, tiny[1])
+    assert p.returncode == 2 and "is damaged" in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
 def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     """The tiny study has an infeasible design (d = 15 m, h_hp = 1 m) and not the paper's
     optimum: the report still writes every figure, lists the gap and marks the claims that need
@@ -675,7 +694,10 @@ def _no_compute(*args, **kwargs):
     (["case", "--heave-plate-height", "4.5", "--wind-speed", "13.9"], "--spacing is required (the design)"),
     # a huge --duration ran into a 74.5 GiB allocation (walkthrough review 2026-12-17)
     (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--time-domain", "--duration", "1e9"],
-     "duration = 1000000000.0 is not allowed: expected a finite value in (0, 86400] s"),
+     "duration = 1000000000.0 is not allowed: expected a finite value in [0.5, 86400] s (at least 10 time steps of 0.05 s)"),
+    # a 0.1 s record printed STDs and a rainflow DEL (user-level review 2026-12-24); the study refused it
+    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--time-domain", "--duration", "0.1"],
+     "duration = 0.1 is not allowed: expected a finite value in [0.5, 86400] s (at least 10 time steps of 0.05 s)"),
 ])
 def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypatch, capsys, argv, expected):
     import model.hydrodynamics
@@ -1269,7 +1291,10 @@ def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path,
         "total": 24, "done": 12, "failed": 12, "pending": 0}
     status_cmd.run(argparse.Namespace(store=str(store), json=False))
     text = capsys.readouterr().out
-    assert "time domain: 12 done, 12 failed, 0 pending of 24 runs" in text and "failed time-domain run design 0" in text
+    assert "time domain: 12 done, 12 failed, 0 pending of 24 runs" in text
+    # the infeasible design's cases, indicators and runs on its own line, not 19 lines of one reason
+    assert "complete: every task has run; failed: 1 design, 6 cases, 1 indicator task, 12 time-domain runs" in text
+    assert "[with it: 6 cases, its indicators, 12 time-domain runs]" in text and "failed time-domain run design 0" not in text
     out = tmp_path / "report"
     page = write_report(open_dataset(store).load(), out).read_text()
     assert (out / "time_domain.png").stat().st_size > 10_000 and "## Linear vs nonlinear model (time domain)" in page

@@ -679,3 +679,19 @@ def test_report_time_domain_pitch_claims_read_the_deep_drafts_and_the_heights():
     # a pitch STD aggregate missing beside the DELs: the pitch claims are not available, not judged on NaN
     v = verdicts({(16.0, 1.0): math.nan, (24.0, 1.0): 1.10, (16.0, 8.0): 1.08, (24.0, 8.0): 1.10})
     assert v[shallow] == v[particular] == v[distinct] == ("no platform-pitch STD ratio for d = 16 m, h_hp = 1 m", "not available")
+
+
+def test_an_empty_hydro_cache_variable_means_the_default_cache():
+    """FOWT_HYDRO_CACHE= (set, empty) is the default cache, not the working directory (a user-level
+    review found a cached design solved again, its cache written into the current directory)."""
+    import os
+
+    code = "from pipeline.hydro_cache import DEFAULT_CACHE_DIR; print(DEFAULT_CACHE_DIR)"
+    out = {}
+    for value in ("", "/tmp/somewhere"):
+        p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                           env={**os.environ, "FOWT_HYDRO_CACHE": value})
+        assert p.returncode == 0, p.stderr
+        out[value] = p.stdout.strip()
+    assert out[""] == str(Path.home() / ".cache" / "fowt-hullshape" / "hydro")
+    assert out["/tmp/somewhere"] == "/tmp/somewhere"

@@ -187,7 +187,8 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
 @pytest.mark.parametrize("bad", [dict(turbulence_scale=-0.5), dict(duration=0.0), dict(duration=float("nan")),
                                  dict(duration=-400.0), dict(transient=-1.0), dict(seed=-1), dict(seed=1.5),
                                  dict(time_step=0.0), dict(drift_coefficient=np.full(3, -1e4)),
-                                 dict(drift_coefficient=np.full(16, np.nan))])
+                                 dict(drift_coefficient=np.full(16, np.nan)),
+                                 dict(duration=0.45)])  # 9 output steps of 0.05 s: no record for statistics
 def test_bad_simulation_settings_are_refused_by_name(bad):
     from model.validation import InputError
 

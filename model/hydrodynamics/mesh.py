@@ -48,7 +48,13 @@ from ..validation import InputError, check_range
 
 DEFAULT_MESH_SIZE = 2.5  # [m] target panel size along the profile and around the heave plate
 MIN_PANELS_AROUND = 24  # panels around each column (full circle) at least
-MESH_SIZE_MIN = 0.3  # [m] below this the dense BEM matrices exceed the 2-core machine's memory
+# [m] finest accepted: the dense influence matrices grow with the panel count n squared. Panel
+# counts of the grid's largest hull (d = 21 m, h_hp = 1 m; 2026-12-24) and the estimated size of
+# one (n/6)^2 complex block of the six-fold symmetric (3 rotations x reflection) matrices:
+# 1.0 m 23,040 panels, 0.24 GB; 0.75 m 40,704, 0.74 GB; 0.5 m 90,432, 3.6 GB (some 40 GB for
+# the matrices); 0.3 m (the bound until 2026-12-24) 234,000, 24 GB. 1.25 m already takes ~25 s
+# per frequency (the slow convergence tests' fine mesh).
+MESH_SIZE_MIN = 1.0
 WATERLINE_PANEL_FRACTION = 0.15  # [-] panel size at the waterline / mesh_size (hull, see docstring)
 WATERLINE_GRADING_LENGTH = 6.0  # [m] distance from the waterline over which panels grow by mesh_size
 MESH_SCHEME = "waterline-graded-2"  # part of the hydrodynamics cache key: change with the hull mesh rule

@@ -59,10 +59,11 @@ def run(args) -> int:
     args.duration = 3600.0 if args.duration is None else args.duration
     args.seed = 1 if args.seed is None else args.seed
     if args.time_domain:  # before the frequency-domain solve
-        from model.time_domain import MAX_DURATION
+        from model.time_domain import CASE_TIME_STEP, MAX_DURATION, MIN_OUTPUT_SAMPLES
         from model.validation import check_range, check_seed
 
-        check_range("duration", args.duration, 0.0, MAX_DURATION, low_inclusive=False, unit="s")
+        check_range("duration", args.duration, MIN_OUTPUT_SAMPLES * CASE_TIME_STEP, MAX_DURATION,
+                    unit=f"s (at least {MIN_OUTPUT_SAMPLES} time steps of {CASE_TIME_STEP:g} s)")
         check_seed(args.seed)
     case = load_case_for(args)
     if args.spectra:

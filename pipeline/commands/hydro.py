@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import math
+import sys
 import time
 
 import numpy as np
 
-from model.hull import design_platform
+from model.hull import design_platform, geometry_of
 from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_water_depth
+from model.hydrodynamics.mesh import check_mesh_size
 
 from ..output import print_json
 from .linearize import CACHE_DIR_HELP, cache_dir_flag
@@ -64,13 +66,19 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 def run(args) -> int:
     from ..cli import check_directory, check_output_path
-    from ..hydro_cache import cache_directory, cached_hydrodynamics, write_dataset
+    from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     depth = check_water_depth(args.water_depth)
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
+    check_mesh_size(geometry_of(design), args.mesh_size)  # before announcing a solve
+    if args.no_cache or not is_cached(design, None, depth, args.mesh_size, cache_dir=args.cache_dir):
+        where = "--no-cache" if args.no_cache else f"no entry in {cache_directory(args.cache_dir)}"
+        print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m at "
+              f"{args.mesh_size:g} m panels ({where}; about 1-3 min on 2 cores at the default {DEFAULT_MESH_SIZE:g} m, "
+              "much longer on finer meshes) ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     if args.no_cache:
         from model.hydrodynamics import solve_hydrodynamics

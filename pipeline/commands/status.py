@@ -93,23 +93,43 @@ def run(args) -> int:
     t = info["time_domain"]
     if t is not None:
         print(f"time domain: {t['done']} done, {t['failed']} failed, {t['pending']} pending of {t['total']} runs "
-              f"({len(t['designs'])} designs x cases x {len(t['seeds'])} seeds, {t['duration']:g} s each); "
+              f"({len(t['designs'])} design{'s' if len(t['designs']) != 1 else ''} x cases x {len(t['seeds'])} "
+              f"seed{'s' if len(t['seeds']) != 1 else ''}, {t['duration']:g} s each); "
               f"{t['aggregated']} designs with time-domain aggregates")
+    failures = [(len(info[key]), noun) for key, noun in (
+        ("failed_designs", "design"), ("failed_cases", "case"), ("failed_onshore_cases", "onshore case"),
+        ("failed_indicators", "indicator task"), ("failed_time_domain_runs", "time-domain run")) if info[key]]
+    failed_text = ", ".join(f"{n} {noun}{'s' if n != 1 else ''}" for n, noun in failures)
     if info["complete"]:
-        print("complete")
+        print(f"complete: every task has run; failed: {failed_text} (reasons below)" if failures
+              else "complete: every task done")
     else:
         todo = ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in info["pending"].items() if n)
-        print(f"incomplete ({todo} pending): run `submit` again to resume")
+        print(f"incomplete ({todo} pending): run `submit` again to resume" + (f"; failed so far: {failed_text}" if failures else ""))
+    # a failed design fails its cases, indicators and runs with the same reason: one line for them
+    with_design = {f["design"] for f in info["failed_designs"]}
+    followed = lambda f: f["design"] in with_design and f["message"].startswith("design failed")  # noqa: E731
     for f in info["failed_designs"]:
-        print(f"failed design {f['design']} (d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m): {f['message']}")
+        i = f["design"]
+        n_cases = sum(1 for c in info["failed_cases"] if c["design"] == i and followed(c))
+        n_runs = sum(1 for c in info["failed_time_domain_runs"] if c["design"] == i and followed(c))
+        n_ind = sum(1 for c in info["failed_indicators"] if c["design"] == i and followed(c))
+        also = ", ".join(x for x in (f"{n_cases} case{'s' if n_cases != 1 else ''}" if n_cases else "",
+                                     "its indicators" if n_ind else "",
+                                     f"{n_runs} time-domain run{'s' if n_runs != 1 else ''}" if n_runs else "") if x)
+        print(f"failed design {i} (d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m): {f['message']}"
+              + (f" [with it: {also}]" if also else ""))
     for f in info["failed_cases"]:
-        print(f"failed case design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
-              f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
+        if not followed(f):
+            print(f"failed case design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
+                  f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
     for f in info["failed_indicators"]:
-        print(f"failed indicators design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}): {f['message']}")
+        if not followed(f):
+            print(f"failed indicators design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}): {f['message']}")
     for f in info["failed_time_domain_runs"]:
-        print(f"failed time-domain run design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
-              f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s seed {f['seed']}: {f['message']}")
+        if not followed(f):
+            print(f"failed time-domain run design {f['design']} (d={f['spacing']:g}, h_hp={f['heave_plate_height']:g}) "
+                  f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s seed {f['seed']}: {f['message']}")
     for f in info["failed_onshore_cases"]:
         print(f"failed onshore case v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
     return 0
