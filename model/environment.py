@@ -276,6 +276,22 @@ def _jonswap_shape_integral(omega_p: float, gamma: float) -> float:
     return low + high
 
 
+def jonswap_energy_above(omega_cut: float, peak_period: float, peak_enhancement: float = 1.0) -> float:
+    """Fraction [-] of a JONSWAP spectrum's variance above ``omega_cut`` [rad/s] (the spectrum on
+    (0, inf), as :func:`jonswap_spectrum` with ``normalise_on_grid=False``). For gamma = 1 exactly
+    1 - exp(-5/4 (omega_p / omega_cut)^4) (the Pierson-Moskowitz cumulative); otherwise by quadrature."""
+    cut = check_range("omega_cut", omega_cut, 0.0, low_inclusive=False, unit="rad/s")
+    tp = check_range("peak_period", peak_period, *PEAK_PERIOD_RANGE, low_inclusive=False, unit="s")
+    gamma = check_range("peak_enhancement", peak_enhancement, *PEAK_ENHANCEMENT_RANGE)
+    omega_p = 2.0 * math.pi / tp
+    if gamma == 1.0:
+        return float(-math.expm1(-1.25 * (omega_p / cut) ** 4))
+    one = np.ones(1)
+    above, _ = integrate.quad(lambda w: float(_jonswap_shape(w * one, omega_p, gamma)[0]), cut, np.inf, limit=200,
+                              epsabs=0.0, epsrel=1e-10)
+    return float(above / _jonswap_shape_integral(omega_p, gamma))
+
+
 def jonswap_spectrum(
     omega: object,
     significant_wave_height: float,

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy import optimize
 
 from . import environment, fatigue
 from . import rotor as rotor_module
@@ -25,6 +26,7 @@ from .control import (
 )
 from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
+from .validation import InputError
 from .frequency_domain import (
     FORCE_INPUTS, RECORD_DURATION, CaseSolution, DragIteration, SeaAndWind, SlowDrift, check_response_grid,
     SecondOrderAero, plate_keulegan_carpenter, response_frequency_grid, second_order_aero_psd, solve_drag_fixed_point,
@@ -60,6 +62,26 @@ def interpolate_complex(x_new, x, values):
     return out.reshape((np.size(x_new),) + values.shape[1:])
 
 
+MAX_WAVE_ENERGY_ABOVE_PANEL_GRID = 0.10  # [-] Table 6's shortest sea state, Tp = 5 s, has 7.7 % above 2.5 rad/s
+
+
+def check_waves_within_hydrodynamics(peak_period: float, omega_max: float, peak_enhancement: float = 1.0) -> float:
+    """Refuse a sea state whose spectrum puts more than :data:`MAX_WAVE_ENERGY_ABOVE_PANEL_GRID`
+    of its energy above the panel-code grid's highest frequency ``omega_max`` [rad/s], where
+    :func:`sea_and_wind` sets the first-order forces to zero (a 0.5 s sea on the default grid
+    was solved "done" with nearly no wave force: user-level review, 2026-12-24). Returns Tp [s]."""
+    fraction = environment.jonswap_energy_above(omega_max, peak_period, peak_enhancement)
+    if fraction > MAX_WAVE_ENERGY_ABOVE_PANEL_GRID:
+        limit = optimize.brentq(lambda tp: environment.jonswap_energy_above(omega_max, tp, peak_enhancement)
+                                - MAX_WAVE_ENERGY_ABOVE_PANEL_GRID, 1e-3, environment.PEAK_PERIOD_RANGE[1])
+        raise InputError("peak_period", float(peak_period),
+                         f"a sea state with at most {100 * MAX_WAVE_ENERGY_ABOVE_PANEL_GRID:.0f} % of its energy above the "
+                         f"hydrodynamic grid's {omega_max:g} rad/s, where the panel-code forces are zero, i.e. Tp >= "
+                         f"{limit:.2f} s (this one puts {100 * fraction:.0f} % there; or solve the hydrodynamics to higher "
+                         "frequencies)")
+    return float(peak_period)
+
+
 def sea_and_wind(
     case: LoadCase, hydro: HydroCoefficients | None, nodes: DragNodes | None, frequency: np.ndarray,
     *, waves: bool = True, slow_drift: bool = True, rotor_speed: float | None = None,
@@ -85,6 +107,7 @@ def sea_and_wind(
     if not waves or hydro is None:
         zeros = np.zeros(f.size)
         return SeaAndWind(f, wind, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, n_nodes), complex), np.zeros((f.size, 3, 3)))
+    check_waves_within_hydrodynamics(case.peak_period, float(hydro.omega[-1]), peak_enhancement)
     s_omega = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period, peak_enhancement)
     wave_psd = 2 * math.pi * s_omega  # [m^2/Hz]
     force = interpolate_complex(omega, hydro.omega, hydro.excitation)

@@ -89,6 +89,7 @@ from model.frequency_domain import DragIteration, check_response_grid, response_
 from model.hull import check_free_variables, column_radius, heave_plate_radius
 from model.hydrodynamics import check_depth_for, check_frequencies, check_water_depth
 from model.hydrodynamics.mesh import MESH_SIZE_MIN
+from model.load_case import check_waves_within_hydrodynamics
 from model.parameters import GRAVITY
 from model.turbine import DTU10MW
 from model.validation import InputError, check_range
@@ -482,6 +483,10 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     c.model("hydrodynamics.water_depth", check_water_depth, depth)
     # Capytaine's finite-depth limit at the lowest frequency (each design's draft is checked by its solve)
     c.model("hydrodynamics.water_depth", check_depth_for, 0.0, depth, [w_min], GRAVITY)
+    # every sea state inside the panel-code grid (beyond it the first-order forces are zero)
+    for i, row in enumerate(tp):
+        for j, t in enumerate(row):
+            c.model(f"load_cases.peak_period[{i}][{j}]", check_waves_within_hydrodynamics, t, w_max)
 
     relax = c.number("iteration.drag_relaxation", it["drag_relaxation"], low=0.0, high=1.0, low_open=True)
     tol = c.number("iteration.drag_tolerance", it["drag_tolerance"], low=0.0, low_open=True)
@@ -498,6 +503,7 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     c.model("analysis.significant_wave_height", lambda x: check_range(  # its own range first, as for the load cases
         "significant_wave_height", x, *SIGNIFICANT_WAVE_HEIGHT_RANGE, low_inclusive=False, unit="m"), a_hs)
     c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)
+    c.model("analysis.peak_period", check_waves_within_hydrodynamics, a_tp, w_max)
 
     ctl = raw.get("controller", {})
     rules = {}

@@ -294,3 +294,27 @@ def test_newman_correlation_sum_equals_the_direct_sum():
         plain = [8 * np.sum(weights[: omega.size - k] * S[: omega.size - k] * S[k:] * (0.5 * (D[: omega.size - k] + D[k:])) ** 2)
                  for k in ks]
         np.testing.assert_allclose(on_grid, plain, rtol=1e-9, atol=1e-13 * max(plain))
+
+
+def test_energy_above_a_frequency_is_the_spectrum_s_tail():
+    """jonswap_energy_above: the Pierson-Moskowitz closed form 1 - exp(-5/4 (w_p/w)^4) against
+    the trapezoidal tail of the spectrum, and the JONSWAP quadrature against the same; Table 6's
+    shortest sea (Tp = 5 s) puts 7.7 % above the panel-code grid's 2.5 rad/s."""
+    grid = np.linspace(1e-3, 60.0, 600_001)
+    for gamma in (1.0, 3.3):
+        s = env.jonswap_spectrum(grid, 2.0, 5.0, gamma, normalise_on_grid=False)
+        tail = integrate.trapezoid(np.where(grid >= 2.5, s, 0.0), grid) / (2.0**2 / 16)
+        assert env.jonswap_energy_above(2.5, 5.0, gamma) == pytest.approx(tail, rel=2e-3), gamma
+    assert env.jonswap_energy_above(2.5, 5.0) == pytest.approx(0.0767, abs=5e-4)
+    assert env.jonswap_energy_above(2.5, 5.0, 1.0 + 1e-9) == pytest.approx(env.jonswap_energy_above(2.5, 5.0), rel=1e-6)
+
+
+def test_a_sea_state_beyond_the_panel_code_grid_is_refused():
+    """Above the hydrodynamic grid the first-order forces are zero: a sea with more than 10 % of
+    its energy there is refused by name with the shortest Tp allowed, Table 6's are accepted."""
+    from model.load_case import check_waves_within_hydrodynamics
+
+    for case in env.paper_load_cases():
+        check_waves_within_hydrodynamics(case.peak_period, 2.5)
+    with pytest.raises(InputError, match=r"peak_period = 4.0 .* Tp >= 4.66 s \(this one puts 18 % there"):
+        check_waves_within_hydrodynamics(4.0, 2.5)

@@ -68,6 +68,9 @@ BAD = [
     (lambda r: r["load_cases"]["peak_period"].__setitem__(1, [7.0, 9.5]), "load_cases.peak_period[1]"),
     (lambda r: r["load_cases"]["peak_period"][0].__setitem__(0, 1.0), "load_cases.peak_period[0][0]"),  # breaking
     (lambda r: r["load_cases"].__setitem__("turbulence_class", "A"), "load_cases.turbulence_class"),
+    # a sea above the panel-code grid: its forces were zero, the case "done" (user-level review 2026-12-24)
+    (lambda r: r["hydrodynamics"].__setitem__("omega_max", 1.5), "load_cases.peak_period[0][0]"),  # 7 s: 15 % above
+    (lambda r: r.setdefault("analysis", {}).update(significant_wave_height=0.1, peak_period=3.0), "analysis.peak_period"),
     (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 5.0), "hydrodynamics.mesh_size"),
     (lambda r: r["hydrodynamics"].__setitem__("n_omega", 10**19), "hydrodynamics.n_omega"),  # was a traceback
     (lambda r: r["hydrodynamics"].__setitem__("water_depth", 10.0), "hydrodynamics.water_depth"),  # k h < 0.14 at omega_min

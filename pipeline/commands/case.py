@@ -47,7 +47,13 @@ def load_case_for(args) -> LoadCase:
 
         speeds = ", ".join(f"{c.wind_speed:g}" for c in paper_load_cases()[::3])
         raise UserError(f"wind_speed = {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
-    return LoadCase(args.wind_speed, hs, tp, 1.0)
+    case = LoadCase(args.wind_speed, hs, tp, 1.0)
+    if not getattr(args, "onshore", False):  # before any solve: the waves must lie on the panel-code grid
+        from model.hydrodynamics import default_frequency_grid
+        from model.load_case import check_waves_within_hydrodynamics
+
+        check_waves_within_hydrodynamics(tp, float(default_frequency_grid()[-1]))
+    return case
 
 
 def run(args) -> int:
