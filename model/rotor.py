@@ -342,8 +342,19 @@ def format_rosco_table(surfaces: RotorSurfaces, turbine_name: str = "DTU 10 MW R
     return "".join(lines)
 
 
+class TableFormatError(InputError):
+    """A malformed table file: ``"{source}: {where}: expected {expected}"`` (an InputError, so the
+    CLI prints it as one line)."""
+
+    def __init__(self, source: str, where: str, expected: str):
+        ValueError.__init__(self, f"{source}: {where}: expected {expected}")
+        self.field, self.value, self.allowed = source, where, expected
+
+
 def parse_rosco_table(text: str, source: str = "Cp table", radius: float = DTU10MW().rotor_radius) -> RotorSurfaces:
-    """Read a ROSCO ``Cp_Ct_Cq.*.txt`` text; raises InputError naming what is malformed."""
+    """Read a ROSCO ``Cp_Ct_Cq.*.txt`` text; raises :class:`TableFormatError` naming ``source``,
+    where and what is malformed."""
+    InputError = TableFormatError  # noqa: N806 - every error below is about the file's format
     lines = text.splitlines()
 
     def numbers(i, what):
@@ -378,7 +389,7 @@ def parse_rosco_table(text: str, source: str = "Cp table", radius: float = DTU10
     missing = [k for k in ("cp", "ct", "cq") if k not in tables]
     if pitch is None or tsr is None or missing:
         raise InputError(source, "missing " + ", ".join(["pitch/TSR vectors"] * (pitch is None or tsr is None) + missing),
-                         "a ROSCO Cp_Ct_Cq file with pitch, TSR, Cp, Ct and Cq sections")
+                         "a ROSCO Cp_Ct_Cq file with pitch angle, TSR vector, power, thrust and torque sections")
     if np.any(np.diff(tsr) <= 0) or np.any(np.diff(pitch) <= 0):
         raise InputError(source, "TSR/pitch vectors", "strictly increasing values")
     if tsr.size < 4 or pitch.size < 4:

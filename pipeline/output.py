@@ -28,13 +28,15 @@ def print_json(obj) -> None:
 
 
 def format_table(rows: Iterable[Mapping[str, object]], columns: list[tuple[str, str, str]]) -> str:
-    """Aligned text table; ``columns`` are (key, header, format spec)."""
+    """Aligned text table; ``columns`` are (key, header, format spec). Numbers are right-aligned,
+    a column of text only (names, descriptions) left-aligned."""
     rows = list(rows)
     cells = [[h for _, h, _ in columns]]
     for row in rows:
         cells.append([format(row[k], f) if isinstance(row[k], (int, float)) else str(row[k]) for k, _, f in columns])
     widths = [max(len(r[i]) for r in cells) for i in range(len(columns))]
-    lines = ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells]
+    text = [bool(rows) and all(isinstance(row[k], str) for row in rows) for k, _, _ in columns]
+    lines = ["  ".join(c.ljust(w) if left else c.rjust(w) for c, w, left in zip(r, widths, text)).rstrip() for r in cells]
     lines.insert(1, "  ".join("-" * w for w in widths))
     return "\n".join(lines)
 

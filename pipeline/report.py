@@ -642,7 +642,7 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
         if spread[k] > WIND_SPREAD_SMALL:
             text = f"median {median:.1%}, largest {spread[k]:.0%} at {f[k]:.3g} Hz"
         else:  # nothing stands out: no frequency to name
-            text = f"median {median:.1%}, largest {spread[k]:.2g}: the same for every design at every frequency"
+            text = f"median {median:.1%}, largest {100 * spread[k]:.2g}%: the same for every design at every frequency"
         if not ok.all():
             text += f" ({int(np.sum(~ok))} of {ok.size} frequencies left out: not finite for every design)"
         # both halves: small in general, and apart somewhere (the eigenfrequencies, which differ by design)

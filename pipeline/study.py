@@ -292,15 +292,19 @@ class _Checker:
     def fail(self, field: str, problem: str):
         raise StudyError(self.source, field, problem)
 
-    def number(self, field: str, value, *, integer: bool = False, low=None, high=None, low_open=False) -> float:
+    def number(self, field: str, value, *, integer: bool = False, low=None, high=None, low_open=False,
+               unit: str = "") -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
             self.fail(field, f"{value!r} is not {'an integer' if integer else 'a number'}")
         if not math.isfinite(value):
             self.fail(field, f"{value!r} is not finite")
-        if low is not None and (value <= low if low_open else value < low):
-            self.fail(field, f"{value!r} must be {'>' if low_open else '>='} {low}")
-        if high is not None and value > high:
-            self.fail(field, f"{value!r} must be <= {high}")
+        below = low is not None and (value <= low if low_open else value < low)
+        if below or (high is not None and value > high):  # the whole allowed range, with its unit
+            lo = "-inf" if low is None else f"{low:g}"
+            hi = "inf" if high is None else f"{high:g}"
+            bracket = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high is None else ']'}"
+            self.fail(field, f"{value!r}{' ' + unit if unit else ''} is outside the allowed range {bracket}"
+                             f"{' ' + unit if unit else ''}")
         return int(value) if integer else float(value)
 
     def vector(self, field: str, value, *, min_len: int = 1, **kw) -> tuple[float, ...]:
@@ -418,7 +422,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                 c.fail(f"design_grid.{which}", str(err))
 
     # model.system.linear_model's range: the DTU 10 MW's cut-in to cut-out
-    wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed)
+    wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed,
+                    unit="m/s")
     _check_unique_increasing(c, "load_cases.wind_speed", wind)
     n_wind = len(wind)
 
@@ -465,21 +470,21 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
         spectral[key] = c.number(f"spectral.{key}", value, integer=isinstance(default, int), low=0.0, low_open=True)
     _check_spectral(c, spectral)
 
-    mesh = c.number("hydrodynamics.mesh_size", hy["mesh_size"], low=MESH_SIZE_MIN)
+    mesh = c.number("hydrodynamics.mesh_size", hy["mesh_size"], low=MESH_SIZE_MIN, unit="m")
     # model.hydrodynamics.mesh.check_mesh_size: at most the heave-plate overhang r_hp - r, which
     # depends on d only; the smallest spacing has the smallest overhang.
     overhang = min(heave_plate_radius(d) - column_radius(d) for d in spacing)
     if mesh > overhang:
         c.fail("hydrodynamics.mesh_size", f"{mesh!r} m exceeds the heave-plate overhang r_hp - r = {overhang:.3f} m "
                                           f"of the smallest spacing {min(spacing):g} m")
-    w_min = c.number("hydrodynamics.omega_min", hy["omega_min"], low=0.0, low_open=True)
-    w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True)
+    w_min = c.number("hydrodynamics.omega_min", hy["omega_min"], low=0.0, low_open=True, unit="rad/s")
+    w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True, unit="rad/s")
     n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2, high=1000)
     c.model("hydrodynamics.omega_min", check_frequencies, np.linspace(w_min, w_max, n_w))
     raw_depth = hy["water_depth"]
     # deep water (TOML ``inf``) as ``pipeline hydro --water-depth inf``; the mooring keeps the site's depth
     depth = math.inf if isinstance(raw_depth, float) and raw_depth == math.inf else c.number(
-        "hydrodynamics.water_depth", raw_depth, low=0.0, low_open=True)
+        "hydrodynamics.water_depth", raw_depth, low=0.0, low_open=True, unit="m")
     c.model("hydrodynamics.water_depth", check_water_depth, depth)
     # Capytaine's finite-depth limit at the lowest frequency (each design's draft is checked by its solve)
     c.model("hydrodynamics.water_depth", check_depth_for, 0.0, depth, [w_min], GRAVITY)
@@ -491,15 +496,15 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     relax = c.number("iteration.drag_relaxation", it["drag_relaxation"], low=0.0, high=1.0, low_open=True)
     tol = c.number("iteration.drag_tolerance", it["drag_tolerance"], low=0.0, low_open=True)
     n_drag = c.number("iteration.drag_max_iterations", it["drag_max_iterations"], integer=True, low=1)
-    v0 = c.number("iteration.drag_initial_velocity_std", it["drag_initial_velocity_std"], low=0.0, low_open=True)
+    v0 = c.number("iteration.drag_initial_velocity_std", it["drag_initial_velocity_std"], low=0.0, low_open=True, unit="m/s")
     n_outer = c.number("iteration.max_outer", it["max_outer"], integer=True, low=1)
     gtol = c.number("iteration.gain_tolerance", it["gain_tolerance"], low=0.0, low_open=True)
 
     an = raw.get("analysis", {})
     a_wind = c.number("analysis.wind_speed", an.get("wind_speed", ANALYSIS_DEFAULTS["wind_speed"]),
-                      low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed)
-    a_hs = c.number("analysis.significant_wave_height", an.get("significant_wave_height", ANALYSIS_DEFAULTS["significant_wave_height"]), low=0.0, low_open=True)
-    a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True)
+                      low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed, unit="m/s")
+    a_hs = c.number("analysis.significant_wave_height", an.get("significant_wave_height", ANALYSIS_DEFAULTS["significant_wave_height"]), low=0.0, low_open=True, unit="m")
+    a_tp = c.number("analysis.peak_period", an.get("peak_period", ANALYSIS_DEFAULTS["peak_period"]), low=0.0, low_open=True, unit="s")
     c.model("analysis.significant_wave_height", lambda x: check_range(  # its own range first, as for the load cases
         "significant_wave_height", x, *SIGNIFICANT_WAVE_HEIGHT_RANGE, low_inclusive=False, unit="m"), a_hs)
     c.model("analysis.peak_period", check_sea_state, a_hs, a_tp)
@@ -542,11 +547,11 @@ def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...
     if len(set(seeds)) != len(seeds):
         c.fail("time_domain.seeds", f"{list(seeds)} has duplicates (each seed is one simulation per case)")
     duration = c.number("time_domain.duration", td.get("duration", TIME_DOMAIN_DEFAULTS["duration"]), low=0.0,
-                        low_open=True, high=MAX_DURATION)
+                        low_open=True, high=MAX_DURATION, unit="s")
     transient = c.number("time_domain.transient", td.get("transient", TIME_DOMAIN_DEFAULTS["transient"]), low=0.0,
-                         high=MAX_DURATION)
+                         high=MAX_DURATION, unit="s")
     step = c.number("time_domain.time_step", td.get("time_step", TIME_DOMAIN_DEFAULTS["time_step"]), low=0.0,
-                    low_open=True, high=MAX_TIME_STEP)
+                    low_open=True, high=MAX_TIME_STEP, unit="s")
     if duration < MIN_TIME_DOMAIN_SAMPLES * step:  # statistics and rainflow need a record, not a few samples
         c.fail("time_domain.duration", f"{duration!r} s must be at least {MIN_TIME_DOMAIN_SAMPLES} time steps "
                                        f"({MIN_TIME_DOMAIN_SAMPLES * step:g} s at time_domain.time_step = {step!r} s)")

@@ -174,6 +174,16 @@ def test_query_formats(reference, capsys):
     assert [r["design"] for r in rows] == [0, 1, 2]
     p = cli_here(capsys, "query", store, "--sel", "design=0")
     assert p.returncode == 2 and "--sel needs --var" in p.stderr
+    # one name repeated selects each value (it was "no such value", user-level review 2026-12-24)
+    p = cli_here(capsys, "query", store, "--var", "std", "--sel", "output=pitch", "--sel", "output=surge", "--sel", "design=2",
+                 "--format", "json")
+    assert p.returncode == 0, p.stderr
+    assert sorted({r["output"] for r in json.loads(p.stdout)}) == ["pitch", "surge"] and len(json.loads(p.stdout)) == 2 * 6
+    # the infeasible design's missing lifetime DEL reads NaN in the table (it was an empty cell), null in JSON
+    p = cli_here(capsys, "query", store, "--var", "lifetime_del", "--sel", "spacing=15")
+    assert p.returncode == 0 and p.stdout.splitlines()[2].split()[:2] == ["0", "NaN"], p.stdout
+    p = cli_here(capsys, "query", store, "--var", "lifetime_del", "--sel", "spacing=15", "--format", "json")
+    assert json.loads(p.stdout)[0]["lifetime_del"] is None
 
 
 def test_resubmit_of_finished_store_computes_nothing(reference, tiny):
@@ -751,7 +761,7 @@ def test_status_is_complete_only_when_indicators_and_aggregates_ran(reference, t
     info = collect(str(copy))
     assert not info["complete"] and info["pending"]["indicators"] == 1 and info["pending"]["aggregates"] == 1
     text = cli_here(capsys, "status", copy)
-    assert "incomplete (1 indicators, 1 aggregates pending)" in text.stdout, text.stdout
+    assert "incomplete (pending: indicators 1, aggregates 1)" in text.stdout, text.stdout
     write_region(str(copy), {"indicator_status": ((1,), cube.FAILED), "indicator_message": ((1,), "closed loop unstable")})
     text = cli_here(capsys, "status", copy).stdout
     assert "failed indicators design 1" in text and "closed loop unstable" in text

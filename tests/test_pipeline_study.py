@@ -333,7 +333,7 @@ def test_report_control_action_claims_for_both_readings():
     # the same for every design everywhere: small, but never apart, so only half the sentence holds
     exact_wind = next(c for k, c in out.items() if k.startswith("Wind U*min:"))
     assert exact_wind.verdict == "not reproduced"
-    assert exact_wind.store == "median 0.0%, largest 0: the same for every design at every frequency"
+    assert exact_wind.store == "median 0.0%, largest 0%: the same for every design at every frequency"
     bound_wind = next(c for k, c in out.items() if k.startswith("Wind U*min bound"))
     assert bound_wind.verdict == "reproduced" and f"largest 67% at {f[4]:.3g} Hz" in bound_wind.store
     ds["u_min_bound_wind"][1] = 0.5  # 39 % apart everywhere

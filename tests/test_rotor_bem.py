@@ -121,5 +121,7 @@ def test_rosco_round_trip_and_malformed_input(surfaces):
         rotor.parse_rosco_table(broken, "broken.txt")
     lines = text.splitlines()
     lines[13] = lines[13].replace("0.", "x.", 1)
-    with pytest.raises(InputError, match="line 14"):
+    with pytest.raises(InputError) as err:
         rotor.parse_rosco_table("\n".join(lines), "bad.txt")
+    # one readable line: the file, where, what (it read "bad.txt = 'line 14' is not allowed: ...")
+    assert str(err.value).startswith("bad.txt: line 14: expected a row of numbers for Power coefficient row"), err.value

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import xarray as xr
 
@@ -127,11 +129,13 @@ def run(args) -> int:
                    "second_order_aero": int(args.second_order_aero)},
         )
         ds.to_netcdf(args.spectra)
+        print(f"written: {args.spectra} (output spectra)", file=sys.stderr)  # stderr: --json keeps stdout one object
     if args.json:
         print_json(out)
     else:
         sea = "no waves (onshore)" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
-        print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iterations "
+        plural = "s" if res.drag_iterations != 1 else ""
+        print(f"wind {case.wind_speed:g} m/s, {sea}; converged={res.converged} ({res.drag_iterations} drag iteration{plural} "
               f"in the last of {result.outer_iterations} drag-controller passes)")
         if res.second_order is not None:
             print("  with the second-order aerodynamic response (statistics below include it; its own STDs under --json)")

@@ -19,8 +19,9 @@ def register(sub) -> None:
     p = sub.add_parser("indicators", help="harmonic centre-line response and minimum required control action")
     add_design_arguments(p, onshore=False)
     p.add_argument("--wind-speed", type=float, default=13.9, help="hub-height mean wind speed [m/s], 4..25 (default 13.9)")
-    p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s]")
-    p.add_argument("--hs", type=float, help="its significant wave height [m]")
+    p.add_argument("--tp", type=float, help="peak period of the sea state that sets the drag linearisation [s] "
+                   "(default: Tp2 of the paper's Table 6 row)")
+    p.add_argument("--hs", type=float, help="its significant wave height [m] (default: the paper's Table 6 row)")
     add_controller_argument(p)
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")

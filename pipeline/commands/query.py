@@ -5,7 +5,8 @@ one row per coordinate combination (the table's headers carry the units; CSV and
 plain names). ``--sel`` takes dimension or coordinate names: design,
 wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
 and peak_period (with wind_speed; only the matching (wind speed, sea state) rows are printed).
-Numeric values match the nearest coordinate within 1e-9 relative; strings match exactly. A
+One name given several times selects each of its values (``--sel output=pitch --sel
+output=surge``); different names all apply. Numeric values match the nearest coordinate within 1e-9 relative; strings match exactly. A
 dimension the selected variables do not have (e.g. ``design`` of ``onshore_lifetime_del``) is
 an error naming the variables' dimensions.
 """
@@ -27,8 +28,11 @@ def register(sub) -> None:
     p = sub.add_parser("query", help="print variables of a study store as a table, CSV or JSON")
     p.add_argument("store", help="Zarr store written by `submit`")
     p.add_argument("--var", action="append", default=[], metavar="NAME", help="variable (repeatable)")
-    p.add_argument("--sel", action="append", default=[], metavar="DIM=VALUE", help="selection (repeatable)")
-    p.add_argument("--format", choices=("table", "csv", "json"), default="table")
+    p.add_argument("--sel", action="append", default=[], metavar="DIM=VALUE", help="selection (repeatable; a name repeated selects each of its values)")
+    p.add_argument("--format", choices=("table", "csv", "json"), default="table",
+                   help="output format (default table, whose headers carry the units; CSV and JSON keep the plain names "
+                        "for programs, `query STORE` lists the units; a missing or non-finite value is NaN in the table, "
+                        "empty in CSV, null in JSON)")
     p.set_defaults(func=run)
 
 
@@ -68,7 +72,10 @@ def select(ds, sel: list[tuple[str, str]], full=None, names: list[str] | None = 
     :func:`rows_of` applies, so only matching (wind speed, sea state) rows are printed."""
     full = ds if full is None else full
     names = list(ds.data_vars) if names is None else names
-    for k, (name, text) in enumerate(sel):
+    values: dict[str, list[str]] = {}
+    for name, text in sel:  # a name repeated: any of its values
+        values.setdefault(name, []).append(text)
+    for k, (name, texts) in enumerate(values.items()):
         if name not in ds.coords and name not in ds.dims:
             if name in full.coords or name in full.dims:
                 dims = ", ".join(dict.fromkeys(d for n in names for d in ds[n].dims)) or "none, a scalar"
@@ -76,7 +83,7 @@ def select(ds, sel: list[tuple[str, str]], full=None, names: list[str] | None = 
                                 f"(dimensions: {dims})")
             raise UserError(f"--sel {name}: unknown; use one of {', '.join(sorted(set(full.coords) | set(full.dims)))}")
         coord = ds[name]
-        mask = _match(coord, text, name)
+        mask = np.logical_or.reduce([_match(coord, text, name) for text in texts])
         if coord.ndim == 1:
             ds = ds.isel({coord.dims[0]: np.nonzero(mask)[0]})
         else:  # e.g. peak_period(wind_speed, sea_state): keep the rows where it matches
@@ -136,6 +143,6 @@ def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] 
         sys.stdout.write(buf.getvalue())
     else:
         headers = [f"{c} [{units[c]}]" if units.get(c) and units[c] not in ("1", "-") else c for c in columns]
-        print(format_table([{k: ("" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
+        print(format_table([{k: ("NaN" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
                            [(c, h, ".6g") for c, h in zip(columns, headers)]))
     return 0

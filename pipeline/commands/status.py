@@ -104,8 +104,8 @@ def run(args) -> int:
         print(f"complete: every task has run; failed: {failed_text} (reasons below)" if failures
               else "complete: every task done")
     else:
-        todo = ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in info["pending"].items() if n)
-        print(f"incomplete ({todo} pending): run `submit` again to resume" + (f"; failed so far: {failed_text}" if failures else ""))
+        todo = ", ".join(f"{k.replace('_', ' ')} {n}" for k, n in info["pending"].items() if n)
+        print(f"incomplete (pending: {todo}): run `submit` again to resume" + (f"; failed so far: {failed_text}" if failures else ""))
     # a failed design fails its cases, indicators and runs with the same reason: one line for them
     with_design = {f["design"] for f in info["failed_designs"]}
     followed = lambda f: f["design"] in with_design and f["message"].startswith("design failed")  # noqa: E731

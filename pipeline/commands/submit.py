@@ -270,9 +270,9 @@ def run(args) -> int:
     from ..store import StoreReplacedError, check_worker_code
 
     # Workers resolve paths in their own working directory (a remote worker's is not ours).
-    args.store = str(Path(args.store).expanduser().absolute())
+    args.store = os.path.abspath(os.path.expanduser(args.store))  # absolute and normalised (no "..")
     if args.hydro_cache is not None:
-        args.hydro_cache = str(Path(args.hydro_cache).expanduser().absolute())
+        args.hydro_cache = os.path.abspath(os.path.expanduser(args.hydro_cache))
     study = check_store(args.study, args.store)
     check_arguments(args)
     if _finished(study, args.store):  # a resubmit of a finished store needs no cluster (10-20 s to start)
@@ -290,7 +290,8 @@ def run(args) -> int:
             raise UserError(f"stopped: {err}") from None
     log(f"finished in {time.perf_counter() - t0:.1f} s: computed {summary.cases_computed} cases "
         f"({summary.cases_done} done, {summary.cases_failed} failed), {summary.hydro_solved} hydrodynamic solves, "
-        f"{summary.designs_failed} designs failed, {summary.onshore_failed} onshore cases failed"
+        f"{summary.designs_failed} design{'s' if summary.designs_failed != 1 else ''} failed, "
+        f"{summary.onshore_failed} onshore case{'s' if summary.onshore_failed != 1 else ''} failed"
         + (f", {summary.time_domain_computed} time-domain runs ({summary.time_domain_done} done, "
            f"{summary.time_domain_failed} failed)" if summary.time_domain_computed else "")
         + f"; task compute {summary.task_compute_s:.1f} s")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 from model import rotor, tower
@@ -82,7 +83,8 @@ def run(args) -> int:
     turbine = get_turbine(args.turbine)
     surfaces = None
     if args.read_cp_table is not None:
-        surfaces = rotor.parse_rosco_table(args.read_cp_table.read_text(), str(args.read_cp_table), turbine.rotor_radius)
+        surfaces = rotor.parse_rosco_table(args.read_cp_table.read_text(), f"--read-cp-table {args.read_cp_table}",
+                                           turbine.rotor_radius)
     if args.cp_table is not None:
         s = rotor.default_surfaces() if surfaces is None else surfaces
         text = rotor.format_rosco_table(s)
@@ -98,6 +100,11 @@ def run(args) -> int:
         return 0
     rows = [dict(p, power_mw=p["power"] / 1e6, thrust_kn=p["thrust"] / 1e3) for p in result["operating_points"]]
     print(format_table(rows, TABLE_COLUMNS))
+    below = [p["wind_speed"] for p in result["operating_points"] if p["wind_speed"] < turbine.cut_in_wind_speed]
+    if below:  # the schedule is defined down to 3 m/s, the turbine runs from cut-in
+        print(f"note: {', '.join(f'{v:g}' for v in below)} m/s below the {turbine.cut_in_wind_speed:g} m/s cut-in: the "
+              "schedule continued (minimum rotor speed, best pitch); a negative power means the rotor would draw power "
+              "there", file=sys.stderr)
     keys = ("rated_wind_speed", "max_cp", "optimal_tsr", "tower_frequency_hz", "onshore_tower_frequency_hz",
             "floating_tower_mass", "floating_tower_cog_height_above_base", "drivetrain_inertia")
     print("\n".join(format_fields({k: result[k] for k in keys}, SUMMARY_UNITS)))
