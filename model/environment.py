@@ -287,9 +287,16 @@ def jonswap_energy_above(omega_cut: float, peak_period: float, peak_enhancement:
     if gamma == 1.0:
         return float(-math.expm1(-1.25 * (omega_p / cut) ** 4))
     one = np.ones(1)
-    above, _ = integrate.quad(lambda w: float(_jonswap_shape(w * one, omega_p, gamma)[0]), cut, np.inf, limit=200,
-                              epsabs=0.0, epsrel=1e-10)
-    return float(above / _jonswap_shape_integral(omega_p, gamma))
+
+    def f(w: float) -> float:
+        return float(_jonswap_shape(w * one, omega_p, gamma)[0])
+
+    # split at the peak when it lies above the cut: the peak is narrow (sigma 0.07-0.09 omega_p)
+    # and quad over (cut, inf) alone can step over it
+    breaks = [cut, omega_p] if omega_p > cut else [cut]
+    above = sum(integrate.quad(f, a, b, limit=200, epsabs=0.0, epsrel=1e-10)[0]
+                for a, b in zip(breaks, breaks[1:] + [np.inf]))
+    return float(min(1.0, above / _jonswap_shape_integral(omega_p, gamma)))
 
 
 def jonswap_spectrum(

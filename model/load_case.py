@@ -72,13 +72,16 @@ def check_waves_within_hydrodynamics(peak_period: float, omega_max: float, peak_
     was solved "done" with nearly no wave force: user-level review, 2026-12-24). Returns Tp [s]."""
     fraction = environment.jonswap_energy_above(omega_max, peak_period, peak_enhancement)
     if fraction > MAX_WAVE_ENERGY_ABOVE_PANEL_GRID:
-        limit = optimize.brentq(lambda tp: environment.jonswap_energy_above(omega_max, tp, peak_enhancement)
-                                - MAX_WAVE_ENERGY_ABOVE_PANEL_GRID, 1e-3, environment.PEAK_PERIOD_RANGE[1])
+        excess = lambda tp: environment.jonswap_energy_above(omega_max, tp, peak_enhancement) - MAX_WAVE_ENERGY_ABOVE_PANEL_GRID  # noqa: E731
+        longest = environment.PEAK_PERIOD_RANGE[1]
+        if excess(longest) > 0:  # a grid ending below ~0.4 rad/s: no valid Tp fits it
+            shortest = f"no Tp up to {longest:g} s fits a grid ending there"
+        else:  # at 2 pi / Tp = 10 omega_max nearly all the energy is above it
+            shortest = f"Tp >= {optimize.brentq(excess, 2 * math.pi / (10 * omega_max), longest):.2f} s"
         raise InputError("peak_period", float(peak_period),
                          f"a sea state with at most {100 * MAX_WAVE_ENERGY_ABOVE_PANEL_GRID:.0f} % of its energy above the "
-                         f"hydrodynamic grid's {omega_max:g} rad/s, where the panel-code forces are zero, i.e. Tp >= "
-                         f"{limit:.2f} s (this one puts {100 * fraction:.0f} % there; or solve the hydrodynamics to higher "
-                         "frequencies)")
+                         f"hydrodynamic grid's {omega_max:g} rad/s, where the panel-code forces are zero: {shortest} "
+                         f"(this one puts {100 * fraction:.0f} % there; or solve the hydrodynamics to higher frequencies)")
     return float(peak_period)
 
 

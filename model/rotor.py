@@ -353,15 +353,18 @@ class TableFormatError(InputError):
 
 def parse_rosco_table(text: str, source: str = "Cp table", radius: float = DTU10MW().rotor_radius) -> RotorSurfaces:
     """Read a ROSCO ``Cp_Ct_Cq.*.txt`` text; raises :class:`TableFormatError` naming ``source``,
-    where and what is malformed."""
+    where and what is malformed (non-finite entries included)."""
     InputError = TableFormatError  # noqa: N806 - every error below is about the file's format
     lines = text.splitlines()
 
     def numbers(i, what):
         try:
-            return np.array([float(w) for w in lines[i].split()])
+            values = np.array([float(w) for w in lines[i].split()])
         except (IndexError, ValueError):
             raise InputError(source, f"line {i + 1}", f"a row of numbers for {what}") from None
+        if not np.isfinite(values).all():  # float() reads "nan" and "inf"
+            raise InputError(source, f"line {i + 1}", f"finite numbers for {what}")
+        return values
 
     pitch = tsr = None
     tables: dict[str, np.ndarray] = {}

@@ -115,10 +115,15 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
     out = [(_OPTIMUM_CLAIM, _OPTIMUM_PAPER, "; ".join(texts), verdict)]
     r = {i: _ratios(ds, i) for i in chosen}
     rotor = np.array([[r[i]["rotor_speed"], r[i]["blade_pitch"]] for i in chosen])
-    out.append((_ROTOR_CLAIM, _ROTOR_PAPER,
-                f"nonlinear / linear: rotor speed {np.nanmin(rotor[:, 0]):.2f}-{np.nanmax(rotor[:, 0]):.2f}, blade pitch "
-                f"{np.nanmin(rotor[:, 1]):.2f}-{np.nanmax(rotor[:, 1]):.2f} ({len(chosen)} design{'s' if len(chosen) != 1 else ''})",
-                "reproduced" if bool(np.all(rotor > 1.0)) else "not reproduced"))
+    if not np.isfinite(rotor).all():  # an STD aggregate missing beside the DELs: not judged on part of the designs
+        lacking = [i for i, row in zip(chosen, rotor) if not np.isfinite(row).all()]
+        out.append((_ROTOR_CLAIM, _ROTOR_PAPER, "no rotor-speed or blade-pitch STD ratio for "
+                    + "; ".join(_label(ds, i) for i in lacking), "not available"))
+    else:
+        out.append((_ROTOR_CLAIM, _ROTOR_PAPER,
+                    f"nonlinear / linear: rotor speed {rotor[:, 0].min():.2f}-{rotor[:, 0].max():.2f}, blade pitch "
+                    f"{rotor[:, 1].min():.2f}-{rotor[:, 1].max():.2f} ({len(chosen)} design{'s' if len(chosen) != 1 else ''})",
+                    "reproduced" if bool(np.all(rotor > 1.0)) else "not reproduced"))
     shallow = [group[-1] for group in by_height.values()]
     deep = {group[-1]: group[0] for group in by_height.values() if len(group) > 1}
 

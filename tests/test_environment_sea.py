@@ -318,3 +318,9 @@ def test_a_sea_state_beyond_the_panel_code_grid_is_refused():
         check_waves_within_hydrodynamics(case.peak_period, 2.5)
     with pytest.raises(InputError, match=r"peak_period = 4.0 .* Tp >= 4.66 s \(this one puts 18 % there"):
         check_waves_within_hydrodynamics(4.0, 2.5)
+    # a peak far above the cut (quad alone stepped over it: 0 %), and a grid no Tp fits (review)
+    assert env.jonswap_energy_above(2.5, 1e-3, 3.3) == pytest.approx(1.0)
+    with pytest.raises(InputError, match=r"Tp >= 4.1\d s \(this one puts 100 %"):
+        check_waves_within_hydrodynamics(1.0, 2.5, 3.3)
+    with pytest.raises(InputError, match="no Tp up to 30 s fits a grid ending there"):
+        check_waves_within_hydrodynamics(10.0, 0.3)

@@ -682,6 +682,10 @@ def test_report_time_domain_pitch_claims_read_the_deep_drafts_and_the_heights():
     # a pitch STD aggregate missing beside the DELs: the pitch claims are not available, not judged on NaN
     v = verdicts({(16.0, 1.0): math.nan, (24.0, 1.0): 1.10, (16.0, 8.0): 1.08, (24.0, 8.0): 1.10})
     assert v[shallow] == v[particular] == v[distinct] == ("no platform-pitch STD ratio for d = 16 m, h_hp = 1 m", "not available")
+    store = _time_domain_claims_store({(16.0, 1.0): 1.08, (24.0, 1.0): 1.10})
+    store["td_weighted_std"][0, 1] = math.nan  # the rotor speed's
+    rotor = {c[0]: (c[2], c[3]) for c in claims(store)}["Linear vs nonlinear model: lifetime-weighted STD of rotor speed and blade pitch"]
+    assert rotor == ("no rotor-speed or blade-pitch STD ratio for d = 16 m, h_hp = 1 m", "not available")
 
 
 def test_an_empty_hydro_cache_variable_means_the_default_cache():

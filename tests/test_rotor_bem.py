@@ -125,3 +125,7 @@ def test_rosco_round_trip_and_malformed_input(surfaces):
         rotor.parse_rosco_table("\n".join(lines), "bad.txt")
     # one readable line: the file, where, what (it read "bad.txt = 'line 14' is not allowed: ...")
     assert str(err.value).startswith("bad.txt: line 14: expected a row of numbers for Power coefficient row"), err.value
+    lines = text.splitlines()
+    lines[13] = "nan " + lines[13]
+    with pytest.raises(InputError, match="bad.txt: line 14: expected finite numbers"):
+        rotor.parse_rosco_table("\n".join(lines), "bad.txt")

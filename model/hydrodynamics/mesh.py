@@ -55,6 +55,7 @@ MIN_PANELS_AROUND = 24  # panels around each column (full circle) at least
 # the matrices); 0.3 m (the bound until 2026-12-24) 234,000, 24 GB. 1.25 m already takes ~25 s
 # per frequency (the slow convergence tests' fine mesh).
 MESH_SIZE_MIN = 1.0
+STEPPED_COLUMN_MESH_SIZE_MIN = 0.05  # [m] the rotation-symmetric validation column (stepped_column_body)
 WATERLINE_PANEL_FRACTION = 0.15  # [-] panel size at the waterline / mesh_size (hull, see docstring)
 WATERLINE_GRADING_LENGTH = 6.0  # [m] distance from the waterline over which panels grow by mesh_size
 MESH_SCHEME = "waterline-graded-2"  # part of the hydrodynamics cache key: change with the hull mesh rule
@@ -236,7 +237,10 @@ def stepped_column_body(geometry: HullGeometry, mesh_size: float = DEFAULT_MESH_
     """
     import capytaine as cpt
 
-    size = check_mesh_size(geometry, mesh_size)
+    # not the hull's MESH_SIZE_MIN: one block per strip makes far finer meshes affordable here
+    overhang = geometry.heave_plate_radius - geometry.column_radius
+    size = check_range("mesh_size", mesh_size, STEPPED_COLUMN_MESH_SIZE_MIN, overhang,
+                       unit=f"m (at most the heave-plate overhang r_hp - r = {overhang:.2f} m of this hull)")
     r, r_hp, h_hp = geometry.column_radius, geometry.heave_plate_radius, geometry.heave_plate_height
     corners = _column_corners(geometry)
     n = panels_around(r_hp, size) if n_around is None else int(n_around)
