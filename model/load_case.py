@@ -26,7 +26,6 @@ from .control import (
 )
 from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle_velocity
 from .environment import LoadCase
-from .validation import InputError
 from .frequency_domain import (
     FORCE_INPUTS, RECORD_DURATION, CaseSolution, DragIteration, SeaAndWind, SlowDrift, check_response_grid,
     SecondOrderAero, plate_keulegan_carpenter, response_frequency_grid, second_order_aero_psd, solve_drag_fixed_point,
@@ -34,6 +33,7 @@ from .frequency_domain import (
 )
 from .coupled import RotorQuadratic, rotor_quadratic
 from .system import DesignModel, HydroCoefficients, linear_model
+from .validation import InputError
 
 WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
 DEL_REFERENCE_DURATION = RECORD_DURATION  # [s] one-hour statistics, 1 Hz-equivalent DEL

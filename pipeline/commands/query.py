@@ -6,9 +6,9 @@ plain names). ``--sel`` takes dimension or coordinate names: design,
 wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
 and peak_period (with wind_speed; only the matching (wind speed, sea state) rows are printed).
 One name given several times selects each of its values (``--sel output=pitch --sel
-output=surge``); different names all apply. Numeric values match the nearest coordinate within 1e-9 relative; strings match exactly. A
-dimension the selected variables do not have (e.g. ``design`` of ``onshore_lifetime_del``) is
-an error naming the variables' dimensions.
+output=surge``); different names all apply. Numeric values match the nearest coordinate within
+1e-9 relative; strings match exactly. A dimension the selected variables do not have (e.g.
+``design`` of ``onshore_lifetime_del``) is an error naming the variables' dimensions.
 """
 
 from __future__ import annotations
@@ -28,7 +28,8 @@ def register(sub) -> None:
     p = sub.add_parser("query", help="print variables of a study store as a table, CSV or JSON")
     p.add_argument("store", help="Zarr store written by `submit`")
     p.add_argument("--var", action="append", default=[], metavar="NAME", help="variable (repeatable)")
-    p.add_argument("--sel", action="append", default=[], metavar="DIM=VALUE", help="selection (repeatable; a name repeated selects each of its values)")
+    p.add_argument("--sel", action="append", default=[], metavar="DIM=VALUE",
+                   help="selection (repeatable; a name repeated selects each of its values)")
     p.add_argument("--format", choices=("table", "csv", "json"), default="table",
                    help="output format (default table, whose headers carry the units; CSV and JSON keep the plain names "
                         "for programs, `query STORE` lists the units; a missing or non-finite value is NaN in the table, "
