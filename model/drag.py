@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .hull import HullGeometry
-from .parameters import WATER_DENSITY
+from .parameters import GRAVITY, WATER_DENSITY
 from .validation import InputError, check_range
 
 COLUMN_DRAG_COEFFICIENT = 0.4  # [-] paper Section 3.3
@@ -42,7 +42,12 @@ def heave_plate_drag_coefficient(kc: float | np.ndarray) -> np.ndarray:
 
 def keulegan_carpenter(velocity_std: float, mean_period: float, diameter: float) -> float:
     """KC = v T / D with the equivalent amplitude v = sqrt(2) sigma_v [m/s] of a Gaussian velocity,
-    its mean zero-crossing period T [s] and the plate diameter D [m]."""
+    its mean zero-crossing period T [s] and the plate diameter D [m].
+
+    The amplitude is an estimate: the paper says only "velocity magnitude", and Tao & Dray's KC is
+    that of a sinusoid (2 pi eta_0 / D), whose amplitude sqrt(2) sigma is. The significant
+    amplitude 2 sigma would raise KC by sqrt(2) and lower C_D by about 15 % where the data apply;
+    below KC = 0.2, where most load cases sit (docs/response.md), C_D is clipped either way."""
     return math.sqrt(2.0) * velocity_std * mean_period / diameter
 
 
@@ -171,8 +176,6 @@ def quadratic_drag_forces(nodes: DragNodes, relative_velocity: np.ndarray, water
 def wave_number(omega: np.ndarray, water_depth: float) -> np.ndarray:
     """Wave number k [rad/m] from the linear dispersion relation omega^2 = g k tanh(k h)
     (Newton iterations from the deep-water guess; h = inf gives k = omega^2/g)."""
-    from .parameters import GRAVITY
-
     omega = np.asarray(omega, dtype=float)
     k = omega**2 / GRAVITY
     if math.isinf(water_depth):
@@ -200,7 +203,8 @@ def wave_particle_velocity(nodes: DragNodes, omega: np.ndarray, water_depth: flo
     eta = Re(a exp(i(omega t - k x))).
 
     u = omega a cosh(k(z+h))/sinh(kh) e^{-ikx}, w = i omega a sinh(k(z+h))/sinh(kh) e^{-ikx};
-    deep water (h = inf) uses e^{kz}."""
+    deep water (h = inf) uses e^{kz}. At omega = 0 the limits are taken: finite depth
+    u = a sqrt(g/h) (the shallow-water long wave), w = 0; deep water u = w = 0."""
     omega = np.atleast_1d(np.asarray(omega, dtype=float))
     k = wave_number(omega, water_depth)[:, None]
     x = nodes.position[None, :, 0]
@@ -212,7 +216,17 @@ def wave_particle_velocity(nodes: DragNodes, omega: np.ndarray, water_depth: flo
     else:
         # cosh(k(z+h))/sinh(kh) and sinh(k(z+h))/sinh(kh) in a form that cannot overflow.
         decay = np.exp(-2 * k * water_depth)
-        horizontal = (np.exp(k * z) + np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
-        vertical = (np.exp(k * z) - np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
+        still = k == 0  # omega = 0, where the ratios below are 0 / 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            horizontal = (np.exp(k * z) + np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
+            vertical = (np.exp(k * z) - np.exp(-k * (z + 2 * water_depth))) / (1 - decay)
+        # At k = 0 the limits of omega times these ratios (omega = k sqrt(gh) there) are
+        # sqrt(g/h) and 0: set below, after the product with omega = 0.
+        horizontal = np.where(still, 0.0, horizontal)
+        vertical = np.where(still, 0.0, vertical)
     w = omega[:, None]
-    return np.where(nodes.direction[None, :] == 0, w * horizontal * phase, 1j * w * vertical * phase)
+    velocity = np.where(nodes.direction[None, :] == 0, w * horizontal * phase, 1j * w * vertical * phase)
+    if not math.isinf(water_depth):
+        horizontal_long_wave = (k == 0) & (nodes.direction[None, :] == 0)
+        velocity = np.where(horizontal_long_wave, math.sqrt(GRAVITY / water_depth), velocity)
+    return velocity

@@ -845,8 +845,9 @@ def rotor_effective_wind_spectrum(
     the rotor speed, keeps its azimuthal modes k = 3, 6, ... (g_k = h_k S_u with h_k from
     :func:`disc_coherence_harmonics`), i.e. spectral peaks at 3P and 6P. Both terms are the
     modes of one quantity, the three-blade average of the area-weighted blade wind, so the k = 0
-    part is exactly the disc term. Deterministic shear adds a 3P line of order 0.1 % of V_hub for
-    shear exponent 0.14 and is not included.
+    part is exactly the disc term. Deterministic shear (exponent 0.14) adds a 3P line of amplitude
+    0.22 % of V_hub to the same three-blade average (3e-4 (m/s)^2 at 11.4 m/s against 0.06 of
+    turbulent 3P) and is not included.
 
     Parameters
     ----------

@@ -86,16 +86,27 @@ def centre_line_response(
     g_pitch = x[:, cl.state_names.index(STATE_PITCH)]
     g_tower = x[:, cl.state_names.index(STATE_TOWER)]
     phi = g_surge[:, None] + g_pitch[:, None] * z[None, :] + g_tower[:, None] * tower_shape[None, :]
-    ratio = g_surge / g_pitch
+    ratio = _surge_over_pitch(g_surge, g_pitch)
     phase = np.degrees(np.angle(ratio))
+    with np.errstate(invalid="ignore"):
+        residual = np.abs(ratio.imag) / np.abs(ratio)
     return CentreLineResponse(omega, z, np.abs(phi), centre_of_rotation(g_surge, g_pitch), phase, np.abs(phase) < 90.0,
-                              np.abs(ratio.imag) / np.abs(ratio))
+                              residual)
+
+
+def _surge_over_pitch(surge, pitch) -> np.ndarray:
+    """surge / pitch, NaN where the pitch amplitude is zero (no rotation, so no centre)."""
+    surge, pitch = np.broadcast_arrays(np.asarray(surge, complex), np.asarray(pitch, complex))
+    ratio = np.full(surge.shape, np.nan + 0j)
+    np.divide(surge, pitch, out=ratio, where=pitch != 0)
+    return ratio
 
 
 def centre_of_rotation(surge, pitch):
     """Elevation [m] where |surge + pitch z| is least for complex amplitudes (surge [m], pitch
-    [rad] per unit disturbance): z* = -Re(surge conj(pitch)) / |pitch|^2 = -Re(surge / pitch)."""
-    return -np.real(np.asarray(surge) / np.asarray(pitch))
+    [rad] per unit disturbance): z* = -Re(surge conj(pitch)) / |pitch|^2 = -Re(surge / pitch).
+    NaN where the pitch amplitude is zero (a pure translation has no centre of rotation)."""
+    return -np.real(_surge_over_pitch(surge, pitch))
 
 
 @dataclass(frozen=True)

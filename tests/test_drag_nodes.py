@@ -118,6 +118,22 @@ def test_wave_number_of_zero_frequency_is_zero():
         k = wave_number(np.array([0.0, 0.5]), depth)
         assert k[0] == 0.0 and k[1] > 0.0
 
+@pytest.mark.parametrize("depth", [130.0, math.inf])
+def test_wave_particle_velocity_at_zero_frequency_is_the_long_wave_limit(depth, optimum):
+    """At omega = 0 the velocities are the k -> 0 limits, not 0 / 0: in finite depth the
+    shallow-water long wave u = a sqrt(g/h) at every elevation (which the lowest positive
+    frequency approaches) and w = 0; in deep water both vanish."""
+    nodes = drag_nodes(optimum)
+    vel = wave_particle_velocity(nodes, np.array([0.0, 1e-5]), depth)
+    assert np.all(np.isfinite(vel))
+    horizontal = nodes.direction == 0
+    expected = math.sqrt(G / depth) if math.isfinite(depth) else 0.0
+    np.testing.assert_allclose(vel[0, horizontal], expected, atol=1e-15)
+    np.testing.assert_allclose(vel[0, ~horizontal], 0.0, atol=1e-15)
+    if math.isfinite(depth):
+        np.testing.assert_allclose(vel[1, horizontal].real, expected, rtol=1e-6)
+
+
 
 def test_jacobian_is_the_rigid_body_velocity_of_each_node(optimum):
     """Each node's velocity along its drag direction for platform rates (surge, heave, pitch),

@@ -70,6 +70,20 @@ def test_centre_of_rotation_of_a_pure_pitch_rotation():
     assert resp.centre_of_rotation_residual == pytest.approx([0.0] * 3, abs=1e-12)  # a true node
 
 
+def test_a_pure_translation_has_no_centre_of_rotation():
+    """Without pitch (a disturbance that only surges the platform) there is no centre of rotation:
+    NaN, without a division warning, not the inf of surge / 0."""
+    names = ("surge", "pitch", "tower")
+    bd = np.array([[1.0], [0.0], [0.0]])
+    cl = ClosedLoop(-np.eye(3), bd, np.eye(3), np.zeros((3, 1)), names, ("d",), names, ControllerGains("below", 0, 0, 0))
+    z = np.linspace(-20.0, 120.0, 15)
+    with np.errstate(all="raise"):
+        resp = centre_line_response(cl, np.ones((2, 1)), np.array([0.3, 0.6]), z, np.zeros_like(z))
+    assert np.all(np.isnan(resp.centre_of_rotation_z))
+    assert np.all(np.isnan(resp.centre_of_rotation_residual))
+    assert np.allclose(resp.amplitude, resp.amplitude[:, :1])  # the same amplitude at every elevation
+
+
 @pytest.mark.parametrize("z0", [-250.0, 300.0])
 def test_centre_of_rotation_beyond_the_elevation_grid_is_not_clipped(z0):
     """A centre below the keel (deep drafts nearly in surge) or far above the hub is returned as
