@@ -18,4 +18,5 @@ dependencies:
   - pip:
       - moorpy>=1.3,<2
       - rainflow>=3.2,<4
+      - FLife>=2.3,<3
       - -e ..

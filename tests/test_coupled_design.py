@@ -47,20 +47,23 @@ def test_every_grid_design_is_stable_with_its_tuned_controller():
     a stable closed loop (drag fixed point included) and a pitch mode between 0.02 and 0.05 Hz
     (deep drafts sit at 0.023-0.03 Hz, below the paper's ~0.04 Hz: docs/response.md)."""
     cases = paper_load_cases()
+    infeasible = []
     for d, h in paper_grid():
         try:
-            design_platform(d, h)
+            design = design_platform(d, h)
         except InfeasibleDesignError:
+            infeasible.append((d, h))
             continue
-        dm = coarse_design_model(d, h) if COARSE_MESH <= 0.99 * (design_platform(d, h).heave_plate_radius - design_platform(d, h).column_radius) else None
-        if dm is None:
-            continue
+        # every feasible design is checked: the coarse mesh must resolve each plate's step
+        assert COARSE_MESH <= 0.99 * (design.heave_plate_radius - design.column_radius), (d, h)
+        dm = coarse_design_model(d, h)
         for v in (13.9, 17.9, 22.1, 25.0):
             result = solve_wind_speed(dm, [c for c in cases if c.wind_speed == v])
             assert result.converged and all(c.converged for c in result.cases), (d, h, v)
             lin, _ = linear_model(dm, v)
             pitch = [m for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal) if m.name == "pitch"][0]
             assert 0.02 < pitch.frequency_hz < 0.05, (d, h, v, pitch)
+    assert infeasible == [(15.0, 1.0)]  # the one design deeper than 80 m (docs/hull.md)
 
 
 @pytest.mark.parametrize("wind", [4.0, 7.1, 13.9, 25.0])

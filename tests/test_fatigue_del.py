@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import functools
-import importlib.util
 import math
 
 import numpy as np
@@ -14,12 +13,6 @@ from scipy.special import gamma as gamma_function
 from model import environment as env
 from model import fatigue as fat
 from model.validation import InputError
-
-# The rainflow counter is the PyPI package 'rainflow' (docs/environment_fatigue.md, Dependency);
-# only the tests that count cycles need it.
-needs_rainflow = pytest.mark.skipif(
-    importlib.util.find_spec("rainflow") is None, reason="PyPI package 'rainflow' not installed"
-)
 
 F = np.linspace(0.0, 1.0, 4001)  # [Hz]
 HOURS = 3600.0
@@ -73,7 +66,6 @@ def wind_dominated_moment_psd():
 # ------------------------------------------------------------------------------- acceptance
 
 
-@needs_rainflow
 @pytest.mark.parametrize("kind", ["wave-dominated", "wind-dominated"])
 def test_dirlik_del_matches_rainflow_of_synthesised_series(kind):
     S = wave_dominated_moment_psd() if kind == "wave-dominated" else wind_dominated_moment_psd()
@@ -97,7 +89,6 @@ def test_dirlik_del_matches_rainflow_of_synthesised_series(kind):
     assert float(fat.narrow_band_del(F, S)) > max(rainflow, dirlik)
 
 
-@needs_rainflow
 @pytest.mark.slow
 @pytest.mark.parametrize("wohler_exponent", [3.0, 4.0])
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -130,13 +121,32 @@ def test_rayleigh_del_of_narrow_band_process_equals_closed_form(m):
     assert float(fat.dirlik_del(f, S, m)) == pytest.approx(closed, rel=0.01)
 
 
-@needs_rainflow
 def test_rainflow_of_narrow_band_series_is_close_to_rayleigh():
     f, S = _narrow_band(0.2, 0.004, 1.0)
     _, x = fat.synthesize_gaussian(f, S, 30 * HOURS, 0.1, seed=5)
     rayleigh = float(fat.narrow_band_del(f, S))
     rainflow = fat.rainflow_del(x, 0.1)
     assert rainflow == pytest.approx(rayleigh, rel=0.02)
+
+
+@pytest.mark.parametrize("kind", ["wave", "wind", "white_band"])
+@pytest.mark.parametrize("m", [3.0, 4.0, 8.0])
+def test_dirlik_del_equals_the_flife_implementation(kind, m):
+    """Dirlik's coefficients and damage against an independent implementation, FLife's
+    (Zorman, Slavic & Boltezar 2023; a test dependency only). FLife counts stress amplitudes
+    s_a with N s_a^k = C and returns the life 1 / damage rate; ranges are S = 2 s_a, so the 1 Hz
+    DEL is 2 (life at C = 1)^(-1/m). Both integrate the moments by the trapezoid rule on the same
+    grid, so they agree to rounding."""
+    import FLife
+
+    psd = {"wave": wave_dominated_moment_psd(), "wind": wind_dominated_moment_psd(),
+           "white_band": np.where((F > 0.05) & (F < 0.6), 1.0, 0.0)}[kind]
+    reference = FLife.Dirlik(FLife.SpectralData(input={"PSD": np.array(psd), "f": F}))
+    g1, r, g2, g3, q = reference.coeff[[3, 4, 5, 6, 7]]
+    ours = fat.dirlik_parameters(F, psd)
+    assert (ours.d1, ours.d2, ours.d3, ours.r, ours.q) == pytest.approx((g1, g2, g3, r, q), rel=1e-10)
+    life = reference.get_life(C=1.0, k=m)
+    assert fat.dirlik_del(F, psd, m, duration=HOURS) == pytest.approx(2.0 * life ** (-1.0 / m), rel=1e-10)
 
 
 def test_dirlik_closed_form_moment_equals_the_moment_of_its_density():
@@ -188,7 +198,6 @@ def test_lifetime_combination():
     np.testing.assert_allclose(fat.lifetime_del(table, p), [life, 2 * life], rtol=1e-14)
 
 
-@needs_rainflow
 def test_lifetime_combination_equals_rainflow_of_joined_series():
     # Two load cases of different severity, 6 h and 14 h: the lifetime DEL from the
     # per-case DELs equals the DEL of the joined record up to the cycles that span the join.
@@ -204,7 +213,6 @@ def test_lifetime_combination_equals_rainflow_of_joined_series():
 # ------------------------------------------------------------------------------- rainflow
 
 
-@needs_rainflow
 def test_rainflow_del_of_a_sine():
     amplitude, frequency, cycles = 3.0, 0.25, 500
     dt = 0.01
@@ -217,7 +225,6 @@ def test_rainflow_del_of_a_sine():
     assert fat.rainflow_del(x, dt, equivalent_cycles=cycles) == pytest.approx(2 * amplitude, rel=2e-3)
 
 
-@needs_rainflow
 def test_rainflow_known_sequence():
     # ASTM E1049-85 Fig. 6 example: -2, 1, -3, 5, -1, 3, -4, 4, -2
     series = [-2.0, 1.0, -3.0, 5.0, -1.0, 3.0, -4.0, 4.0, -2.0]

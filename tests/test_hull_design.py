@@ -44,7 +44,10 @@ def grid():
 
 
 def test_optimum_matches_paper(optimum):
-    # Paper Section 6, "Parameters of optimum design".
+    # Paper Section 6, "Parameters of optimum design", with the acceptance's tolerances. The
+    # draft and the platform mass are the calibration's targets (model/calibration.py: freeboard
+    # and tower mass fitted to them), so they hold by construction; the radii follow the paper's
+    # geometry rules, C55 is the draft solve's target, and the CoG is the one value not fitted.
     assert optimum.column_radius == pytest.approx(10.81, abs=0.01)
     assert optimum.heave_plate_radius == pytest.approx(17.4, abs=0.1)
     assert optimum.draft == pytest.approx(21.94, abs=0.5)

@@ -60,19 +60,23 @@ def test_mesh_covers_the_four_surfaces_with_outward_normals(design):
 
 
 def test_mesh_hydrostatics_match_hull_module(design):
-    """Acceptance: hydrostatic stiffness from the mesh equal to the hull module's within 1 %."""
+    """Acceptance: hydrostatic stiffness from the mesh equal to the hull module's within 1 %.
+
+    Measured tighter, and held there: the mesh's polygons keep the circles' areas, so V, z_B and
+    C33 agree to rounding; the waterplane inertia's face-centroid rule leaves C55's buoyancy part
+    0.01-0.6 % off, the total C55 0.05-0.19 % (docs/hydrodynamics.md)."""
     body, _ = hull_body(geometry_of(design))
     hs = mesh_hydrostatics(body, WATER_DENSITY, GRAVITY)
-    assert hs.displaced_volume == pytest.approx(design.displaced_volume, rel=0.01)
-    assert hs.buoyancy_centre[2] == pytest.approx(design.buoyancy_centre_z, rel=0.01)
-    assert hs.stiffness[2, 2] == pytest.approx(design.c33, rel=0.01)
+    assert hs.displaced_volume == pytest.approx(design.displaced_volume, rel=1e-9)
+    assert hs.buoyancy_centre[2] == pytest.approx(design.buoyancy_centre_z, rel=1e-9)
+    assert hs.stiffness[2, 2] == pytest.approx(design.c33, rel=1e-9)
     c55_buoyancy = RHO_G * (design.waterplane_inertia + design.displaced_volume * design.buoyancy_centre_z)
     assert hs.stiffness[4, 4] == pytest.approx(c55_buoyancy, rel=0.01)
     # with the weight term counted as in the hull module (m g z_G, mooring left out) the target
     # C55 is recovered
     c55 = hs.stiffness[4, 4] - design.system_mass * GRAVITY * design.system_cog_z
-    assert c55 == pytest.approx(design.c55, rel=0.01)
-    assert hs.stiffness[3, 3] == pytest.approx(hs.stiffness[4, 4], rel=0.01)  # 3-fold symmetry
+    assert c55 == pytest.approx(design.c55, rel=3e-3)
+    assert hs.stiffness[3, 3] == pytest.approx(hs.stiffness[4, 4], rel=1e-9)  # 3-fold symmetry
     off = hs.stiffness.copy()
     np.fill_diagonal(off, 0.0)
     assert np.abs(off).max() < 1e-6 * hs.stiffness[2, 2] * geometry_of(design).spacing

@@ -16,7 +16,7 @@ from model.frequency_domain import (
     PLATFORM_VELOCITY_STATES, _batched_response, _Resolvent, check_response_grid, response_frequency_grid,
     spectral_response, with_linear_damping,
 )
-from model.load_case import sea_and_wind, solve_wind_speed
+from model.load_case import NEWMAN_GRID, newman_wave_spectrum, sea_and_wind, solve_wind_speed
 from model.system import linear_model, onshore_design_model
 from model.validation import InputError
 
@@ -69,6 +69,28 @@ def test_modal_resolvent_equals_batched_solve(optimum):
     loop = np.array([np.linalg.solve(1j * w * np.eye(a.shape[0]) - a, b @ uk) for w, uk in zip(omega, u)])
     assert np.allclose(fast, loop, rtol=1e-8, atol=1e-12 * np.abs(loop).max())
     assert np.allclose(_batched_response(a, b, omega[:5]) @ np.ones(b.shape[1]), _Resolvent(a, b, omega[:5]).apply(np.ones(b.shape[1])))
+
+
+def test_sea_state_spectra_are_per_hertz_with_the_sea_state_variance(optimum):
+    """The environment's spectra are per Hz on the response grid: the wave elevation's variance
+    is Hs^2/16 for every sea state of Table 6, and with a constant drift coefficient D the slow
+    drift force's variance is Newman's 4 D^2 m0^2 (one-sided, T = D; m0 of the wave spectrum on
+    the slow-drift sum's grid, which ends at 4 rad/s: 1.2 % of Hs^2/16 lies above it at Tp 5 s).
+    A lost 2 pi in either conversion from rad/s changes them by that factor."""
+    import dataclasses
+
+    f = response_frequency_grid()
+    coefficient = 2.0e4  # [N/m^2]
+    hydro = dataclasses.replace(optimum.hydro, mean_drift=np.full(optimum.hydro.omega.size, coefficient))
+    for case in CASES:
+        env = sea_and_wind(case, hydro, optimum.nodes, f, rotor_speed=1.0)
+        assert np.trapezoid(env.wave_psd, f) == pytest.approx(case.significant_wave_height**2 / 16, rel=1e-9), case
+        wave = newman_wave_spectrum(case)
+        m0 = np.trapezoid(wave, NEWMAN_GRID)
+        # The response grid starts at 1/3600 Hz; below it lies S_F(0) f_min, with Newman's
+        # S_F(0) = 2 pi 8 D^2 int S^2 domega per Hz (0.25-0.75 % of the variance here).
+        below_grid = 2 * math.pi * 8 * coefficient**2 * np.trapezoid(wave**2, NEWMAN_GRID) * f[0]
+        assert np.trapezoid(env.drift_psd[:, 0, 0], f) + below_grid == pytest.approx(4 * coefficient**2 * m0**2, rel=2e-4), case
 
 
 def test_node_velocity_moments_equal_direct_integration(optimum):

@@ -143,13 +143,37 @@ def test_aggregates_follow_model_fatigue(reference):
         np.testing.assert_allclose(ds.weighted_std.values[i], wstd, rtol=1e-13)
         assert int(ds.aggregate_status[i]) == 1
     assert np.isnan(ds.lifetime_del.values[0]) and int(ds.aggregate_status[0]) == 2
-    onshore_ok = bool((ds.onshore_status == 1).all())
-    assert int(ds.onshore_aggregate_status) == (1 if onshore_ok else 2)
-    if onshore_ok:
-        np.testing.assert_allclose(ds.normalised_lifetime_del.values[1:], ds.lifetime_del.values[1:] / float(ds.onshore_lifetime_del))
-    else:  # onshore reference failed (reasons stored): no normalisation rather than a wrong one
-        assert np.all(np.isnan(ds.normalised_lifetime_del.values))
-        assert all(m for m in ds.onshore_message.values[ds.onshore_status.values == 2])
+    # The onshore reference solves (its failure, with no normalisation, is tested apart).
+    assert bool((ds.onshore_status == 1).all()), ds.onshore_message.values
+    assert int(ds.onshore_aggregate_status) == 1
+    np.testing.assert_allclose(ds.normalised_lifetime_del.values[1:], ds.lifetime_del.values[1:] / float(ds.onshore_lifetime_del))
+
+
+def test_a_failed_onshore_case_leaves_the_designs_aggregated_and_unnormalised(tiny, tmp_path):
+    """One failed onshore case: the onshore aggregate is failed (no lifetime DEL), each design's
+    own lifetime DEL and weighted STDs are still written, and its normalised values are NaN, not
+    a ratio to a partial reference."""
+    from pipeline import aggregate, cube
+    from pipeline.store import create_store, write_region
+
+    study = _tiny_study(tiny)
+    store = tmp_path / "onshore-failed.zarr"
+    create_store(store, study)
+    n_v, n_tp = _arrays(store, "onshore_status")["onshore_status"].shape
+    every = (slice(None),)
+    write_region(store, {"case_status": (every, cube.DONE), "std": (every, 2.0), "del_tower_base": (every, 3.0e7),
+                         "onshore_status": (every, cube.DONE), "onshore_std": (every, 1.0),
+                         "onshore_del_tower_base": (every, 1.0e7)})
+    write_region(store, {"onshore_status": ((n_v - 1, n_tp - 1), cube.FAILED)})
+    onshore = aggregate.aggregate_onshore_task(study, str(store))
+    assert not onshore["ok"] and np.isnan(onshore["lifetime_del"])
+    aggregate.aggregate_design_task(onshore, study, str(store), 1)
+    a = _arrays(store, "onshore_aggregate_status", "aggregate_status", "lifetime_del", "weighted_std",
+                "normalised_lifetime_del", "normalised_weighted_std")
+    assert int(a["onshore_aggregate_status"]) == cube.FAILED and int(a["aggregate_status"][1]) == cube.DONE
+    assert a["lifetime_del"][1] == pytest.approx(3.0e7, rel=1e-12)  # equal DELs: (sum p DEL^m)^(1/m) = DEL
+    np.testing.assert_allclose(a["weighted_std"][1], 2.0, rtol=1e-12)
+    assert np.isnan(a["normalised_lifetime_del"][1]) and np.all(np.isnan(a["normalised_weighted_std"][1]))
 
 
 def test_query_formats(reference, capsys):

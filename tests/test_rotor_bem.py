@@ -58,8 +58,8 @@ def test_elements_satisfy_momentum_balance(model, tsr, pitch_deg):
 
 
 def test_light_loading_limit_is_blade_element_theory(model):
-    """Chord -> 0: induction vanishes and Cp is the blade-element integral with the free-stream
-    velocity triangle (no induction), computed here independently."""
+    """Chord -> 0: induction vanishes and Cp and Ct are the blade-element integrals with the
+    free-stream velocity triangle (no induction), computed here independently."""
     thin = dataclasses.replace(model, chord=model.chord * 1e-5)
     tsr, pitch = 7.0, math.radians(1.0)
     res = rotor.bem_coefficients(thin, tsr, pitch)
@@ -74,6 +74,10 @@ def test_light_loading_limit_is_blade_element_theory(model):
     torque = np.sum(3 * 0.5 * (vx**2 + vy**2) * thin.chord * (cl * np.sin(phi) - cd * np.cos(phi)) * model.r * cg * model.dr)
     cp = torque * tsr / model.tip_radius / (0.5 * math.pi * model.tip_radius**2)
     assert res["cp"] == pytest.approx(cp, rel=2e-4)
+    # thrust along the shaft: the normal force c_n = c_l cos(phi) + c_d sin(phi), turned by the cone
+    thrust = np.sum(3 * 0.5 * (vx**2 + vy**2) * thin.chord * (cl * np.cos(phi) + cd * np.sin(phi)) * cg * model.dr)
+    ct = thrust / (0.5 * math.pi * model.tip_radius**2)
+    assert res["ct"] == pytest.approx(ct, rel=2e-4)
 
 
 def test_surface_physical_limits_and_shape(surfaces):
