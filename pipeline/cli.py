@@ -79,12 +79,21 @@ def _os_error_message(err: OSError) -> str:
     return f"{names}: {err.strerror or err}"
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's own usage errors (a malformed number, an unknown choice, a missing option) in
+    one line like every other user error, naming the command; status 2 as argparse's."""
+
+    def error(self, message: str):
+        self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m pipeline",
         description="Semi-submersible FOWT hull-shape design study (Lemmer et al.).",
     )
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
+    parser.set_defaults(command_parsers=sub.choices)
     for name in COMMAND_MODULES:
         try:
             module = importlib.import_module(f"pipeline.commands.{name}")
@@ -102,7 +111,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
-    args = parser.parse_args(argv)
+    args, unknown = parser.parse_known_args(argv)
+    if unknown:  # blamed on the command they were given to, not on the top-level program
+        args.command_parsers[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
     try:
         return int(args.func(args) or 0)
     except USER_ERRORS as err:

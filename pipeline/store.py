@@ -18,6 +18,7 @@ allocated again (same study, same code) stops instead of writing into the new st
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
 import os
@@ -242,12 +243,31 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
                         f"{str(g.attrs.get('model_digest'))[:12]}, this code {model_digest()[:12]}): resuming would mix "
                         "its results with new ones; use another --store")
     stored = store_study(path)
-    present = set(zarr.open_group(str(path), mode="r", use_consolidated=False).array_keys())  # on disk, not as consolidated
-    missing = sorted((set(cube.variables(stored)) | set(cube.coordinates(stored))) - present)
-    if missing:  # e.g. a directory deleted by hand: every later read or resume would fail on it
-        raise UserError(f"{path} is damaged: {len(missing)} of its arrays are missing ({', '.join(missing[:5])}"
-                        f"{' ...' if len(missing) > 5 else ''}); it cannot be read or resumed, submit into a new --store")
+    on_disk = zarr.open_group(str(path), mode="r", use_consolidated=False)  # not as consolidated
+    missing, unreadable = [], []
+    for name in sorted(set(cube.variables(stored)) | set(cube.coordinates(stored))):
+        try:
+            on_disk[name]  # reads the array's own metadata (zarr.json)
+        except KeyError:  # e.g. a directory deleted by hand: every later read or resume would fail on it
+            missing.append(name)
+        except (ValueError, OSError, TypeError) as err:  # metadata that is not JSON or not an array's
+            unreadable.append(f"{name}: {type(err).__name__}")
+    for what, names in (("missing", missing), ("unreadable", unreadable)):
+        if names:
+            raise UserError(f"{path} is damaged: {len(names)} of its arrays are {what} ({', '.join(names[:5])}"
+                            f"{' ...' if len(names) > 5 else ''}); it cannot be read or resumed, submit into a new --store")
     return stored
+
+
+@contextlib.contextmanager
+def damaged_store_errors(path: str | os.PathLike):
+    """Report a failure to read or decode a store's chunks (a truncated or overwritten chunk
+    file) as one line naming the store, for the reading commands (status, query, report)."""
+    try:
+        yield
+    except (ValueError, RuntimeError, OSError) as err:
+        raise UserError(f"{path} is damaged: a chunk cannot be read ({type(err).__name__}: {err}); "
+                        "submit into a new --store") from None
 
 
 def check_worker_code(client, path: str | os.PathLike) -> None:

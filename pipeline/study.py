@@ -124,6 +124,7 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
 OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response", "time_domain"}
 CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 RESPONSE_DEFAULTS = {"second_order_aero": False}
+SEED_MAX = 2**32 - 1  # largest time-domain seed (study and `case --seed`)
 TIME_DOMAIN_DEFAULTS = {"seeds": (1,), "duration": 3600.0, "transient": 300.0, "time_step": 0.1}
 MAX_TIME_STEP = 0.2  # [s] measured: rainflow DEL -0.95 % against 0.05 s (model.time_domain.simulate_case)
 ANALYSIS_DEFAULTS = {"wind_speed": 13.9, "significant_wave_height": 3.0, "peak_period": 9.5}  # Table 6, Tp2
@@ -543,7 +544,7 @@ def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...
                 c.fail(f"time_domain.{key}[{k}]", f"{v!r} is not one of design_grid.{key} {list(grid)}")
         chosen.append(values)
     seeds = td.get("seeds", list(TIME_DOMAIN_DEFAULTS["seeds"]))
-    seeds = tuple(int(x) for x in c.vector("time_domain.seeds", seeds, integer=True, low=0, high=2**32 - 1))
+    seeds = tuple(int(x) for x in c.vector("time_domain.seeds", seeds, integer=True, low=0, high=SEED_MAX))
     if len(set(seeds)) != len(seeds):
         c.fail("time_domain.seeds", f"{list(seeds)} has duplicates (each seed is one simulation per case)")
     duration = c.number("time_domain.duration", td.get("duration", TIME_DOMAIN_DEFAULTS["duration"]), low=0.0,

@@ -188,6 +188,12 @@ def test_query_formats(reference, capsys):
     assert len(p.stdout.splitlines()) == 1 + 18
     p = cli_here(capsys, "query", store, "--var", "lifetime_del")
     assert p.returncode == 0 and "lifetime_del [N m]" in p.stdout and "spacing [m]" in p.stdout
+    # per-output variables: the selected output's unit, or none when the rows have several
+    # (the header read "std [see output_unit]"; audit 2026-12-24)
+    p = cli_here(capsys, "query", store, "--var", "weighted_std", "--sel", "output=pitch")
+    assert p.returncode == 0 and "weighted_std [rad]" in p.stdout.splitlines()[0], p.stdout
+    p = cli_here(capsys, "query", store, "--var", "weighted_std", "--sel", "design=1")
+    assert p.returncode == 0 and "weighted_std " in p.stdout.splitlines()[0] and "see output_unit" not in p.stdout
     assert cli_here(capsys, "query", store, "--var", "nonsense").returncode == 2
     assert cli_here(capsys, "query", store, "--var", "std", "--sel", "spacing=99").returncode == 2
     # a scalar first among several variables was a traceback (review 2026-12-16): it is repeated per row
@@ -332,6 +338,31 @@ def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, cap
     assert not (tmp_path / "r").exists()
     p = submit(tiny[0], broken, tiny[1])
     assert p.returncode == 2 and "is damaged" in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(reference, tmp_path, capsys):
+    """An array whose metadata is not JSON is refused like a missing one; a chunk that does not
+    decode (overwritten, cut short) stops the command that reads it with one line naming the
+    store, and the commands that do not read it still work (audit of 2026-12-24: tracebacks)."""
+    import shutil
+
+    bad_metadata = tmp_path / "metadata.zarr"
+    shutil.copytree(reference[0], bad_metadata)
+    (bad_metadata / "std" / "zarr.json").write_text("garbage{")
+    for args in (("status", bad_metadata), ("query", bad_metadata, "--var", "std")):
+        p = cli_here(capsys, *args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, (args, p.stderr)
+        assert "is damaged: 1 of its arrays are unreadable (std: JSONDecodeError)" in p.stderr, p.stderr
+    bad_chunk = tmp_path / "chunk.zarr"
+    shutil.copytree(reference[0], bad_chunk)
+    chunks = sorted(p for p in (bad_chunk / "lifetime_del").rglob("*") if p.is_file() and p.name != "zarr.json")
+    assert chunks
+    chunks[0].write_bytes(b"not a zstd frame")
+    for args in (("query", bad_chunk, "--var", "lifetime_del"), ("report", bad_chunk, "--out", tmp_path / "r")):
+        p = cli_here(capsys, *args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr, (args, p.stderr)
+        assert "is damaged: a chunk cannot be read" in p.stderr and str(bad_chunk) in p.stderr, p.stderr
+    assert cli_here(capsys, "status", bad_chunk).returncode == 0  # status reads only the status arrays
 
 
 def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):

@@ -702,3 +702,48 @@ def test_an_empty_hydro_cache_variable_means_the_default_cache():
         out[value] = p.stdout.strip()
     assert out[""] == str(Path.home() / ".cache" / "fowt-hullshape" / "hydro")
     assert out["/tmp/somewhere"] == "/tmp/somewhere"
+
+
+@pytest.mark.parametrize("args,command,needle", [
+    (["design", "--spacing", "abc"], "design", "argument --spacing: invalid float value: 'abc'"),
+    (["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--controller", "foo"],
+     "linearize", "argument --controller: invalid choice: 'foo'"),
+    (["case", "--seed", "1.5"], "case", "argument --seed: invalid int value: '1.5'"),
+    (["case"], "case", "the following arguments are required: --wind-speed"),
+    (["indicators", "--spacing", "24", "--heave-plate-height", "4.5", "--onshore"], "indicators",
+     "unrecognized arguments: --onshore"),
+    (["nosuch"], None, "argument COMMAND: invalid choice: 'nosuch'"),
+])
+def test_argparse_errors_are_one_line_naming_the_command(args, command, needle, capsys):
+    """argparse's own usage errors follow the rule of every other user error: status 2 and one
+    line, naming the command the option was given to (an unknown option was blamed on the
+    top-level program, after a usage block of up to 9 lines; audit of 2026-12-24)."""
+    from pipeline.cli import main
+
+    with pytest.raises(SystemExit) as exit_:
+        main(args)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    prog = "python -m pipeline" + (f" {command}" if command else "")
+    assert err.count("\n") == 1 and err.startswith(f"error: {prog}: {needle}"), err
+    assert f"(see {prog} --help)" in err
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--water-depth", "1e400"],
+     "--water-depth = '1e400' is not allowed: expected a finite depth [m] or 'inf' for deep water"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--time-domain",
+      "--seed", "99999999999"], "--seed = 99999999999 is not allowed: expected a whole number in [0, 4294967295]"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--hs", "30"],
+     "(the Table 6 default; give --tp)"),
+])
+def test_case_and_hydro_refuse_before_any_solve(args, needle, tmp_path, capsys):
+    """A number that overflows to inf is not deep water (it started an uncached panel solve); a
+    time-domain seed has the study's range; a defaulted peak period that does not fit the given
+    Hs says it was the default (audit of 2026-12-24)."""
+    from pipeline.cli import main
+
+    assert main([a.format(tmp=tmp_path) for a in args]) == 2
+    err = capsys.readouterr().err
+    assert needle in err and err.count("\n") == 1, err
+    assert not list(tmp_path.iterdir())

@@ -11,6 +11,7 @@ from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
 from model.frequency_domain import trapezoid_weights
 from model.load_case import solve_wind_speed
+from model.validation import InputError
 
 from ..output import print_json
 from .linearize import CACHE_DIR_HELP, add_controller_argument, add_design_arguments, model_for
@@ -49,12 +50,19 @@ def load_case_for(args) -> LoadCase:
 
         speeds = ", ".join(f"{c.wind_speed:g}" for c in paper_load_cases()[::3])
         raise UserError(f"wind_speed = {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
-    case = LoadCase(args.wind_speed, hs, tp, 1.0)
-    if not getattr(args, "onshore", False):  # before any solve: the waves must lie on the panel-code grid
-        from model.hydrodynamics import default_frequency_grid
-        from model.load_case import check_waves_within_hydrodynamics
+    defaulted = {"significant_wave_height": args.hs is None, "peak_period": args.tp is None}
+    flag = {"significant_wave_height": "--hs", "peak_period": "--tp"}
+    try:
+        case = LoadCase(args.wind_speed, hs, tp, 1.0)
+        if not getattr(args, "onshore", False):  # before any solve: the waves must lie on the panel-code grid
+            from model.hydrodynamics import default_frequency_grid
+            from model.load_case import check_waves_within_hydrodynamics
 
-        check_waves_within_hydrodynamics(tp, float(default_frequency_grid()[-1]))
+            check_waves_within_hydrodynamics(tp, float(default_frequency_grid()[-1]))
+    except InputError as err:
+        if defaulted.get(err.field):  # a value the user did not give: say where it came from
+            raise InputError(err.field, err.value, f"{err.allowed} (the Table 6 default; give {flag[err.field]})") from None
+        raise
     return case
 
 
@@ -72,7 +80,10 @@ def run(args) -> int:
 
         check_range("duration", args.duration, MIN_OUTPUT_SAMPLES * CASE_TIME_STEP, MAX_DURATION,
                     unit=f"s (at least {MIN_OUTPUT_SAMPLES} time steps of {CASE_TIME_STEP:g} s)")
-        check_seed(args.seed)
+        from ..study import SEED_MAX
+
+        if check_seed(args.seed) > SEED_MAX:
+            raise InputError("--seed", args.seed, f"a whole number in [0, {SEED_MAX}]")
     case = load_case_for(args)
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform, paper_grid
+from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError
 
 from ..cube import HULL_UNITS
 from ..output import format_fields, format_table, print_json
+from .linearize import HEIGHT_HELP, SPACING_HELP
 
 TABLE_COLUMNS = [
     ("spacing", "d [m]", ".1f"),
@@ -26,9 +27,8 @@ TABLE_COLUMNS = [
 
 def register(sub) -> None:
     p = sub.add_parser("design", help="hull design routines: draft, masses, hydrostatics, cost")
-    p.add_argument("--spacing", type=float, help=f"column spacing d from the centreline [m], {SPACING_RANGE[0]:g}-{SPACING_RANGE[1]:g}")
-    p.add_argument("--heave-plate-height", type=float,
-                   help=f"heave-plate height h_hp [m], above twice the lid thickness, at most {HEAVE_PLATE_HEIGHT_MAX:g}")
+    p.add_argument("--spacing", type=float, help=SPACING_HELP)
+    p.add_argument("--heave-plate-height", type=float, help=HEIGHT_HELP)
     p.add_argument("--grid", action="store_true", help="the paper's 30-design grid instead of one design")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.set_defaults(func=run)

@@ -10,18 +10,20 @@ import numpy as np
 
 from model.hull import design_platform, geometry_of
 from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_water_depth
-from model.hydrodynamics.mesh import check_mesh_size
+from model.hydrodynamics.mesh import MESH_SIZE_MIN, check_mesh_size
+from model.validation import InputError
 
 from ..output import print_json
-from .linearize import CACHE_DIR_HELP, cache_dir_flag
+from .linearize import CACHE_DIR_HELP, HEIGHT_HELP, SPACING_HELP, cache_dir_flag
 
 
 def register(sub) -> None:
     p = sub.add_parser("hydro", help="panel-code hydrodynamics (A, B, X, mean drift) of one design")
-    p.add_argument("--spacing", type=float, required=True, help="column spacing d from the centreline [m]")
-    p.add_argument("--heave-plate-height", type=float, required=True, help="heave-plate height h_hp [m]")
+    p.add_argument("--spacing", type=float, required=True, help=SPACING_HELP)
+    p.add_argument("--heave-plate-height", type=float, required=True, help=HEIGHT_HELP)
     p.add_argument("--out", required=True, help="output netCDF file (complex values split into re/im)")
-    p.add_argument("--mesh-size", type=float, default=DEFAULT_MESH_SIZE, help=f"target panel size [m] (default {DEFAULT_MESH_SIZE})")
+    p.add_argument("--mesh-size", type=float, default=DEFAULT_MESH_SIZE, help=f"target panel size [m] (default {DEFAULT_MESH_SIZE}), from {MESH_SIZE_MIN:g} up to the "
+                        "heave plate's overhang r_hp - r")
     p.add_argument("--water-depth", default=str(SITE_WATER_DEPTH), help="water depth [m] or 'inf' (default 130)")
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--no-cache", action="store_true", help="solve without reading or writing the cache")
@@ -69,6 +71,9 @@ def run(args) -> int:
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     depth = check_water_depth(args.water_depth)
+    if math.isinf(depth) and args.water_depth.strip().lower() not in {"inf", "infinity", "deep"}:
+        # a number too large for a float (1e400) is not a request for deep water
+        raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))

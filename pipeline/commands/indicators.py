@@ -68,5 +68,10 @@ def run(args) -> int:
         for tp, zc, r, ph, u, b in zip(out["wave_periods"], out["centre_of_rotation_z"], out["centre_of_rotation_residual"],
                                        out["surge_pitch_phase_deg"], out["u_min_wave"], out["u_min_bound_wave"]):
             print(f"  {tp:15.1f}  {zc:24.1f}  {r:28.2f}  {ph:23.1f}  {u:14.3g}  {b:9.3g}")
+        print("  harmonic wind (every 4th of the frequencies; --json has all)")
+        print("  frequency [Hz]  centre of rotation z [m]  U*min wind [-]  bound [-]")
+        for f, zc, u, b in list(zip(out["wind_frequencies_hz"], out["wind_centre_of_rotation_z"], out["u_min_wind"],
+                                    out["u_min_bound_wind"]))[::4]:
+            print(f"  {f:14.4f}  {zc:24.1f}  {u:14.3g}  {b:9.3g}")
         print("  U*min: ||G^-1 g_d|| (paper Eq. 4); bound: ||g_d|| / sigma_max(G) (strongest input combination)")
     return 0

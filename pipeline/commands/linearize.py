@@ -13,7 +13,7 @@ from model.control import (
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
 from model.frequency_domain import DragIteration, with_linear_damping
-from model.hull import design_platform
+from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform
 from model.load_case import controller_region
 from model import rotor
 from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
@@ -36,12 +36,16 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+SPACING_HELP = f"column spacing d from the centreline [m], {SPACING_RANGE[0]:g}-{SPACING_RANGE[1]:g}"
+HEIGHT_HELP = f"heave-plate height h_hp [m], above twice the lid thickness, at most {HEAVE_PLATE_HEIGHT_MAX:g}"
+
+
 def add_design_arguments(p, onshore: bool = True) -> None:
     """--spacing and --heave-plate-height, required unless the command runs --onshore (if it
     has that option, ``onshore``)."""
     when = " (required unless --onshore)" if onshore else " (required)"
-    p.add_argument("--spacing", type=float, default=None, help="column spacing d [m]" + when)
-    p.add_argument("--heave-plate-height", type=float, default=None, help="heave-plate height h_hp [m]" + when)
+    p.add_argument("--spacing", type=float, default=None, help=SPACING_HELP + when)
+    p.add_argument("--heave-plate-height", type=float, default=None, help=HEIGHT_HELP + when)
 
 
 def add_controller_argument(p) -> None:

@@ -58,7 +58,8 @@ def _match(coord, text: str, name: str) -> np.ndarray:
     else:
         mask = np.array([str(v) for v in values.ravel()]).reshape(values.shape) == text
     if not mask.any():
-        shown = ", ".join(map(str, np.unique(values)[:20]))
+        unique = np.unique(values)
+        shown = ", ".join(map(str, unique[:20])) + (f", ... ({unique.size} values)" if unique.size > 20 else "")
         raise UserError(f"--sel {name}={text}: no such value (available: {shown})")
     return mask
 
@@ -110,7 +111,7 @@ def rows_of(sub, names: list[str]) -> list[dict]:
 
 
 def run(args) -> int:
-    from ..store import open_dataset, open_store
+    from ..store import damaged_store_errors, open_dataset, open_store
 
     open_store(args.store)
     ds = open_dataset(args.store)
@@ -124,6 +125,8 @@ def run(args) -> int:
         if name not in ds.variables:
             raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
     sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var)
+    with damaged_store_errors(args.store):
+        sub = sub.load()
     rows = rows_of(sub, args.var)
     columns = list(rows[0]) if rows else args.var
     units = {c: str(sub[c].attrs.get("units", "")) for c in columns if c in sub.variables}
@@ -143,6 +146,11 @@ def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] 
         w.writerows(rows)
         sys.stdout.write(buf.getvalue())
     else:
+        # per-output variables: the unit of the rows' output_unit column if they share one,
+        # else none in the header (the column shows each row's)
+        shared = {r.get("output_unit") for r in rows}
+        per_output = shared.pop() if len(shared) == 1 and None not in shared else ""
+        units = {c: (per_output if u == "see output_unit" else u) for c, u in units.items()}
         headers = [f"{c} [{units[c]}]" if units.get(c) and units[c] not in ("1", "-") else c for c in columns]
         print(format_table([{k: ("NaN" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
                            [(c, h, ".6g") for c, h in zip(columns, headers)]))

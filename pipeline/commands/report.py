@@ -13,11 +13,12 @@ def register(sub) -> None:
 def run(args) -> int:
     from ..cli import check_directory
     from ..report import write_report
-    from ..store import open_dataset, open_store
+    from ..store import damaged_store_errors, open_dataset, open_store
 
     open_store(args.store)  # a study store of this pipeline's format, else a one-line error
     check_directory("--out", args.out)  # before the store is read
-    ds = open_dataset(args.store).load()
+    with damaged_store_errors(args.store):
+        ds = open_dataset(args.store).load()
     page = write_report(ds, args.out)
     print(f"wrote {page} and its figures")
     return 0

@@ -17,12 +17,13 @@ def register(sub) -> None:
 def collect(path: str) -> dict:
     """Counts and failure list of a store (reads only the small status/message arrays)."""
     from .. import cube
-    from ..store import open_store, read_arrays
+    from ..store import damaged_store_errors, open_store, read_arrays
 
     study = open_store(path)
-    a = read_arrays(path, ["case_status", "case_message", "design_status", "design_message", "onshore_status",
-                           "onshore_message", "aggregate_status", "onshore_aggregate_status", "indicator_status",
-                           "indicator_message"])
+    with damaged_store_errors(path):
+        a = read_arrays(path, ["case_status", "case_message", "design_status", "design_message", "onshore_status",
+                               "onshore_message", "aggregate_status", "onshore_aggregate_status", "indicator_status",
+                               "indicator_message"])
     cs, os_ = a["case_status"], a["onshore_status"]
     designs = study.designs
     failed_designs = [{"design": int(i), "spacing": designs[i][0], "heave_plate_height": designs[i][1],
