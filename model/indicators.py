@@ -88,8 +88,8 @@ def centre_line_response(
     phi = g_surge[:, None] + g_pitch[:, None] * z[None, :] + g_tower[:, None] * tower_shape[None, :]
     ratio = _surge_over_pitch(g_surge, g_pitch)
     phase = np.degrees(np.angle(ratio))
-    with np.errstate(invalid="ignore"):
-        residual = np.abs(ratio.imag) / np.abs(ratio)
+    # no surge (ratio 0): the rotation is about still-water level itself, a true node
+    residual = np.where(ratio == 0, 0.0, np.abs(ratio.imag) / np.where(ratio == 0, 1.0, np.abs(ratio)))
     return CentreLineResponse(omega, z, np.abs(phi), centre_of_rotation(g_surge, g_pitch), phase, np.abs(phase) < 90.0,
                               residual)
 

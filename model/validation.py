@@ -53,7 +53,7 @@ def check_seed(value: object, field: str = "seed") -> int:
     """Return a random seed as ``int`` if it is a whole number >= 0, else raise InputError."""
     try:
         number = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond any float
         raise InputError(field, value, "a whole number >= 0") from None
     if not math.isfinite(number) or number < 0 or number != int(number):
         raise InputError(field, value, "a whole number >= 0")

@@ -112,8 +112,11 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     args, unknown = parser.parse_known_args(argv)
-    if unknown:  # blamed on the command they were given to, not on the top-level program
-        args.command_parsers[args.command].error(f"unrecognized arguments: {' '.join(unknown)}")
+    if unknown:  # blamed on the command they were given to (after its name), else on the program
+        words = sys.argv[1:] if argv is None else list(argv)
+        after_command = words.index(unknown[0]) > words.index(args.command) if unknown[0] in words else True
+        (args.command_parsers[args.command] if after_command else parser).error(
+            f"unrecognized arguments: {' '.join(unknown)}")
     try:
         return int(args.func(args) or 0)
     except USER_ERRORS as err:

@@ -247,11 +247,18 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     missing, unreadable = [], []
     for name in sorted(set(cube.variables(stored)) | set(cube.coordinates(stored))):
         try:
-            on_disk[name]  # reads the array's own metadata (zarr.json)
+            node = on_disk[name]  # reads the array's own metadata (zarr.json)
         except KeyError:  # e.g. a directory deleted by hand: every later read or resume would fail on it
-            missing.append(name)
+            if not (path / name / "zarr.json").exists():
+                missing.append(name)
+            else:  # there but incomplete
+                unreadable.append(f"{name}: incomplete metadata")
+            continue
         except (ValueError, OSError, TypeError) as err:  # metadata that is not JSON or not an array's
             unreadable.append(f"{name}: {type(err).__name__}")
+            continue
+        if not isinstance(node, zarr.Array):
+            unreadable.append(f"{name}: not an array")
     for what, names in (("missing", missing), ("unreadable", unreadable)):
         if names:
             raise UserError(f"{path} is damaged: {len(names)} of its arrays are {what} ({', '.join(names[:5])}"
@@ -263,8 +270,12 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
 def damaged_store_errors(path: str | os.PathLike):
     """Report a failure to read or decode a store's chunks (a truncated or overwritten chunk
     file) as one line naming the store, for the reading commands (status, query, report)."""
+    from .cli import USER_ERRORS
+
     try:
         yield
+    except (*USER_ERRORS, PermissionError):
+        raise  # the user's input, or a store the user may not read: not damage
     except (ValueError, RuntimeError, OSError) as err:
         raise UserError(f"{path} is damaged: a chunk cannot be read ({type(err).__name__}: {err}); "
                         "submit into a new --store") from None

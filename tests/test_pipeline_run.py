@@ -363,6 +363,17 @@ def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(ref
         assert p.returncode == 2 and "Traceback" not in p.stderr, (args, p.stderr)
         assert "is damaged: a chunk cannot be read" in p.stderr and str(bad_chunk) in p.stderr, p.stderr
     assert cli_here(capsys, "status", bad_chunk).returncode == 0  # status reads only the status arrays
+    # a bad chunk of a status array: one line, without the event-loop noise zarr's own reads printed
+    bad_status = tmp_path / "status.zarr"
+    shutil.copytree(reference[0], bad_status)
+    chunks = sorted(p for p in (bad_status / "case_status").rglob("*") if p.is_file() and p.name != "zarr.json")
+    chunks[0].write_bytes(b"not a zstd frame")
+    p = subprocess.run([sys.executable, "-m", "pipeline", "status", str(bad_status)], capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1 and "is damaged: a chunk cannot be read" in p.stderr, p.stderr
+    # metadata that is JSON but not an array's
+    (bad_metadata / "std" / "zarr.json").write_text('{"zarr_format": 3, "node_type": "group"}')
+    p = cli_here(capsys, "status", bad_metadata)
+    assert p.returncode == 2 and "(std: not an array)" in p.stderr, p.stderr
 
 
 def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):

@@ -713,6 +713,7 @@ def test_an_empty_hydro_cache_variable_means_the_default_cache():
     (["indicators", "--spacing", "24", "--heave-plate-height", "4.5", "--onshore"], "indicators",
      "unrecognized arguments: --onshore"),
     (["nosuch"], None, "argument COMMAND: invalid choice: 'nosuch'"),
+    (["--bogus", "design", "--spacing", "24"], None, "unrecognized arguments: --bogus"),
 ])
 def test_argparse_errors_are_one_line_naming_the_command(args, command, needle, capsys):
     """argparse's own usage errors follow the rule of every other user error: status 2 and one
@@ -735,7 +736,11 @@ def test_argparse_errors_are_one_line_naming_the_command(args, command, needle, 
     (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--time-domain",
       "--seed", "99999999999"], "--seed = 99999999999 is not allowed: expected a whole number in [0, 4294967295]"),
     (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--hs", "30"],
-     "(the Table 6 default; give --tp)"),
+     "(from Table 6 by default: --tp 9.5 s)"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--tp", "3"],
+     "(from Table 6 by default: --hs 3 m)"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--time-domain",
+      "--seed", "9" * 401], "--seed = " + "9" * 401 + " is not allowed: expected a whole number >= 0"),
 ])
 def test_case_and_hydro_refuse_before_any_solve(args, needle, tmp_path, capsys):
     """A number that overflows to inf is not deep water (it started an uncached panel solve); a

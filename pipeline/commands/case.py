@@ -50,8 +50,8 @@ def load_case_for(args) -> LoadCase:
 
         speeds = ", ".join(f"{c.wind_speed:g}" for c in paper_load_cases()[::3])
         raise UserError(f"wind_speed = {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
-    defaulted = {"significant_wave_height": args.hs is None, "peak_period": args.tp is None}
-    flag = {"significant_wave_height": "--hs", "peak_period": "--tp"}
+    defaults = [f"{flag} {value:g} {unit}" for flag, given, value, unit in (
+        ("--hs", args.hs, hs, "m"), ("--tp", args.tp, tp, "s")) if given is None]
     try:
         case = LoadCase(args.wind_speed, hs, tp, 1.0)
         if not getattr(args, "onshore", False):  # before any solve: the waves must lie on the panel-code grid
@@ -60,8 +60,8 @@ def load_case_for(args) -> LoadCase:
 
             check_waves_within_hydrodynamics(tp, float(default_frequency_grid()[-1]))
     except InputError as err:
-        if defaulted.get(err.field):  # a value the user did not give: say where it came from
-            raise InputError(err.field, err.value, f"{err.allowed} (the Table 6 default; give {flag[err.field]})") from None
+        if defaults:  # values the user did not give take part: say where they came from
+            raise InputError(err.field, err.value, f"{err.allowed} (from Table 6 by default: {' and '.join(defaults)})") from None
         raise
     return case
 
@@ -82,7 +82,7 @@ def run(args) -> int:
                     unit=f"s (at least {MIN_OUTPUT_SAMPLES} time steps of {CASE_TIME_STEP:g} s)")
         from ..study import SEED_MAX
 
-        if check_seed(args.seed) > SEED_MAX:
+        if check_seed(args.seed, "--seed") > SEED_MAX:
             raise InputError("--seed", args.seed, f"a whole number in [0, {SEED_MAX}]")
     case = load_case_for(args)
     if args.spectra:

@@ -71,7 +71,7 @@ def run(args) -> int:
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     depth = check_water_depth(args.water_depth)
-    if math.isinf(depth) and args.water_depth.strip().lower() not in {"inf", "infinity", "deep"}:
+    if math.isinf(depth) and args.water_depth.strip().lower().lstrip("+") not in {"inf", "infinity", "deep"}:
         # a number too large for a float (1e400) is not a request for deep water
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)

@@ -114,7 +114,8 @@ def run(args) -> int:
     from ..store import damaged_store_errors, open_dataset, open_store
 
     open_store(args.store)
-    ds = open_dataset(args.store)
+    with damaged_store_errors(args.store):
+        ds = open_dataset(args.store)  # reads the coordinates
     if not args.var:
         if args.sel:
             raise UserError("--sel needs --var (without --var, query lists the variables)")
@@ -124,9 +125,8 @@ def run(args) -> int:
     for name in args.var:
         if name not in ds.variables:
             raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
-    sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var)
     with damaged_store_errors(args.store):
-        sub = sub.load()
+        sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var).load()
     rows = rows_of(sub, args.var)
     columns = list(rows[0]) if rows else args.var
     units = {c: str(sub[c].attrs.get("units", "")) for c in columns if c in sub.variables}

@@ -17,13 +17,17 @@ def register(sub) -> None:
 def collect(path: str) -> dict:
     """Counts and failure list of a store (reads only the small status/message arrays)."""
     from .. import cube
-    from ..store import damaged_store_errors, open_store, read_arrays
+    from ..store import damaged_store_errors, open_dataset, open_store
 
     study = open_store(path)
+    names = ["case_status", "case_message", "design_status", "design_message", "onshore_status", "onshore_message",
+             "aggregate_status", "onshore_aggregate_status", "indicator_status", "indicator_message"]
+    if study.has_time_domain:
+        names += ["td_status", "td_message", "td_aggregate_status"]
     with damaged_store_errors(path):
-        a = read_arrays(path, ["case_status", "case_message", "design_status", "design_message", "onshore_status",
-                               "onshore_message", "aggregate_status", "onshore_aggregate_status", "indicator_status",
-                               "indicator_message"])
+        # through xarray: zarr's own concurrent reads printed pages of event-loop noise after a bad chunk
+        ds = open_dataset(path)[names].load()
+    a = {n: ds[n].values for n in names}
     cs, os_ = a["case_status"], a["onshore_status"]
     designs = study.designs
     failed_designs = [{"design": int(i), "spacing": designs[i][0], "heave_plate_height": designs[i][1],
@@ -44,7 +48,7 @@ def collect(path: str) -> dict:
         ("aggregates", "aggregate_status"), ("onshore_aggregates", "onshore_aggregate_status"))}
     time_domain, failed_runs = None, []
     if study.has_time_domain:
-        t = read_arrays(path, ["td_status", "td_message", "td_aggregate_status"])
+        t = a
         chosen = study.time_domain_designs
         runs = t["td_status"][chosen]
         time_domain = {"designs": [{"design": i, "spacing": designs[i][0], "heave_plate_height": designs[i][1]} for i in chosen],
