@@ -80,6 +80,11 @@ MIN_WAVE_COMPONENTS = 400  # resolves the spectrum's shape in short runs
 MAX_DURATION = 86400.0  # [s] one day: run time grows with it (1 h: about 2 min on one core at 0.1 s steps)
 CASE_TIME_STEP = 0.05  # [s] simulate_case's default RK4 step (the study's runs take 0.1 s: pipeline.study)
 MIN_OUTPUT_SAMPLES = 10  # [-] a run's record at least: statistics and rainflow need a record, not a few samples
+# [s] waves and turbulence fade in over this start (within the transient; docs/response.md "Start-up
+# ramp"): switched on at full strength, the wave-frequency velocity the platform lacks at rest
+# kicked the lightly damped surge mode by ~sigma_v / omega_surge (5 m on the optimum), which
+# decays over ~1100 s, far into the record.
+START_RAMP = 200.0
 
 
 def wave_component_count(record_length: float, omega_max: float = 2.5) -> int:
@@ -206,7 +211,7 @@ def simulate(
     drag_coefficients: np.ndarray | None = None, turbulence_scale: float = 1.0,
     drift_coefficient: np.ndarray | None = None, drift_omega: np.ndarray | None = None,
     progress: Callable[[float], None] | None = None, pitch_gains: ControllerGains | None = None,
-    torque_constant: float | None = None,
+    torque_constant: float | None = None, ramp: float | None = None,
 ) -> TimeSeries:
     """Integrate the nonlinear model for ``transient + duration`` seconds and return the outputs
     sampled every ``output_step`` [s] after the transient. ``drag_coefficients`` (per drag node,
@@ -222,7 +227,11 @@ def simulate(
     DEL). ``waves=False``: still water, and no quadratic hull drag (pass a model with linear
     damping for a wind-only run). ``pitch_gains``: the PI gains of a below-rated case (``gains``
     region "below"), required there, e.g. :func:`rated_pitch_gains`; ``torque_constant``: k of
-    the below-rated torque law of an above-rated case, default the schedule's tracking constant."""
+    the below-rated torque law of an above-rated case, default the schedule's tracking constant.
+    ``ramp`` [s]: the waves (first-order forces and water velocities; the slow drift, quadratic
+    in the amplitude, with the ramp squared) and the wind's fluctuation fade in over the first
+    ``ramp`` seconds (:func:`start_ramp`); default ``START_RAMP`` or the whole transient if
+    shorter; at most the transient, so the record is never ramped."""
     turbulence_scale = check_range("turbulence_scale", turbulence_scale, 0.0)
     duration = check_range("duration", duration, 0.0, MAX_DURATION, low_inclusive=False, unit="s")
     transient = check_range("transient", transient, 0.0, unit="s")
@@ -232,6 +241,8 @@ def simulate(
         raise InputError("duration", duration, f"at least {MIN_OUTPUT_SAMPLES} output steps "
                                                f"({MIN_OUTPUT_SAMPLES * output_step:g} s at output_step = {output_step:g} s)")
     seed = check_seed(seed)
+    ramp = min(START_RAMP, transient) if ramp is None else check_range("ramp", ramp, 0.0, transient,
+                                                                        unit="s (within the transient)")
     total = transient + duration
     n_steps = int(round(total / time_step))
     # Wind: rotor-effective with rotational sampling, periodic over the total length.
@@ -240,7 +251,8 @@ def simulate(
     f_wind = np.arange(n_steps // 2 + 1) / (n_steps * time_step)
     s_wind = environment.rotor_effective_wind_spectrum(f_wind, case.wind_speed, rotor_speed=op.rotor_speed)
     _, wind = fatigue.synthesize_gaussian(f_wind, s_wind, n_steps * time_step, time_step, seed=seed, allow_truncation=True)
-    wind = case.wind_speed + turbulence_scale * np.concatenate([wind, wind[:1]])
+    wind = np.concatenate([wind, wind[:1]]) * start_ramp(np.arange(n_steps + 1) * time_step, ramp)
+    wind = case.wind_speed + turbulence_scale * wind
     use_waves = waves and dm.hydro is not None and not dm.onshore
     if use_waves:
         n_c = wave_component_count(total) if n_wave_components is None else int(
@@ -274,6 +286,7 @@ def simulate(
     pi = ctrl.gains
     model = dm.turbine if dm.nodes is None or not use_waves else _with_drag(dm, drag_coefficients)
 
+    ramp_half_steps = start_ramp(np.arange(2 * n_steps + 1) * time_step / 2, ramp)
     if use_waves:  # the wave sums on the half-step grid of the Runge-Kutta stages
         sums = PhasorSums(comp.omega, (comp.amplitude * np.exp(1j * comp.phase))[:, None] * np.column_stack(
             [force, velocity, drift, np.ones_like(drift)]), time_step / 2)
@@ -285,9 +298,10 @@ def simulate(
         if not use_waves:
             return np.zeros(3), None
         row = sums.at(m)
-        f_wave = row[:3].real.copy()
-        u_nodes = row[3 : 3 + n_nodes].real
-        f_wave[0] += float(newman_from_sums(row[-2], row[-1]))
+        r = ramp_half_steps[m]
+        f_wave = r * row[:3].real
+        u_nodes = r * row[3 : 3 + n_nodes].real
+        f_wave[0] += r * r * float(newman_from_sums(row[-2], row[-1]))  # quadratic in the amplitude
         return f_wave, u_nodes
 
     # Augmented state: structural state (11) + speed-error integral.
@@ -338,6 +352,15 @@ def simulate(
     if progress is not None:
         progress(1.0)
     return TimeSeries(np.array(times), np.array(values))
+
+
+def start_ramp(t: np.ndarray, ramp: float) -> np.ndarray:
+    """Raised-cosine ramp 0.5 (1 - cos(pi t / ramp)) for 0 <= t < ramp [s], 1 after (all 1 for
+    ramp = 0) [-]: fades the waves and the turbulence in from the still-water equilibrium."""
+    t = np.asarray(t, float)
+    if ramp <= 0:
+        return np.ones_like(t)
+    return np.where(t < ramp, 0.5 * (1 - np.cos(np.pi * np.clip(t, 0.0, ramp) / ramp)), 1.0)
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ T = DTU10MW()
 RATED_TORQUE = T.rated_power / T.generator_efficiency / T.rated_rotor_speed
 
 
-def _run(duration, transient, seed=1, mesh="coarse"):
+def _run(duration, transient, seed=1, mesh="coarse", turbulence_scale=1.0):
     dm = (coarse_design_model if mesh == "coarse" else default_design_model)(24.0, 4.5)
     cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
     fd = solve_wind_speed(dm, cases).cases[1]
@@ -26,16 +26,18 @@ def _run(duration, transient, seed=1, mesh="coarse"):
     ts = time_domain.simulate(
         dm, fd.case, op, fd.gains, duration=duration, transient=transient, seed=seed,
         rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE, drag_coefficients=fd.drag_coefficients,
-        drift_coefficient=fd.drift_coefficient, drift_omega=fd.drift_omega,
+        drift_coefficient=fd.drift_coefficient, drift_omega=fd.drift_omega, turbulence_scale=turbulence_scale,
     )
     return fd, ts
 
 
 def test_short_simulation_starts_in_equilibrium_and_stays_finite():
-    """Over 60 s the mean rotor speed stays at its set point and the mean pitch at the static
-    value of the frequency domain (a 5 % band, measured +3.9 %: 60 s holds only ~2 pitch periods;
-    the band was 15 % until the test audit of 2026-12-16)."""
-    fd, ts = _run(duration=60.0, transient=20.0)
+    """In a steady wind with the waves ramped in, over 60 s the mean rotor speed stays at its set
+    point and the mean pitch at the static value of the frequency domain (a 5 % band, measured
+    +1.8 %; switched on without the ramp -4.2 %). Until 2026-12-24 this ran in turbulent wind,
+    where the 60 s mean is that of one gust's realisation (+3.9 % then, +9.5 % with the ramp):
+    a check of the start belongs in a steady wind."""
+    fd, ts = _run(duration=60.0, transient=20.0, turbulence_scale=0.0)
     names = fd.output_names
     assert np.all(np.isfinite(ts.values))
     assert ts.mean()[names.index("rotor_speed")] == pytest.approx(op_speed(), rel=0.02)
@@ -184,11 +186,59 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
         assert ts.std()[i] == pytest.approx(resp.std[i], rel=0.05), name
 
 
+@pytest.mark.slow
+def test_linear_limit_with_waves_alone_equals_the_frequency_domain():
+    """Waves alone (steady wind, no slow drift, the drag replaced by the case's linearised
+    damping): the nonlinear one-hour run is in its linear range, so its STDs equal the frequency
+    domain's within 5 % (measured 1.002-1.011 for these outputs, seed 1, 2026-12-24). Without
+    the start-up ramp the surge STD was 2.10x, the blade pitch 1.53x and the platform pitch
+    1.05x: switched on at full strength, the waves kicked the surge mode, which one hour did not
+    damp out (docs/response.md, "Start-up ramp"). Also the time domain's own wave synthesis
+    against the frequency domain's wave spectrum per Hz."""
+    from dataclasses import replace
+
+    from model import frequency_domain as fdm
+    from model.control import closed_loop
+    from model.coupled import with_viscous_damping
+    from model.load_case import sea_and_wind
+
+    duration, transient = 3600.0, 300.0
+    dm = coarse_design_model(24.0, 4.5)
+    fd = solve_wind_speed(dm, [c for c in paper_load_cases() if c.wind_speed == 13.9]).cases[1]
+    lin, op = linear_model(dm, 13.9)
+    linear_drag = replace(dm, turbine=with_viscous_damping(dm.turbine, fd.platform_damping))
+    ts = time_domain.simulate(
+        linear_drag, fd.case, op, fd.gains, duration=duration, transient=transient, turbulence_scale=0.0,
+        drag_coefficients=np.zeros(dm.nodes.count), drift_coefficient=np.zeros(dm.hydro.omega.size),
+        rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE,
+    )
+    f = fdm.response_frequency_grid(f_min=1 / (duration + transient))
+    env = sea_and_wind(fd.case, dm.hydro, dm.nodes, f, slow_drift=False, rotor_speed=op.rotor_speed)
+    env = replace(env, wind_psd=np.zeros_like(env.wind_psd))
+    resp = fdm.spectral_response(closed_loop(fdm.with_linear_damping(lin, fd.platform_damping), fd.gains), env, None, None)
+    names = fd.output_names
+    for name in ("surge", "heave", "pitch", "tower_base_moment", "rotor_speed", "blade_pitch"):
+        i = names.index(name)
+        assert ts.std()[i] == pytest.approx(resp.std[i], rel=0.05), name
+
+
+def test_start_ramp_fades_in_smoothly():
+    """0 at the start, 1 from the end of the ramp, monotonic and with zero slope at both ends
+    (a raised cosine); no ramp is all ones."""
+    t = np.linspace(0.0, 300.0, 3001)
+    r = time_domain.start_ramp(t, 200.0)
+    assert r[0] == 0.0 and np.all(r[t >= 200.0] == 1.0) and np.all(np.diff(r) >= 0)
+    assert r[1] < 1e-6 and 1 - r[t < 200.0][-1] < 1e-5
+    assert time_domain.start_ramp(t, 200.0)[1000] == pytest.approx(0.5)  # half way at t = 100 s
+    assert np.all(time_domain.start_ramp(t, 0.0) == 1.0)
+
+
 @pytest.mark.parametrize("bad", [dict(turbulence_scale=-0.5), dict(duration=0.0), dict(duration=float("nan")),
                                  dict(duration=-400.0), dict(transient=-1.0), dict(seed=-1), dict(seed=1.5),
                                  dict(time_step=0.0), dict(drift_coefficient=np.full(3, -1e4)),
                                  dict(drift_coefficient=np.full(16, np.nan)),
-                                 dict(duration=0.45)])  # 9 output steps of 0.05 s: no record for statistics
+                                 dict(duration=0.45),  # 9 output steps of 0.05 s: no record for statistics
+                                 dict(ramp=-1.0), dict(ramp=5.0)])  # the ramp must lie within the transient (0 here)
 def test_bad_simulation_settings_are_refused_by_name(bad):
     from model.validation import InputError
 
