@@ -94,9 +94,10 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 
 _MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
-                            "1.227, tower-base moment 1.221, rotor speed 1.276; default mesh 1.224, 1.220, 1.276: the "
+                            "1.218, tower-base moment 1.219, rotor speed 1.282 (coarse mesh, with the start-up ramp of "
+                            "2026-12-24; before it 1.227, 1.221, 1.276, default mesh 1.224, 1.220, 1.276): the "
                             "nonlinear response to turbulence near rated (thrust curvature); with the second-order aerodynamic "
-                            "response added to the FD: 1.102, 1.116, 1.186 (test below)")
+                            "response added to the FD (before the ramp): 1.102, 1.116, 1.186 (test below)")
 
 
 @pytest.mark.slow
