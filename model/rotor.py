@@ -354,16 +354,15 @@ class TableFormatError(InputError):
 def parse_rosco_table(text: str, source: str = "Cp table", radius: float = DTU10MW().rotor_radius) -> RotorSurfaces:
     """Read a ROSCO ``Cp_Ct_Cq.*.txt`` text; raises :class:`TableFormatError` naming ``source``,
     where and what is malformed (non-finite entries included)."""
-    InputError = TableFormatError  # noqa: N806 - every error below is about the file's format
     lines = text.splitlines()
 
     def numbers(i, what):
         try:
             values = np.array([float(w) for w in lines[i].split()])
         except (IndexError, ValueError):
-            raise InputError(source, f"line {i + 1}", f"a row of numbers for {what}") from None
+            raise TableFormatError(source, f"line {i + 1}", f"a row of numbers for {what}") from None
         if not np.isfinite(values).all():  # float() reads "nan" and "inf"
-            raise InputError(source, f"line {i + 1}", f"finite numbers for {what}")
+            raise TableFormatError(source, f"line {i + 1}", f"finite numbers for {what}")
         return values
 
     pitch = tsr = None
@@ -379,24 +378,24 @@ def parse_rosco_table(text: str, source: str = "Cp table", radius: float = DTU10
             for key, word in (("cp", "Power"), ("ct", "Thrust"), ("cq", "Torque")):
                 if line.startswith("#") and word in line:
                     if pitch is None or tsr is None:
-                        raise InputError(source, line.strip(), "pitch and TSR vectors before the tables")
+                        raise TableFormatError(source, line.strip(), "pitch and TSR vectors before the tables")
                     j = i + 1
                     while j < len(lines) and not lines[j].strip():
                         j += 1
                     rows = [numbers(j + n, f"{word} coefficient row {n + 1}") for n in range(tsr.size)]
                     if any(r.size != pitch.size for r in rows):
-                        raise InputError(source, f"{word} table", f"{tsr.size} rows of {pitch.size} values")
+                        raise TableFormatError(source, f"{word} table", f"{tsr.size} rows of {pitch.size} values")
                     tables[key] = np.array(rows)
                     i = j + tsr.size - 1
         i += 1
     missing = [k for k in ("cp", "ct", "cq") if k not in tables]
     if pitch is None or tsr is None or missing:
-        raise InputError(source, "missing " + ", ".join(["pitch/TSR vectors"] * (pitch is None or tsr is None) + missing),
+        raise TableFormatError(source, "missing " + ", ".join(["pitch/TSR vectors"] * (pitch is None or tsr is None) + missing),
                          "a ROSCO Cp_Ct_Cq file with pitch angle, TSR vector, power, thrust and torque sections")
     if np.any(np.diff(tsr) <= 0) or np.any(np.diff(pitch) <= 0):
-        raise InputError(source, "TSR/pitch vectors", "strictly increasing values")
+        raise TableFormatError(source, "TSR/pitch vectors", "strictly increasing values")
     if tsr.size < 4 or pitch.size < 4:
-        raise InputError(source, f"{tsr.size} x {pitch.size} grid", "at least 4 TSR and 4 pitch values")
+        raise TableFormatError(source, f"{tsr.size} x {pitch.size} grid", "at least 4 TSR and 4 pitch values")
     return RotorSurfaces(tsr, np.radians(pitch), tables["cp"], tables["ct"], tables["cq"], radius)
 
 
