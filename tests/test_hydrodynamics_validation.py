@@ -1,7 +1,8 @@
 """Validation of the panel model against independent references (coarse meshes, few frequencies).
 
 References: MacCamy-Fuchs surge excitation and the exact mean drift of a bottom-mounted cylinder,
-the eigenfunction solution of its infinite-frequency surge added mass, the Haskind-Newman
+the eigenfunction solution of its infinite-frequency surge added mass, the eigenfunction solution
+of a truncated cylinder's heave and surge radiation in finite depth (Yeung 1981), the Haskind-Newman
 relation, the radiated-energy balance of the Kochin functions, the low-frequency heave
 excitation limit rho g A_wp = C33.
 """
@@ -18,7 +19,8 @@ from model.hydrodynamics import (
 )
 from model.hydrodynamics.drift import damping_from_kochin, drift_from_quadratic_form
 from model.hydrodynamics.references import (
-    cylinder_mean_drift, group_velocity, haskind_damping_axisymmetric, maccamy_fuchs_surge, wavenumber,
+    cylinder_mean_drift, group_velocity, haskind_damping_axisymmetric, haskind_excitation_axisymmetric,
+    maccamy_fuchs_surge, truncated_cylinder_heave_radiation, truncated_cylinder_surge_radiation, wavenumber,
 )
 
 RHO, G = 1025.0, 9.81
@@ -157,6 +159,93 @@ def test_truncated_cylinder_low_frequency_limits(truncated):
     x1 = abs(truncated.excitation_force.sel(omega=0.05, wave_direction=0.0, influenced_dof="Surge").item())
     k = wavenumber(0.05, math.inf, G)
     assert x1 == pytest.approx(0.05**2 * (RHO * math.pi * A_TC**2 * T_TC + a11) * math.exp(-k * T_TC / 2), rel=0.02)
+
+
+
+# ------------------------------------------- truncated cylinder in finite depth: eigenfunction solution
+H_FD = 30.0
+OMEGA_FD = (0.4, 0.8, 1.3)
+
+
+def test_eigenfunction_references_converge_and_meet_their_limits():
+    """The matched-eigenfunction references themselves (no panel result): converged in the number of
+    modes, energy conserved (pressure damping = far-field flux), heave added mass tending to the
+    squeeze-film value rho pi a^4 / (8 b) as the gap b under the body closes, heave excitation
+    (Haskind from the damping) tending to rho g pi a^2 at low frequency, and the surge excitation
+    tending to MacCamy-Fuchs as the cylinder reaches the bed. Measured 2026-12-24: 200 -> 400 modes
+    A 0.04 %, B 0.02 %; gap 0.5 / 0.25 / 0.1 m: 1.87 / 1.51 / 1.25 x squeeze film; X3 -0.3 % at
+    0.05 rad/s; X1 vs MacCamy-Fuchs -0.87 % (b = 0.1 m), -0.09 % (0.01 m)."""
+    for solve in (truncated_cylinder_heave_radiation, truncated_cylinder_surge_radiation):
+        for w in OMEGA_FD:
+            coarse, fine = solve(w, A_TC, T_TC, H_FD, n_modes=200), solve(w, A_TC, T_TC, H_FD, n_modes=400)
+            assert coarse.added_mass == pytest.approx(fine.added_mass, rel=1e-3), (solve.__name__, w)
+            assert coarse.damping == pytest.approx(fine.damping, rel=1e-3), (solve.__name__, w)
+            assert fine.added_mass > 0 and fine.damping > 0
+            assert fine.far_field_damping == pytest.approx(fine.damping, rel=1e-9), (solve.__name__, w)
+    squeeze = []
+    for gap in (0.5, 0.25, 0.1):
+        a33 = truncated_cylinder_heave_radiation(0.5, A_TC, H_FD - gap, H_FD).added_mass
+        squeeze.append(a33 / (RHO * math.pi * A_TC**4 / (8 * gap)))
+    assert squeeze[0] > squeeze[1] > squeeze[2] > 1.0 and squeeze[2] < 1.3, squeeze
+    b33 = truncated_cylinder_heave_radiation(0.05, A_TC, T_TC, H_FD).damping
+    x3 = haskind_excitation_axisymmetric(0.05, b33, "Heave", H_FD, RHO, G)
+    assert x3 == pytest.approx(RHO * G * math.pi * A_TC**2, rel=0.01)
+    for gap, tolerance in ((0.1, 0.01), (0.01, 0.001)):
+        for w in (0.5, 1.0):
+            b11 = truncated_cylinder_surge_radiation(w, A_TC, 20.0 - gap, 20.0).damping
+            x1 = haskind_excitation_axisymmetric(w, b11, "Surge", 20.0, RHO, G)
+            assert x1 == pytest.approx(maccamy_fuchs_surge(w, A_TC, 20.0, RHO, G), rel=tolerance), (gap, w)
+
+
+@pytest.fixture(scope="module")
+def truncated_finite_depth():
+    """The a = 5 m, T = 10 m cylinder in 30 m of water on 1 m / 32-around and 0.5 m / 64-around meshes."""
+    out = {}
+    for size, n_around in ((1.0, 32), (0.5, 64)):
+        body, _ = cylinder_body(A_TC, T_TC, size, n_around=n_around)
+        out[size] = solve_body(body, list(OMEGA_FD), water_depth=H_FD, rho=RHO, g=G)
+    return out
+
+
+def _panel_errors(ds, dof, reference):
+    """Relative errors of A, B and |X| (heading 0) against the eigenfunction solution, per omega."""
+    errors = []
+    for w in OMEGA_FD:
+        ref = reference(w, A_TC, T_TC, H_FD, RHO, G)
+        a = ds.added_mass.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+        b = ds.radiation_damping.sel(omega=w, influenced_dof=dof, radiating_dof=dof).item()
+        x = abs(ds.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof=dof).item())
+        x_ref = haskind_excitation_axisymmetric(w, ref.damping, dof, H_FD, RHO, G)
+        errors.append((a / ref.added_mass - 1, b / ref.damping - 1, x / x_ref - 1))
+    return np.array(errors)  # (omega, [A, B, X])
+
+
+def test_truncated_cylinder_heave_against_eigenfunction_solution(truncated_finite_depth):
+    """Heave added mass, damping and excitation of the panel model against Yeung's eigenfunction
+    solution (excitation: Haskind from its damping). Measured 2026-12-24 at 0.4 / 0.8 / 1.3 rad/s,
+    0.5 m mesh: A33 +0.4 / +0.7 / -0.1 %, B33 -0.5 / -1.1 / -2.4 %, |X3| -0.0 / -0.2 / -1.4 %
+    (1 m mesh: A33 +1.3 / +1.8 / +1.1 %). B33 converges slowly (-3.0 / -2.4 / -2.0 % at 1.3 rad/s on
+    1 / 0.5 / 0.25 m panels): the pressure damping under-resolved at the bottom edge, as for the
+    hull (docs/hydrodynamics.md)."""
+    coarse = _panel_errors(truncated_finite_depth[1.0], "Heave", truncated_cylinder_heave_radiation)
+    fine = _panel_errors(truncated_finite_depth[0.5], "Heave", truncated_cylinder_heave_radiation)
+    assert np.all(np.abs(fine[:, 0]) < 0.01), fine
+    assert np.all(np.abs(fine[:, 1]) < 0.03), fine
+    assert np.all(np.abs(fine[:, 2]) < 0.02), fine
+    # converging towards the reference: the largest error of each quantity falls with the panels
+    # (point by point B33 at 0.4 rad/s is -0.3 % / -0.5 %, within the panel code's noise)
+    assert np.all(np.abs(fine).max(axis=0) < np.abs(coarse).max(axis=0)), (coarse, fine)
+
+
+def test_truncated_cylinder_surge_against_eigenfunction_solution(truncated_finite_depth):
+    """Surge added mass, damping and excitation against the eigenfunction solution. The panel error
+    is first order in the panel size here (measured 2026-12-24, 1 m -> 0.5 m: A11 +4.6 -> +2.2 %,
+    B11 +6.4 -> +3.1 %, |X1| +2.0 -> +0.9 % at 0.4 rad/s), so the error halves with the panels and
+    the Richardson extrapolation 2 F(0.5 m) - F(1 m) is within 1 % (measured -0.3 to +0.1 %)."""
+    coarse = _panel_errors(truncated_finite_depth[1.0], "Surge", truncated_cylinder_surge_radiation)
+    fine = _panel_errors(truncated_finite_depth[0.5], "Surge", truncated_cylinder_surge_radiation)
+    assert np.all(np.abs(fine) < 0.6 * np.abs(coarse)), (coarse, fine)
+    assert np.all(np.abs(2 * (1 + fine) - (1 + coarse) - 1) < 0.01), (coarse, fine)
 
 
 # ---------------------------------------------------------------- the hull (coarse mesh)

@@ -6,12 +6,13 @@ Unit wave amplitude throughout; forces per metre of wave amplitude, drift per m^
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from scipy import special
 from scipy.optimize import brentq
 
-from ..validation import check_range
+from ..validation import InputError, check_range
 
 
 def wavenumber(omega: float, water_depth: float, g: float = 9.81) -> float:
@@ -86,3 +87,143 @@ def haskind_damping_axisymmetric(omega: float, excitation: complex, dof: str, wa
     cg = group_velocity(omega, water_depth, g)
     factor = {"Heave": 2.0 * np.pi, "Surge": np.pi, "Pitch": np.pi, "Sway": np.pi, "Roll": np.pi}[dof]
     return k / (8.0 * np.pi * rho * g * cg) * factor * abs(excitation) ** 2
+
+
+class CylinderRadiation(NamedTuple):
+    """Radiation coefficients of one rigid-body mode from the eigenfunction solution [SI]:
+    added mass, damping from the pressure on the body, and damping from the energy flux of the
+    outgoing wave (equal to it when the matched solution conserves energy)."""
+
+    added_mass: float
+    damping: float
+    far_field_damping: float
+
+
+def _open_water_modes(omega: float, water_depth: float, n_modes: int, g: float):
+    """Depth eigenfunctions of the open-water region, normalised so that int_0^h Z_m^2 ds = 1
+    (s = z + h): Z_0 = cosh(k_0 s) / sqrt(N_0) with w^2 = g k_0 tanh(k_0 h) (the propagating wave),
+    Z_m = cos(k_m s) / sqrt(N_m) with w^2 = -g k_m tan(k_m h), m = 1..n_modes-1 (evanescent).
+    Returns k_0, the k_m and the norms sqrt(N_0), sqrt(N_m)."""
+    h = water_depth
+    k0 = wavenumber(omega, h, g)
+    if k0 * h > 300.0:
+        raise InputError("water_depth", water_depth, f"k h <= 300 at omega = {omega} rad/s (k h = {k0 * h:.0f}; "
+                         "a shallower depth is deep water long before)")
+    nu_h = omega**2 / g * h
+    km = np.array([brentq(lambda x: x * math.tan(x) + nu_h, (j - 0.5) * math.pi + 1e-12, j * math.pi - 1e-12,
+                          xtol=1e-15) for j in range(1, n_modes)]) / h
+    norm0 = math.sqrt(h / 2.0 * (1.0 + math.sinh(2.0 * k0 * h) / (2.0 * k0 * h)))
+    norm_m = np.sqrt(h / 2.0 * (1.0 + np.sin(2.0 * km * h) / (2.0 * km * h)))
+    return k0, km, norm0, norm_m
+
+
+def _mode_overlaps(k0, km, norm0, norm_m, lam, gap):
+    """G[m, n] = int_0^gap Z_m(s) cos(lam_n s) ds for the gap modes cos(n pi s / gap) under the body."""
+    sign = np.cos(lam * gap)  # (-1)^n
+    overlap = np.empty((km.size + 1, lam.size))
+    overlap[0] = k0 * math.sinh(k0 * gap) * sign / ((k0**2 + lam**2) * norm0)
+    k, lm = km[:, None], lam[None, :]
+    overlap[1:] = 0.5 * gap * (np.sinc((k - lm) * gap / math.pi) + np.sinc((k + lm) * gap / math.pi)) / norm_m[:, None]
+    return overlap
+
+
+def _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes):
+    check_range("omega", omega, 0.0, None, low_inclusive=False, unit="rad/s")
+    check_range("radius", radius, 0.0, None, low_inclusive=False, unit="m")
+    check_range("water_depth", water_depth, 0.0, None, low_inclusive=False, high_inclusive=False, unit="m")
+    check_range("draft", draft, 0.0, water_depth, low_inclusive=False, high_inclusive=False, unit="m")
+    if int(n_modes) != n_modes or n_modes < 2:
+        raise InputError("n_modes", n_modes, "an integer of at least 2")
+
+
+def truncated_cylinder_heave_radiation(omega: float, radius: float, draft: float, water_depth: float,
+                                       rho: float = 1025.0, g: float = 9.81, n_modes: int = 400) -> CylinderRadiation:
+    """Heave added mass [kg] and damping [N s/m] of a floating truncated vertical cylinder (flat
+    bottom) in water of finite depth, by matched eigenfunction expansions (Yeung 1981, "Added mass
+    and damping of a vertical cylinder in finite-depth waters", Appl. Ocean Res. 3(3)).
+
+    Under the body (r < a, gap b = h - T) the potential is the particular solution
+    ((z + h)^2 - r^2 / 2) / (2 b) plus sum_n C_n I0(lam_n r) / I0(lam_n a) cos(lam_n (z + h)),
+    lam_n = n pi / b; outside, sum_m D_m R_m(r) / R_m(a) Z_m(z) with R_0 = H0^(1)(k_0 r) and
+    R_m = K0(k_m r). Continuity of the potential is projected on the gap modes and of the radial
+    velocity (zero on the wall) on the Z_m; ``n_modes`` of each. The pressure on the bottom gives
+    A33 and B33. The added mass converges like n_modes^-1.3 (0.04 % from 200 to 400 modes at
+    a = 5 m, T = 10 m, h = 30 m)."""
+    _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes)
+    a, h, n = radius, water_depth, int(n_modes)
+    gap = h - draft
+    k0, km, norm0, norm_m = _open_water_modes(omega, h, n, g)
+    lam = np.arange(n) * math.pi / gap
+    overlap = _mode_overlaps(k0, km, norm0, norm_m, lam, gap)
+    sign = np.cos(lam * gap)
+    first = np.arange(n) == 0
+    lam_safe = np.where(first, 1.0, lam)
+    # projections of the particular solution at r = a on the gap modes, and of its radial velocity on Z_m
+    particular = np.where(first, gap**2 / 6.0 - a**2 / 4.0, sign / lam_safe**2)
+    particular_velocity = -a / (2.0 * gap) * overlap[:, 0]
+    gap_norm = np.where(first, gap, gap / 2.0)
+    x = lam_safe * a
+    bessel_ratio = np.where(first, 0.0, special.ive(1, x) / special.ive(0, x))  # I1/I0
+    interior_slope = lam * bessel_ratio  # d/dr of I0(lam r)/I0(lam a) at a
+    exterior_slope = np.concatenate((
+        [-k0 * special.hankel1(1, k0 * a) / special.hankel1(0, k0 * a)],
+        -km * special.kve(1, km * a) / special.kve(0, km * a)))
+    system = np.zeros((2 * n, 2 * n), complex)
+    system[:n, :n] = np.diag(gap_norm)
+    system[:n, n:] = -overlap.T
+    system[n:, :n] = -overlap * interior_slope[None, :]
+    system[n:, n:] = np.diag(exterior_slope)
+    solution = np.linalg.solve(system, np.concatenate((-particular, particular_velocity)).astype(complex))
+    gap_coeff, open_coeff = solution[:n], solution[n:]
+    # int_0^a phi(r, -T) 2 pi r dr
+    weights = np.where(first, math.pi * a**2, sign * 2.0 * math.pi * a * bessel_ratio / lam_safe)
+    integral = math.pi / gap * (gap**2 * a**2 / 2.0 - a**4 / 8.0) + np.dot(gap_coeff, weights)
+    far_field = 4.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(0, k0 * a)) ** 2
+    return CylinderRadiation(rho * integral.real, rho * omega * integral.imag, far_field)
+
+
+def truncated_cylinder_surge_radiation(omega: float, radius: float, draft: float, water_depth: float,
+                                       rho: float = 1025.0, g: float = 9.81, n_modes: int = 400) -> CylinderRadiation:
+    """Surge added mass [kg] and damping [N s/m] of a floating truncated vertical cylinder in water
+    of finite depth, by matched eigenfunction expansions (the cos(theta) mode of Yeung 1981's
+    method, as in Sabuncu & Calisal 1981).
+
+    Under the body sum_n C_n I1(lam_n r) / I1(lam_n a) cos(lam_n (z + h)) (the n = 0 term r / a);
+    outside sum_m D_m R_m(r) / R_m(a) Z_m(z) with R_0 = H1^(1)(k_0 r), R_m = K1(k_m r); the radial
+    velocity at r = a is 1 on the wall and that of the gap region below it. A11 and B11 from the
+    pressure on the wall."""
+    _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes)
+    a, h, n = radius, water_depth, int(n_modes)
+    gap = h - draft
+    k0, km, norm0, norm_m = _open_water_modes(omega, h, n, g)
+    lam = np.arange(n) * math.pi / gap
+    overlap = _mode_overlaps(k0, km, norm0, norm_m, lam, gap)
+    first = np.arange(n) == 0
+    x = np.where(first, 1.0, lam * a)
+    interior_slope = np.where(first, 1.0 / a, lam * (special.ive(0, x) / special.ive(1, x) - 1.0 / x))
+    x0, xm = k0 * a, km * a
+    exterior_slope = np.concatenate(([k0 * special.h1vp(1, x0) / special.hankel1(1, x0)],
+                                     km * (-special.kve(0, xm) / special.kve(1, xm) - 1.0 / xm)))
+    # int_gap^h Z_m ds: the wall's unit radial velocity projected on the open-water modes
+    wall = np.concatenate(([(math.sinh(k0 * h) - math.sinh(k0 * gap)) / (k0 * norm0)],
+                           (np.sin(km * h) - np.sin(km * gap)) / (km * norm_m)))
+    gap_norm = np.where(first, gap, gap / 2.0)
+    system = np.zeros((2 * n, 2 * n), complex)
+    system[:n, :n] = np.diag(gap_norm)
+    system[:n, n:] = -overlap.T
+    system[n:, :n] = -overlap * interior_slope[None, :]
+    system[n:, n:] = np.diag(exterior_slope)
+    solution = np.linalg.solve(system, np.concatenate((np.zeros(n), wall)).astype(complex))
+    open_coeff = solution[n:]
+    integral = np.dot(open_coeff, wall)  # int over the wall of the potential's cos(theta) amplitude
+    far_field = 2.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(1, k0 * a)) ** 2
+    return CylinderRadiation(-rho * math.pi * a * integral.real, -rho * omega * math.pi * a * integral.imag, far_field)
+
+
+def haskind_excitation_axisymmetric(omega: float, damping: float, dof: str, water_depth: float,
+                                    rho: float = 1025.0, g: float = 9.81) -> float:
+    """|X_j| [N/m] of an axisymmetric body from its radiation damping, the inverse of
+    :func:`haskind_damping_axisymmetric` (heave: |X3| = sqrt(4 rho g c_g B33 / k); surge, pitch:
+    |X| = sqrt(8 rho g c_g B / k) at heading 0)."""
+    unit = haskind_damping_axisymmetric(omega, 1.0, dof, water_depth, rho, g)
+    return math.sqrt(damping / unit)
