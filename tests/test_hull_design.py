@@ -46,7 +46,7 @@ def grid():
 def test_optimum_matches_paper(optimum):
     # Paper Section 6, "Parameters of optimum design", with the acceptance's tolerances. The
     # draft and the platform mass are the calibration's targets (model/calibration.py: freeboard
-    # and tower mass fitted to them), so they hold by construction; the radii follow the paper's
+    # and the mooring's vertical pull fitted to them), so they hold by construction; the radii follow the paper's
     # geometry rules, C55 is the draft solve's target, and the CoG is the one value not fitted.
     assert optimum.column_radius == pytest.approx(10.81, abs=0.01)
     assert optimum.heave_plate_radius == pytest.approx(17.4, abs=0.1)
@@ -313,6 +313,8 @@ def test_cli_design_grid_json():
     assert len(rows) == 30
     assert all("spacing" in r and "heave_plate_height" in r for r in rows)
     assert sum("error" in r for r in rows) == 1
+    # in the grid's order, the infeasible design in its place
+    assert [(r["spacing"], r["heave_plate_height"]) for r in rows] == [tuple(map(float, p)) for p in paper_grid()]
 
 
 @pytest.mark.parametrize(

@@ -52,14 +52,16 @@ def run(args) -> int:
 
         raise UserError("--grid runs the paper's 30 designs: give it without --spacing/--heave-plate-height")
     if args.grid:
-        rows, failures = [], []
+        rows, failures, in_grid_order = [], [], []
         for d, h in paper_grid():
             try:
                 rows.append(_row(design_platform(d, h)))
+                in_grid_order.append(rows[-1])
             except InfeasibleDesignError as err:
                 failures.append({"spacing": d, "heave_plate_height": h, "error": str(err)})
+                in_grid_order.append(failures[-1])
         if args.json:
-            print_json(rows + failures)
+            print_json(in_grid_order)  # the grid's order, an infeasible design in its place
         else:
             print(format_table([_table_row(r) for r in rows], TABLE_COLUMNS))
             for f in failures:
