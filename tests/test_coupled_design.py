@@ -31,6 +31,26 @@ def test_mean_pitch_at_rated_wind():
     assert op.wind_speed == pytest.approx(11.4 * math.cos(math.radians(5.0) + beta) / math.cos(math.radians(5.0)), rel=2e-3)
 
 
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md finding 1: the static balance "
+                   "gives 4.04 deg (this BEM's rated thrust, 1.545 MN at the tilted rotor's inflow)")
+def test_mean_pitch_at_rated_wind_in_the_acceptance_band():
+    """The acceptance: optimum at rated wind (11.4 m/s), mean platform pitch 2.5-3.5 deg."""
+    lin, _ = linear_model(coarse_design_model(24.0, 4.5), 11.4)
+    assert 2.5 <= math.degrees(lin.operating.mean_pitch) <= 3.5
+
+
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md finding 2: the d = 15 m hull's "
+                   "pitch inertia puts its open-loop pitch mode at 0.026-0.032 Hz, below 0.03 Hz away from rated")
+def test_deep_draft_pitch_frequency_in_the_acceptance_band():
+    """The acceptance: platform-pitch natural frequency between 0.03 and 0.05 Hz for every grid
+    design, here the deep-draft d = 15 m, h_hp = 4.5 m over the operating range (open loop)."""
+    dm = coarse_design_model(15.0, 4.5)
+    for v in (4.0, 11.4, 13.9, 25.0):
+        lin, _ = linear_model(dm, v)
+        pitch = [m for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal) if m.name == "pitch"][0]
+        assert 0.03 <= pitch.frequency_hz <= 0.05, (v, pitch.frequency_hz)
+
+
 def test_platform_modes_of_the_optimum():
     dm = coarse_design_model(24.0, 4.5)
     lin, _ = linear_model(dm, 13.9)

@@ -122,6 +122,32 @@ def test_node_velocity_moments_equal_direct_integration(optimum):
     assert np.allclose(resp.node_velocity_period, np.sqrt(m0 / m2), rtol=1e-9)
 
 
+def _pitch_resonance_peak(res, low: float, high: float):
+    """Frequency [Hz] of the highest local maximum (not a band edge) of the case's platform-pitch
+    spectrum strictly inside (low, high) Hz, or None if it has none there."""
+    f, psd = res.frequency, res.psd[:, res.output_names.index("pitch")]
+    inner = np.flatnonzero((f > low) & (f < high))[1:-1]
+    local = inner[(psd[inner] > psd[inner - 1]) & (psd[inner] > psd[inner + 1])]
+    return float(f[local[np.argmax(psd[local])]]) if local.size else None
+
+
+@pytest.mark.parametrize("which", ["optimum", "deep"])
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md findings 2-3: above rated the "
+                   "pitch resonance peaks at 0.028-0.036 Hz (optimum; 0.028-0.030 Hz at 13.9 m/s) and "
+                   "0.022-0.027 Hz (d = 15 m), not inside 0.03-0.05 Hz for every case")
+def test_pitch_resonance_peak_in_the_paper_band(which, solved):
+    """The acceptance's 'platform-pitch spectral peak near 0.04 Hz', read as the 0.03-0.05 Hz band
+    of the pitch natural frequency, for every above-rated Table 6 case."""
+    peaks = {}
+    for v in WIND_SPEEDS:
+        if solved[which][v].gains.region == "above":
+            for res in solved[which][v].cases:
+                peaks[(v, res.case.peak_period)] = _pitch_resonance_peak(res, 0.015, 0.06)
+    assert len(peaks) == 12
+    outside = {k: p for k, p in peaks.items() if p is None or not 0.03 <= p <= 0.05}
+    assert not outside, outside
+
+
 @pytest.mark.parametrize("which", ["optimum", "deep"])
 def test_every_table6_case_converges_with_physical_spectra(which, request, solved):
     dm = request.getfixturevalue(which)
@@ -147,12 +173,8 @@ def test_every_table6_case_converges_with_physical_spectra(which, request, solve
             # in the longest seas (Tp = 14-15 s) the wave response has a peak of its own near
             # 0.065 Hz that can be higher than the resonance's.
             if result.gains.region == "above":
-                band = np.flatnonzero((f > low - 0.005) & (f < 0.06))
-                inner = band[1:-1]
-                local = inner[(pitch_psd[inner] > pitch_psd[inner - 1]) & (pitch_psd[inner] > pitch_psd[inner + 1])]
-                assert local.size, (v, res.case.peak_period, "no pitch resonance peak")
-                f_pitch_peak = f[local[np.argmax(pitch_psd[local])]]
-                assert low - 0.005 < f_pitch_peak < 0.06, (v, f_pitch_peak)
+                f_pitch_peak = _pitch_resonance_peak(res, low - 0.005, 0.06)
+                assert f_pitch_peak is not None, (v, res.case.peak_period, "no pitch resonance peak")
             # First-order wave response around the case's peak frequency.
             fp = 1.0 / res.case.peak_period
             wave_band = (f > 0.6 * fp) & (f < 1.6 * fp)
