@@ -61,6 +61,48 @@ def test_platform_modes_of_the_optimum():
     assert 0.5 < modes["tower"].frequency_hz < 0.8  # floating tower with the platform free
 
 
+@pytest.mark.parametrize("wind,frequency", [(8.0, 0.03), (13.9, 0.03), (20.0, 0.05)])
+def test_linear_and_nonlinear_sine_responses_of_the_optimum_agree(wind, frequency):
+    """The acceptance's linearisation check on a real design (the optimum, open loop: torque and
+    blade-pitch demand held): a 0.1 m/s wind sine over four periods, the nonlinear response (less
+    its free drift from the equilibrium, ~1e-5 of a state) against the linear model's. Surge,
+    pitch, tower and rotor speed agree to 1 % of their peak (measured 2026-12-24 at 0.2 m/s:
+    0.2-1.8 %); the difference is the nonlinearity, since it scales with the amplitude (10x less
+    at 0.01 m/s, every state; a linearisation error would not shrink). Heave is in the scaling
+    check only: its linear response to wind is small, so its quadratic part is 1-11 % of it at
+    0.1 m/s."""
+    from scipy.integrate import solve_ivp
+
+    from model.structure import state_derivative
+
+    dm = coarse_design_model(24.0, 4.5)
+    lin, _ = linear_model(dm, wind)
+    eq = lin.operating
+    end = 4.0 / frequency
+    t = np.linspace(0.0, end, 801)
+    tol = dict(t_eval=t, rtol=1e-10, atol=1e-13, method="DOP853")
+
+    def gust(amplitude):
+        return lambda tt: np.array([amplitude * math.sin(2 * math.pi * frequency * tt), 0.0, 0.0, 0.0])
+
+    def nonlinear(dist):
+        return solve_ivp(lambda tt, x: state_derivative(dm.turbine, x, eq.inputs, eq.disturbances + dist(tt)),
+                         (0.0, end), eq.state, **tol).y
+
+    states = [lin.state_names.index(n) for n in ("surge", "heave", "pitch", "tower", "rotor_speed")]
+    free = nonlinear(gust(0.0))
+    errors = {}
+    for amplitude in (0.1, 0.01):
+        nl = (nonlinear(gust(amplitude)) - free)[states]
+        ln = solve_ivp(lambda tt, x: lin.a @ x + lin.bd @ gust(amplitude)(tt), (0.0, end), np.zeros(lin.a.shape[0]), **tol).y[states]
+        errors[amplitude] = dict(zip(("surge", "heave", "pitch", "tower", "rotor_speed"),
+                                     np.abs(nl - ln).max(axis=1) / np.abs(nl).max(axis=1)))
+    for name in ("surge", "pitch", "tower", "rotor_speed"):
+        assert errors[0.1][name] < 0.01, (name, errors[0.1])
+    for name, error in errors[0.01].items():
+        assert error < 0.15 * errors[0.1][name], (name, errors)
+
+
 @pytest.mark.slow
 def test_every_grid_design_is_stable_with_its_tuned_controller():
     """Every feasible grid design at every above-rated wind speed of Table 6: a tuned controller,
