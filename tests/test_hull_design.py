@@ -15,10 +15,13 @@ import pytest
 from model import calibration
 from model.hull import (
     Cylinder,
+    HullGeometry,
     column_stack_moments,
     design_platform,
     geometry_of,
+    hydrostatics,
     paper_grid,
+    pitch_restoring,
     tripod_design,
 )
 from model.parameters import SOURCES, HullParameters, ORIGINS, describe
@@ -232,6 +235,21 @@ def test_single_cylinder_hydrostatics_closed_form():
     c55_exact = P.water_density * P.gravity * (math.pi * radius**4 / 4 + v_exact * (-draft / 2) - v_exact * (-20.0))
     assert volume == pytest.approx(v_exact, rel=1e-9)
     assert c55 == pytest.approx(c55_exact, rel=1e-4)
+    # the hull module's own hydrostatics on plain cylinders (plate radius = column radius, a
+    # freely floating body m = rho V): three coincident columns are three times the closed form,
+    # and spaced at d from the centre the waterplane adds pi r^2 sum(x^2) = 1.5 pi r^2 d^2
+    rho = P.water_density
+    for spacing in (0.0, 20.0):
+        outer = (Cylinder(-draft, -draft + 2.0, radius), Cylinder(-draft + 2.0, 10.0, radius))
+        geom = HullGeometry(spacing, 2.0, draft, radius, radius, 10.0, outer, ())
+        hs = hydrostatics(geom)
+        assert hs.displaced_volume == pytest.approx(3 * v_exact, rel=1e-12)
+        assert hs.buoyancy_centre_z == pytest.approx(-draft / 2, rel=1e-12)
+        assert hs.waterplane_area == pytest.approx(3 * math.pi * radius**2, rel=1e-12)
+        inertia = 3 * math.pi * radius**4 / 4 + 1.5 * math.pi * radius**2 * spacing**2
+        assert hs.waterplane_inertia == pytest.approx(inertia, rel=1e-12)
+        c55_spaced = 3 * c55_exact + rho * P.gravity * 1.5 * math.pi * radius**2 * spacing**2
+        assert pitch_restoring(hs, rho * 3 * v_exact, -20.0) == pytest.approx(c55_spaced, rel=1e-12)
 
 
 @pytest.mark.parametrize("spacing,height", [(24.0, 4.5), (18.0, 8.0), (15.0, 4.5)])
@@ -304,6 +322,14 @@ def test_cli_design_json_keys():
                 "ballast_mass", "material_cost"):
         assert math.isfinite(data[key])
     assert data["draft"] == pytest.approx(21.94, abs=0.5)
+
+
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/hull.md 'Finding: the deep-draft corner': "
+                   "d = 15 m, h_hp = 1 m needs 81.67 m of draft, beyond the 80 m bound")
+def test_all_30_grid_designs_solve(grid):
+    """The acceptance: all 30 grid designs solve with a draft in (0, 80] m."""
+    failed = [key for key, value in grid.items() if isinstance(value, InfeasibleDesignError)]
+    assert not failed, failed
 
 
 def test_cli_design_grid_json():
