@@ -293,6 +293,20 @@ def test_hull_haskind_relation(hull_case):
             assert haskind == pytest.approx(b, rel=0.05), (w, dof)
 
 
+@pytest.mark.xfail(strict=True, reason="known disagreement, docs/hydrodynamics.md 'Disagreement: Haskind for "
+                   "the hull's heave': the pressure-integrated B33 is under-resolved at the plate edges "
+                   "(Haskind +19 % at 0.7 rad/s on the default mesh)")
+def test_hull_heave_haskind_relation_within_a_few_per_cent(hull_case):
+    """The acceptance's Haskind check for the hull's heave, at the 5 % of surge and pitch above."""
+    _, _, ds = hull_case
+    w = 0.7
+    k, cg = wavenumber(w, 130.0, G), group_velocity(w, 130.0, G)
+    x = ds.excitation_force.sel(omega=w, influenced_dof="Heave").values
+    haskind = k / (8 * np.pi * RHO * G * cg) * np.mean(np.abs(x) ** 2) * 2 * np.pi
+    b = ds.radiation_damping.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
+    assert haskind == pytest.approx(b, rel=0.05)
+
+
 def test_hull_fixed_body_drift_energy_balance(hull_case):
     """Lossless fixed body: the interference term of the drift removes exactly the scattered energy
     (optical theorem), so int |H_D|^2 from the Kochin functions and Im H_D(0) must agree."""
