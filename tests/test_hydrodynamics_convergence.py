@@ -107,7 +107,9 @@ def test_stepped_column_default_mesh_against_a_converged_reference():
     pressure-integrated B33 is not: the plate's near-cancelling radiated wave is under-resolved
     at its edges (-45 % at 0.6 rad/s), while Haskind's relation applied to the default mesh's |X3|
     recovers the converged B33 within 5 %. This is why the hull's heave Haskind check misses
-    (docs/hydrodynamics.md, "Haskind")."""
+    (docs/hydrodynamics.md, "Haskind"). Against the exact solution (the next test) this panel
+    reference's own pressure B33 is 5.5 % low at 0.6 rad/s, so the numbers here are relative to a
+    reference that is converged in A, X and B at 1.2 rad/s but not quite in B33 at 0.6 rad/s."""
     from model.hydrodynamics.mesh import stepped_column_body
     from model.hydrodynamics.references import haskind_damping_axisymmetric
 
@@ -135,3 +137,28 @@ def test_stepped_column_default_mesh_against_a_converged_reference():
     # the reference is itself consistent: its Haskind gap is a tenth of the default mesh's or less
     gaps_default = np.abs(haskind["default"] / b_c - 1)
     assert np.all(np.abs(np.array(report["reference_haskind_gap"])) < 0.1 * gaps_default + 0.002)
+
+
+@pytest.mark.slow
+def test_edge_refined_column_converges_to_the_eigenfunction_solution():
+    """The edge-refined 39,600-panel mesh of the optimum's column (the reference above), 130 m,
+    against the exact three-region eigenfunction solution: A33 within 0.5 % (measured -0.3 %), the
+    pressure B33 -5.5 % / -0.6 % at 0.6 / 1.2 rad/s (default mesh -48 % / -7 %) and Haskind's B33 from
+    its |X3| -1.2 % / -0.5 %: the panel B33 converges to the exact one, slowly at 0.6 rad/s."""
+    from model.hydrodynamics.mesh import stepped_column_body
+    from model.hydrodynamics.references import haskind_damping_axisymmetric, stepped_cylinder_heave_radiation
+
+    geometry = geometry_of(design_platform(24.0, 4.5))
+    omegas = [0.6, 1.2]
+    body, _ = stepped_column_body(geometry, 0.5, spacing=_edge_graded_spacing(geometry, 0.5), n_around=220)
+    default, _ = stepped_column_body(geometry)
+    fine, coarse = (solve_body(b, omegas, water_depth=130.0, rho=1025.0, g=9.81, kochin=False) for b in (body, default))
+    for w in omegas:
+        exact = stepped_cylinder_heave_radiation(w, geometry.column_radius, geometry.heave_plate_radius,
+                                                 geometry.draft, geometry.heave_plate_height, 130.0)
+        sel = dict(omega=w, influenced_dof="Heave", radiating_dof="Heave")
+        b_fine, b_coarse = (d.radiation_damping.sel(**sel).item() / exact.damping - 1 for d in (fine, coarse))
+        x3 = complex(fine.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof="Heave").item())
+        assert fine.added_mass.sel(**sel).item() == pytest.approx(exact.added_mass, rel=0.005), w
+        assert abs(b_fine) < 0.1 and abs(b_fine) < 0.2 * abs(b_coarse), (w, b_fine, b_coarse)
+        assert haskind_damping_axisymmetric(w, x3, "Heave", 130.0) == pytest.approx(exact.damping, rel=0.02), w

@@ -20,7 +20,8 @@ from model.hydrodynamics import (
 from model.hydrodynamics.drift import damping_from_kochin, drift_from_quadratic_form
 from model.hydrodynamics.references import (
     cylinder_mean_drift, group_velocity, haskind_damping_axisymmetric, haskind_excitation_axisymmetric,
-    maccamy_fuchs_surge, truncated_cylinder_heave_radiation, truncated_cylinder_surge_radiation, wavenumber,
+    maccamy_fuchs_surge, stepped_cylinder_heave_radiation, truncated_cylinder_heave_radiation,
+    truncated_cylinder_surge_radiation, wavenumber,
 )
 
 RHO, G = 1025.0, 9.81
@@ -246,6 +247,57 @@ def test_truncated_cylinder_surge_against_eigenfunction_solution(truncated_finit
     fine = _panel_errors(truncated_finite_depth[0.5], "Surge", truncated_cylinder_surge_radiation)
     assert np.all(np.abs(fine) < 0.6 * np.abs(coarse)), (coarse, fine)
     assert np.all(np.abs(2 * (1 + fine) - (1 + coarse) - 1) < 0.01), (coarse, fine)
+
+
+
+# ------------------------------------------- one column of the optimum with its plate: eigenfunction solution
+@pytest.fixture(scope="module")
+def optimum_column():
+    geometry = geometry_of(design_platform(24.0, 4.5))
+    exact = {w: stepped_cylinder_heave_radiation(w, geometry.column_radius, geometry.heave_plate_radius,
+                                                 geometry.draft, geometry.heave_plate_height, 130.0, RHO, G)
+             for w in (0.6, 1.2)}
+    return geometry, exact
+
+
+def test_stepped_cylinder_reference_converges_and_meets_its_limits(optimum_column):
+    """The three-region eigenfunction solution itself: 100 -> 200 modes moves A33 by < 0.1 % and B33
+    by < 0.5 % (measured 0.05 % / 0.1 %); energy conserved; an annulus 1 mm wide reproduces the
+    plain cylinder (measured A 0.03 %, B 0.11 %)."""
+    geometry, exact = optimum_column
+    for w, fine in exact.items():
+        coarse = stepped_cylinder_heave_radiation(w, geometry.column_radius, geometry.heave_plate_radius,
+                                                  geometry.draft, geometry.heave_plate_height, 130.0, RHO, G, n_modes=100)
+        assert coarse.added_mass == pytest.approx(fine.added_mass, rel=1e-3)
+        assert coarse.damping == pytest.approx(fine.damping, rel=5e-3)
+        assert fine.far_field_damping == pytest.approx(fine.damping, rel=1e-8)
+    thin = stepped_cylinder_heave_radiation(0.8, A_TC - 1e-3, A_TC, T_TC, 2.0, H_FD, RHO, G)
+    plain = truncated_cylinder_heave_radiation(0.8, A_TC, T_TC, H_FD, RHO, G)
+    assert thin.added_mass == pytest.approx(plain.added_mass, rel=2e-3)
+    assert thin.damping == pytest.approx(plain.damping, rel=2e-3)
+
+
+def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum_column):
+    """The optimum's column with its plate on the default mesh (968 panels), 130 m, against the exact
+    solution: A33 within 2 % (measured -1.1 / -0.6 % at 0.6 / 1.2 rad/s); the pressure-integrated
+    B33 is -48 % / -7 %, while Haskind's relation on the default mesh's |X3| gives B33 within
+    -5.5 % / -0.2 %. So for a heave plate the pressure B33 is the under-resolved estimate and
+    Haskind's the better one, as docs/hydrodynamics.md concludes for the hull."""
+    from model.hydrodynamics.mesh import stepped_column_body
+
+    geometry, exact = optimum_column
+    body, _ = stepped_column_body(geometry)
+    ds = solve_body(body, list(exact), water_depth=130.0, rho=RHO, g=G)
+    for w, ref in exact.items():
+        a33 = ds.added_mass.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
+        b33 = ds.radiation_damping.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
+        x3 = complex(ds.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof="Heave").item())
+        pressure_error = b33 / ref.damping - 1
+        haskind_error = haskind_damping_axisymmetric(w, x3, "Heave", 130.0, RHO, G) / ref.damping - 1
+        assert a33 == pytest.approx(ref.added_mass, rel=0.02), w
+        assert abs(haskind_error) < 0.2 * abs(pressure_error), (w, haskind_error, pressure_error)
+    b06 = ds.radiation_damping.sel(omega=0.6, influenced_dof="Heave", radiating_dof="Heave").item()
+    assert b06 / exact[0.6].damping - 1 < -0.3  # the finding: the pressure B33 far too low at 0.6 rad/s
 
 
 # ---------------------------------------------------------------- the hull (coarse mesh)

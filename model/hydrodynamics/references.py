@@ -227,3 +227,108 @@ def haskind_excitation_axisymmetric(omega: float, damping: float, dof: str, wate
     |X| = sqrt(8 rho g c_g B / k) at heading 0)."""
     unit = haskind_damping_axisymmetric(omega, 1.0, dof, water_depth, rho, g)
     return math.sqrt(damping / unit)
+
+
+def _gauss_legendre(start: float, end: float, n: int):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (end - start) * x + 0.5 * (end + start), 0.5 * (end - start) * w
+
+
+def _depth_modes(omega: float, depth: float, n_modes: int, g: float):
+    """The open-water depth eigenfunctions of a layer as a function Z(s) -> (n_modes, len(s))."""
+    k0, km, norm0, norm_m = _open_water_modes(omega, depth, n_modes, g)
+
+    def modes(s):
+        out = np.empty((n_modes, s.size))
+        out[0] = np.cosh(k0 * s) / norm0
+        out[1:] = np.cos(km[:, None] * s[None, :]) / norm_m[:, None]
+        return out
+
+    return k0, km, modes
+
+
+def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_radius: float, draft: float,
+                                     plate_height: float, water_depth: float, rho: float = 1025.0, g: float = 9.81,
+                                     n_modes: int = 200) -> CylinderRadiation:
+    """Heave added mass [kg] and damping [N s/m] of one column with its heave plate, alone: a vertical
+    cylinder of radius ``column_radius`` standing on a plate (disc) of ``plate_radius`` and
+    ``plate_height`` flush with the keel at ``draft``, in water of finite depth. Matched
+    eigenfunction expansions in three regions (the method of Yeung 1981 extended to a stepped
+    body, as for compound cylinders by Kokkinowrachos, Mavrakos & Asorakos 1986):
+
+    - under the body (r < c, gap b = h - T): the particular solution ((z + h)^2 - r^2 / 2) / (2 b)
+      plus gap modes I0(lam_n r) cos(lam_n (z + h)), lam_n = n pi / b;
+    - above the plate (a < r < c, a layer of depth T - h_p with the plate as its bed): the
+      particular solution z + g / w^2 (unit vertical velocity, free-surface condition) plus the
+      layer's modes with radial functions of zero slope at the column wall (J0/Y0 for the
+      propagating, I0/K0 for the evanescent modes);
+    - outside (r > c): H0^(1)(k_0 r) and K0(k_m r) with the open-water modes.
+
+    At r = c the potential is continuous on the gap and the layer (projected on their modes) and
+    the radial velocity is continuous there and zero on the plate's rim (projected on the
+    open-water modes); ``n_modes`` in the gap and in the layer, twice that outside. The overlap
+    integrals are Gauss-Legendre quadratures. The force is the pressure on the keel minus that
+    on the plate's top. Converged to about 0.1 % in B and 0.01 % in A at 200 modes (the optimum's
+    column at 0.6 and 1.2 rad/s, 130 m)."""
+    a, c, t, hp, h = column_radius, plate_radius, draft, plate_height, water_depth
+    check_range("column_radius", a, 0.0, None, low_inclusive=False, unit="m")
+    check_range("plate_radius", c, a, None, low_inclusive=False, unit="m (larger than the column radius)")
+    _check_truncated_cylinder(omega, c, t, h, n_modes)
+    check_range("plate_height", hp, 0.0, t, low_inclusive=False, high_inclusive=False, unit="m (below the draft)")
+    n1 = n2 = int(n_modes)
+    n3 = n1 + n2
+    gap, layer = h - t, t - hp
+    plate_top = gap + hp  # s = z + h of the plate's top
+    nu = omega**2 / g
+    k0, km, open_modes = _depth_modes(omega, h, n3, g)
+    q0, qm, layer_modes = _depth_modes(omega, layer, n2, g)
+    lam = np.arange(n1) * math.pi / gap
+    first = lam == 0
+    n_quad = max(1000, 6 * (n1 + n3))
+    s_gap, w_gap = _gauss_legendre(0.0, gap, n_quad)
+    s_lay, w_lay = _gauss_legendre(plate_top, h, n_quad)
+    gap_cos = np.cos(np.outer(s_gap, lam))
+    open_on_gap = open_modes(s_gap)
+    layer_on_layer = layer_modes(s_lay - plate_top)
+    overlap_gap = (open_on_gap * w_gap) @ gap_cos  # (n3, n1)
+    overlap_layer = (open_modes(s_lay) * w_lay) @ layer_on_layer.T  # (n3, n2)
+    particular_gap = ((s_gap**2 - c**2 / 2.0) / (2.0 * gap) * w_gap) @ gap_cos
+    particular_gap_velocity = -(c / (2.0 * gap)) * (open_on_gap @ w_gap)
+    particular_layer = ((s_lay - plate_top - layer + 1.0 / nu) * w_lay) @ layer_on_layer.T
+    gap_norm = np.where(first, gap, gap / 2.0)
+    x = np.where(first, 1.0, lam * c)
+    bessel_ratio = np.where(first, 0.0, special.ive(1, x) / special.ive(0, x))
+    gap_slope = lam * bessel_ratio
+    # layer radial functions R with R'(a) = 0, scaled to R(c) = 1: slope R'(c) and 2 pi int_a^c R r dr
+    # (= -2 pi c R'(c) / q^2 for J0/Y0, +2 pi c R'(c) / q^2 for I0/K0, since R'(a) = 0)
+    j_val = special.j0(q0 * c) * special.y1(q0 * a) - special.y0(q0 * c) * special.j1(q0 * a)
+    j_slope = -q0 * (special.j1(q0 * c) * special.y1(q0 * a) - special.y1(q0 * c) * special.j1(q0 * a))
+    decay = np.exp(-2.0 * qm * (c - a))  # the K terms relative to the I terms, scaled by e^{q (c - a)}
+    i_val = special.ive(0, qm * c) * special.kve(1, qm * a) + special.kve(0, qm * c) * special.ive(1, qm * a) * decay
+    i_slope = qm * (special.ive(1, qm * c) * special.kve(1, qm * a) - special.kve(1, qm * c) * special.ive(1, qm * a) * decay)
+    layer_slope = np.concatenate(([j_slope / j_val], i_slope / i_val))
+    layer_area = 2.0 * math.pi * c * layer_slope / np.concatenate(([-q0**2], qm**2))
+    open_slope = np.concatenate(([-k0 * special.hankel1(1, k0 * c) / special.hankel1(0, k0 * c)],
+                                 -km * special.kve(1, km * c) / special.kve(0, km * c)))
+    n = n1 + n2 + n3
+    system = np.zeros((n, n), complex)
+    rhs = np.zeros(n, complex)
+    system[:n1, :n1] = np.diag(gap_norm)
+    system[:n1, n1 + n2:] = -overlap_gap.T
+    rhs[:n1] = -particular_gap
+    system[n1:n1 + n2, n1:n1 + n2] = np.eye(n2)  # the layer's modes are orthonormal
+    system[n1:n1 + n2, n1 + n2:] = -overlap_layer.T
+    rhs[n1:n1 + n2] = -particular_layer
+    system[n1 + n2:, :n1] = -overlap_gap * gap_slope[None, :]
+    system[n1 + n2:, n1:n1 + n2] = -overlap_layer * layer_slope[None, :]
+    system[n1 + n2:, n1 + n2:] = np.diag(open_slope)
+    rhs[n1 + n2:] = particular_gap_velocity
+    solution = np.linalg.solve(system, rhs)
+    gap_coeff, layer_coeff, open_coeff = solution[:n1], solution[n1:n1 + n2], solution[n1 + n2:]
+    lam_safe = np.where(first, 1.0, lam)
+    keel_weights = np.where(first, math.pi * c**2, np.cos(lam * gap) * 2.0 * math.pi * c * bessel_ratio / lam_safe)
+    keel = math.pi / gap * (gap**2 * c**2 / 2.0 - c**4 / 8.0) + np.dot(gap_coeff, keel_weights)
+    top = (1.0 / nu - layer) * math.pi * (c**2 - a**2) + np.dot(layer_coeff * layer_modes(np.zeros(1))[:, 0], layer_area)
+    integral = keel - top
+    far_field = 4.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(0, k0 * c)) ** 2
+    return CylinderRadiation(rho * integral.real, rho * omega * integral.imag, far_field)
