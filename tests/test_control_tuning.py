@@ -137,6 +137,17 @@ def test_linearize_cli_bad_wind_speed():
     assert out.returncode == 2 and "wind_speed" in out.stderr and "Traceback" not in out.stderr
 
 
+@pytest.mark.parametrize("command", ["linearize", "case", "indicators"])
+@pytest.mark.parametrize("design,field", [(("50", "4.5"), "spacing"), (("15", "1.0"), "max_draft")])
+def test_single_design_commands_refuse_a_design_that_does_not_exist(command, design, field):
+    """A spacing outside its range, or a design deeper than 80 m, is one line naming the field
+    and exit 2, before any panel solve."""
+    out = subprocess.run([sys.executable, "-m", "pipeline", command, "--spacing", design[0], "--heave-plate-height",
+                          design[1], "--wind-speed", "13.9", "--json"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 2 and field in out.stderr and "Traceback" not in out.stderr, out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
 def test_platform_pitch_mode_is_found_whatever_its_name(optimum_linear):
     """At 17.9 and 13.9 m/s on the optimum, over bandwidths 0.05-0.5 rad/s the platform-pitch
     mode (found by its kinetic energy) stays at 0.03-0.04 Hz and equals the mode named "pitch"
