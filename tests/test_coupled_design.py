@@ -31,7 +31,7 @@ def test_mean_pitch_at_rated_wind():
     assert op.wind_speed == pytest.approx(11.4 * math.cos(math.radians(5.0) + beta) / math.cos(math.radians(5.0)), rel=2e-3)
 
 
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md finding 1: the static balance "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md finding 1: the static balance "
                    "gives 4.04 deg (this BEM's rated thrust, 1.545 MN at the tilted rotor's inflow)")
 def test_mean_pitch_at_rated_wind_in_the_acceptance_band():
     """The acceptance: optimum at rated wind (11.4 m/s), mean platform pitch 2.5-3.5 deg."""
@@ -39,16 +39,19 @@ def test_mean_pitch_at_rated_wind_in_the_acceptance_band():
     assert 2.5 <= math.degrees(lin.operating.mean_pitch) <= 3.5
 
 
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md finding 2: the d = 15 m hull's "
-                   "pitch inertia puts its open-loop pitch mode at 0.026-0.032 Hz, below 0.03 Hz away from rated")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md finding 2: the d = 15 m hull's "
+                   "pitch inertia puts its open-loop pitch mode at 0.027-0.031 Hz, below 0.03 Hz away from rated")
 def test_deep_draft_pitch_frequency_in_the_acceptance_band():
     """The acceptance: platform-pitch natural frequency between 0.03 and 0.05 Hz for every grid
-    design, here the deep-draft d = 15 m, h_hp = 4.5 m over the operating range (open loop)."""
+    design; tested on the design that misses it, the deep-draft d = 15 m, h_hp = 4.5 m, over the
+    operating range (open loop; measured 0.0281 / 0.0315 / 0.0277 / 0.0268 Hz)."""
     dm = coarse_design_model(15.0, 4.5)
     for v in (4.0, 11.4, 13.9, 25.0):
         lin, _ = linear_model(dm, v)
-        pitch = [m for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal) if m.name == "pitch"][0]
-        assert 0.03 <= pitch.frequency_hz <= 0.05, (v, pitch.frequency_hz)
+        pitch = [m for m in modal_analysis(lin.a, lin.state_names, lin.mass_diagonal) if m.name == "pitch"]
+        if not pitch:  # a precondition, not the acceptance's miss
+            pytest.fail(f"no pitch mode at {v} m/s")
+        assert 0.03 <= pitch[0].frequency_hz <= 0.05, (v, pitch[0].frequency_hz)
 
 
 def test_platform_modes_of_the_optimum():
@@ -65,12 +68,12 @@ def test_platform_modes_of_the_optimum():
 def test_linear_and_nonlinear_sine_responses_of_the_optimum_agree(wind, frequency):
     """The acceptance's linearisation check on a real design (the optimum, open loop: torque and
     blade-pitch demand held): a 0.1 m/s wind sine over four periods, the nonlinear response (less
-    its free drift from the equilibrium, ~1e-5 of a state) against the linear model's. Surge,
-    pitch, tower and rotor speed agree to 1 % of their peak (measured 2026-12-24 at 0.2 m/s:
-    0.2-1.8 %); the difference is the nonlinearity, since it scales with the amplitude (10x less
-    at 0.01 m/s, every state; a linearisation error would not shrink). Heave is in the scaling
-    check only: its linear response to wind is small, so its quadratic part is 1-11 % of it at
-    0.1 m/s."""
+    its free drift from the equilibrium, at most 8e-5 m in surge) against the linear model's.
+    Surge, pitch, tower and rotor speed agree to 1 % of their peak (measured 2026-12-24:
+    0.10-0.90 %; at 0.2 m/s 0.2-1.8 %, so "small" matters); the difference is the nonlinearity,
+    since it scales with the amplitude (10x less at 0.01 m/s, every state; a linearisation error
+    would not shrink). Heave is in the scaling check only: its linear response to wind is small,
+    so its quadratic part is 0.7-11 % of it at 0.1 m/s."""
     from scipy.integrate import solve_ivp
 
     from model.structure import state_derivative

@@ -324,12 +324,13 @@ def test_cli_design_json_keys():
     assert data["draft"] == pytest.approx(21.94, abs=0.5)
 
 
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/hull.md 'Finding: the deep-draft corner': "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/hull.md 'Finding: the deep-draft corner': "
                    "d = 15 m, h_hp = 1 m needs 81.67 m of draft, beyond the 80 m bound")
 def test_all_30_grid_designs_solve(grid):
     """The acceptance: all 30 grid designs solve with a draft in (0, 80] m."""
     failed = [key for key, value in grid.items() if isinstance(value, InfeasibleDesignError)]
     assert not failed, failed
+    assert all(0.0 < design.draft <= 80.0 for design in grid.values()), grid
 
 
 def test_cli_design_grid_json():

@@ -170,11 +170,13 @@ OMEGA_FD = (0.4, 0.8, 1.3)
 
 def test_eigenfunction_references_converge_and_meet_their_limits():
     """The matched-eigenfunction references themselves (no panel result): converged in the number of
-    modes, energy conserved (pressure damping = far-field flux), heave added mass tending to the
+    modes, pressure damping = far-field flux (an identity of the method for any truncation: it
+    checks the force weights, the particular solution and the Hankel factors, not the overlaps),
+    heave added mass tending to the
     squeeze-film value rho pi a^4 / (8 b) as the gap b under the body closes, heave excitation
     (Haskind from the damping) tending to rho g pi a^2 at low frequency, and the surge excitation
     tending to MacCamy-Fuchs as the cylinder reaches the bed. Measured 2026-12-24: 200 -> 400 modes
-    A 0.04 %, B 0.02 %; gap 0.5 / 0.25 / 0.1 m: 1.87 / 1.51 / 1.25 x squeeze film; X3 -0.3 % at
+    A 0.04 %, B 0.04 %; gap 0.5 / 0.25 / 0.1 m: 1.87 / 1.51 / 1.25 x squeeze film; X3 -0.3 % at
     0.05 rad/s; X1 vs MacCamy-Fuchs -0.87 % (b = 0.1 m), -0.09 % (0.01 m)."""
     for solve in (truncated_cylinder_heave_radiation, truncated_cylinder_surge_radiation):
         for w in OMEGA_FD:
@@ -225,9 +227,9 @@ def test_truncated_cylinder_heave_against_eigenfunction_solution(truncated_finit
     """Heave added mass, damping and excitation of the panel model against Yeung's eigenfunction
     solution (excitation: Haskind from its damping). Measured 2026-12-24 at 0.4 / 0.8 / 1.3 rad/s,
     0.5 m mesh: A33 +0.4 / +0.7 / -0.1 %, B33 -0.5 / -1.1 / -2.4 %, |X3| -0.0 / -0.2 / -1.4 %
-    (1 m mesh: A33 +1.3 / +1.8 / +1.1 %). B33 converges slowly (-3.0 / -2.4 / -2.0 % at 1.3 rad/s on
-    1 / 0.5 / 0.25 m panels): the pressure damping under-resolved at the bottom edge, as for the
-    hull (docs/hydrodynamics.md)."""
+    (1 m mesh: A33 +1.3 / +1.8 / +1.1 %). At 1.3 rad/s B33 converges slowly (-3.0 / -2.4 / -2.0 % on
+    1 / 0.5 / 0.25 m panels) together with |X3| (the panel model's own Haskind relation holds to
+    0.4 % there), unlike a heave plate, whose pressure B33 alone is far off (below)."""
     coarse = _panel_errors(truncated_finite_depth[1.0], "Heave", truncated_cylinder_heave_radiation)
     fine = _panel_errors(truncated_finite_depth[0.5], "Heave", truncated_cylinder_heave_radiation)
     assert np.all(np.abs(fine[:, 0]) < 0.01), fine
@@ -242,7 +244,7 @@ def test_truncated_cylinder_surge_against_eigenfunction_solution(truncated_finit
     """Surge added mass, damping and excitation against the eigenfunction solution. The panel error
     is first order in the panel size here (measured 2026-12-24, 1 m -> 0.5 m: A11 +4.6 -> +2.2 %,
     B11 +6.4 -> +3.1 %, |X1| +2.0 -> +0.9 % at 0.4 rad/s), so the error halves with the panels and
-    the Richardson extrapolation 2 F(0.5 m) - F(1 m) is within 1 % (measured -0.3 to +0.1 %)."""
+    the Richardson extrapolation 2 F(0.5 m) - F(1 m) is within 1 % (measured -0.24 to -0.05 %)."""
     coarse = _panel_errors(truncated_finite_depth[1.0], "Surge", truncated_cylinder_surge_radiation)
     fine = _panel_errors(truncated_finite_depth[0.5], "Surge", truncated_cylinder_surge_radiation)
     assert np.all(np.abs(fine) < 0.6 * np.abs(coarse)), (coarse, fine)
@@ -345,7 +347,7 @@ def test_hull_haskind_relation(hull_case):
             assert haskind == pytest.approx(b, rel=0.05), (w, dof)
 
 
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/hydrodynamics.md 'Disagreement: Haskind for "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/hydrodynamics.md 'Disagreement: Haskind for "
                    "the hull's heave': the pressure-integrated B33 is under-resolved at the plate edges "
                    "(Haskind +19 % at 0.7 rad/s on the default mesh)")
 def test_hull_heave_haskind_relation_within_a_few_per_cent(hull_case):

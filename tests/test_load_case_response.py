@@ -132,7 +132,7 @@ def _pitch_resonance_peak(res, low: float, high: float):
 
 
 @pytest.mark.parametrize("which", ["optimum", "deep"])
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md findings 2-3: above rated the "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md findings 2-3: above rated the "
                    "pitch resonance peaks at 0.028-0.036 Hz (optimum; 0.028-0.030 Hz at 13.9 m/s) and "
                    "0.022-0.027 Hz (d = 15 m), not inside 0.03-0.05 Hz for every case")
 def test_pitch_resonance_peak_in_the_paper_band(which, solved):
@@ -143,7 +143,8 @@ def test_pitch_resonance_peak_in_the_paper_band(which, solved):
         if solved[which][v].gains.region == "above":
             for res in solved[which][v].cases:
                 peaks[(v, res.case.peak_period)] = _pitch_resonance_peak(res, 0.015, 0.06)
-    assert len(peaks) == 12
+    if len(peaks) != 12:  # a precondition, not the acceptance's miss
+        pytest.fail(f"expected the 12 above-rated cases, got {sorted(peaks)}")
     outside = {k: p for k, p in peaks.items() if p is None or not 0.03 <= p <= 0.05}
     assert not outside, outside
 

@@ -55,7 +55,7 @@ def test_min_speed_region_rotor_speed_matches(table, reference):
         assert _by_speed(table, v).rotor_speed == pytest.approx(rpm * RPM, rel=0.02)
 
 
-@pytest.mark.xfail(strict=True, reason="known disagreement, docs/turbine.md: the HAWCStab2 schedule tracks "
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/turbine.md: the HAWCStab2 schedule tracks "
                    "TSR 8.50 (not the rigid-BEM Cp optimum 7.30) and its elastic blade twists towards feather")
 def test_below_rated_matches_hawcstab2(table, reference):
     for v, pitch_deg, rpm in reference[reference[:, 0] < 12.0]:

@@ -93,7 +93,7 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
     assert abs(f[band][np.argmax(p[band])] - fp) < 0.35 * fp
 
 
-_MISSED = pytest.mark.xfail(strict=True, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
+_MISSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
                             "1.218, tower-base moment 1.219, rotor speed 1.282 (coarse mesh, with the start-up ramp of "
                             "2026-12-24; before it 1.227, 1.221, 1.276, default mesh 1.224, 1.220, 1.276): the "
                             "nonlinear response to turbulence near rated (thrust curvature); with the second-order aerodynamic "

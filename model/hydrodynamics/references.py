@@ -92,7 +92,9 @@ def haskind_damping_axisymmetric(omega: float, excitation: complex, dof: str, wa
 class CylinderRadiation(NamedTuple):
     """Radiation coefficients of one rigid-body mode from the eigenfunction solution [SI]:
     added mass, damping from the pressure on the body, and damping from the energy flux of the
-    outgoing wave (equal to it when the matched solution conserves energy)."""
+    outgoing wave. The two dampings are equal for any number of modes (an identity of the
+    method), so their agreement checks the force weights, the particular solutions and the Hankel
+    factors, not the mode overlaps."""
 
     added_mass: float
     damping: float
