@@ -162,3 +162,19 @@ def test_edge_refined_column_converges_to_the_eigenfunction_solution():
         assert fine.added_mass.sel(**sel).item() == pytest.approx(exact.added_mass, rel=0.005), w
         assert abs(b_fine) < 0.1 and abs(b_fine) < 0.2 * abs(b_coarse), (w, b_fine, b_coarse)
         assert haskind_damping_axisymmetric(w, x3, "Heave", 130.0) == pytest.approx(exact.damping, rel=0.02), w
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/hydrodynamics.md 'The "
+                   "optimum's column-interaction resonance near 1.35 rad/s': A11 in its resonance trough is +3.2 % "
+                   "off the mesh twice as fine (0.6 % of its band maximum)")
+def test_optimum_a11_within_3_percent_between_the_test_frequencies():
+    """The acceptance's 3 % of a mesh twice as fine, for the optimum's A11 at 1.35 rad/s, between the
+    five frequencies of the test above (deep water, as there)."""
+    geom = geometry_of(design_platform(24.0, 4.5))
+    a11 = []
+    for size in (DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2):
+        body, _ = hull_body(geom, size)
+        ds = solve_body(body, [1.35], water_depth=math.inf, rho=1025.0, g=9.81, kochin=False)
+        a11.append(ds.added_mass.sel(omega=1.35, influenced_dof="Surge", radiating_dof="Surge").item())
+    assert a11[0] == pytest.approx(a11[1], rel=0.03)
