@@ -20,7 +20,8 @@ from model.hydrodynamics import (
 from model.hydrodynamics.drift import damping_from_kochin, drift_from_quadratic_form
 from model.hydrodynamics.references import (
     cylinder_mean_drift, group_velocity, haskind_damping_axisymmetric, haskind_excitation_axisymmetric,
-    maccamy_fuchs_surge, stepped_cylinder_heave_radiation, truncated_cylinder_heave_radiation,
+    maccamy_fuchs_surge, stepped_cylinder_heave_radiation, stepped_cylinder_surge_radiation,
+    truncated_cylinder_heave_radiation,
     truncated_cylinder_surge_radiation, wavenumber,
 )
 
@@ -253,30 +254,43 @@ def test_truncated_cylinder_surge_against_eigenfunction_solution(truncated_finit
 
 
 # ------------------------------------------- one column of the optimum with its plate: eigenfunction solution
+def _column_args(geometry):
+    return geometry.column_radius, geometry.heave_plate_radius, geometry.draft, geometry.heave_plate_height, 130.0
+
+
 @pytest.fixture(scope="module")
 def optimum_column():
+    """The optimum's column with its plate: the exact heave and surge solutions at 0.6 and 1.2 rad/s
+    and the default mesh's panel solution (968 panels), 130 m."""
+    from model.hydrodynamics.mesh import stepped_column_body
+
     geometry = geometry_of(design_platform(24.0, 4.5))
-    exact = {w: stepped_cylinder_heave_radiation(w, geometry.column_radius, geometry.heave_plate_radius,
-                                                 geometry.draft, geometry.heave_plate_height, 130.0, RHO, G)
-             for w in (0.6, 1.2)}
-    return geometry, exact
+    omegas = (0.6, 1.2)
+    exact = {w: stepped_cylinder_heave_radiation(w, *_column_args(geometry), RHO, G) for w in omegas}
+    exact_surge = {w: stepped_cylinder_surge_radiation(w, *_column_args(geometry), RHO, G) for w in omegas}
+    body, _ = stepped_column_body(geometry)
+    panel = solve_body(body, list(omegas), water_depth=130.0, rho=RHO, g=G)
+    return geometry, exact, exact_surge, panel
 
 
 def test_stepped_cylinder_reference_converges_and_meets_its_limits(optimum_column):
-    """The three-region eigenfunction solution itself: 100 -> 200 modes moves A33 by < 0.1 % and B33
-    by < 0.5 % (measured 0.05 % / 0.1 %); energy conserved; an annulus 1 mm wide reproduces the
-    plain cylinder (measured A 0.03 %, B 0.11 %)."""
-    geometry, exact = optimum_column
-    for w, fine in exact.items():
-        coarse = stepped_cylinder_heave_radiation(w, geometry.column_radius, geometry.heave_plate_radius,
-                                                  geometry.draft, geometry.heave_plate_height, 130.0, RHO, G, n_modes=100)
-        assert coarse.added_mass == pytest.approx(fine.added_mass, rel=1e-3)
-        assert coarse.damping == pytest.approx(fine.damping, rel=5e-3)
-        assert fine.far_field_damping == pytest.approx(fine.damping, rel=1e-8)
-    thin = stepped_cylinder_heave_radiation(0.8, A_TC - 1e-3, A_TC, T_TC, 2.0, H_FD, RHO, G)
-    plain = truncated_cylinder_heave_radiation(0.8, A_TC, T_TC, H_FD, RHO, G)
-    assert thin.added_mass == pytest.approx(plain.added_mass, rel=2e-3)
-    assert thin.damping == pytest.approx(plain.damping, rel=2e-3)
+    """The three-region eigenfunction solutions themselves: 100 -> 200 modes moves A by < 0.1 % and B
+    by < 0.5 % (measured heave 0.05 % / 0.1 %, surge 0.02 % / 0.03 %); pressure damping = far-field
+    flux; an annulus 1 mm wide reproduces the plain cylinder (measured heave A 0.03 %, B 0.11 %;
+    surge 0.02 %, 0.05 %)."""
+    geometry, exact, exact_surge, _ = optimum_column
+    for solve, solutions in ((stepped_cylinder_heave_radiation, exact), (stepped_cylinder_surge_radiation, exact_surge)):
+        for w, fine in solutions.items():
+            coarse = solve(w, *_column_args(geometry), RHO, G, n_modes=100)
+            assert coarse.added_mass == pytest.approx(fine.added_mass, rel=1e-3), (solve.__name__, w)
+            assert coarse.damping == pytest.approx(fine.damping, rel=5e-3), (solve.__name__, w)
+            assert fine.far_field_damping == pytest.approx(fine.damping, rel=1e-8)
+    for stepped, plain in ((stepped_cylinder_heave_radiation, truncated_cylinder_heave_radiation),
+                           (stepped_cylinder_surge_radiation, truncated_cylinder_surge_radiation)):
+        thin = stepped(0.8, A_TC - 1e-3, A_TC, T_TC, 2.0, H_FD, RHO, G)
+        plain = plain(0.8, A_TC, T_TC, H_FD, RHO, G)
+        assert thin.added_mass == pytest.approx(plain.added_mass, rel=2e-3), stepped.__name__
+        assert thin.damping == pytest.approx(plain.damping, rel=2e-3), stepped.__name__
 
 
 def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum_column):
@@ -285,11 +299,7 @@ def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum
     B33 is -48 % / -7 %, while Haskind's relation on the default mesh's |X3| gives B33 within
     -5.5 % / -0.2 %. So for a heave plate the pressure B33 is the under-resolved estimate and
     Haskind's the better one, as docs/hydrodynamics.md concludes for the hull."""
-    from model.hydrodynamics.mesh import stepped_column_body
-
-    geometry, exact = optimum_column
-    body, _ = stepped_column_body(geometry)
-    ds = solve_body(body, list(exact), water_depth=130.0, rho=RHO, g=G)
+    _, exact, _, ds = optimum_column
     for w, ref in exact.items():
         a33 = ds.added_mass.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
         b33 = ds.radiation_damping.sel(omega=w, influenced_dof="Heave", radiating_dof="Heave").item()
@@ -300,6 +310,20 @@ def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum
         assert abs(haskind_error) < 0.2 * abs(pressure_error), (w, haskind_error, pressure_error)
     b06 = ds.radiation_damping.sel(omega=0.6, influenced_dof="Heave", radiating_dof="Heave").item()
     assert b06 / exact[0.6].damping - 1 < -0.3  # the finding: the pressure B33 far too low at 0.6 rad/s
+
+
+def test_stepped_column_surge_against_the_eigenfunction_solution(optimum_column):
+    """The same column's surge on the default mesh against the exact solution: A11, B11 and |X1|
+    (Haskind from the exact B11) within the acceptance's 3 % (measured +1.5 / +1.4 %, +2.6 / +0.4 %,
+    +0.3 / -0.8 % at 0.6 / 1.2 rad/s; the edge-refined 39,600-panel mesh +0.4 / +0.2 %, +0.8 / +0.3 %,
+    +0.2 / -0.0 %)."""
+    _, _, exact, ds = optimum_column
+    for w, ref in exact.items():
+        sel = dict(omega=w, influenced_dof="Surge", radiating_dof="Surge")
+        x1 = abs(ds.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof="Surge").item())
+        assert ds.added_mass.sel(**sel).item() == pytest.approx(ref.added_mass, rel=0.03), w
+        assert ds.radiation_damping.sel(**sel).item() == pytest.approx(ref.damping, rel=0.03), w
+        assert x1 == pytest.approx(haskind_excitation_axisymmetric(w, ref.damping, "Surge", 130.0, RHO, G), rel=0.03), w
 
 
 # ---------------------------------------------------------------- the hull (coarse mesh)

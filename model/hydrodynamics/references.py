@@ -334,3 +334,89 @@ def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_r
     integral = keel - top
     far_field = 4.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(0, k0 * c)) ** 2
     return CylinderRadiation(rho * integral.real, rho * omega * integral.imag, far_field)
+
+
+def _layer_radial_functions(q0: float, qm: np.ndarray, inner: float, outer: float):
+    """cos(theta) radial functions of the layer above the plate (inner <= r <= outer), per mode: P with
+    P(outer) = 1, P'(inner) = 0 and S with S(outer) = 0, S'(inner) = 1 (J1/Y1 for the propagating
+    mode, I1/K1 for the evanescent ones, scaled so that nothing overflows). Returns P(inner),
+    P'(outer), S(inner), S'(outer)."""
+    a, c = inner, outer
+    j, y = special.j1, special.y1
+    jp, yp = (lambda z: special.jvp(1, z)), (lambda z: special.yvp(1, z))
+    xa, xc = q0 * a, q0 * c
+    det_p = j(xc) * yp(xa) - y(xc) * jp(xa)
+    det_s = q0 * (jp(xa) * y(xc) - yp(xa) * j(xc))
+    p_inner = [2.0 / (math.pi * xa) / det_p]  # Wronskian J1 Y1' - J1' Y1 = 2 / (pi x)
+    p_slope = [q0 * (jp(xc) * yp(xa) - yp(xc) * jp(xa)) / det_p]
+    s_inner = [(j(xa) * y(xc) - y(xa) * j(xc)) / det_s]
+    s_slope = [-2.0 / (math.pi * c * det_s)]
+    xa, xc = qm * a, qm * c
+    i1, k1 = (lambda z: special.ive(1, z)), (lambda z: special.kve(1, z))  # I1 e^-x, K1 e^x
+    i1p = lambda z: special.ive(0, z) - special.ive(1, z) / z  # I1' e^-x
+    k1p = lambda z: -special.kve(0, z) - special.kve(1, z) / z  # K1' e^x
+    far, far2 = np.exp(-qm * (c - a)), np.exp(-2.0 * qm * (c - a))
+    det_p = i1(xc) * k1p(xa) - k1(xc) * i1p(xa) * far2  # times e^{q (c - a)}
+    det_s = i1p(xa) * k1(xc) * far2 - k1p(xa) * i1(xc)  # times q e^{q (c - a)}
+    p_inner = np.concatenate((p_inner, -far / (xa * det_p)))  # Wronskian I1 K1' - I1' K1 = -1 / x
+    p_slope = np.concatenate((p_slope, qm * (i1p(xc) * k1p(xa) - k1p(xc) * i1p(xa) * far2) / det_p))
+    s_inner = np.concatenate((s_inner, (i1(xa) * k1(xc) * far2 - k1(xa) * i1(xc)) / (qm * det_s)))
+    s_slope = np.concatenate((s_slope, far / (c * qm * det_s)))
+    return p_inner, p_slope, s_inner, s_slope
+
+
+def stepped_cylinder_surge_radiation(omega: float, column_radius: float, plate_radius: float, draft: float,
+                                     plate_height: float, water_depth: float, rho: float = 1025.0, g: float = 9.81,
+                                     n_modes: int = 200) -> CylinderRadiation:
+    """Surge added mass [kg] and damping [N s/m] of the column on its heave plate of
+    :func:`stepped_cylinder_heave_radiation`, by the same three regions in the cos(theta) mode:
+    gap modes I1(lam_n r) cos(lam_n (z + h)) under the body (n = 0: r); in the layer above the
+    plate radial functions with the column wall's unit radial velocity at r = a (J1/Y1, I1/K1);
+    outside H1^(1)(k_0 r) and K1(k_m r). At r = c the potential is continuous on the gap and the
+    layer and the radial velocity is continuous there and 1 on the plate's rim. The force is the
+    pressure on the column wall above the plate and on the rim. Converged to about 0.03 % at 200
+    modes (the optimum's column at 0.6 and 1.2 rad/s, 130 m)."""
+    a, c, t, hp, h = column_radius, plate_radius, draft, plate_height, water_depth
+    check_range("column_radius", a, 0.0, None, low_inclusive=False, unit="m")
+    check_range("plate_radius", c, a, None, low_inclusive=False, unit="m (larger than the column radius)")
+    _check_truncated_cylinder(omega, c, t, h, n_modes)
+    check_range("plate_height", hp, 0.0, t, low_inclusive=False, high_inclusive=False, unit="m (below the draft)")
+    n1 = n2 = int(n_modes)
+    n3 = n1 + n2
+    gap, layer = h - t, t - hp
+    plate_top = gap + hp
+    k0, km, open_modes = _depth_modes(omega, h, n3, g)
+    q0, qm, layer_modes = _depth_modes(omega, layer, n2, g)
+    lam = np.arange(n1) * math.pi / gap
+    first = lam == 0
+    n_quad = max(1000, 6 * (n1 + n3))
+    s_gap, w_gap = _gauss_legendre(0.0, gap, n_quad)
+    s_lay, w_lay = _gauss_legendre(plate_top, h, n_quad)
+    s_rim, w_rim = _gauss_legendre(gap, plate_top, max(200, 4 * n3))
+    overlap_gap = (open_modes(s_gap) * w_gap) @ np.cos(np.outer(s_gap, lam))  # (n3, n1)
+    layer_on_layer = layer_modes(s_lay - plate_top)
+    overlap_layer = (open_modes(s_lay) * w_lay) @ layer_on_layer.T  # (n3, n2)
+    rim = open_modes(s_rim) @ w_rim  # int over the plate's rim of Z_m
+    wall = layer_on_layer @ w_lay  # the column wall's unit velocity on the layer's modes
+    gap_norm = np.where(first, gap, gap / 2.0)
+    x = np.where(first, 1.0, lam * c)
+    gap_slope = np.where(first, 1.0 / c, lam * (special.ive(0, x) / special.ive(1, x) - 1.0 / x))
+    p_inner, p_slope, s_inner, s_slope = _layer_radial_functions(q0, qm, a, c)
+    open_slope = np.concatenate(([k0 * special.h1vp(1, k0 * c) / special.hankel1(1, k0 * c)],
+                                 km * (-special.kve(0, km * c) / special.kve(1, km * c) - 1.0 / (km * c))))
+    n = n1 + n2 + n3
+    system = np.zeros((n, n), complex)
+    rhs = np.zeros(n, complex)
+    system[:n1, :n1] = np.diag(gap_norm)
+    system[:n1, n1 + n2:] = -overlap_gap.T
+    system[n1:n1 + n2, n1:n1 + n2] = np.eye(n2)
+    system[n1:n1 + n2, n1 + n2:] = -overlap_layer.T
+    system[n1 + n2:, :n1] = -overlap_gap * gap_slope[None, :]
+    system[n1 + n2:, n1:n1 + n2] = -overlap_layer * p_slope[None, :]
+    system[n1 + n2:, n1 + n2:] = np.diag(open_slope)
+    rhs[n1 + n2:] = rim + overlap_layer @ (wall * s_slope)
+    solution = np.linalg.solve(system, rhs)
+    layer_coeff, open_coeff = solution[n1:n1 + n2], solution[n1 + n2:]
+    integral = a * np.dot(layer_coeff * p_inner + wall * s_inner, wall) + c * np.dot(open_coeff, rim)
+    far_field = 2.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(1, k0 * c)) ** 2
+    return CylinderRadiation(-rho * math.pi * integral.real, -rho * omega * math.pi * integral.imag, far_field)
