@@ -297,7 +297,7 @@ def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum
     """The optimum's column with its plate on the default mesh (968 panels), 130 m, against the exact
     solution: A33 within 2 % (measured -1.1 / -0.6 % at 0.6 / 1.2 rad/s); the pressure-integrated
     B33 is -48 % / -7 %, while Haskind's relation on the default mesh's |X3| gives B33 within
-    -5.5 % / -0.2 %. So for a heave plate the pressure B33 is the under-resolved estimate and
+    -5.5 % / -0.15 %. So for a heave plate the pressure B33 is the under-resolved estimate and
     Haskind's the better one, as docs/hydrodynamics.md concludes for the hull."""
     _, exact, _, ds = optimum_column
     for w, ref in exact.items():

@@ -6,6 +6,7 @@ Unit wave amplitude throughout; forces per metre of wave amplitude, drift per m^
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -138,6 +139,29 @@ def _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes):
         raise InputError("n_modes", n_modes, "an integer of at least 2")
 
 
+def _two_region_setup(omega, radius, draft, water_depth, n_modes, g):
+    """Shared by the plain cylinder's heave and surge: open-water modes, gap wavenumbers and overlaps."""
+    _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes)
+    n = int(n_modes)
+    gap = water_depth - draft
+    k0, km, norm0, norm_m = _open_water_modes(omega, water_depth, n, g)
+    lam = np.arange(n) * math.pi / gap
+    return n, gap, k0, km, norm0, norm_m, lam, _mode_overlaps(k0, km, norm0, norm_m, lam, gap)
+
+
+def _solve_two_regions(gap_norm, overlap, interior_slope, exterior_slope, rhs_gap, rhs_open):
+    """Potential continuity on the gap modes, radial velocity on the open-water modes; returns the
+    gap and open-water coefficients."""
+    n = gap_norm.size
+    system = np.zeros((2 * n, 2 * n), complex)
+    system[:n, :n] = np.diag(gap_norm)
+    system[:n, n:] = -overlap.T
+    system[n:, :n] = -overlap * interior_slope[None, :]
+    system[n:, n:] = np.diag(exterior_slope)
+    solution = np.linalg.solve(system, np.concatenate((rhs_gap, rhs_open)).astype(complex))
+    return solution[:n], solution[n:]
+
+
 def truncated_cylinder_heave_radiation(omega: float, radius: float, draft: float, water_depth: float,
                                        rho: float = 1025.0, g: float = 9.81, n_modes: int = 400) -> CylinderRadiation:
     """Heave added mass [kg] and damping [N s/m] of a floating truncated vertical cylinder (flat
@@ -151,12 +175,8 @@ def truncated_cylinder_heave_radiation(omega: float, radius: float, draft: float
     velocity (zero on the wall) on the Z_m; ``n_modes`` of each. The pressure on the bottom gives
     A33 and B33. The added mass converges like n_modes^-1.3 (0.04 % from 200 to 400 modes at
     a = 5 m, T = 10 m, h = 30 m)."""
-    _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes)
-    a, h, n = radius, water_depth, int(n_modes)
-    gap = h - draft
-    k0, km, norm0, norm_m = _open_water_modes(omega, h, n, g)
-    lam = np.arange(n) * math.pi / gap
-    overlap = _mode_overlaps(k0, km, norm0, norm_m, lam, gap)
+    a = radius
+    n, gap, k0, km, norm0, norm_m, lam, overlap = _two_region_setup(omega, radius, draft, water_depth, n_modes, g)
     sign = np.cos(lam * gap)
     first = np.arange(n) == 0
     lam_safe = np.where(first, 1.0, lam)
@@ -170,13 +190,8 @@ def truncated_cylinder_heave_radiation(omega: float, radius: float, draft: float
     exterior_slope = np.concatenate((
         [-k0 * special.hankel1(1, k0 * a) / special.hankel1(0, k0 * a)],
         -km * special.kve(1, km * a) / special.kve(0, km * a)))
-    system = np.zeros((2 * n, 2 * n), complex)
-    system[:n, :n] = np.diag(gap_norm)
-    system[:n, n:] = -overlap.T
-    system[n:, :n] = -overlap * interior_slope[None, :]
-    system[n:, n:] = np.diag(exterior_slope)
-    solution = np.linalg.solve(system, np.concatenate((-particular, particular_velocity)).astype(complex))
-    gap_coeff, open_coeff = solution[:n], solution[n:]
+    gap_coeff, open_coeff = _solve_two_regions(gap_norm, overlap, interior_slope, exterior_slope,
+                                               -particular, particular_velocity)
     # int_0^a phi(r, -T) 2 pi r dr
     weights = np.where(first, math.pi * a**2, sign * 2.0 * math.pi * a * bessel_ratio / lam_safe)
     integral = math.pi / gap * (gap**2 * a**2 / 2.0 - a**4 / 8.0) + np.dot(gap_coeff, weights)
@@ -194,12 +209,8 @@ def truncated_cylinder_surge_radiation(omega: float, radius: float, draft: float
     outside sum_m D_m R_m(r) / R_m(a) Z_m(z) with R_0 = H1^(1)(k_0 r), R_m = K1(k_m r); the radial
     velocity at r = a is 1 on the wall and that of the gap region below it. A11 and B11 from the
     pressure on the wall."""
-    _check_truncated_cylinder(omega, radius, draft, water_depth, n_modes)
-    a, h, n = radius, water_depth, int(n_modes)
-    gap = h - draft
-    k0, km, norm0, norm_m = _open_water_modes(omega, h, n, g)
-    lam = np.arange(n) * math.pi / gap
-    overlap = _mode_overlaps(k0, km, norm0, norm_m, lam, gap)
+    a, h = radius, water_depth
+    n, gap, k0, km, norm0, norm_m, lam, overlap = _two_region_setup(omega, radius, draft, water_depth, n_modes, g)
     first = np.arange(n) == 0
     x = np.where(first, 1.0, lam * a)
     interior_slope = np.where(first, 1.0 / a, lam * (special.ive(0, x) / special.ive(1, x) - 1.0 / x))
@@ -210,13 +221,7 @@ def truncated_cylinder_surge_radiation(omega: float, radius: float, draft: float
     wall = np.concatenate(([(math.sinh(k0 * h) - math.sinh(k0 * gap)) / (k0 * norm0)],
                            (np.sin(km * h) - np.sin(km * gap)) / (km * norm_m)))
     gap_norm = np.where(first, gap, gap / 2.0)
-    system = np.zeros((2 * n, 2 * n), complex)
-    system[:n, :n] = np.diag(gap_norm)
-    system[:n, n:] = -overlap.T
-    system[n:, :n] = -overlap * interior_slope[None, :]
-    system[n:, n:] = np.diag(exterior_slope)
-    solution = np.linalg.solve(system, np.concatenate((np.zeros(n), wall)).astype(complex))
-    open_coeff = solution[n:]
+    _, open_coeff = _solve_two_regions(gap_norm, overlap, interior_slope, exterior_slope, np.zeros(n), wall)
     integral = np.dot(open_coeff, wall)  # int over the wall of the potential's cos(theta) amplitude
     far_field = 2.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(1, k0 * a)) ** 2
     return CylinderRadiation(-rho * math.pi * a * integral.real, -rho * omega * math.pi * a * integral.imag, far_field)
@@ -249,6 +254,77 @@ def _depth_modes(omega: float, depth: float, n_modes: int, g: float):
     return k0, km, modes
 
 
+@dataclass(frozen=True)
+class _SteppedRegions:
+    """What the heave and surge solutions of the column on its plate share: the three regions'
+    modes and their overlaps at r = c (s = z + h), and the assembly of the matching equations."""
+
+    a: float
+    c: float
+    gap: float  # h - T, under the body
+    layer: float  # T - h_p, above the plate
+    k0: float
+    km: np.ndarray
+    q0: float
+    qm: np.ndarray
+    lam: np.ndarray  # gap wavenumbers n pi / gap
+    layer_modes: object  # Z_j(u), u from the plate's top
+    overlap_gap: np.ndarray  # (n3, n1) int_gap Z_m cos(lam_n s)
+    overlap_layer: np.ndarray  # (n3, n2) int_layer Z_m Z_j
+    s_gap: np.ndarray
+    w_gap: np.ndarray
+    s_layer: np.ndarray
+    w_layer: np.ndarray
+    open_on_gap: np.ndarray
+    layer_on_layer: np.ndarray
+    rim: np.ndarray  # int over the plate's rim of Z_m
+
+    @classmethod
+    def build(cls, omega, column_radius, plate_radius, draft, plate_height, water_depth, g, n_modes):
+        a, c, t, hp, h = column_radius, plate_radius, draft, plate_height, water_depth
+        check_range("column_radius", a, 0.0, None, low_inclusive=False, unit="m")
+        check_range("plate_radius", c, a, None, low_inclusive=False, unit="m (larger than the column radius)")
+        _check_truncated_cylinder(omega, c, t, h, n_modes)
+        check_range("plate_height", hp, 0.0, t, low_inclusive=False, high_inclusive=False, unit="m (below the draft)")
+        n = int(n_modes)
+        gap, layer = h - t, t - hp
+        plate_top = gap + hp
+        k0, km, open_modes = _depth_modes(omega, h, 2 * n, g)
+        q0, qm, layer_modes = _depth_modes(omega, layer, n, g)
+        lam = np.arange(n) * math.pi / gap
+        n_quad = max(1000, 18 * n)
+        s_gap, w_gap = _gauss_legendre(0.0, gap, n_quad)
+        s_lay, w_lay = _gauss_legendre(plate_top, h, n_quad)
+        s_rim, w_rim = _gauss_legendre(gap, plate_top, max(200, 8 * n))
+        open_on_gap = open_modes(s_gap)
+        layer_on_layer = layer_modes(s_lay - plate_top)
+        return cls(a, c, gap, layer, k0, km, q0, qm, lam, layer_modes,
+                   (open_on_gap * w_gap) @ np.cos(np.outer(s_gap, lam)),
+                   (open_modes(s_lay) * w_lay) @ layer_on_layer.T,
+                   s_gap, w_gap, s_lay, w_lay, open_on_gap, layer_on_layer, open_modes(s_rim) @ w_rim)
+
+    @property
+    def gap_norm(self) -> np.ndarray:
+        return np.where(self.lam == 0, self.gap, self.gap / 2.0)
+
+    def solve(self, gap_slope, layer_slope, open_slope, rhs_gap, rhs_layer, rhs_open):
+        """Continuity of the potential on the gap's and the layer's modes, of the radial velocity on
+        the open-water modes (the layer's modes are orthonormal, as the open-water ones).
+        Returns the gap, layer and open-water coefficients."""
+        n1, n2 = self.lam.size, self.qm.size + 1
+        n = n1 + n2 + self.km.size + 1
+        system = np.zeros((n, n), complex)
+        system[:n1, :n1] = np.diag(self.gap_norm)
+        system[:n1, n1 + n2:] = -self.overlap_gap.T
+        system[n1:n1 + n2, n1:n1 + n2] = np.eye(n2)
+        system[n1:n1 + n2, n1 + n2:] = -self.overlap_layer.T
+        system[n1 + n2:, :n1] = -self.overlap_gap * gap_slope[None, :]
+        system[n1 + n2:, n1:n1 + n2] = -self.overlap_layer * layer_slope[None, :]
+        system[n1 + n2:, n1 + n2:] = np.diag(open_slope)
+        solution = np.linalg.solve(system, np.concatenate((rhs_gap, rhs_layer, rhs_open)).astype(complex))
+        return solution[:n1], solution[n1:n1 + n2], solution[n1 + n2:]
+
+
 def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_radius: float, draft: float,
                                      plate_height: float, water_depth: float, rho: float = 1025.0, g: float = 9.81,
                                      n_modes: int = 200) -> CylinderRadiation:
@@ -270,37 +346,21 @@ def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_r
     the radial velocity is continuous there and zero on the plate's rim (projected on the
     open-water modes); ``n_modes`` in the gap and in the layer, twice that outside. The overlap
     integrals are Gauss-Legendre quadratures. The force is the pressure on the keel minus that
-    on the plate's top. Converged to about 0.1 % in B and 0.01 % in A at 200 modes (the optimum's
-    column at 0.6 and 1.2 rad/s, 130 m)."""
-    a, c, t, hp, h = column_radius, plate_radius, draft, plate_height, water_depth
-    check_range("column_radius", a, 0.0, None, low_inclusive=False, unit="m")
-    check_range("plate_radius", c, a, None, low_inclusive=False, unit="m (larger than the column radius)")
-    _check_truncated_cylinder(omega, c, t, h, n_modes)
-    check_range("plate_height", hp, 0.0, t, low_inclusive=False, high_inclusive=False, unit="m (below the draft)")
-    n1 = n2 = int(n_modes)
-    n3 = n1 + n2
-    gap, layer = h - t, t - hp
-    plate_top = gap + hp  # s = z + h of the plate's top
+    on the plate's top. Converged to about 0.15 % in B and 0.01 % in A at 200 modes (the optimum's
+    column at 0.6 and 1.2 rad/s, 130 m; an axisymmetric finite-element solution in review agreed
+    within 0.1 %)."""
+    reg = _SteppedRegions.build(omega, column_radius, plate_radius, draft, plate_height, water_depth, g, n_modes)
+    a, c, gap, layer, lam = reg.a, reg.c, reg.gap, reg.layer, reg.lam
+    q0, qm, k0, km = reg.q0, reg.qm, reg.k0, reg.km
     nu = omega**2 / g
-    k0, km, open_modes = _depth_modes(omega, h, n3, g)
-    q0, qm, layer_modes = _depth_modes(omega, layer, n2, g)
-    lam = np.arange(n1) * math.pi / gap
     first = lam == 0
-    n_quad = max(1000, 6 * (n1 + n3))
-    s_gap, w_gap = _gauss_legendre(0.0, gap, n_quad)
-    s_lay, w_lay = _gauss_legendre(plate_top, h, n_quad)
-    gap_cos = np.cos(np.outer(s_gap, lam))
-    open_on_gap = open_modes(s_gap)
-    layer_on_layer = layer_modes(s_lay - plate_top)
-    overlap_gap = (open_on_gap * w_gap) @ gap_cos  # (n3, n1)
-    overlap_layer = (open_modes(s_lay) * w_lay) @ layer_on_layer.T  # (n3, n2)
-    particular_gap = ((s_gap**2 - c**2 / 2.0) / (2.0 * gap) * w_gap) @ gap_cos
-    particular_gap_velocity = -(c / (2.0 * gap)) * (open_on_gap @ w_gap)
-    particular_layer = ((s_lay - plate_top - layer + 1.0 / nu) * w_lay) @ layer_on_layer.T
-    gap_norm = np.where(first, gap, gap / 2.0)
+    plate_top = gap + (draft - layer)
+    gap_cos = np.cos(np.outer(reg.s_gap, lam))
+    particular_gap = ((reg.s_gap**2 - c**2 / 2.0) / (2.0 * gap) * reg.w_gap) @ gap_cos
+    particular_gap_velocity = -(c / (2.0 * gap)) * (reg.open_on_gap @ reg.w_gap)
+    particular_layer = ((reg.s_layer - plate_top - layer + 1.0 / nu) * reg.w_layer) @ reg.layer_on_layer.T
     x = np.where(first, 1.0, lam * c)
     bessel_ratio = np.where(first, 0.0, special.ive(1, x) / special.ive(0, x))
-    gap_slope = lam * bessel_ratio
     # layer radial functions R with R'(a) = 0, scaled to R(c) = 1: slope R'(c) and 2 pi int_a^c R r dr
     # (= -2 pi c R'(c) / q^2 for J0/Y0, +2 pi c R'(c) / q^2 for I0/K0, since R'(a) = 0)
     j_val = special.j0(q0 * c) * special.y1(q0 * a) - special.y0(q0 * c) * special.j1(q0 * a)
@@ -312,25 +372,12 @@ def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_r
     layer_area = 2.0 * math.pi * c * layer_slope / np.concatenate(([-q0**2], qm**2))
     open_slope = np.concatenate(([-k0 * special.hankel1(1, k0 * c) / special.hankel1(0, k0 * c)],
                                  -km * special.kve(1, km * c) / special.kve(0, km * c)))
-    n = n1 + n2 + n3
-    system = np.zeros((n, n), complex)
-    rhs = np.zeros(n, complex)
-    system[:n1, :n1] = np.diag(gap_norm)
-    system[:n1, n1 + n2:] = -overlap_gap.T
-    rhs[:n1] = -particular_gap
-    system[n1:n1 + n2, n1:n1 + n2] = np.eye(n2)  # the layer's modes are orthonormal
-    system[n1:n1 + n2, n1 + n2:] = -overlap_layer.T
-    rhs[n1:n1 + n2] = -particular_layer
-    system[n1 + n2:, :n1] = -overlap_gap * gap_slope[None, :]
-    system[n1 + n2:, n1:n1 + n2] = -overlap_layer * layer_slope[None, :]
-    system[n1 + n2:, n1 + n2:] = np.diag(open_slope)
-    rhs[n1 + n2:] = particular_gap_velocity
-    solution = np.linalg.solve(system, rhs)
-    gap_coeff, layer_coeff, open_coeff = solution[:n1], solution[n1:n1 + n2], solution[n1 + n2:]
+    gap_coeff, layer_coeff, open_coeff = reg.solve(lam * bessel_ratio, layer_slope, open_slope,
+                                                   -particular_gap, -particular_layer, particular_gap_velocity)
     lam_safe = np.where(first, 1.0, lam)
     keel_weights = np.where(first, math.pi * c**2, np.cos(lam * gap) * 2.0 * math.pi * c * bessel_ratio / lam_safe)
     keel = math.pi / gap * (gap**2 * c**2 / 2.0 - c**4 / 8.0) + np.dot(gap_coeff, keel_weights)
-    top = (1.0 / nu - layer) * math.pi * (c**2 - a**2) + np.dot(layer_coeff * layer_modes(np.zeros(1))[:, 0], layer_area)
+    top = (1.0 / nu - layer) * math.pi * (c**2 - a**2) + np.dot(layer_coeff * reg.layer_modes(np.zeros(1))[:, 0], layer_area)
     integral = keel - top
     far_field = 4.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(0, k0 * c)) ** 2
     return CylinderRadiation(rho * integral.real, rho * omega * integral.imag, far_field)
@@ -375,48 +422,21 @@ def stepped_cylinder_surge_radiation(omega: float, column_radius: float, plate_r
     outside H1^(1)(k_0 r) and K1(k_m r). At r = c the potential is continuous on the gap and the
     layer and the radial velocity is continuous there and 1 on the plate's rim. The force is the
     pressure on the column wall above the plate and on the rim. Converged to about 0.03 % at 200
-    modes (the optimum's column at 0.6 and 1.2 rad/s, 130 m)."""
-    a, c, t, hp, h = column_radius, plate_radius, draft, plate_height, water_depth
-    check_range("column_radius", a, 0.0, None, low_inclusive=False, unit="m")
-    check_range("plate_radius", c, a, None, low_inclusive=False, unit="m (larger than the column radius)")
-    _check_truncated_cylinder(omega, c, t, h, n_modes)
-    check_range("plate_height", hp, 0.0, t, low_inclusive=False, high_inclusive=False, unit="m (below the draft)")
-    n1 = n2 = int(n_modes)
-    n3 = n1 + n2
-    gap, layer = h - t, t - hp
-    plate_top = gap + hp
-    k0, km, open_modes = _depth_modes(omega, h, n3, g)
-    q0, qm, layer_modes = _depth_modes(omega, layer, n2, g)
-    lam = np.arange(n1) * math.pi / gap
+    modes (the optimum's column at 0.6 and 1.2 rad/s, 130 m; a finite-element solution in review
+    agreed within 0.02 %). The layer functions are scaled to 1 at r = c, so within about 1e-9 rad/s
+    of an annulus resonance with P'(a) = 0 and P(c) = 0 (1.636 and 2.670 rad/s for the optimum) the
+    solution is ill-conditioned."""
+    reg = _SteppedRegions.build(omega, column_radius, plate_radius, draft, plate_height, water_depth, g, n_modes)
+    a, c, lam, k0, km = reg.a, reg.c, reg.lam, reg.k0, reg.km
     first = lam == 0
-    n_quad = max(1000, 6 * (n1 + n3))
-    s_gap, w_gap = _gauss_legendre(0.0, gap, n_quad)
-    s_lay, w_lay = _gauss_legendre(plate_top, h, n_quad)
-    s_rim, w_rim = _gauss_legendre(gap, plate_top, max(200, 4 * n3))
-    overlap_gap = (open_modes(s_gap) * w_gap) @ np.cos(np.outer(s_gap, lam))  # (n3, n1)
-    layer_on_layer = layer_modes(s_lay - plate_top)
-    overlap_layer = (open_modes(s_lay) * w_lay) @ layer_on_layer.T  # (n3, n2)
-    rim = open_modes(s_rim) @ w_rim  # int over the plate's rim of Z_m
-    wall = layer_on_layer @ w_lay  # the column wall's unit velocity on the layer's modes
-    gap_norm = np.where(first, gap, gap / 2.0)
+    wall = reg.layer_on_layer @ reg.w_layer  # the column wall's unit velocity on the layer's modes
     x = np.where(first, 1.0, lam * c)
     gap_slope = np.where(first, 1.0 / c, lam * (special.ive(0, x) / special.ive(1, x) - 1.0 / x))
-    p_inner, p_slope, s_inner, s_slope = _layer_radial_functions(q0, qm, a, c)
+    p_inner, p_slope, s_inner, s_slope = _layer_radial_functions(reg.q0, reg.qm, a, c)
     open_slope = np.concatenate(([k0 * special.h1vp(1, k0 * c) / special.hankel1(1, k0 * c)],
                                  km * (-special.kve(0, km * c) / special.kve(1, km * c) - 1.0 / (km * c))))
-    n = n1 + n2 + n3
-    system = np.zeros((n, n), complex)
-    rhs = np.zeros(n, complex)
-    system[:n1, :n1] = np.diag(gap_norm)
-    system[:n1, n1 + n2:] = -overlap_gap.T
-    system[n1:n1 + n2, n1:n1 + n2] = np.eye(n2)
-    system[n1:n1 + n2, n1 + n2:] = -overlap_layer.T
-    system[n1 + n2:, :n1] = -overlap_gap * gap_slope[None, :]
-    system[n1 + n2:, n1:n1 + n2] = -overlap_layer * p_slope[None, :]
-    system[n1 + n2:, n1 + n2:] = np.diag(open_slope)
-    rhs[n1 + n2:] = rim + overlap_layer @ (wall * s_slope)
-    solution = np.linalg.solve(system, rhs)
-    layer_coeff, open_coeff = solution[n1:n1 + n2], solution[n1 + n2:]
-    integral = a * np.dot(layer_coeff * p_inner + wall * s_inner, wall) + c * np.dot(open_coeff, rim)
+    _, layer_coeff, open_coeff = reg.solve(gap_slope, p_slope, open_slope, np.zeros(lam.size), np.zeros(wall.size),
+                                           reg.rim + reg.overlap_layer @ (wall * s_slope))
+    integral = a * np.dot(layer_coeff * p_inner + wall * s_inner, wall) + c * np.dot(open_coeff, reg.rim)
     far_field = 2.0 * rho * omega * abs(open_coeff[0]) ** 2 / abs(special.hankel1(1, k0 * c)) ** 2
     return CylinderRadiation(-rho * math.pi * integral.real, -rho * omega * math.pi * integral.imag, far_field)
