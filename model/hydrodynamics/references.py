@@ -273,6 +273,7 @@ class _SteppedRegions:
     overlap_layer: np.ndarray  # (n3, n2) int_layer Z_m Z_j
     s_gap: np.ndarray
     w_gap: np.ndarray
+    gap_cos: np.ndarray  # (n_quad, n1) cos(lam_n s) at the gap's quadrature points
     s_layer: np.ndarray
     w_layer: np.ndarray
     open_on_gap: np.ndarray
@@ -298,10 +299,11 @@ class _SteppedRegions:
         s_rim, w_rim = _gauss_legendre(gap, plate_top, max(200, 8 * n))
         open_on_gap = open_modes(s_gap)
         layer_on_layer = layer_modes(s_lay - plate_top)
+        gap_cos = np.cos(np.outer(s_gap, lam))
         return cls(a, c, gap, layer, k0, km, q0, qm, lam, layer_modes,
-                   (open_on_gap * w_gap) @ np.cos(np.outer(s_gap, lam)),
+                   (open_on_gap * w_gap) @ gap_cos,
                    (open_modes(s_lay) * w_lay) @ layer_on_layer.T,
-                   s_gap, w_gap, s_lay, w_lay, open_on_gap, layer_on_layer, open_modes(s_rim) @ w_rim)
+                   s_gap, w_gap, gap_cos, s_lay, w_lay, open_on_gap, layer_on_layer, open_modes(s_rim) @ w_rim)
 
     @property
     def gap_norm(self) -> np.ndarray:
@@ -355,8 +357,7 @@ def stepped_cylinder_heave_radiation(omega: float, column_radius: float, plate_r
     nu = omega**2 / g
     first = lam == 0
     plate_top = gap + (draft - layer)
-    gap_cos = np.cos(np.outer(reg.s_gap, lam))
-    particular_gap = ((reg.s_gap**2 - c**2 / 2.0) / (2.0 * gap) * reg.w_gap) @ gap_cos
+    particular_gap = ((reg.s_gap**2 - c**2 / 2.0) / (2.0 * gap) * reg.w_gap) @ reg.gap_cos
     particular_gap_velocity = -(c / (2.0 * gap)) * (reg.open_on_gap @ reg.w_gap)
     particular_layer = ((reg.s_layer - plate_top - layer + 1.0 / nu) * reg.w_layer) @ reg.layer_on_layer.T
     x = np.where(first, 1.0, lam * c)
