@@ -36,21 +36,42 @@ FORCE_INPUTS = slice(1, 4)  # disturbance columns of F_1, F_3, F_5
 
 
 # [s] every load case's statistics are those of a one-hour record (paper Section 5: DLC 1.2
-# cases; the time domain simulates one hour): its variance holds the content down to 1/T.
+# cases; the time domain simulates one hour): see :func:`record_window`.
 RECORD_DURATION = 3600.0
 
 
-def response_frequency_grid(f_min: float = 1.0 / RECORD_DURATION, f_split: float = 0.08, f_max: float = 1.2, n_low: int = 200,
+def record_window(frequency: np.ndarray, duration: float = RECORD_DURATION) -> np.ndarray:
+    """Share of a stationary process's spectral content at f [Hz] that the variance of one record
+    of ``duration`` T [s], taken about the record's own mean, holds on average:
+    1 - sinc^2(pi f T). The sample mean of a record has the variance int S(f) sinc^2(pi f T) df
+    (S one-sided; e.g. Bendat & Piersol, *Random Data*, the variance of a time average), so
+    E[record variance] = int S(f) (1 - sinc^2(pi f T)) df: content at periods much longer than the
+    record is its drifting mean, not its fluctuation; at f = 1/T the window is 1, beyond it
+    within 10 %. Every output spectrum, STD and DEL of a case carries it; the drag nodes'
+    velocity moments do not (drag acts on the instantaneous velocity, slow part included; its
+    content below 1/T is negligible there, the velocity spectrum being f^2 times the motion's).
+    Until 2026-12-24 the grid was cut hard at 1/T instead, which drops about twice what a record
+    loses (int_0^inf sinc^2(pi f T) df = 1/(2T)): the rotor-effective wind
+    variance was 6.6 / 2.3 / 1.3 % below a one-hour record's at 5 / 13.9 / 25 m/s, while the
+    time domain's wind, periodic over transient + duration, holds content below 1/T (found in
+    review; docs/response.md, "The one-hour record window")."""
+    return 1.0 - np.sinc(np.asarray(frequency, float) * duration) ** 2
+
+
+def response_frequency_grid(f_min: float = 0.2 / RECORD_DURATION, f_split: float = 0.08, f_max: float = 1.2, n_low: int = 257,
                             spacing: float = 0.002) -> np.ndarray:
     """Frequency grid [Hz] shared by every load case: ``n_low`` log-spaced points from f_min to
     f_split (slow drift, surge and pitch resonances), then a uniform ``spacing`` up to f_max.
 
-    f_min = 1/3600 Hz makes the STDs and DELs those of a one-hour record, like the time domain's.
-    The grid started at 0.002 Hz until 2026-12-16 (found in review): that dropped 13-43 % of the
-    rotor-effective wind variance (1.610 -> 1.264 (m/s)^2 at 13.9 m/s), which the below-rated
-    rotor follows quasi-statically (rotor-speed STD +26-61 % at 5-10.3 m/s with the full band,
-    tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects most of it (0-2.5 %).
-    200 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-10 % damped).
+    f_min = 1/(5 T), T the one-hour record (:data:`RECORD_DURATION`): below it the
+    record window (:func:`record_window`, < 0.13 there) leaves about 0.1 % of the rotor-effective
+    wind's record variance (5 m/s), so the STDs and DELs are those of a one-hour record, like the
+    time domain's. The grid started at 0.002 Hz until 2026-12-16 (found in review): that dropped
+    13-43 % of the rotor-effective wind variance (1.610 -> 1.264 (m/s)^2 at 13.9 m/s), which the
+    below-rated rotor follows quasi-statically (rotor-speed STD +26-61 % at 5-10.3 m/s with the
+    full band, tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects most of it
+    (0-2.5 %); from then until 2026-12-24 it started at 1/T with 200 log points, a hard cut.
+    257 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-10 % damped).
 
     The uniform part resolves 1P, 3P and 6P at any rotor speed of the DTU 10 MW (3P = 0.30 Hz at
     6 rpm: spacing <= 1 % of 3P, see :func:`check_response_grid`) and reaches 1.2 Hz to cover the
@@ -124,8 +145,9 @@ def _batched_response(a, b, omega):
 class Response:
     """Frequency-domain response of one load case.
 
-    frequency [Hz]; psd: (n_f, n_y) one-sided output auto-spectra [unit^2/Hz]; std: (n_y,)
-    standard deviations; node_velocity_std: relative velocity STD per drag node [m/s];
+    frequency [Hz]; psd: (n_f, n_y) one-sided output auto-spectra of a one-hour record's
+    fluctuation about its mean (the ensemble spectra times :func:`record_window`) [unit^2/Hz];
+    std: (n_y,) standard deviations, sqrt(int psd df); node_velocity_std: relative velocity STD per drag node [m/s];
     node_velocity_period: mean period of each node's relative velocity [s]."""
 
     frequency: np.ndarray
@@ -266,7 +288,8 @@ def spectral_response(
         h_wind = x_wind @ cl.c.T + cl.dd[:, 0]
         h_wave = x_wave @ cl.c.T + wave_input @ cl.dd.T
         h_drift = x_drift @ cl.c.T + cl.dd[:, 1]
-        psd = np.abs(h_wind) ** 2 * env.wind_psd[:, None] + np.abs(h_wave) ** 2 * env.wave_psd[:, None] + np.abs(h_drift) ** 2 * drift[:, None]
+        psd = (np.abs(h_wind) ** 2 * env.wind_psd[:, None] + np.abs(h_wave) ** 2 * env.wave_psd[:, None]
+               + np.abs(h_drift) ** 2 * drift[:, None]) * record_window(f)[:, None]
         std = np.sqrt(trapezoid_weights(f) @ psd)
     else:
         psd = np.zeros((f.size, 0))
@@ -334,8 +357,9 @@ def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hes
 class SecondOrderAero:
     """Second-order aerodynamic response of one load case (:func:`second_order_aero_psd`).
 
-    psd (n_f, n_y): output spectra added to the first-order ones [unit^2/Hz, units of
-    model.coupled.OUTPUT_UNITS]; mean (n_y,): the outputs' mean shift [OUTPUT_UNITS];
+    psd (n_f, n_y): output spectra added to the first-order ones, with the one-hour record
+    window as those (:func:`record_window`) [unit^2/Hz, units of model.coupled.OUTPUT_UNITS];
+    mean (n_y,): the outputs' mean shift [OUTPUT_UNITS];
     argument_covariance (3, 3): covariance of the rotor's arguments (inflow [m/s], rotor speed
     [rad/s], blade pitch [rad]) in the first-order response [(m/s)^2, (rad/s)^2, rad^2 and
     products]; load_psd (n_f, 2): spectra of the quadratic thrust [N^2/Hz] and torque
@@ -398,7 +422,7 @@ def second_order_aero_psd(cl: ClosedLoop, quadratic: RotorQuadratic, env: SeaAnd
     mean_loads = quadratic.loads_mean_shift(covariance)
     static = -cl.c @ np.linalg.solve(cl.a, columns) + quadratic.load_output_rows
     load_psd = np.real(np.stack([load_csd[:, 0, 0], load_csd[:, 1, 1]], axis=1))
-    return SecondOrderAero(np.maximum(psd, 0.0), static @ mean_loads, covariance, load_psd, mean_loads)
+    return SecondOrderAero(np.maximum(psd, 0.0) * record_window(f)[:, None], static @ mean_loads, covariance, load_psd, mean_loads)
 
 
 PLATFORM_STATES = ("surge", "heave", "pitch")

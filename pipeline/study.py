@@ -20,7 +20,7 @@ Schema (every key is required unless a default is given; unknown keys are errors
     turbulence_class = "C"                               # IEC 61400-1 class of the model
 
     [spectral]                           # keyword arguments of
-    f_min = 0.000278                     # model.frequency_domain.response_frequency_grid;
+    f_min = 0.0000556                    # model.frequency_domain.response_frequency_grid;
     ...                                  # any subset, the others take the model's defaults
 
     [hydrodynamics]                      # pipeline.hydro_cache.cached_hydrodynamics

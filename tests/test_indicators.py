@@ -145,13 +145,14 @@ def test_optimum_rotates_about_a_high_point_in_counter_phase():
 def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():
     """The centre-line amplitude at the still-water line is |G_surge| of the waves; it must be the
     transfer function behind the frequency-domain spectra (first-order force plus the linearised
-    drag excitation), read here from a wave-only spectral solve: |G|^2 = S_surge / S_zeta."""
+    drag excitation), read here from a wave-only spectral solve: |G|^2 = S_surge / (S_zeta w),
+    w the one-hour record window of the spectra (1 - 3e-6 at a 20 s wave)."""
     import dataclasses
 
     from hydro_fixtures import coarse_design_model
     from model.control import closed_loop
     from model.environment import paper_load_cases
-    from model.frequency_domain import spectral_response, with_linear_damping
+    from model.frequency_domain import record_window, spectral_response, with_linear_damping
     from model.indicators import design_indicators
     from model.load_case import sea_and_wind, solve_wind_speed
     from model.system import linear_model
@@ -166,7 +167,7 @@ def test_harmonic_wave_response_is_the_frequency_domain_transfer_function():
     env = sea_and_wind(case, dm.hydro, dm.nodes, frequency, slow_drift=False)
     env = dataclasses.replace(env, wind_psd=np.zeros_like(env.wind_psd))
     resp = spectral_response(cl, env, dm.nodes, res.node_damping)
-    surge = np.sqrt(resp.psd[:, resp.output_names.index("surge")] / env.wave_psd)[::-1]
+    surge = np.sqrt(resp.psd[:, resp.output_names.index("surge")] / (env.wave_psd * record_window(frequency)))[::-1]
     at_still_water = ind.wave_amplitude[:, np.argmin(np.abs(ind.elevations))]
     np.testing.assert_allclose(at_still_water, surge, rtol=1e-6)
     # The drag excitation matters where surge and pitch nearly cancel: it lowers the optimum's

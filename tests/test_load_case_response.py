@@ -87,10 +87,38 @@ def test_sea_state_spectra_are_per_hertz_with_the_sea_state_variance(optimum):
         assert np.trapezoid(env.wave_psd, f) == pytest.approx(case.significant_wave_height**2 / 16, rel=1e-9), case
         wave = newman_wave_spectrum(case)
         m0 = np.trapezoid(wave, NEWMAN_GRID)
-        # The response grid starts at 1/3600 Hz; below it lies S_F(0) f_min, with Newman's
-        # S_F(0) = 2 pi 8 D^2 int S^2 domega per Hz (0.25-0.75 % of the variance here).
+        # The response grid starts at f_min = 1/18000 Hz; below it lies S_F(0) f_min, with Newman's
+        # S_F(0) = 2 pi 8 D^2 int S^2 domega per Hz (0.05-0.15 % of the variance here).
         below_grid = 2 * math.pi * 8 * coefficient**2 * np.trapezoid(wave**2, NEWMAN_GRID) * f[0]
         assert np.trapezoid(env.drift_psd[:, 0, 0], f) + below_grid == pytest.approx(4 * coefficient**2 * m0**2, rel=2e-4), case
+
+
+@pytest.mark.parametrize("wind_speed", [5.0, 13.9])
+def test_one_hour_statistics_are_the_mean_variance_of_one_hour_records(wind_speed):
+    """The frequency domain's variance of the rotor-effective wind (record window on the response
+    grid) equals the mean variance, each about its own mean, of one-hour records cut from series
+    synthesised as the time domain does (random phases, periodic over transient + duration =
+    3900 s): independent of the window's formula, a Monte Carlo over 300 records (standard error
+    0.2-0.3 %; measured 2026-12-24: window / records - 1 = +0.30 % / +0.26 % at 5 / 13.9 m/s). The
+    hard cut at 1/3600 Hz used until then was 5.9 % / 2.1 % low against the records, which the
+    test rejects."""
+    from model import environment, fatigue
+    from model.frequency_domain import RECORD_DURATION, record_window
+
+    f = response_frequency_grid()
+    s = environment.rotor_effective_wind_spectrum(f, wind_speed)
+    windowed = np.trapezoid(s * record_window(f), f)
+    hard_cut = np.trapezoid(s[f >= 1 / RECORD_DURATION], f[f >= 1 / RECORD_DURATION])
+    total, dt = 3900.0, 0.5
+    f_synth = np.arange(int(total / dt) // 2 + 1) / total
+    s_synth = environment.rotor_effective_wind_spectrum(f_synth, wind_speed)
+    record = int(RECORD_DURATION / dt)
+    variances = [np.var(fatigue.synthesize_gaussian(f_synth, s_synth, total, dt, seed=seed, allow_truncation=True)[1][-record:])
+                 for seed in range(300)]
+    mean, error = np.mean(variances), np.std(variances) / np.sqrt(len(variances))
+    assert error < 0.005 * mean
+    assert windowed == pytest.approx(mean, abs=3 * error)
+    assert abs(hard_cut / mean - 1) > 6 * error / mean
 
 
 def test_node_velocity_moments_equal_direct_integration(optimum):

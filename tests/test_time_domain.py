@@ -177,7 +177,7 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
         turbulence_scale=scale, rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE,
     )
     lin, op_lin = linear_model(dm, 13.9)
-    f = fdm.response_frequency_grid(f_min=1 / (duration + transient))
+    f = fdm.response_frequency_grid()  # the record window holds what one hour of the run sees
     env = sea_and_wind(fd.case, dm.hydro, dm.nodes, f, waves=False, slow_drift=False, rotor_speed=op_lin.rotor_speed)
     env = replace(env, wind_psd=scale**2 * env.wind_psd)
     resp = fdm.spectral_response(closed_loop(fdm.with_linear_damping(lin, fd.platform_damping), fd.gains), env, None, None)
@@ -213,7 +213,7 @@ def test_linear_limit_with_waves_alone_equals_the_frequency_domain():
         drag_coefficients=np.zeros(dm.nodes.count), drift_coefficient=np.zeros(dm.hydro.omega.size),
         rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE,
     )
-    f = fdm.response_frequency_grid(f_min=1 / (duration + transient))
+    f = fdm.response_frequency_grid()  # the record window holds what one hour of the run sees
     env = sea_and_wind(fd.case, dm.hydro, dm.nodes, f, slow_drift=False, rotor_speed=op.rotor_speed)
     env = replace(env, wind_psd=np.zeros_like(env.wind_psd))
     resp = fdm.spectral_response(closed_loop(fdm.with_linear_damping(lin, fd.platform_damping), fd.gains), env, None, None)
