@@ -133,11 +133,13 @@ def run(args) -> int:
                 "limited_by": pitch_gains.limited_by, "sensitivity_peak": pitch_gains.sensitivity_peak}
     if args.spectra:
         ds = xr.Dataset(
-            {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"PSD of {n}"}) for i, n in enumerate(names)},
+            {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"one-sided PSD of {n}, one-hour record window applied"}) for i, n in enumerate(names)},
             coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
             attrs={"wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
                    "peak_period": case.peak_period, "onshore": int(args.onshore),
-                   "second_order_aero": int(args.second_order_aero)},
+                   "second_order_aero": int(args.second_order_aero),
+                   "record_window": "1 - sinc^2(pi f T), T = 3600 s: a one-hour record's fluctuation about its mean "
+                                    "(model.frequency_domain.record_window)"},
         )
         ds.to_netcdf(args.spectra)
         print(f"written: {args.spectra} (output spectra)", file=sys.stderr)  # stderr: --json keeps stdout one object
