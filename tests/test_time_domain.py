@@ -94,10 +94,10 @@ def test_one_hour_statistics_match_the_frequency_domain(one_hour):
 
 
 _MISSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md: seed 1, TD/FD platform pitch "
-                            "1.218, tower-base moment 1.219, rotor speed 1.282 (coarse mesh, with the start-up ramp of "
-                            "2026-12-24; before it 1.227, 1.221, 1.276, default mesh 1.224, 1.220, 1.276): the "
+                            "1.215, tower-base moment 1.215, rotor speed 1.282 (coarse mesh, with the start-up ramp and the "
+                            "one-hour record window of 2026-12-24; default mesh 1.211, 1.214, 1.280): the "
                             "nonlinear response to turbulence near rated (thrust curvature); with the second-order aerodynamic "
-                            "response added to the FD (before the ramp): 1.102, 1.116, 1.186 (test below)")
+                            "response added to the FD: 1.092, 1.111, 1.191 (test below)")
 
 
 @pytest.mark.slow
@@ -116,7 +116,9 @@ def test_one_hour_std_within_20_percent(one_hour, name):
     span average cuts the 3P wind variance 2.1-fold in both domains; the nonlinear excess, below
     0.06 Hz, stays, so the moment's ratio rose past the band. After the C55 change of
     2026-12-22 (measured 2026-12-23): coarse unchanged, default mesh 1.220, 1.224, 1.276
-    (1.276, 1.058). Each quantity is its own strict xfail."""
+    (1.276, 1.058). With the start-up ramp and the one-hour record window (2026-12-24): coarse
+    1.215, 1.215, 1.282, default mesh 1.214, 1.211, 1.280 (moment, pitch, rotor speed). Each
+    quantity is its own strict xfail."""
     fd, ts, _ = one_hour
     i = fd.output_names.index(name)
     assert ts.std()[i] == pytest.approx(fd.std[i], rel=0.20), name
@@ -132,7 +134,8 @@ def test_one_hour_std_within_20_percent_of_the_second_order_frequency_domain(one
     to the linear FD. Expected from the FD ratios (second-order / linear, coarse mesh, Tp 9.5 s:
     pitch 1.113, moment 1.094, rotor speed 1.076, measured 2026-12-23) and the TD/FD ratios
     above: pitch 1.10, moment 1.12, rotor speed 1.19; measured (2026-12-23) coarse 1.102, 1.116,
-    1.186, default mesh 1.100, 1.115, 1.185."""
+    1.186, default mesh 1.100, 1.115, 1.185; with the start-up ramp and the one-hour record window
+    (2026-12-24) coarse 1.092, 1.111, 1.191, default mesh 1.089, 1.110, 1.189."""
     fd, fd2, ts = one_hour_second_order
     i = fd.output_names.index(name)
     assert fd2.std[i] > fd.std[i], name
@@ -159,7 +162,9 @@ def test_linear_limit_of_the_time_domain_equals_the_frequency_domain():
     by the case's linearised damping, the nonlinear one-hour simulation is in its linear range:
     its STDs equal the frequency-domain spectra of the same closed loop within 5 % (measured
     0.98-1.03 for these outputs, 1.007-1.038 after the corrections of 2026-12-16; surge 1.07-1.12, dominated by content below 0.01 Hz that one hour
-    samples poorly). This isolates the full-turbulence excess above as nonlinear."""
+    samples poorly; on the default grid with the one-hour record window, 2026-12-24: pitch 1.007,
+    moment 1.008, rotor speed 1.015, blade pitch 1.017, surge 1.038, where the grid extended to
+    1/3900 Hz was needed before). This isolates the full-turbulence excess above as nonlinear."""
     from dataclasses import replace
 
     from model import frequency_domain as fdm
