@@ -51,10 +51,10 @@ def record_window(frequency: np.ndarray, duration: float = RECORD_DURATION) -> n
     velocity moments do not (drag acts on the instantaneous velocity, slow part included; its
     content below 1/T is negligible there, the velocity spectrum being f^2 times the motion's).
     Until 2026-12-24 the grid was cut hard at 1/T instead, which drops about twice what a record
-    loses (int_0^inf sinc^2(pi f T) df = 1/(2T)): the rotor-effective wind
-    variance was 6.6 / 2.3 / 1.3 % below a one-hour record's at 5 / 13.9 / 25 m/s, while the
-    time domain's wind, periodic over transient + duration, holds content below 1/T (found in
-    review; docs/response.md, "The one-hour record window")."""
+    loses (int_0^inf sinc^2(pi f T) df = 1/(2T)): the rotor-effective wind variance was 6.2 /
+    2.3 / 1.3 % below the windowed one at 5 / 13.9 / 25 m/s, while the time domain's wind,
+    periodic over transient + duration, holds content below 1/T (found in review;
+    docs/response.md, "The one-hour record window")."""
     return 1.0 - np.sinc(np.asarray(frequency, float) * duration) ** 2
 
 
