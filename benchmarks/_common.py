@@ -23,4 +23,4 @@ def coarse_model(spacing=24.0, heave_plate_height=4.5):
     design = design_platform(spacing, heave_plate_height)
     ds = solve_hydrodynamics(design, np.linspace(0.05, 2.5, 16), mesh_size=4.0)
     return design_model(design, HydroCoefficients.from_dataset(ds))
-from _timing import median_time  # noqa: E402,F401  (re-exported for the benchmarks)
+from _timing import median_time, peak_alloc_mb  # noqa: E402,F401  (re-exported for the benchmarks)

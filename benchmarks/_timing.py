@@ -1,9 +1,10 @@
-"""The one timing helper of the benchmarks: median wall time of repeated calls."""
+"""The measuring helpers of the benchmarks: median wall time of repeated calls, peak allocation."""
 
 from __future__ import annotations
 
 import statistics
 import time
+import tracemalloc
 
 
 def median_time(fn, repeat: int = 7) -> float:
@@ -14,3 +15,15 @@ def median_time(fn, repeat: int = 7) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def peak_alloc_mb(fn) -> float:
+    """Peak memory allocated while ``fn()`` runs, above what was allocated before it [MB]
+    (tracemalloc, to which numpy reports its array buffers)."""
+    tracemalloc.start()
+    try:
+        base = tracemalloc.get_traced_memory()[0]
+        fn()
+        return (tracemalloc.get_traced_memory()[1] - base) / 2**20
+    finally:
+        tracemalloc.stop()

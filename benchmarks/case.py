@@ -8,7 +8,10 @@ Python loop of linear solves, divided by case_median_s (same run); second_order_
 second-order aerodynamic response of the solved case (square-law spectra and their response;
 ``model.load_case.solve_wind_speed(..., second_order_aero=True)`` adds it per case),
 second_order_ratio = second_order_median_s / case_median_s, and rotor_quadratic_median_s: the
-rotor's Hessian and load columns, built once per wind speed."""
+rotor's Hessian and load columns, built once per wind speed. Memory: case_peak_alloc_mb, the
+peak of the memory allocated during one case (tracemalloc, to which numpy reports its arrays),
+loop_peak_alloc_mb the same for the per-frequency loop, and peak_alloc_ratio = case / loop (the
+batched solves hold every frequency's matrices at once)."""
 
 from __future__ import annotations
 
@@ -16,7 +19,7 @@ import json
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from _common import coarse_model, median_time  # noqa: E402
+from _common import coarse_model, median_time, peak_alloc_mb  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -43,6 +46,7 @@ def main() -> None:
     sol = run()
     vectorised = median_time(run, repeat=31)  # a few ms each: many repeats steady the median
     static = median_time(lambda: fdm.solve_drag_fixed_point(lin, gains, dm.nodes, env), repeat=31)
+    case_peak = peak_alloc_mb(run)
 
     from dataclasses import replace
 
@@ -68,13 +72,15 @@ def main() -> None:
     fdm._Resolvent = LoopResolvent
     try:
         looped = median_time(run, repeat=3)
+        loop_peak = peak_alloc_mb(run)
     finally:
         fdm._Resolvent = original
     print(json.dumps({
         "case_median_s": round(vectorised, 5), "static_drift_median_s": round(static, 5), "loop_median_s": round(looped, 5),
         "loop_ratio": round(looped / vectorised, 2), "second_order_median_s": round(second, 5),
         "second_order_ratio": round(second / vectorised, 2), "rotor_quadratic_median_s": round(hessian, 5),
-        "drag_iterations": sol.iterations,
+        "case_peak_alloc_mb": round(case_peak, 2), "loop_peak_alloc_mb": round(loop_peak, 2),
+        "peak_alloc_ratio": round(case_peak / loop_peak, 2), "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
     }))
 

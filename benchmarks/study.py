@@ -7,6 +7,11 @@ warm one), then with the cache the first run filled. Prints ONE JSON line:
   wall_s_cold, wall_s_cached   wall time of submit (store allocation + tasks + aggregation) [s]
   task_compute_s               sum over tasks of their compute time in the cached run [s]
   overhead                     wall_s_cached * workers / task_compute_s - 1
+  worker_rss_start_mb          resident memory of a worker before any task (the baseline) [MB]
+  worker_peak_rss_mb           largest peak resident memory of a worker over both runs (the cold
+                               run's panel solves included) [MB]; worker_peak_ratio = peak / start
+  store_mb, store_kb_per_case  the cached run's Zarr store on disk [MB], and that over the
+                               floating load cases [kB] (onshore cases, spectra, indicators in it)
 
 ``--set`` overrides study fields (e.g. ``--set hydrodynamics.mesh_size=4.0`` for a quicker cold
 run; the cached run's wall time does not depend on the mesh, only on the number of tasks).
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import shutil
 import sys
 import tempfile
@@ -40,6 +46,21 @@ def _override(raw: dict, items: list[str]) -> dict:
     return raw
 
 
+def _peak_rss_mb() -> float:
+    """Peak resident memory of this process [MB] (Linux reports ru_maxrss in kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
+def _current_rss_mb() -> float:
+    """Resident memory of this process now [MB] (/proc, Linux)."""
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * resource.getpagesize() / 2**20
+
+
+def _disk_mb(path: Path) -> float:
+    return sum(f.stat().st_size for f in path.rglob("*") if f.is_file()) / 2**20
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("study", nargs="?", default=str(ROOT / "workflows" / "ci.toml"))
@@ -55,6 +76,7 @@ def main(argv=None) -> int:
            "cases": len(study.designs) * study.case_probability().size}
     try:
         with dask_client(args.workers) as client:
+            start = max(client.run(_current_rss_mb).values())
             runs = []
             for label in ("cold", "cached"):
                 store = tmp / f"{label}.zarr"
@@ -62,12 +84,17 @@ def main(argv=None) -> int:
                 create_store(store, study)
                 s = run_study(client, study, store, cache_dir=cache, progress=False, log=quiet)
                 runs.append((time.perf_counter() - t0, s))
+            peak = max(client.run(_peak_rss_mb).values())
+        store_mb = _disk_mb(tmp / "cached.zarr")
         (cold, s_cold), (cached, s_cached) = runs
         out.update(wall_s_cold=round(cold, 3), wall_s_cached=round(cached, 3),
                    task_compute_s=round(s_cached.task_compute_s, 3),
                    overhead=round(cached * args.workers / s_cached.task_compute_s - 1, 4),
                    hydro_solves_cold=s_cold.hydro_solved, hydro_solves_cached=s_cached.hydro_solved,
-                   cases_done=s_cached.cases_done, cases_failed=s_cached.cases_failed)
+                   cases_done=s_cached.cases_done, cases_failed=s_cached.cases_failed,
+                   worker_rss_start_mb=round(start, 1), worker_peak_rss_mb=round(peak, 1),
+                   worker_peak_ratio=round(peak / start, 2), store_mb=round(store_mb, 2),
+                   store_kb_per_case=round(store_mb * 1024 / out["cases"], 1))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print(json.dumps(out))

@@ -5,7 +5,9 @@ Tp 9.5 s, with the wave components of a one-hour run (1522, as a study's hour ha
 per step is an hour's: run_200s_median_s (median of repeated runs), hour_estimate_s (that
 scaled to 3900 s, transient included), and direct_sums_ratio: the same run with the wave sums
 evaluated directly at every Runge-Kutta stage (the method until 2026-12-23, sum over the
-components per stage) divided by run_200s_median_s (same process, same run). Coarse 4 m mesh
+components per stage) divided by run_200s_median_s (same process, same run). Memory: the peak
+allocated during a 200 s and a 400 s run (tracemalloc), and hour_peak_alloc_estimate_mb, their
+straight line taken to 3900 s (the records grow with the duration, the wave sums do not). Coarse 4 m mesh
 (benchmarks/_common.py): the panel resolution does not change the time-stepping cost."""
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import json
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from _common import coarse_model, median_time  # noqa: E402
+from _common import coarse_model, median_time, peak_alloc_mb  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -47,6 +49,9 @@ def main() -> None:
     run = lambda: td.simulate_case(dm, res, duration=SIMULATED, transient=0.0, time_step=0.1, output_step=0.1, seed=1)
     fast_series = run().series
     fast = median_time(run, repeat=3)
+    peak_200 = peak_alloc_mb(run)
+    peak_400 = peak_alloc_mb(lambda: td.simulate_case(dm, res, duration=2 * SIMULATED, transient=0.0, time_step=0.1,
+                                                     output_step=0.1, seed=1))
     blocked = td.PhasorSums
     td.PhasorSums = _DirectSums
     direct_series = run().series
@@ -57,7 +62,8 @@ def main() -> None:
     print(json.dumps({
         "run_200s_median_s": round(fast, 3), "hour_estimate_s": round(fast * HOUR / SIMULATED, 1),
         "direct_sums_median_s": round(direct, 3), "direct_sums_ratio": round(direct / fast, 2),
-        "wave_components": n,
+        "wave_components": n, "peak_alloc_200s_mb": round(peak_200, 2), "peak_alloc_400s_mb": round(peak_400, 2),
+        "hour_peak_alloc_estimate_mb": round(peak_200 + (peak_400 - peak_200) * (HOUR - SIMULATED) / SIMULATED, 1),
         "max_relative_difference": float(np.max(np.abs(fast_series.values - direct_series.values) / scale)),
     }))
 
