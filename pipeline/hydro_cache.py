@@ -214,11 +214,13 @@ def cached_hydrodynamics(
     rho: float = WATER_DENSITY,
     g: float = GRAVITY,
     drift_damping_ratio: float = DRIFT_DAMPING_RATIO,
+    progress=None,
 ) -> xr.Dataset:
     """:func:`model.hydrodynamics.solve_hydrodynamics` through the on-disk cache.
 
     The returned Dataset carries ``attrs['cache_key']`` and ``attrs['cache_hit']`` (1 if read
-    from the cache, 0 if solved now).
+    from the cache, 0 if solved now). ``progress(done, total)`` is called per frequency of a
+    solve (not for a cache hit; not part of the key).
     """
     if not isinstance(design, PlatformDesign):
         from model.validation import InputError
@@ -234,7 +236,7 @@ def cached_hydrodynamics(
         except CorruptCacheEntry:
             pass  # recompute below and overwrite
     ds = solve_hydrodynamics(design, omegas, water_depth, mesh_size, reference_omega=reference_omega, rho=rho, g=g,
-                             drift_damping_ratio=drift_damping_ratio)
+                             drift_damping_ratio=drift_damping_ratio, progress=progress)
     ds.attrs["cache_key"] = key
     write_dataset(ds, path)
     digest = _digest(path) + "\n"

@@ -1,9 +1,11 @@
-"""Printing helpers shared by the CLI commands: JSON and aligned tables."""
+"""Printing helpers shared by the CLI commands: JSON, aligned tables, progress on stderr."""
 
 from __future__ import annotations
 
 import json
 import math
+import sys
+import time
 from typing import Iterable, Mapping
 
 
@@ -66,3 +68,22 @@ def format_fields(fields: Mapping[str, object], units: Mapping[str, str] | None 
     walk(fields, prefix, "")
     width = max((len(n) for n, _ in rows), default=0)
     return [f"{n.ljust(width)}  {t}" for n, t in rows]
+
+
+def panel_solve_progress(label: str, stream=None):
+    """A ``progress(done, total)`` callback for a panel solve (model.hydrodynamics): one line on
+    stderr after about every tenth of the frequencies and after the last, with the elapsed time
+    and an estimate of what is left (stdout stays the result)."""
+    stream = sys.stderr if stream is None else stream
+    t0 = time.perf_counter()
+    shown = [0]
+
+    def report(done: int, total: int) -> None:
+        if done < total and done - shown[0] < max(1, total // 10):
+            return
+        shown[0] = done
+        elapsed = time.perf_counter() - t0
+        left = f", about {elapsed * (total - done) / done:.0f} s left" if done < total else ""
+        print(f"{label}: {done}/{total} frequencies solved ({elapsed:.0f} s{left})", file=stream, flush=True)
+
+    return report

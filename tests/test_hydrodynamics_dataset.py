@@ -87,6 +87,39 @@ def test_corrupt_entry_is_recomputed(design, cache_dir, first):
     assert cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir).attrs["cache_hit"] == 1
 
 
+def test_a_solve_reports_its_progress_per_frequency_and_a_cache_hit_does_not(design, cache_dir, first, tmp_path):
+    calls = []
+    hit = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir,
+                               progress=lambda done, total: calls.append((done, total)))
+    assert hit.attrs["cache_hit"] == 1 and calls == []
+    solved = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path,
+                                  progress=lambda done, total: calls.append((done, total)))
+    assert solved.attrs["cache_hit"] == 0
+    n = len(OMEGAS) + 1  # the reference frequency 2 pi / 10 s is off the grid: solved too
+    assert calls == [(i, n) for i in range(1, n + 1)]
+    assert solved.attrs["cache_key"] == first.attrs["cache_key"]  # the callback is not part of the key
+    np.testing.assert_allclose(solved.added_mass.values, first.added_mass.values, rtol=1e-10)
+
+
+def test_panel_solve_progress_prints_about_every_tenth_and_the_end():
+    import io
+
+    from pipeline.output import panel_solve_progress
+
+    stream = io.StringIO()
+    report = panel_solve_progress("panel solve", stream=stream)
+    for done in range(1, 42):
+        report(done, 41)
+    lines = stream.getvalue().splitlines()
+    assert [line.split(":")[1].split()[0] for line in lines] == [f"{k}/41" for k in (*range(4, 41, 4), 41)]
+    assert "left" in lines[0] and "left" not in lines[-1] and lines[-1].startswith("panel solve: 41/41 frequencies solved (")
+    stream = io.StringIO()
+    report = panel_solve_progress("x", stream=stream)
+    for done in range(1, 4):
+        report(done, 3)
+    assert len(stream.getvalue().splitlines()) == 3
+
+
 def test_key_depends_on_inputs(design, first):
     from pipeline.hydro_cache import cache_key
 

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+from typing import Callable
 
 import numpy as np
 import xarray as xr
@@ -119,6 +120,7 @@ def solve_hydrodynamics(
     g: float = GRAVITY,
     drift_damping_ratio: float = DRIFT_DAMPING_RATIO,
     keep_kochin: bool = False,
+    progress: Callable[[int, int], None] | None = None,
 ) -> xr.Dataset:
     """First-order hydrodynamic coefficients and mean surge drift of one hull design.
 
@@ -143,6 +145,9 @@ def solve_hydrodynamics(
         re-evaluates the drift from ``mean_drift_quadratic_form`` with its own RAO).
     keep_kochin : bool
         Also return the Kochin functions (large).
+    progress : callable, optional
+        Called as ``progress(done, total)`` after each frequency's panel solve (``total`` counts
+        the reference frequency too); it does not change the result.
 
     Returns
     -------
@@ -167,7 +172,7 @@ def solve_hydrodynamics(
 
     t0 = time.perf_counter()
     all_w = np.union1d(grid, [w_ref])
-    raw = solve_body(body, all_w, water_depth=depth, rho=rho, g=g, kochin=True)
+    raw = solve_body(body, all_w, water_depth=depth, rho=rho, g=g, kochin=True, progress=progress)
     solve_seconds = time.perf_counter() - t0
     hydro = mesh_hydrostatics(body, rho, g)
 

@@ -24,6 +24,7 @@ import math
 import time
 import warnings
 import zipfile
+from typing import Callable
 
 import numpy as np
 import xarray as xr
@@ -129,7 +130,8 @@ def check_depth_for(draft: float, water_depth: float, omegas, g: float) -> None:
 
 
 def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_directions=(0.0,),
-               kochin: bool = True, n_theta: int | None = None) -> xr.Dataset:
+               kochin: bool = True, n_theta: int | None = None,
+               progress: Callable[[int, int], None] | None = None) -> xr.Dataset:
     """Radiation (all DoFs of ``body``) and diffraction problems at each frequency.
 
     Returns a Dataset in Capytaine's layout: ``added_mass``, ``radiation_damping``
@@ -138,6 +140,8 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
     ``wavenumber``/``period``, and with ``kochin`` the Kochin functions ``kochin_radiation``
     (omega, radiating_dof, theta) and ``kochin_diffraction`` (omega, wave_direction, theta);
     ``green_function_depth`` records which depth was used for the Green function.
+    ``progress``, if given, is called as ``progress(done, total)`` after each frequency (a panel
+    solve takes minutes; the caller decides what to show).
     """
     import capytaine as cpt
     from capytaine.bem.airy_waves import froude_krylov_force
@@ -182,6 +186,8 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
         del solver, res
         release_capytaine_caches()
         seconds[i] = time.perf_counter() - t0
+        if progress is not None:
+            progress(i + 1, nw)
     coords = {
         "omega": ("omega", omegas, {"units": "rad/s", "long_name": "Angular frequency"}),
         "period": ("omega", 2 * np.pi / omegas, {"units": "s"}),

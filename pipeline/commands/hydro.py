@@ -13,7 +13,7 @@ from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_
 from model.hydrodynamics.mesh import MESH_SIZE_MIN, check_mesh_size
 from model.validation import InputError
 
-from ..output import print_json
+from ..output import panel_solve_progress, print_json
 from .linearize import CACHE_DIR_HELP, HEIGHT_HELP, SPACING_HELP, cache_dir_flag
 
 
@@ -85,13 +85,14 @@ def run(args) -> int:
               f"{args.mesh_size:g} m panels ({where}; about 1-3 min on 2 cores at the default {DEFAULT_MESH_SIZE:g} m, "
               "much longer on finer meshes) ...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
+    progress = panel_solve_progress("panel solve")
     if args.no_cache:
         from model.hydrodynamics import solve_hydrodynamics
 
-        ds = solve_hydrodynamics(design, None, depth, args.mesh_size)
+        ds = solve_hydrodynamics(design, None, depth, args.mesh_size, progress=progress)
         ds.attrs["cache_hit"] = 0
     else:
-        ds = cached_hydrodynamics(design, None, depth, args.mesh_size, cache_dir=args.cache_dir)
+        ds = cached_hydrodynamics(design, None, depth, args.mesh_size, cache_dir=args.cache_dir, progress=progress)
     wall = time.perf_counter() - t0
     write_dataset(ds, args.out)
     info = summary(ds)

@@ -19,7 +19,7 @@ from model import rotor
 from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
 from model.validation import check_range
 
-from ..output import format_fields, print_json
+from ..output import format_fields, panel_solve_progress, print_json
 
 
 def register(sub) -> None:
@@ -89,7 +89,8 @@ def model_for(args):
     if not is_cached(design, cache_dir=args.cache_dir):
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m (no entry in "
               f"{directory}; about 1-3 min on 2 cores, cached afterwards) ...", file=sys.stderr, flush=True)
-    return design_model(design, HydroCoefficients.from_dataset(cached_hydrodynamics(design, cache_dir=args.cache_dir)))
+    ds = cached_hydrodynamics(design, cache_dir=args.cache_dir, progress=panel_solve_progress("panel solve"))
+    return design_model(design, HydroCoefficients.from_dataset(ds))
 
 
 def run(args) -> int:
