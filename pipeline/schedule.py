@@ -415,23 +415,23 @@ class Progress:
     """One-line progress on stderr: cases done/failed of those to compute, elapsed, estimate;
     with ``runs`` (time-domain runs to compute, minutes each against a second per case) their
     count and an estimate of their own, from the time since the first of them finished; with
-    ``designs`` (design tasks to run), until every one is ready, how many are and how many of
-    them needed a panel solve (a cold study spends its first minutes there, before any case)."""
+    ``designs`` (design tasks to run), until every one is done, how many are (a failed design
+    included) and how many of them needed a panel solve (a cold study spends its first minutes there, before any case)."""
 
     def __init__(self, total: int, enabled: bool = True, stream=None, runs: int = 0, designs: int = 0):
         stream = sys.stderr if stream is None else stream  # the current stderr, not the one at import
         self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
         self.runs, self.runs_done, self.runs_failed, self._first_run = runs, 0, 0, None
-        self.designs, self.designs_ready, self.designs_solved = designs, 0, 0
+        self.designs, self.designs_done, self.designs_solved = designs, 0, 0
         self.t0 = time.perf_counter()
         self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self._last = 0.0
 
-    def design_ready(self, solved: bool) -> None:
+    def design_done(self, solved: bool) -> None:
         """A design task finished (``solved``: it ran a panel solve rather than read the cache)."""
-        self.designs_ready += 1
+        self.designs_done += 1
         self.designs_solved += int(solved)
-        self.update(0, 0, force=self.designs_ready == self.designs)
+        self.update(0, 0, force=self.designs_done == self.designs)
 
     def update(self, done: int, failed: int, force: bool = False, run: bool = False) -> None:
         if run:
@@ -455,8 +455,8 @@ class Progress:
         bar = "#" * int(width * n / self.total) if self.total else ""
         line = (f"[{bar:<{width}}] cases {n}/{self.total} (floating and onshore; done {self.done}, "
                 f"failed {self.failed}) elapsed {elapsed:6.1f} s, {eta}")
-        if self.designs_ready < self.designs:
-            line += f"; designs {self.designs_ready}/{self.designs} ready ({self.designs_solved} by a panel solve)"
+        if self.designs_done < self.designs:
+            line += f"; designs {self.designs_done}/{self.designs} done ({self.designs_solved} by a panel solve)"
         if self.runs:
             m = self.runs_done + self.runs_failed
             if self._first_run is None:
@@ -563,7 +563,7 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
         if r["task"] == "design":
             summary.hydro_solved += int(r["hydro_solved"])
             summary.designs_failed += int(not r["ok"])
-            bar.design_ready(bool(r["hydro_solved"]))
+            bar.design_done(bool(r["hydro_solved"]))
             continue
         if r["task"] == "indicators":
             summary.indicators_failed += int(not r["ok"])

@@ -1428,18 +1428,18 @@ def test_a_time_domain_task_that_raises_is_stored_failed_and_the_others_run(tiny
     assert int(ds.td_aggregate_status[0]) == 2 and np.isnan(float(ds.td_lifetime_del[0]))
 
 
-def test_progress_counts_the_designs_until_they_are_ready():
+def test_progress_counts_the_designs_until_they_are_done():
     from pipeline.schedule import Progress
 
     stream = io.StringIO()
     bar = Progress(6, stream=stream, designs=2)
     bar.update(0, 0, force=True)
-    bar.design_ready(True)  # not a TTY: a line at most every 5 s unless forced
+    bar.design_done(True)  # not a TTY: a line at most every 5 s unless forced
     bar.update(0, 0, force=True)
-    bar.design_ready(False)  # the last design: always shown, without the designs part
+    bar.design_done(False)  # the last design: always shown, without the designs part
     lines = stream.getvalue().splitlines()
-    assert lines[0].endswith("; designs 0/2 ready (0 by a panel solve)")
-    assert lines[1].endswith("; designs 1/2 ready (1 by a panel solve)")
+    assert lines[0].endswith("; designs 0/2 done (0 by a panel solve)")
+    assert lines[1].endswith("; designs 1/2 done (1 by a panel solve)")
     assert len(lines) == 3 and "designs" not in lines[2] and "cases 0/6" in lines[2]
 
 
