@@ -59,6 +59,19 @@ def check_output_path(option: str, path, *, create_parents: bool = False) -> Pat
     return p
 
 
+def check_figure_format(option: str, path) -> str:
+    """Check before computing that matplotlib can write a figure in the format of ``path``'s
+    suffix; returns the format. Raises UserError naming ``option`` and the formats allowed."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fmt = Path(path).suffix.lower().lstrip(".")
+    supported = sorted(FigureCanvasAgg.get_supported_filetypes())
+    if fmt not in supported:
+        raise UserError(f"{option} {path}: unknown figure format {fmt!r}; give a file name ending in one of "
+                        f"{', '.join('.' + f for f in supported)}")
+    return fmt
+
+
 def check_directory(option: str, path) -> Path:
     """Check before computing that ``path`` is a writable directory or can be created as one."""
     p = Path(path)

@@ -165,6 +165,47 @@ def _save(fig, path: Path, dpi: int = 120) -> None:
     _plt().close(fig)
 
 
+HYDRO_DOFS = (("Surge", "kg", "kg/s", "N/m"), ("Heave", "kg", "kg/s", "N/m"), ("Pitch", "kg m^2", "kg m^2/s", "N m/m"))
+
+
+def figure_hydrodynamics(hydro, path: Path, cancellation: dict | None = None) -> None:
+    """A(omega), B(omega) and |X(omega)| (head seas) in surge, heave and pitch of one design's
+    hydrodynamic dataset (Capytaine layout, model.hydrodynamics), the reference frequency of the
+    constant added mass marked, and ``cancellation`` ({dof: omega or None}) the first
+    wave-cancellation minimum of |X| (paper Secs. 3.4, 6.1) where one was found."""
+    plt = _plt()
+    w = hydro["omega"].values
+    w_ref = float(hydro.attrs.get("reference_omega", np.nan))
+    x = hydro["excitation_force"].sel(wave_direction=0.0)
+    fig, axes = plt.subplots(3, 3, figsize=(12, 8.5), sharex=True)
+    for col, (dof, mass_unit, damping_unit, force_unit) in enumerate(HYDRO_DOFS):
+        rows = (
+            (hydro["added_mass"].sel(influenced_dof=dof, radiating_dof=dof).values, f"A [{mass_unit}]"),
+            (hydro["radiation_damping"].sel(influenced_dof=dof, radiating_dof=dof).values, f"B [{damping_unit}]"),
+            (np.abs(x.sel(influenced_dof=dof).values), f"|X| [{force_unit}]"),
+        )
+        for row, (values, label) in enumerate(rows):
+            ax = axes[row, col]
+            ax.plot(w, values, ".-", color="C0", ms=3)
+            if np.isfinite(w_ref):
+                ax.axvline(w_ref, color="0.6", lw=0.8, ls="--", label=f"reference {w_ref:.3f} rad/s" if row == 0 else None)
+            ax.set_ylabel(f"{dof} {label}")
+            ax.grid(True, alpha=0.3)
+        w_min = (cancellation or {}).get(dof)
+        if w_min is not None:
+            axes[2, col].axvline(w_min, color="C3", lw=0.8, label=f"cancellation {w_min:.3f} rad/s")
+        _legend(axes[0, col], fontsize=8)
+        _legend(axes[2, col], fontsize=8)
+        axes[0, col].set_title(dof)
+        axes[2, col].set_xlabel("wave frequency omega [rad/s]")
+    depth = float(hydro["water_depth"]) if "water_depth" in hydro.coords else np.nan
+    depth_txt = "deep water" if not np.isfinite(depth) else f"water depth {depth:g} m"
+    fig.suptitle(f"Hydrodynamics of d = {hydro.attrs.get('spacing', np.nan):g} m, h_hp = "
+                 f"{hydro.attrs.get('heave_plate_height', np.nan):g} m (Capytaine, {depth_txt}, "
+                 f"{hydro.attrs.get('mesh_size', np.nan):g} m panels; |X| in head seas per metre of wave amplitude)")
+    _save(fig, path)
+
+
 def figure_design_space(ds, path: Path) -> None:
     plt = _plt()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))

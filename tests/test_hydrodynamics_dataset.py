@@ -215,11 +215,26 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     assert "mesh_size" in capsys.readouterr().err
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--water-depth", "-3"]) == 2
     assert "water_depth" in capsys.readouterr().err
+    bad_plot = tmp_path / "hydro.xyz"
+    assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--plot", str(bad_plot)]) == 2
+    err = capsys.readouterr().err
+    assert "--plot" in err and "'xyz'" in err and ".png" in err and not out.exists()  # refused before any solve
     from pipeline.commands.hydro import summary
 
     s = summary(first)
     assert s["panels"] == first.attrs["nb_hull_faces"] + first.attrs["nb_lid_faces"]
     assert s["A33_ref"] > 0 and s["X3_abs_10s"] > 0
+
+
+def test_hydrodynamics_figure_is_drawn(first, tmp_path):
+    from matplotlib.image import imread
+
+    from pipeline.report import figure_hydrodynamics
+
+    path = tmp_path / "hydro.png"
+    figure_hydrodynamics(first, path, {"Heave": 0.7, "Pitch": None})
+    image = imread(path)
+    assert image.shape[0] > 500 and image.shape[1] > 800 and image[..., :3].std() > 0.05  # drawn, not blank
 
 
 def test_reference_frequency_is_solved_exactly(design):

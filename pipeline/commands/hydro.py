@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -27,6 +28,8 @@ def register(sub) -> None:
     p.add_argument("--water-depth", default=str(SITE_WATER_DEPTH), help="water depth [m] or 'inf' (default 130)")
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--no-cache", action="store_true", help="solve without reading or writing the cache")
+    p.add_argument("--plot", default=None, metavar="FILE",
+                   help="also draw A, B and |X| in surge, heave and pitch over omega (format from the suffix: .png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=run)
 
@@ -67,7 +70,7 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 
 def run(args) -> int:
-    from ..cli import check_directory, check_output_path
+    from ..cli import check_directory, check_figure_format, check_output_path
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     depth = check_water_depth(args.water_depth)
@@ -75,6 +78,9 @@ def run(args) -> int:
         # a number too large for a float (1e400) is not a request for deep water
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
+    if args.plot is not None:
+        check_output_path("--plot", args.plot)
+        check_figure_format("--plot", args.plot)
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)
@@ -99,6 +105,11 @@ def run(args) -> int:
     info["wall_seconds"] = wall
     info["cache_hit"] = bool(ds.attrs.get("cache_hit", 0))
     info["out"] = str(args.out)
+    if args.plot is not None:
+        from ..report import figure_hydrodynamics
+
+        figure_hydrodynamics(ds, Path(args.plot), {"Heave": info["X3_min_omega"], "Pitch": info["X5_min_omega"]})
+        info["plot"] = str(args.plot)
     if args.json:
         print_json(info)
         return 0
@@ -117,5 +128,5 @@ def run(args) -> int:
 
     print(f"wave cancellation (first minimum in {WAVE_BAND[0]:g}-{WAVE_BAND[1]:g} rad/s): |X3| at {fmt(info['X3_min_omega'])}, "
           f"|X5| at {fmt(info['X5_min_omega'])}")
-    print(f"written: {args.out}")
+    print(f"written: {args.out}" + (f", {args.plot}" if args.plot is not None else ""))
     return 0
