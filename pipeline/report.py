@@ -283,6 +283,47 @@ def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
     return notes
 
 
+CASE_SPECTRA_OUTPUTS = ("surge", "heave", "pitch", "tower_deflection", "tower_base_moment", "rotor_speed",
+                        "blade_pitch", "electrical_power")
+
+
+def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: str, rotor_speed: float | None = None,
+                        peak_period: float | None = None) -> None:
+    """One load case's one-sided output spectra [unit^2/Hz] over frequency [Hz] (``psd``: output
+    name -> array), log-log, with 1P and 3P of ``rotor_speed`` [rad/s] and the wave peak 1/Tp
+    marked; an output whose spectrum is zero (no waves onshore) is drawn as an empty panel."""
+    plt = _plt()
+    names = [n for n in CASE_SPECTRA_OUTPUTS if n in psd]
+    rows = (len(names) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(12, 2.5 * rows), squeeze=False, sharex=True)
+    marks = []
+    if rotor_speed is not None and rotor_speed > 0:
+        marks += [(rotor_speed / (2 * math.pi), "1P", "0.5"), (3 * rotor_speed / (2 * math.pi), "3P", "0.3")]
+    if peak_period is not None and np.isfinite(peak_period):
+        marks.append((1.0 / peak_period, "1/Tp", "tab:blue"))
+    for k, name in enumerate(names):
+        ax = axes[k // 2, k % 2]
+        values = np.asarray(psd[name], float)
+        if np.any(values > 0):
+            ax.loglog(frequency, np.where(values > 0, values, np.nan), color="tab:red")
+        else:
+            ax.set_xscale("log")
+            ax.text(0.5, 0.5, "no response", transform=ax.transAxes, ha="center", va="center", color="0.5")
+        for f, label, colour in marks:
+            ax.axvline(f, color=colour, lw=0.8, ls="--", label=label)
+        unit = units.get(name, "-")
+        squared = f"({unit})^2" if (" " in unit or "/" in unit) else f"{unit}^2"
+        ax.set_ylabel(f"{name.replace('_', ' ')} [{squared}/Hz]", fontsize=8)
+        ax.grid(alpha=0.3, which="both")
+    for k in range(len(names), rows * 2):
+        axes[k // 2, k % 2].set_visible(False)
+    for ax in axes[-1]:
+        ax.set_xlabel("frequency [Hz]")
+    _legend(axes[0, 0], fontsize=8)
+    fig.suptitle(title)
+    _save(fig, path, dpi=110)
+
+
 def figure_harmonic(ds, path: Path) -> None:
     plt = _plt()
     refs = _reference_designs(ds)

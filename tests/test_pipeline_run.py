@@ -744,6 +744,10 @@ def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store, c
     assert p.returncode == 2 and "unknown; use one of" in p.stderr and "design" in p.stderr
 
 
+FIGURE_SUFFIXES = ", ".join("." + f for f in sorted(__import__("matplotlib.backends.backend_agg", fromlist=["x"])
+                                                  .FigureCanvasAgg.get_supported_filetypes()))
+
+
 def _no_compute(*args, **kwargs):
     raise AssertionError("computed before the output path was checked")
 
@@ -754,6 +758,9 @@ def _no_compute(*args, **kwargs):
      "--spectra {tmp}/no/x.nc: directory {tmp}/no does not exist"),
     (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
      "--cache-dir /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
+    (["case", "--onshore", "--wind-speed", "17.9", "--plot", "{tmp}"], "--plot {tmp}: is a directory, give a file name"),
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--plot", "{tmp}/x.dat"],
+     "--plot {tmp}/x.dat: unknown figure format 'dat'; give a file name ending in one of " + FIGURE_SUFFIXES),
     (["turbine", "--cp-table", "{tmp}"], "--cp-table {tmp}: is a directory, give a file name"),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}", "--cache-dir", "{tmp}/h"],
      "--out {tmp}: is a directory, give a file name"),
@@ -788,6 +795,28 @@ def test_bad_output_path_is_one_line_exit_2_before_computing(tmp_path, monkeypat
     assert main([a.format(tmp=tmp_path) for a in argv]) == 2
     err = capsys.readouterr().err
     assert err == f"error: {expected.format(tmp=tmp_path)}\n"
+
+
+def test_case_plot_draws_the_spectra_with_rotor_and_wave_marks(tmp_path, capsys):
+    from matplotlib.image import imread
+
+    from pipeline.cli import main
+    from pipeline.report import figure_case_spectra
+
+    path = tmp_path / "onshore.png"
+    assert main(["case", "--onshore", "--wind-speed", "17.9", "--plot", str(path)]) == 0
+    assert f"written: {path} (spectra figure)" in capsys.readouterr().err
+    image = imread(path)
+    assert image.shape[0] > 800 and image[..., :3].std() > 0.05  # drawn (onshore: empty wave-only panels say so)
+    f = np.geomspace(1e-3, 1.0, 50)
+    flat = tmp_path / "synthetic.svg"
+    import matplotlib
+
+    with matplotlib.rc_context({"svg.fonttype": "none"}):  # text as text, so the labels can be read back
+        figure_case_spectra(f, {"pitch": 1 / (1 + (f / 0.04) ** 4), "heave": np.zeros_like(f)}, {"pitch": "rad", "heave": "m"},
+                            flat, "synthetic", rotor_speed=1.0, peak_period=10.0)
+    text = flat.read_text()
+    assert "no response" in text and "1P" in text and "3P" in text and "1/Tp" in text
 
 
 def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):

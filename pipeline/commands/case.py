@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -33,6 +34,8 @@ def register(sub) -> None:
     p.add_argument("--duration", type=float, default=None, help="time-domain duration after the transient [s] (default 3600, at most 86400)")
     p.add_argument("--seed", type=int, default=None, help="random seed of the time-domain wind and waves (default 1)")
     p.add_argument("--spectra", metavar="FILE", help="write the output spectra as netCDF")
+    p.add_argument("--plot", metavar="FILE", help="draw the main output spectra with 1P, 3P and 1/Tp marked "
+                                                  "(format from the suffix: .png, .pdf, .svg)")
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
@@ -67,7 +70,7 @@ def load_case_for(args) -> LoadCase:
 
 
 def run(args) -> int:
-    from ..cli import UserError, check_output_path
+    from ..cli import UserError, check_figure_format, check_output_path
 
     given = [flag for flag, value in (("--duration", args.duration), ("--seed", args.seed)) if value is not None]
     if given and not args.time_domain:  # silently ignored until 2026-12-16
@@ -87,6 +90,9 @@ def run(args) -> int:
     case = load_case_for(args)
     if args.spectra:
         check_output_path("--spectra", args.spectra)  # before the solve
+    if args.plot:
+        check_output_path("--plot", args.plot)
+        check_figure_format("--plot", args.plot)
     dm = model_for(args)  # checks the design and --cache-dir before any solve
     result = solve_wind_speed(dm, [case], controller=args.controller, second_order_aero=args.second_order_aero)
     res = result.cases[0]
@@ -143,6 +149,16 @@ def run(args) -> int:
         )
         ds.to_netcdf(args.spectra)
         print(f"written: {args.spectra} (output spectra)", file=sys.stderr)  # stderr: --json keeps stdout one object
+    if args.plot:
+        from ..report import figure_case_spectra
+
+        where = "onshore" if args.onshore else f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m"
+        sea = "no waves" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
+        figure_case_spectra(res.frequency, {n: res.psd[:, i] for i, n in enumerate(names)}, OUTPUT_UNITS, Path(args.plot),
+                            f"{where}, v = {case.wind_speed:g} m/s, {sea}: one-hour spectra ({args.controller} controller)",
+                            rotor_speed=float(res.mean[names.index("rotor_speed")]),
+                            peak_period=None if args.onshore else case.peak_period)
+        print(f"written: {args.plot} (spectra figure)", file=sys.stderr)
     if args.json:
         print_json(out)
     else:
