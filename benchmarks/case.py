@@ -11,7 +11,8 @@ second_order_ratio = second_order_median_s / case_median_s, and rotor_quadratic_
 rotor's Hessian and load columns, built once per wind speed. Memory: case_peak_alloc_mb, the
 peak of the memory allocated during one case (tracemalloc, to which numpy reports its arrays),
 loop_peak_alloc_mb the same for the per-frequency loop, and peak_alloc_ratio = case / loop (the
-batched solves hold every frequency's matrices at once)."""
+batched solves hold every frequency's matrices at once, the loop builds its own array of them:
+0.83 measured on 2026-12-24)."""
 
 from __future__ import annotations
 

@@ -59,16 +59,20 @@ def check_output_path(option: str, path, *, create_parents: bool = False) -> Pat
     return p
 
 
-def check_figure_format(option: str, path) -> str:
-    """Check before computing that matplotlib can write a figure in the format of ``path``'s
-    suffix; returns the format. Raises UserError naming ``option`` and the formats allowed."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
+FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif", "tiff", "webp")
+"""Figure formats ``--plot`` accepts: those matplotlib's Agg backend writes without a TeX install
+(not pgf) and that are image files (not raw pixel buffers)."""
 
+
+def check_figure_format(option: str, path) -> str:
+    """Check before computing that ``path``'s suffix is one of :data:`FIGURE_FORMATS`; returns the
+    format. Raises UserError naming ``option`` and the formats allowed."""
     fmt = Path(path).suffix.lower().lstrip(".")
-    supported = sorted(FigureCanvasAgg.get_supported_filetypes())
-    if fmt not in supported:
-        raise UserError(f"{option} {path}: unknown figure format {fmt!r}; give a file name ending in one of "
-                        f"{', '.join('.' + f for f in supported)}")
+    allowed = ", ".join("." + f for f in FIGURE_FORMATS)
+    if not fmt:
+        raise UserError(f"{option} {path}: has no suffix; give a file name ending in one of {allowed}")
+    if fmt not in FIGURE_FORMATS:
+        raise UserError(f"{option} {path}: unknown figure format {fmt!r}; give a file name ending in one of {allowed}")
     return fmt
 
 

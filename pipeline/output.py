@@ -73,17 +73,20 @@ def format_fields(fields: Mapping[str, object], units: Mapping[str, str] | None 
 def panel_solve_progress(label: str, stream=None):
     """A ``progress(done, total)`` callback for a panel solve (model.hydrodynamics): one line on
     stderr after about every tenth of the frequencies and after the last, with the elapsed time
-    and an estimate of what is left (stdout stays the result)."""
+    and an estimate of what is left (stdout stays the result). The estimate uses the rate since
+    the previous line: the low frequencies come first and, in finite depth, take about twice as
+    long as the deep-water ones, so the rate from the start would overstate what is left."""
     stream = sys.stderr if stream is None else stream
     t0 = time.perf_counter()
-    shown = [0]
+    last = [0, t0]  # frequencies done and time at the previous line
 
     def report(done: int, total: int) -> None:
-        if done < total and done - shown[0] < max(1, total // 10):
+        if done < total and done - last[0] < max(1, total // 10):
             return
-        shown[0] = done
-        elapsed = time.perf_counter() - t0
-        left = f", about {elapsed * (total - done) / done:.0f} s left" if done < total else ""
-        print(f"{label}: {done}/{total} frequencies solved ({elapsed:.0f} s{left})", file=stream, flush=True)
+        now = time.perf_counter()
+        rate = (now - last[1]) / (done - last[0]) if done > last[0] else 0.0
+        last[:] = [done, now]
+        left = f", about {rate * (total - done):.0f} s left" if done < total else ""
+        print(f"{label}: {done}/{total} frequencies solved ({now - t0:.0f} s{left})", file=stream, flush=True)
 
     return report

@@ -171,8 +171,9 @@ HYDRO_DOFS = (("Surge", "kg", "kg/s", "N/m"), ("Heave", "kg", "kg/s", "N/m"), ("
 def figure_hydrodynamics(hydro, path: Path, cancellation: dict | None = None) -> None:
     """A(omega), B(omega) and |X(omega)| (head seas) in surge, heave and pitch of one design's
     hydrodynamic dataset (Capytaine layout, model.hydrodynamics), the reference frequency of the
-    constant added mass marked, and ``cancellation`` ({dof: omega or None}) the first
-    wave-cancellation minimum of |X| (paper Secs. 3.4, 6.1) where one was found."""
+    constant added mass marked, and ``cancellation`` ({dof: omega or None}) the first local
+    minimum of |X| in the wave band (the wave cancellation of paper Secs. 3.4, 6.1 where |X| nearly
+    vanishes, as |X3| does; |X5| only dips) where one was found."""
     plt = _plt()
     w = hydro["omega"].values
     w_ref = float(hydro.attrs.get("reference_omega", np.nan))
@@ -193,7 +194,7 @@ def figure_hydrodynamics(hydro, path: Path, cancellation: dict | None = None) ->
             ax.grid(True, alpha=0.3)
         w_min = (cancellation or {}).get(dof)
         if w_min is not None:
-            axes[2, col].axvline(w_min, color="C3", lw=0.8, label=f"cancellation {w_min:.3f} rad/s")
+            axes[2, col].axvline(w_min, color="C3", lw=0.8, label=f"first minimum {w_min:.3f} rad/s")
         _legend(axes[0, col], fontsize=8)
         _legend(axes[2, col], fontsize=8)
         axes[0, col].set_title(dof)
@@ -288,10 +289,11 @@ CASE_SPECTRA_OUTPUTS = ("surge", "heave", "pitch", "tower_deflection", "tower_ba
 
 
 def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: str, rotor_speed: float | None = None,
-                        peak_period: float | None = None) -> None:
+                        peak_period: float | None = None) -> dict:
     """One load case's one-sided output spectra [unit^2/Hz] over frequency [Hz] (``psd``: output
     name -> array), log-log, with 1P and 3P of ``rotor_speed`` [rad/s] and the wave peak 1/Tp
-    marked; an output whose spectrum is zero (no waves onshore) is drawn as an empty panel."""
+    marked; an output whose spectrum is zero (no waves onshore) is drawn as an empty panel.
+    Returns the marks drawn, {label: frequency [Hz]}."""
     plt = _plt()
     names = [n for n in CASE_SPECTRA_OUTPUTS if n in psd]
     rows = (len(names) + 1) // 2
@@ -317,11 +319,13 @@ def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: st
         ax.grid(alpha=0.3, which="both")
     for k in range(len(names), rows * 2):
         axes[k // 2, k % 2].set_visible(False)
+    drawn = {label: f for f, label, _ in marks}
     for ax in axes[-1]:
         ax.set_xlabel("frequency [Hz]")
     _legend(axes[0, 0], fontsize=8)
     fig.suptitle(title)
     _save(fig, path, dpi=110)
+    return drawn
 
 
 def figure_harmonic(ds, path: Path) -> None:

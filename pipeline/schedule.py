@@ -468,7 +468,8 @@ class Progress:
                 run_eta = f"remaining ~{(now - self.t0) * (self.runs - m) / m / 60:6.1f} min"
             line += (f"; time-domain runs {m}/{self.runs} (done {self.runs_done}, failed {self.runs_failed}), "
                      f"{run_eta}")
-        self.stream.write(("\r" + line) if self.tty else (line + "\n"))
+        # on a terminal "\x1b[K" clears what a longer line before left to the right of this one
+        self.stream.write(("\r" + line + "\x1b[K") if self.tty else (line + "\n"))
         self.stream.flush()
 
     def close(self) -> None:

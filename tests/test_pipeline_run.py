@@ -744,8 +744,7 @@ def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store, c
     assert p.returncode == 2 and "unknown; use one of" in p.stderr and "design" in p.stderr
 
 
-FIGURE_SUFFIXES = ", ".join("." + f for f in sorted(__import__("matplotlib.backends.backend_agg", fromlist=["x"])
-                                                  .FigureCanvasAgg.get_supported_filetypes()))
+FIGURE_SUFFIXES = ".png, .pdf, .svg, .svgz, .eps, .ps, .jpg, .jpeg, .tif, .tiff, .webp"
 
 
 def _no_compute(*args, **kwargs):
@@ -759,6 +758,12 @@ def _no_compute(*args, **kwargs):
     (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
      "--cache-dir /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
     (["case", "--onshore", "--wind-speed", "17.9", "--plot", "{tmp}"], "--plot {tmp}: is a directory, give a file name"),
+    # pgf needs a TeX install: it failed at the save, after the solve, with a traceback (review 2026-12-24)
+    (["case", "--onshore", "--wind-speed", "17.9", "--plot", "{tmp}/x.pgf"],
+     "--plot {tmp}/x.pgf: unknown figure format 'pgf'; give a file name ending in one of " + FIGURE_SUFFIXES),
+    (["case", "--onshore", "--wind-speed", "17.9", "--plot", "{tmp}/spectra"],
+     "--plot {tmp}/spectra: has no suffix; give a file name ending in one of " + FIGURE_SUFFIXES),
+    (["case", "--onshore", "--wind-speed", "17.9", "--plot", ""], "--plot : is a directory, give a file name"),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--plot", "{tmp}/x.dat"],
      "--plot {tmp}/x.dat: unknown figure format 'dat'; give a file name ending in one of " + FIGURE_SUFFIXES),
     (["turbine", "--cp-table", "{tmp}"], "--cp-table {tmp}: is a directory, give a file name"),
@@ -813,8 +818,9 @@ def test_case_plot_draws_the_spectra_with_rotor_and_wave_marks(tmp_path, capsys)
     import matplotlib
 
     with matplotlib.rc_context({"svg.fonttype": "none"}):  # text as text, so the labels can be read back
-        figure_case_spectra(f, {"pitch": 1 / (1 + (f / 0.04) ** 4), "heave": np.zeros_like(f)}, {"pitch": "rad", "heave": "m"},
-                            flat, "synthetic", rotor_speed=1.0, peak_period=10.0)
+        marks = figure_case_spectra(f, {"pitch": 1 / (1 + (f / 0.04) ** 4), "heave": np.zeros_like(f)},
+                                    {"pitch": "rad", "heave": "m"}, flat, "synthetic", rotor_speed=1.0, peak_period=10.0)
+    assert marks == pytest.approx({"1P": 1 / (2 * np.pi), "3P": 3 / (2 * np.pi), "1/Tp": 0.1})  # Hz, from rad/s and s
     text = flat.read_text()
     assert "no response" in text and "1P" in text and "3P" in text and "1/Tp" in text
 
@@ -1467,6 +1473,13 @@ def test_progress_counts_the_designs_until_they_are_done():
     bar.update(0, 0, force=True)
     bar.design_done(False)  # the last design: always shown, without the designs part
     lines = stream.getvalue().splitlines()
+    tty = io.StringIO()
+    tty.isatty = lambda: True
+    bar = Progress(6, stream=tty, designs=1)
+    bar.update(0, 0, force=True)
+    bar.design_done(False)
+    # on a terminal each line overwrites the last: the shorter one clears the longer one's tail
+    assert tty.getvalue().count("\r") == 2 and tty.getvalue().count("\x1b[K") == 2
     assert lines[0].endswith("; designs 0/2 done (0 by a panel solve)")
     assert lines[1].endswith("; designs 1/2 done (1 by a panel solve)")
     assert len(lines) == 3 and "designs" not in lines[2] and "cases 0/6" in lines[2]

@@ -88,9 +88,9 @@ def run(args) -> int:
         if check_seed(args.seed, "--seed") > SEED_MAX:
             raise InputError("--seed", args.seed, f"a whole number in [0, {SEED_MAX}]")
     case = load_case_for(args)
-    if args.spectra:
+    if args.spectra is not None:
         check_output_path("--spectra", args.spectra)  # before the solve
-    if args.plot:
+    if args.plot is not None:
         check_output_path("--plot", args.plot)
         check_figure_format("--plot", args.plot)
     dm = model_for(args)  # checks the design and --cache-dir before any solve
@@ -137,7 +137,7 @@ def run(args) -> int:
             out["time_domain"]["pitch_gains_above_rated"] = {
                 "kp": pitch_gains.kp, "ki": pitch_gains.ki, "bandwidth": pitch_gains.bandwidth,
                 "limited_by": pitch_gains.limited_by, "sensitivity_peak": pitch_gains.sensitivity_peak}
-    if args.spectra:
+    if args.spectra is not None:
         ds = xr.Dataset(
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"one-sided PSD of {n}, one-hour record window applied"}) for i, n in enumerate(names)},
             coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
@@ -149,13 +149,15 @@ def run(args) -> int:
         )
         ds.to_netcdf(args.spectra)
         print(f"written: {args.spectra} (output spectra)", file=sys.stderr)  # stderr: --json keeps stdout one object
-    if args.plot:
+    if args.plot is not None:
         from ..report import figure_case_spectra
 
         where = "onshore" if args.onshore else f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m"
         sea = "no waves" if args.onshore else f"Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s"
         figure_case_spectra(res.frequency, {n: res.psd[:, i] for i, n in enumerate(names)}, OUTPUT_UNITS, Path(args.plot),
-                            f"{where}, v = {case.wind_speed:g} m/s, {sea}: one-hour spectra ({args.controller} controller)",
+                            f"{where}, v = {case.wind_speed:g} m/s, {sea}: one-hour spectra ({args.controller} controller"
+                            + (", with the second-order aerodynamic response" if args.second_order_aero else "") + ")"
+                            + ("" if res.converged else "; NOT CONVERGED, not meaningful"),
                             rotor_speed=float(res.mean[names.index("rotor_speed")]),
                             peak_period=None if args.onshore else case.peak_period)
         print(f"written: {args.plot} (spectra figure)", file=sys.stderr)
