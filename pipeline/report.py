@@ -328,6 +328,21 @@ def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: st
     return drawn
 
 
+def _centre_line_panel(ax, amplitude, z, labels, fmt: str, unit: str, cog_z: float, cob_z: float, title: str) -> None:
+    """Centre-line amplitude |Phi(z)| (paper Fig. HarmonicResponse) for six of the ``labels``
+    (frequencies or periods), with the centre of mass, the centre of buoyancy and the hub."""
+    picks = np.unique(np.linspace(0, len(labels) - 1, 6).astype(int))
+    for k, colour in zip(picks, _shades(len(picks), "viridis")):
+        ax.plot(amplitude[k], z, color=colour, label=fmt.format(labels[k]))
+    ax.axhline(cog_z, color="k", lw=1.5, label="centre of mass")
+    ax.axhline(cob_z, color="k", ls="--", lw=1, label="centre of buoyancy")
+    ax.axhline(HUB_HEIGHT, color="grey", ls=":", lw=1, label="hub")
+    ax.set_xlabel(f"amplitude |Phi| [{unit}]")
+    ax.set_title(title, fontsize=9)
+    ax.grid(alpha=0.3)
+    _legend(ax, fontsize=7)
+
+
 def figure_harmonic(ds, path: Path) -> None:
     plt = _plt()
     refs = _reference_designs(ds)
@@ -336,23 +351,44 @@ def figure_harmonic(ds, path: Path) -> None:
     for c, (key, i) in enumerate(refs.items()):
         for r, (var, coord, fmt, unit) in enumerate((("wind_centre_line_amplitude", "wind_frequency", "{:.3g} Hz", "m/(m/s)"),
                                                      ("wave_centre_line_amplitude", "wave_period", "{:g} s", "m/m"))):
-            ax = axes[r, c]
-            values = ds[var].values[i]
-            labels = ds[coord].values
-            picks = np.unique(np.linspace(0, len(labels) - 1, 6).astype(int))
-            for k, colour in zip(picks, _shades(len(picks), "viridis")):
-                ax.plot(values[k], z, color=colour, label=fmt.format(labels[k]))
-            ax.axhline(float(ds["hull_system_cog_z"].values[i]), color="k", lw=1.5, label="centre of mass")
-            ax.axhline(float(ds["hull_buoyancy_centre_z"].values[i]), color="k", ls="--", lw=1, label="centre of buoyancy")
-            ax.axhline(HUB_HEIGHT, color="grey", ls=":", lw=1, label="hub")
-            ax.set_xlabel(f"amplitude |Phi| [{unit}]")
             d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
-            ax.set_title(f"{'wind' if r == 0 else 'waves'}: {key} (d = {d:g} m, h_hp = {h:g} m)", fontsize=9)
-            ax.grid(alpha=0.3)
+            _centre_line_panel(axes[r, c], ds[var].values[i], z, ds[coord].values, fmt, unit,
+                               float(ds["hull_system_cog_z"].values[i]), float(ds["hull_buoyancy_centre_z"].values[i]),
+                               f"{'wind' if r == 0 else 'waves'}: {key} (d = {d:g} m, h_hp = {h:g} m)")
             if c == 0:
-                ax.set_ylabel("elevation z [m]")
-            _legend(ax, fontsize=7)
+                axes[r, c].set_ylabel("elevation z [m]")
     fig.suptitle("Harmonic centre-line response at the analysis wind speed (closed loop)")
+    _save(fig, path, dpi=110)
+
+
+def figure_design_indicators(ind, cog_z: float, cob_z: float, path: Path, title: str) -> None:
+    """One design's indicators (model.indicators.DesignIndicators): the harmonic centre-line
+    response to wind and to waves (paper Fig. HarmonicResponse) and, beside each, U*min over
+    frequency, the exact inversion (paper Eq. 4) and the strongest-input bound."""
+    plt = _plt()
+    fig, axes = plt.subplots(2, 2, figsize=(11, 9), squeeze=False)
+    z = ind.elevations
+    _centre_line_panel(axes[0, 0], ind.wind_amplitude, z, ind.wind_frequencies, "{:.3g} Hz", "m/(m/s)", cog_z, cob_z,
+                       "harmonic wind")
+    _centre_line_panel(axes[1, 0], ind.wave_amplitude, z, ind.wave_periods, "{:g} s", "m/m", cog_z, cob_z, "harmonic waves")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("elevation z [m]")
+    for ax, x, exact, bound, xlabel, log in ((axes[0, 1], ind.wind_frequencies, ind.u_min_wind, ind.u_min_bound_wind,
+                                             "wind frequency [Hz]", True),
+                                            (axes[1, 1], ind.wave_periods, ind.u_min_wave, ind.u_min_bound_wave,
+                                             "wave period [s]", False)):
+        ax.plot(x, exact, color="tab:blue", label="||G^-1 g_d|| (Eq. 4)")
+        ax.plot(x, bound, color="tab:red", label="||g_d|| / sigma_max(G)")
+        if log:
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("U*min [-, scaled]")
+        ax.grid(alpha=0.3, which="both")
+        _legend(ax, fontsize=8)
+    axes[0, 1].set_title("minimum required control action, wind", fontsize=9)
+    axes[1, 1].set_title("minimum required control action, waves", fontsize=9)
+    fig.suptitle(title)
     _save(fig, path, dpi=110)
 
 

@@ -209,3 +209,24 @@ def test_square_plant_is_the_scaled_state_space_response():
     g2, g_wind2, _ = square_plant(lin, omega, wave_force, other)
     np.testing.assert_allclose(minimum_control_action(g2, g_wind2), u_wind, rtol=1e-9)
     assert np.ptp(u_wind) < 1e-2 * u_wind.mean()
+
+
+def test_indicators_plot_draws_the_design_figure(tmp_path, monkeypatch, capsys):
+    """`indicators --plot` on the coarse optimum (the CLI's default-mesh solve replaced by the
+    coarse model): the figure is written and the JSON on stdout stays one object."""
+    import json
+
+    from matplotlib.image import imread
+
+    import pipeline.commands.indicators as indicators_cmd
+    from hydro_fixtures import coarse_design_model
+    from pipeline.cli import main
+
+    monkeypatch.setattr(indicators_cmd, "model_for", lambda args: coarse_design_model(24.0, 4.5))
+    path = tmp_path / "ind.png"
+    assert main(["indicators", "--spacing", "24", "--heave-plate-height", "4.5", "--plot", str(path), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["spacing"] == 24.0
+    assert f"written: {path} (indicators figure)" in captured.err
+    image = imread(path)
+    assert image.shape[0] > 800 and image.shape[1] > 1000 and image[..., :3].std() > 0.05

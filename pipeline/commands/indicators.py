@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from model.control import closed_loop
 from model.frequency_domain import with_linear_damping
@@ -24,13 +25,20 @@ def register(sub) -> None:
     p.add_argument("--hs", type=float, help="its significant wave height [m] (default: the paper's Table 6 row)")
     add_controller_argument(p)
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
+    p.add_argument("--plot", metavar="FILE", help="draw the centre-line responses and U*min (format from the suffix: "
+                                                  ".png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
 
 def run(args) -> int:
+    from ..cli import check_figure_format, check_output_path
+
     args.onshore = False
     case = load_case_for(args)
+    if args.plot is not None:
+        check_output_path("--plot", args.plot)  # before the solve
+        check_figure_format("--plot", args.plot)
     dm = model_for(args)
     result = solve_wind_speed(dm, [case], controller=args.controller).cases[0]
     if not result.converged:  # e.g. the reference gains on a deep draft: an unstable closed loop
@@ -58,6 +66,14 @@ def run(args) -> int:
         "controller": {"rule": args.controller, "kp": result.gains.kp, "ki": result.gains.ki},
         "drag_linearisation_case": {"significant_wave_height": case.significant_wave_height, "peak_period": case.peak_period},
     }
+    if args.plot is not None:
+        from ..report import figure_design_indicators
+
+        figure_design_indicators(ind, dm.design.system_cog_z, dm.design.buoyancy_centre_z, Path(args.plot),
+                                 f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m at {args.wind_speed:g} m/s "
+                                 f"(closed loop, {args.controller} controller; drag in Hs {case.significant_wave_height:g} m, "
+                                 f"Tp {case.peak_period:g} s)")
+        print(f"written: {args.plot} (indicators figure)", file=sys.stderr)
     if args.json:
         print_json(out)
     else:
