@@ -64,16 +64,18 @@ FIGURE_FORMATS = ("png", "pdf", "svg", "svgz", "eps", "ps", "jpg", "jpeg", "tif"
 (not pgf) and that are image files (not raw pixel buffers)."""
 
 
-def check_figure_format(option: str, path) -> str:
-    """Check before computing that ``path``'s suffix is one of :data:`FIGURE_FORMATS`; returns the
-    format. Raises UserError naming ``option`` and the formats allowed."""
-    fmt = Path(path).suffix.lower().lstrip(".")
+def check_figure_path(option: str, path, *, create_parents: bool = False) -> Path:
+    """Check before computing that ``path`` can be written (:func:`check_output_path`) and that
+    its suffix is one of :data:`FIGURE_FORMATS`. Raises UserError naming ``option`` and the
+    formats allowed."""
+    p = check_output_path(option, path, create_parents=create_parents)
+    fmt = p.suffix.lower().lstrip(".")
     allowed = ", ".join("." + f for f in FIGURE_FORMATS)
     if not fmt:
         raise UserError(f"{option} {path}: has no suffix; give a file name ending in one of {allowed}")
     if fmt not in FIGURE_FORMATS:
         raise UserError(f"{option} {path}: unknown figure format {fmt!r}; give a file name ending in one of {allowed}")
-    return fmt
+    return p
 
 
 def check_directory(option: str, path) -> Path:

@@ -70,7 +70,7 @@ def load_case_for(args) -> LoadCase:
 
 
 def run(args) -> int:
-    from ..cli import UserError, check_figure_format, check_output_path
+    from ..cli import UserError, check_figure_path, check_output_path
 
     given = [flag for flag, value in (("--duration", args.duration), ("--seed", args.seed)) if value is not None]
     if given and not args.time_domain:  # silently ignored until 2026-12-16
@@ -91,8 +91,7 @@ def run(args) -> int:
     if args.spectra is not None:
         check_output_path("--spectra", args.spectra)  # before the solve
     if args.plot is not None:
-        check_output_path("--plot", args.plot)
-        check_figure_format("--plot", args.plot)
+        check_figure_path("--plot", args.plot)
     dm = model_for(args)  # checks the design and --cache-dir before any solve
     result = solve_wind_speed(dm, [case], controller=args.controller, second_order_aero=args.second_order_aero)
     res = result.cases[0]

@@ -70,7 +70,7 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 
 def run(args) -> int:
-    from ..cli import check_directory, check_figure_format, check_output_path
+    from ..cli import check_directory, check_figure_path, check_output_path
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     depth = check_water_depth(args.water_depth)
@@ -79,8 +79,7 @@ def run(args) -> int:
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if args.plot is not None:
-        check_output_path("--plot", args.plot, create_parents=True)
-        check_figure_format("--plot", args.plot)
+        check_figure_path("--plot", args.plot, create_parents=True)
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height)

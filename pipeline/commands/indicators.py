@@ -32,13 +32,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..cli import check_figure_format, check_output_path
+    from ..cli import check_figure_path
 
     args.onshore = False
     case = load_case_for(args)
     if args.plot is not None:
-        check_output_path("--plot", args.plot)  # before the solve
-        check_figure_format("--plot", args.plot)
+        check_figure_path("--plot", args.plot)  # before the solve
     dm = model_for(args)
     result = solve_wind_speed(dm, [case], controller=args.controller).cases[0]
     if not result.converged:  # e.g. the reference gains on a deep draft: an unstable closed loop
