@@ -5,6 +5,8 @@ Missing or failed cases are NaN in the store: they leave gaps in the curves and 
 the page. Figures (paper numbering in brackets):
 
 - ``design_space.png`` column radius, draft and material cost vs d per h_hp [Fig. 3];
+- ``hull_shapes.png`` one column of every design to scale, per h_hp, with its ballast [Fig. 3's
+  hull sketches] (:mod:`pipeline.report_hull`; the outline from the stored draft);
 - ``weighted_response.png`` lifetime tower-base DEL and weighted STDs of rotor speed, platform
   pitch and blade pitch normalised by the onshore turbine, vs d per h_hp [Fig. BruteForceWeighted];
 - ``spectra.png`` response spectra of the deep- and shallow-draft designs [Fig. d15vsd24];
@@ -217,6 +219,23 @@ def figure_design_space(ds, path: Path) -> None:
     _legend(axes[0])
     fig.suptitle("Design space: dependent variables of the hull design routines")
     _save(fig, path)
+
+
+def figure_hull_shapes(ds, path: Path) -> None:
+    """The hull shapes of the store's designs from their ``hull_*`` variables (paper Fig.
+    DesignSpace; :func:`pipeline.report_hull.figure_hull_shapes`), infeasible designs marked."""
+    from .report_hull import figure_hull_shapes as draw
+
+    feasible = _feasible(ds)
+    designs, infeasible = [], []
+    for i in range(ds.sizes["design"]):
+        d, h = float(ds["spacing"].values[i]), float(ds["heave_plate_height"].values[i])
+        if not feasible[i]:
+            infeasible.append((d, h))
+        elif np.isfinite(ds["hull_draft"].values[i]):  # a design whose hull task failed otherwise has no shape
+            designs.append({"spacing": d, "heave_plate_height": h, "draft": float(ds["hull_draft"].values[i]),
+                            "ballast_top_z": float(ds["hull_ballast_top_z"].values[i])})
+    draw(designs, path, infeasible)
 
 
 def figure_weighted(ds, path: Path) -> None:
@@ -843,6 +862,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     raw, ds = ds, masked(ds)
     figures = [("Design space", "design_space.png", figure_design_space),
+               ("Hull shapes", "hull_shapes.png", figure_hull_shapes),
                ("Lifetime-weighted response", "weighted_response.png", figure_weighted),
                ("Response spectra, deep vs shallow draft", "spectra.png", figure_spectra),
                ("Harmonic centre-line response", "harmonic_response.png", figure_harmonic),

@@ -368,3 +368,34 @@ def test_geometry_of_refuses_a_design_of_other_parameters():
     assert geometry_of(design, other).column_radius == pytest.approx(design.column_radius, rel=1e-12)
     with pytest.raises(InputError, match="design.column_radius"):
         geometry_of(design)
+
+
+def test_ballast_level_holds_the_ballast_mass(grid):
+    """The ballast level a design reports (and ``design --plot`` draws) holds its ballast: the
+    hull cavities filled from the keel up to ``ballast_top_z``, times three columns and the
+    ballast density, give ``ballast_mass`` (independent of the solver's fill routine)."""
+    for key, design in grid.items():
+        if isinstance(design, InfeasibleDesignError):
+            continue
+        cavities = geometry_of(design).cavities
+        filled = sum(c.volume for c in (cav.clipped(-math.inf, design.ballast_top_z) for cav in cavities) if c is not None)
+        assert 3 * P.ballast_density * filled == pytest.approx(design.ballast_mass, rel=1e-9), key
+        assert -design.draft < design.ballast_top_z < P.freeboard, key
+
+
+def test_cli_design_plot_draws_the_design_and_the_grid(tmp_path):
+    from matplotlib.image import imread
+
+    one, shapes = tmp_path / "design.png", tmp_path / "grid.png"
+    out = _cli("design", "--spacing", "24", "--heave-plate-height", "4.5", "--json", "--plot", str(one))
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["draft"] == pytest.approx(21.94, abs=0.5)  # stdout stays JSON
+    out = _cli("design", "--grid", "--plot", str(shapes))
+    assert out.returncode == 0, out.stderr
+    assert "infeasible: d=15 m, h_hp=1 m" in out.stdout
+    for path in (one, shapes):
+        image = imread(path)
+        assert image.shape[0] > 500 and image.shape[1] > 800 and image[..., :3].std() > 0.05, path  # drawn, not blank
+    bad = _cli("design", "--spacing", "24", "--heave-plate-height", "4.5", "--plot", str(tmp_path / "design.xyz"))
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "unknown figure format 'xyz'" in bad.stderr, bad.stderr
+    assert not (tmp_path / "design.xyz").exists()

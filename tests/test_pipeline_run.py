@@ -376,6 +376,32 @@ def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(ref
     assert p.returncode == 2 and "(std: not an array)" in p.stderr, p.stderr
 
 
+def test_report_hull_shapes_are_drawn_from_the_stored_designs(reference, tmp_path):
+    """The report's hull shapes, drawn from the store's hull variables, are the drawing of the
+    model's own designs (same pixels): the store-to-drawing adapter reads the right fields and
+    marks the infeasible design."""
+    from matplotlib.image import imread
+
+    from model.hull import design_platform
+    from model.validation import InfeasibleDesignError
+    from pipeline.report import figure_hull_shapes
+    from pipeline.report_hull import figure_hull_shapes as draw
+    from pipeline.store import open_dataset
+
+    store, _ = reference
+    ds = open_dataset(store)
+    figure_hull_shapes(ds, tmp_path / "from_store.png")
+    designs, infeasible = [], []
+    for d, h in zip(ds["spacing"].values, ds["heave_plate_height"].values):
+        try:
+            designs.append(design_platform(float(d), float(h)).to_dict())
+        except InfeasibleDesignError:
+            infeasible.append((float(d), float(h)))
+    assert infeasible == [(15.0, 1.0)]
+    draw(designs, tmp_path / "from_model.png", infeasible)
+    np.testing.assert_array_equal(imread(tmp_path / "from_store.png"), imread(tmp_path / "from_model.png"))
+
+
 def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     """The tiny study has an infeasible design (d = 15 m, h_hp = 1 m) and not the paper's
     optimum: the report still writes every figure, lists the gap and marks the claims that need
@@ -384,7 +410,7 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     out = tmp_path / "report"
     p = cli("report", store, "--out", out)
     assert p.returncode == 0, p.stderr
-    for name in ("design_space.png", "weighted_response.png", "spectra.png", "harmonic_response.png", "u_min.png", "modes.png"):
+    for name in ("design_space.png", "hull_shapes.png", "weighted_response.png", "spectra.png", "harmonic_response.png", "u_min.png", "modes.png"):
         assert (out / name).stat().st_size > 10_000, name
     page = (out / "report.md").read_text()
     assert "design d = 15 m, h_hp = 1 m: failed" in page

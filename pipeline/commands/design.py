@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError
 
@@ -31,6 +34,8 @@ def register(sub) -> None:
     p.add_argument("--heave-plate-height", type=float, help=HEIGHT_HELP)
     p.add_argument("--grid", action="store_true", help="the paper's 30-design grid instead of one design")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--plot", metavar="FILE", help="draw the design (plan, hull and system elevations) or, with --grid, the "
+                   "hull shapes of the grid (format from the suffix: .png, .pdf, .svg, ...)")
     p.set_defaults(func=run)
 
 
@@ -47,10 +52,12 @@ def _table_row(row: dict) -> dict:
 
 
 def run(args) -> int:
-    if args.grid and (args.spacing is not None or args.heave_plate_height is not None):
-        from ..cli import UserError
+    from ..cli import UserError, check_figure_path
 
+    if args.grid and (args.spacing is not None or args.heave_plate_height is not None):
         raise UserError("--grid runs the paper's 30 designs: give it without --spacing/--heave-plate-height")
+    if args.plot is not None:
+        check_figure_path("--plot", args.plot)  # before anything is drawn
     if args.grid:
         rows, failures, in_grid_order = [], [], []
         for d, h in paper_grid():
@@ -66,14 +73,22 @@ def run(args) -> int:
             print(format_table([_table_row(r) for r in rows], TABLE_COLUMNS))
             for f in failures:
                 print(f"infeasible: d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m: {f['error']}")
+        if args.plot is not None:
+            from ..report_hull import figure_hull_shapes
+
+            figure_hull_shapes(rows, Path(args.plot), [(f["spacing"], f["heave_plate_height"]) for f in failures])
+            print(f"written: {args.plot} (hull shapes)", file=sys.stderr)
         return 0  # infeasible designs are results of the design routines, listed above
     if args.spacing is None or args.heave_plate_height is None:
-        from ..cli import UserError
-
         raise UserError("give --spacing and --heave-plate-height, or --grid")
     row = _row(design_platform(args.spacing, args.heave_plate_height))
     if args.json:
         print_json(row)
     else:
         print("\n".join(format_fields(row, HULL_UNITS)))
+    if args.plot is not None:
+        from ..report_hull import figure_hull
+
+        figure_hull(row, Path(args.plot))
+        print(f"written: {args.plot} (design drawing)", file=sys.stderr)
     return 0
