@@ -20,6 +20,10 @@ the page. Figures (paper numbering in brackets):
   nonlinear time-domain model over d and per wind speed [Fig. BruteForceWeightedFast, without
   FAST] (:mod:`pipeline.report_time_domain`).
 
+The claims table judges the paper's statements from the store: the DEL and design-indicator claims
+here, Section 5.1's weighted-STD, cost and spectra claims in :mod:`pipeline.report_response`, the
+time-domain ones in :mod:`pipeline.report_time_domain`.
+
 Results of cases, indicators or the onshore reference whose status is not done are masked to
 NaN before anything is drawn or compared (:func:`masked`): a failed case keeps its payload in
 the store for diagnosis, never in a figure. A claim that compares designs is "not available"
@@ -42,6 +46,7 @@ from model.turbine import DTU10MW
 
 from . import cube
 from . import report_time_domain as td
+from .report_response import claims as response_claims
 
 PAPER_OPTIMUM = (24.0, 4.5)
 HUB_HEIGHT = DTU10MW().hub_height  # [m]
@@ -621,6 +626,7 @@ def claims(ds) -> list[Claim]:
     else:
         out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5",
                          _why_missing(ds, opt, ("aggregate_status", "onshore_aggregate_status")), "not available"))
+    out.extend(Claim(*c) for c in response_claims(ds))
     if opt is not None and int(ds["indicator_status"].values[opt]) == cube.DONE:
         tp = ds["wave_period"].values
         cor_all = ds["centre_of_rotation_z"].values[opt]

@@ -275,6 +275,86 @@ def _claims_store(centre_of_rotation, phase, del_24=6.0e7, onshore_ratio=1.5):
     )
 
 
+def _response_claims_store(wave_ratio=0.2, pitch_ratio=0.5, surge_ratio=3.0, rotor_std=(1.2, 1.0, 1.05),
+                           pitch_std=(0.5, 0.4, 0.3), blade_std=(1.00, 1.05, 1.02), cost=(10.0e6, 10.5e6, 10.2e6)):
+    """Designs (15, 4.5), (24, 4.5), (24, 1) m with what pipeline.report_response reads: the
+    shallow (24, 4.5) design's spectra are the deep (15, 4.5) one's times ``wave_ratio`` in the
+    wave band (pitch there times ``pitch_ratio`` instead), times ``pitch_ratio`` around its pitch
+    mode and times ``surge_ratio`` in surge below 0.02 Hz."""
+    import xarray as xr
+
+    from pipeline import cube
+
+    outputs = ["surge", "pitch", "tower_deflection", "tower_base_moment", "rotor_speed", "electrical_power", "blade_pitch"]
+    f = np.linspace(0.001, 0.5, 1000)
+    winds, tp = [17.9, 25.0], np.array([[8.0, 10.0, 12.0], [9.0, 12.0, 14.0]])
+    fn = {"deep": 0.025, "shallow": 0.035}
+    psd = np.ones((3, 2, 3, f.size, len(outputs)))
+    for j in range(2):
+        band = (f >= 0.8 / tp[j, 1]) & (f <= 1.25 / tp[j, 1])
+        psd[1, j, :, band, :] *= wave_ratio
+        psd[1, j, :, band, outputs.index("pitch")] *= pitch_ratio / wave_ratio
+        around = (f >= 0.8 * fn["shallow"]) & (f <= 1.25 * fn["shallow"])
+        psd[1, j, :, around, outputs.index("pitch")] *= pitch_ratio
+        psd[1, j, :, f <= 0.02, outputs.index("surge")] *= surge_ratio
+    std = np.ones((3, len(outputs)))
+    std[:, outputs.index("rotor_speed")] = rotor_std
+    std[:, outputs.index("pitch")] = pitch_std
+    std[:, outputs.index("blade_pitch")] = blade_std
+    modes = ["surge", "heave", "pitch", "tower"]
+    natural = np.full((3, 2, 3, len(modes)), 0.1)
+    natural[0, ..., modes.index("pitch")], natural[1:, ..., modes.index("pitch")] = fn["deep"], fn["shallow"]
+    return xr.Dataset(
+        {"weighted_std": (("design", "output"), std), "lifetime_del": ("design", [9e7, 6e7, 6.5e7]),
+         "design_status": ("design", [cube.DONE] * 3), "hull_material_cost": ("design", list(cost)),
+         "psd": (("design", "wind_speed", "sea_state", "frequency", "output"), psd),
+         "peak_period": (("wind_speed", "sea_state"), tp),
+         "natural_frequency": (("design", "wind_speed", "sea_state", "mode"), natural)},
+        coords={"spacing": ("design", [15.0, 24.0, 24.0]), "heave_plate_height": ("design", [4.5, 4.5, 1.0]),
+                "output": outputs, "frequency": f, "wind_speed": winds, "mode": modes})
+
+
+def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
+    """Paper Sec. 5.1's claims beyond the DEL (minimum rotor-speed and pitch STDs, constant blade
+    pitch, the optimum's cost, the deep- vs shallow-draft spectra): each verdict is computed from
+    the store and flips when the stored value does; a store without the variables has them not
+    available."""
+    from pipeline.report_response import claims
+
+    def verdicts(ds):
+        return {c[0].split(" (")[0]: (c[2], c[3]) for c in claims(ds)}
+
+    good = verdicts(_response_claims_store())
+    assert good["Spacing of the minimum weighted rotor speed STD"] == ("d = 24 m, h_hp = 4.5 m", "reproduced")
+    assert good["Design with the minimum weighted platform pitch STD"] == ("d = 24 m, h_hp = 1 m", "reproduced")
+    assert good["Blade-pitch activity over the design space"] == ("57.296 to 60.161 deg, spread (max - min) / min 5.0 %", "reproduced")
+    assert good["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"] == (
+        "10.50 against 10.00 MEUR (+5.0 %)", "reproduced")
+    wave = good["Shallow against deep draft at the first-order wave frequency"]
+    assert wave[1] == "reproduced" and "17.9 m/s (Tp 10 s): pitch 0.50, tower deflection 0.20" in wave[0], wave
+    pitch = good["Shallow against deep draft at the pitch eigenfrequency"]
+    assert pitch[1] == "reproduced" and pitch[0].startswith("17.9 m/s: 0.50 (f_pitch 0.035 Hz shallow, 0.025 Hz deep)"), pitch
+    assert good["Shallow against deep draft in surge below 0.02 Hz"] == ("17.9 m/s: 3.00; 25 m/s: 3.00", "reproduced")
+
+    bad = verdicts(_response_claims_store(wave_ratio=0.7, pitch_ratio=1.5, surge_ratio=0.5, rotor_std=(0.9, 1.0, 1.05),
+                                          pitch_std=(0.5, 0.3, 0.4), blade_std=(1.0, 1.2, 1.1), cost=(10.0e6, 11.5e6, 10.2e6)))
+    assert bad["Spacing of the minimum weighted rotor speed STD"] == (
+        "d = 15 m, h_hp = 4.5 m; d = 24 m, h_hp = 4.5 m 11.1 % higher", "not reproduced")
+    assert bad["Design with the minimum weighted platform pitch STD"] == (
+        "d = 24 m, h_hp = 4.5 m; the paper's is 33.3 % higher", "not reproduced")
+    assert bad["Blade-pitch activity over the design space"][1] == "not reproduced"  # 20 % spread
+    assert bad["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"][1] == "not reproduced"  # +15 %
+    for name in ("first-order wave frequency", "pitch eigenfrequency", "surge below 0.02 Hz"):
+        assert bad[f"Shallow against deep draft {'at the ' if 'surge' not in name else 'in '}{name}"][1] == "not reproduced", name
+    # smaller but not "even more": the other outputs' ratios above the pitch's
+    assert verdicts(_response_claims_store(wave_ratio=0.6, pitch_ratio=0.5))[
+        "Shallow against deep draft at the first-order wave frequency"][1] == "not reproduced"
+    # a store without the spectra or the costs: not available, nothing raised
+    reduced = verdicts(_response_claims_store().drop_vars(["psd", "hull_material_cost"]))
+    assert reduced["Shallow against deep draft in surge below 0.02 Hz"] == ("not in this store", "not available")
+    assert reduced["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"] == ("not in this store", "not available")
+
+
 def test_report_claims_verdicts_follow_the_store():
     """The claims' verdicts are computed from the store: the optimum's centre of rotation near the
     hub (89-149 m) at Tp 8-10 s and over 7-12 s, counter-phase, DEL ratios; each flips when the
