@@ -12,6 +12,8 @@ the page. Figures (paper numbering in brackets):
 - ``spectra.png`` response spectra of the deep- and shallow-draft designs [Fig. d15vsd24];
 - ``harmonic_response.png`` centre-line amplitude under harmonic wind and waves for the deep,
   medium and shallow designs with the CoM and CoB [Fig. HarmonicResponse];
+- ``ranking.csv``, ``tradeoff.png`` the designs ranked by lifetime DEL with cost and weighted
+  STDs, and DEL against material cost with the Pareto front (:mod:`pipeline.report_ranking`);
 - ``u_min.png`` minimum required control action over frequency [Fig. Umin_designspace];
 - ``modes.png`` closed-loop natural frequencies and damping of the reference designs over the
   wind speed, the tower mode against the 3P and 6P bands of the operating rotor speed (the
@@ -45,6 +47,7 @@ from model.load_case import WOHLER_EXPONENT
 from model.turbine import DTU10MW
 
 from . import cube
+from . import report_ranking as ranking
 from . import report_time_domain as td
 from .report_response import claims as response_claims
 
@@ -885,6 +888,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
     lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]
     lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]
+    ranked, left_out = ranking.ranking(ds)
+    ranking.write_csv(ranked, out / "ranking.csv")
+    lines += ["## Designs ranked by lifetime tower-base DEL", ""] + ranking.section(ranked, left_out) + [""]
+    if ranked:
+        ranking.figure_tradeoff(ranked, out / "tradeoff.png")
+        lines += ["![Fatigue against cost](tradeoff.png)", ""]
     for title, name, _ in figures:
         lines += [f"## {title}", "", f"![{title}]({name})", ""]
     near = harmonic_crossings(ds)

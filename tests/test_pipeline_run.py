@@ -412,8 +412,17 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert p.returncode == 0, p.stderr
     for name in ("design_space.png", "hull_shapes.png", "weighted_response.png", "spectra.png", "harmonic_response.png", "u_min.png", "modes.png"):
         assert (out / name).stat().st_size > 10_000, name
+    assert (out / "tradeoff.png").stat().st_size > 10_000
     page = (out / "report.md").read_text()
     assert "design d = 15 m, h_hp = 1 m: failed" in page
+    # the ranking: every design with aggregates, least DEL first, the infeasible one not ranked
+    import csv
+
+    with open(out / "ranking.csv") as fh:
+        ranked = list(csv.DictReader(fh))
+    dels = [float(r["lifetime_del_mnm"]) for r in ranked]
+    assert len(ranked) >= 2 and dels == sorted(dels) and ranked[0]["pareto"] == "True"
+    assert "- d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)" in page
     assert ("| Optimum's lifetime DEL relative to onshore | about 1.5 | the paper's optimum (d = 24 m, h_hp = 4.5 m) is "
             "not in this study's grid | not available |") in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page

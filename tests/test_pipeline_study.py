@@ -355,6 +355,45 @@ def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
     assert reduced["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"] == ("not in this store", "not available")
 
 
+def test_ranking_orders_by_lifetime_del_and_marks_the_pareto_front(tmp_path):
+    """The report's ranking: least lifetime DEL first, the DEL-cost Pareto front (no design both
+    cheaper and of lower DEL; a tie in both keeps both), units converted, infeasible and
+    incomplete designs listed as not ranked, and the CSV round-trips the values."""
+    import csv
+
+    import xarray as xr
+
+    from pipeline import cube
+    from pipeline.report_ranking import pareto_front, ranking, write_csv
+
+    assert pareto_front([3.0, 2.0, 1.0, 2.5, 1.0, np.nan], [1.0, 2.0, 3.0, 2.5, 3.0, 0.5]).tolist() == [
+        True, True, True, False, True, False]
+    ds = xr.Dataset(
+        {"lifetime_del": ("design", [9e7, 6e7, 7e7, np.nan, np.nan]),
+         "normalised_lifetime_del": ("design", [3.0, 2.0, 2.3, np.nan, np.nan]),
+         "hull_material_cost": ("design", [10e6, 12e6, 13e6, 11e6, np.nan]),
+         "hull_draft": ("design", [70.0, 22.0, 25.0, 60.0, np.nan]),
+         "hull_platform_mass": ("design", [3.6e7, 3.1e7, 3.2e7, 3.5e7, np.nan]),
+         "weighted_std": (("design", "output"), np.full((5, 2), np.radians(1.0))),
+         "design_status": ("design", [cube.DONE, cube.DONE, cube.DONE, cube.DONE, cube.FAILED]),
+         "design_message": ("design", ["", "", "", "", "InfeasibleDesignError: no draft"]),
+         "aggregate_status": ("design", [cube.DONE, cube.DONE, cube.DONE, cube.FAILED, cube.PENDING])},
+        coords={"spacing": ("design", [15.0, 24.0, 23.0, 16.0, 15.0]), "heave_plate_height": ("design", [4.5, 4.5, 4.5, 4.5, 1.0]),
+                "output": ["pitch", "rotor_speed"]})
+    rows, left_out = ranking(ds)
+    assert [(r["rank"], r["spacing"], r["pareto"]) for r in rows] == [(1, 24.0, True), (2, 23.0, False), (3, 15.0, True)]
+    assert rows[0]["lifetime_del_mnm"] == pytest.approx(60.0) and rows[0]["material_cost_meur"] == pytest.approx(12.0)
+    assert rows[0]["pitch_std_deg"] == pytest.approx(1.0) and rows[0]["rotor_speed_std_rpm"] == pytest.approx(np.radians(1.0) * 30 / np.pi)
+    assert np.isnan(rows[0]["tower_top_acceleration_std"])  # not among the store's outputs
+    assert left_out == ["d = 16 m, h_hp = 4.5 m: no lifetime aggregates (a case failed, see Gaps)",
+                        "d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)"]
+    write_csv(rows, tmp_path / "ranking.csv")
+    with open(tmp_path / "ranking.csv") as fh:
+        back = list(csv.DictReader(fh))
+    assert [float(r["lifetime_del_mnm"]) for r in back] == [r["lifetime_del_mnm"] for r in rows]
+    assert [r["pareto"] for r in back] == ["True", "False", "True"]
+
+
 def test_report_claims_verdicts_follow_the_store():
     """The claims' verdicts are computed from the store: the optimum's centre of rotation near the
     hub (89-149 m) at Tp 8-10 s and over 7-12 s, counter-phase, DEL ratios; each flips when the
