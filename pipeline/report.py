@@ -231,19 +231,25 @@ def figure_design_space(ds, path: Path) -> None:
 
 def figure_hull_shapes(ds, path: Path) -> None:
     """The hull shapes of the store's designs from their ``hull_*`` variables (paper Fig.
-    DesignSpace; :func:`pipeline.report_hull.figure_hull_shapes`), infeasible designs marked."""
-    from .report_hull import figure_hull_shapes as draw
+    DesignSpace; :func:`pipeline.report_hull.figure_hull_shapes`); a design without a hull is
+    marked with the reason: infeasible (which failure), pending or failed."""
+    from .report_hull import figure_hull_shapes as draw, infeasible_mark
 
     feasible = _feasible(ds)
-    designs, infeasible = [], []
+    messages = ds["design_message"].values if "design_message" in ds else np.full(ds.sizes["design"], "")
+    draft = ds["hull_draft"].values if "hull_draft" in ds else np.full(ds.sizes["design"], np.nan)
+    top = ds["hull_ballast_top_z"].values if "hull_ballast_top_z" in ds else np.full(ds.sizes["design"], -np.inf)
+    designs, marks = [], []
     for i in range(ds.sizes["design"]):
         d, h = float(ds["spacing"].values[i]), float(ds["heave_plate_height"].values[i])
         if not feasible[i]:
-            infeasible.append((d, h))
-        elif np.isfinite(ds["hull_draft"].values[i]):  # a design whose hull task failed otherwise has no shape
-            designs.append({"spacing": d, "heave_plate_height": h, "draft": float(ds["hull_draft"].values[i]),
-                            "ballast_top_z": float(ds["hull_ballast_top_z"].values[i])})
-    draw(designs, path, infeasible)
+            marks.append((d, h, infeasible_mark(messages[i])))
+        elif np.isfinite(draft[i]):
+            designs.append({"spacing": d, "heave_plate_height": h, "draft": float(draft[i]), "ballast_top_z": float(top[i])})
+        else:  # its design task has not run, or failed for another reason than infeasibility
+            status = int(ds["design_status"].values[i]) if "design_status" in ds else cube.PENDING
+            marks.append((d, h, "failed\n(see Gaps)" if status == cube.FAILED else "pending"))
+    draw(designs, path, marks)
 
 
 def figure_weighted(ds, path: Path) -> None:

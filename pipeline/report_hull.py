@@ -25,8 +25,8 @@ from model.turbine import DTU10MW
 WATER, CONCRETE, BALLAST, STEEL = "#d6e9f5", "0.75", "#8c6d46", "#4a6fa5"
 
 
-def _geometry(design: Mapping):
-    return hull_geometry(float(design["spacing"]), float(design["heave_plate_height"]), float(design["draft"]))
+def _geometry(design: Mapping, params: HullParameters = HullParameters()):
+    return hull_geometry(float(design["spacing"]), float(design["heave_plate_height"]), float(design["draft"]), params)
 
 
 def _column_outline(x: float, geometry) -> tuple[np.ndarray, np.ndarray]:
@@ -68,7 +68,7 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
     from .report import _legend, _plt, _save  # report imports this module: no import cycle at load time
 
     plt = _plt()
-    geometry = _geometry(design)
+    geometry = _geometry(design, params)
     d, r, r_hp = geometry.spacing, geometry.column_radius, geometry.heave_plate_radius
     centres = geometry.column_centres()
     mooring = MooringDesign()
@@ -123,7 +123,7 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
                               (offset, "system centre of mass", design["system_cog_z"], "D")):
         hull.plot(x, float(z), style, ms=7, mfc="white" if style == "o" else "k", mec="k", zorder=5,
                   label=f"{name}, z = {float(z):.2f} m")
-    hull.plot(fx[fx > 0], np.full(np.count_nonzero(fx > 0), mooring.fairlead_z), "o", color="tab:green", ms=4)
+    hull.plot(fx, np.full(fx.size, mooring.fairlead_z), "o", color="tab:green", ms=4)  # the two upwind ones coincide
     hull.annotate("", xy=(right - 0.02 * (right - left), keel), xytext=(right - 0.02 * (right - left), 0.0),
                   arrowprops={"arrowstyle": "<->", "color": "k", "lw": 0.8})
     hull.text(right - 0.04 * (right - left), keel / 2, f"draft\n{geometry.draft:.2f} m", ha="right", va="center", fontsize=8)
@@ -149,8 +149,10 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
         system.fill(xs, zs, color=CONCRETE, ec="k", lw=0.6)
     system.plot([0, 0], [tower_base, tower_top], color="0.3", lw=3)
     system.plot([0, hub_x], [tower_top, hub_z], color="0.3", lw=3)
-    system.plot([hub_x, hub_x], [hub_z - radius, hub_z + radius], color="0.2", lw=1.5,
-                label=f"rotor disc, R = {radius:.1f} m")
+    # The rotor plane is normal to the shaft, tilted nose-up: its top leans downwind (cone neglected).
+    tilt_x, tilt_z = radius * math.sin(turbine.shaft_tilt), radius * math.cos(turbine.shaft_tilt)
+    system.plot([hub_x - tilt_x, hub_x + tilt_x], [hub_z - tilt_z, hub_z + tilt_z], color="0.2", lw=1.5,
+                label=f"rotor disc, R = {radius:.1f} m, shaft tilt {math.degrees(turbine.shaft_tilt):g} deg")
     system.plot(hub_x, hub_z, "o", color="0.2", ms=4)
     system.axhline(float(design["system_cog_z"]), color="k", lw=0.8, ls=":",
                    label=f"system centre of mass {float(design['system_cog_z']):.1f} m")
@@ -170,26 +172,40 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
     _save(fig, path)
 
 
-def figure_hull_shapes(designs: Sequence[Mapping], path: Path, infeasible: Sequence[tuple[float, float]] = ()) -> None:
+def infeasible_mark(message: str, params: HullParameters = HullParameters()) -> str:
+    """A short label (a few words, line-broken) for an InfeasibleDesignError's message, which
+    names one of the design routines' failures (model.hull); anything else is 'infeasible'."""
+    rules = (("with a draft up to", f"no draft\n<= {params.max_draft:g} m\nreaches C55"),
+             ("too stiff", "C55 too high\nat every\ndraft"), ("too heavy", "too heavy:\nnegative\nballast"),
+             ("cavities", "ballast\noverflows"))
+    return next((mark for key, mark in rules if key in str(message)), "infeasible")
+
+
+def figure_hull_shapes(designs: Sequence[Mapping], path: Path, marks: Sequence[tuple[float, float, str]] = ()) -> None:
     """The hull shapes of a design grid (paper Fig. DesignSpace): one row per heave-plate height,
     in it one column of every spacing (its section through the axis: concrete, cavities and
     ballast), side by side in order of d and all to one scale, so that the draft falling and the
     column widening with d show. ``designs``: mappings of PlatformDesign fields (with
-    ``ballast_top_z``); ``infeasible``: (d, h_hp) of designs without a hull, marked in their place."""
+    ``ballast_top_z``); ``marks``: (d, h_hp, text) of designs without a hull (infeasible,
+    pending, failed), the text written in their place. Nothing to draw gives a figure saying so."""
     from .report import _legend, _plt, _save
 
     plt = _plt()
-    heights = sorted({float(g["heave_plate_height"]) for g in designs} | {float(h) for _, h in infeasible})
+    heights = sorted({float(g["heave_plate_height"]) for g in designs} | {float(h) for _, h, _ in marks})
     if not heights:
-        raise ValueError("no designs to draw")
-    geometries = [(_geometry(g), float(g["ballast_top_z"])) for g in designs]
-    spacings = sorted({g.spacing for g, _ in geometries} | {float(d) for d, _ in infeasible})
+        fig, ax = plt.subplots(figsize=(8, 3))
+        ax.text(0.5, 0.5, "no design to draw", ha="center", va="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        _save(fig, path)
+        return
     params = HullParameters()
+    geometries = [(_geometry(g), float(g.get("ballast_top_z", -math.inf))) for g in designs]
+    spacings = sorted({g.spacing for g, _ in geometries} | {float(d) for d, _, _ in marks})
     gap = 4.0  # [m] between neighbouring sections
     widths = [2 * heave_plate_radius(d, params) for d in spacings]
     positions = np.cumsum([0.0] + [0.5 * (a + b) + gap for a, b in zip(widths[:-1], widths[1:])])
     where = dict(zip(spacings, positions))
-    deepest = min((g.keel_z for g, _ in geometries), default=-10.0)
+    deepest = min((g.keel_z for g, _ in geometries), default=-40.0)
     fig, axes = plt.subplots(len(heights), 1, figsize=(max(8.0, 0.045 * (positions[-1] + widths[-1])), 2.0 + 2.4 * len(heights)),
                              sharex=True, squeeze=False)
     for row, (ax, h) in enumerate(zip(axes[:, 0], heights)):
@@ -201,10 +217,9 @@ def figure_hull_shapes(designs: Sequence[Mapping], path: Path, infeasible: Seque
                 _draw_column_elevation(ax, where[g.spacing], g, ballast_top, label=first)
                 ax.text(where[g.spacing], g.keel_z - 1.5, f"{g.draft:.1f} m", ha="center", va="top", fontsize=7)
                 first = False
-        for d, hh in infeasible:
+        for d, hh, text in marks:
             if math.isclose(hh, h):
-                ax.text(where[float(d)], 0.5 * deepest, f"no hull:\ndraft\n> {params.max_draft:g} m", ha="center",
-                        va="center", fontsize=7, color="tab:red")
+                ax.text(where[float(d)], 0.5 * deepest, text, ha="center", va="center", fontsize=7, color="tab:red")
         ax.set_ylabel(f"h_hp = {h:g} m\nz [m]")
         ax.set_aspect("equal")
         ax.set_ylim(deepest - 9, params.freeboard + 4)

@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-# (output, words, the paper's design of the minimum, judged on) of Sec. 5.1: "The same holds [the
-# minimum at the shallow-draft shape (d = 24 m, h_hp = 4.5 m)] for the weighted STD of the rotor
-# speed ... and the platform pitch angle (here the minimum is at the thinnest heave plate
-# h_hp = 1.0 m)". Its figure draws h_hp = 1 and 8 m only, so for the rotor speed this report
-# judges the spacing (the design is given beside); for the pitch, which names its h_hp, the design.
-WEIGHTED_MINIMA = (("rotor_speed", "rotor speed", (24.0, 4.5), "spacing"), ("pitch", "platform pitch", (24.0, 1.0), "design"))
+from . import cube
+
+# (output, words, the paper's design of the minimum) of Sec. 5.1: "[the weighted DEL] has a minimum
+# at the shallow-draft shape (d = 24 m, h_hp = 4.5 m). The same holds for the weighted STD of the
+# rotor speed ... and the platform pitch angle (here the minimum is at the thinnest heave plate
+# h_hp = 1.0 m)". Judged on the design, as the DEL's minimum is; the text says whether the
+# spacing is the paper's when the design is not.
+WEIGHTED_MINIMA = (("rotor_speed", "rotor speed", (24.0, 4.5)), ("pitch", "platform pitch", (24.0, 1.0)))
 NEARLY_CONSTANT = 0.10  # "rather constant" blade-pitch activity: (max - min) / min at most 10 %, this report's reading
 NOT_SIGNIFICANT = 0.10  # "not significantly higher" cost: at most 10 % above the deep draft's, this report's reading
 DEEP, SHALLOW = (15.0, 4.5), (24.0, 4.5)  # paper Fig. d15vsd24
@@ -48,9 +50,7 @@ def _absent(ds, names, coords=()) -> bool:
 def _weighted_claims(ds) -> list[tuple[str, str, str, str]]:
     from .report import _design_index, _feasible
 
-    rows = [(f"Spacing of the minimum weighted {words} STD", f"the shallow draft, d = {d:g} m (text: as the DEL's, h_hp = {h:g} m)")
-            if judged == "spacing" else (f"Design with the minimum weighted {words} STD", f"d = {d:g} m, h_hp = {h:g} m")
-            for _, words, (d, h), judged in WEIGHTED_MINIMA]
+    rows = [(f"Design with the minimum weighted {words} STD", f"d = {d:g} m, h_hp = {h:g} m") for _, words, (d, h) in WEIGHTED_MINIMA]
     rows.append((f"Blade-pitch activity over the design space (rather constant = weighted STD within {NEARLY_CONSTANT:.0%})",
                  "rather constant"))
     if _absent(ds, ("weighted_std", "lifetime_del"), ("output",)):
@@ -61,7 +61,7 @@ def _weighted_claims(ds) -> list[tuple[str, str, str, str]]:
     missing = int(np.sum(_feasible(ds) & ~ok))
     why = f"{missing} feasible design(s) without lifetime aggregates (see Gaps)"
     out = []
-    for (key, _, (d, h), judged), (claim, paper) in zip(WEIGHTED_MINIMA, rows):
+    for (key, _, (d, h)), (claim, paper) in zip(WEIGHTED_MINIMA, rows):
         values = np.where(ok, std[:, outputs.index(key)], np.nan) if key in outputs else np.full(ok.shape, np.nan)
         if missing or not np.isfinite(values).any():
             out.append((claim, paper, why if missing else "no complete design", "not available"))
@@ -69,17 +69,13 @@ def _weighted_claims(ds) -> list[tuple[str, str, str, str]]:
         i = int(np.nanargmin(values))
         target = _design_index(ds, d, h)
         text = _label(ds, i)
-        if judged == "spacing":
-            widest = np.isclose(ds["spacing"].values[i], np.nanmax(ds["spacing"].values))
-            if target is not None and i != target and np.isfinite(values[target]):
-                text += f"; d = {d:g} m, h_hp = {h:g} m {100 * (values[target] / values[i] - 1):.1f} % higher"
-            out.append((claim, paper, text, "reproduced" if widest else "not reproduced"))
-            continue
         if target is None:
             out.append((claim, paper, text + "; the paper's design is not in this study's grid", "not available"))
             continue
         if i != target and np.isfinite(values[target]):
-            text += f"; the paper's is {100 * (values[target] / values[i] - 1):.1f} % higher"
+            same_spacing = np.isclose(ds["spacing"].values[i], d)
+            text += (f"; the paper's is {100 * (values[target] / values[i] - 1):.1f} % higher"
+                     + (" (the paper's spacing)" if same_spacing else ""))
         out.append((claim, paper, text, "reproduced" if i == target else "not reproduced"))
     claim, paper = rows[-1]
     values = std[ok, outputs.index("blade_pitch")] if "blade_pitch" in outputs else np.array([])
@@ -141,6 +137,12 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
         why = "the paper's two designs (d = 15 and 24 m, h_hp = 4.5 m) or wind speeds (17.9, 25 m/s) are not all in this study"
         return [(c, p, why, "not available") for c, p in claims_]
     s = ds.sizes["sea_state"] // 2
+    if "case_status" in ds:
+        not_done = [f"{_label(ds, i)} at {winds[j]:g} m/s" for i in (deep, shallow) for j in columns
+                    if int(ds["case_status"].values[i, j, s]) != cube.DONE]
+        if not_done:
+            why = "case(s) pending or failed (see Gaps): " + "; ".join(not_done)
+            return [(c, p, why, "not available") for c, p in claims_]
     f = ds["frequency"].values
     outputs = list(ds["output"].values)
     modes = list(ds["mode"].values) if "mode" in ds.coords else []
@@ -153,7 +155,7 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
             lo, hi = WAVE_BAND[0] / tp, WAVE_BAND[1] / tp
             ratios[name] = _band_variance(f, psd(shallow, j, name), lo, hi) / _band_variance(f, psd(deep, j, name), lo, hi)
         wave.append((winds[j], tp, ratios))
-        if "pitch" in modes:
+        if "pitch" in modes and "natural_frequency" in ds:
             fn = [float(ds["natural_frequency"].values[i, j, s, modes.index("pitch")]) for i in (shallow, deep)]
             peak = [_band_peak(f, psd(i, j, "pitch"), PITCH_BAND[0] * fn_i, PITCH_BAND[1] * fn_i) for i, fn_i in zip((shallow, deep), fn)]
             pitch.append((winds[j], fn, peak[0] / peak[1]))

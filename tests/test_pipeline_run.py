@@ -385,20 +385,20 @@ def test_report_hull_shapes_are_drawn_from_the_stored_designs(reference, tmp_pat
     from model.hull import design_platform
     from model.validation import InfeasibleDesignError
     from pipeline.report import figure_hull_shapes
-    from pipeline.report_hull import figure_hull_shapes as draw
+    from pipeline.report_hull import figure_hull_shapes as draw, infeasible_mark
     from pipeline.store import open_dataset
 
     store, _ = reference
     ds = open_dataset(store)
     figure_hull_shapes(ds, tmp_path / "from_store.png")
-    designs, infeasible = [], []
+    designs, marks = [], []
     for d, h in zip(ds["spacing"].values, ds["heave_plate_height"].values):
         try:
             designs.append(design_platform(float(d), float(h)).to_dict())
-        except InfeasibleDesignError:
-            infeasible.append((float(d), float(h)))
-    assert infeasible == [(15.0, 1.0)]
-    draw(designs, tmp_path / "from_model.png", infeasible)
+        except InfeasibleDesignError as err:
+            marks.append((float(d), float(h), infeasible_mark(str(err))))
+    assert marks == [(15.0, 1.0, "no draft\n<= 80 m\nreaches C55")]
+    draw(designs, tmp_path / "from_model.png", marks)
     np.testing.assert_array_equal(imread(tmp_path / "from_store.png"), imread(tmp_path / "from_model.png"))
 
 
@@ -421,7 +421,9 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     with open(out / "ranking.csv") as fh:
         ranked = list(csv.DictReader(fh))
     dels = [float(r["lifetime_del_mnm"]) for r in ranked]
-    assert len(ranked) >= 2 and dels == sorted(dels) and ranked[0]["pareto"] == "True"
+    assert len(ranked) >= 2 and dels == sorted(dels)
+    stored = _arrays(store, "lifetime_del")["lifetime_del"]
+    assert sorted(dels) == pytest.approx(sorted(v / 1e6 for v in stored if np.isfinite(v)), rel=1e-12)  # MN m
     assert "- d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)" in page
     assert ("| Optimum's lifetime DEL relative to onshore | about 1.5 | the paper's optimum (d = 24 m, h_hp = 4.5 m) is "
             "not in this study's grid | not available |") in page
@@ -459,6 +461,10 @@ def test_report_of_an_interrupted_store_says_pending_not_missing(tiny, tmp_path)
     lines = report.gaps(ds)
     assert lines and all(line.endswith("pending (run submit again to resume)") for line in lines), lines
     assert report._why_missing(ds, 0, ("aggregate_status", "onshore_aggregate_status")) == "pending (run submit again to resume)"
+    # the whole report renders before anything ran: every figure written, the hulls marked pending
+    page = report.write_report(ds, tmp_path / "report").read_text()
+    assert (tmp_path / "report" / "hull_shapes.png").stat().st_size > 5_000
+    assert "No design has lifetime aggregates." in page and "pending (run submit again to resume)" in page
 
 
 # ---- defects fixed: errors stored per task, resume, indicators, query, CLI paths -----------------

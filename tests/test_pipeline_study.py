@@ -276,7 +276,8 @@ def _claims_store(centre_of_rotation, phase, del_24=6.0e7, onshore_ratio=1.5):
 
 
 def _response_claims_store(wave_ratio=0.2, pitch_ratio=0.5, surge_ratio=3.0, rotor_std=(1.2, 1.0, 1.05),
-                           pitch_std=(0.5, 0.4, 0.3), blade_std=(1.00, 1.05, 1.02), cost=(10.0e6, 10.5e6, 10.2e6)):
+                           pitch_std=(0.5, 0.4, 0.3), blade_std=(1.00, 1.05, 1.02), cost=(10.0e6, 10.5e6, 10.2e6),
+                           pending_case=None):
     """Designs (15, 4.5), (24, 4.5), (24, 1) m with what pipeline.report_response reads: the
     shallow (24, 4.5) design's spectra are the deep (15, 4.5) one's times ``wave_ratio`` in the
     wave band (pitch there times ``pitch_ratio`` instead), times ``pitch_ratio`` around its pitch
@@ -304,12 +305,16 @@ def _response_claims_store(wave_ratio=0.2, pitch_ratio=0.5, surge_ratio=3.0, rot
     modes = ["surge", "heave", "pitch", "tower"]
     natural = np.full((3, 2, 3, len(modes)), 0.1)
     natural[0, ..., modes.index("pitch")], natural[1:, ..., modes.index("pitch")] = fn["deep"], fn["shallow"]
+    status = np.full((3, 2, 3), cube.DONE)
+    if pending_case is not None:
+        status[pending_case] = cube.PENDING
     return xr.Dataset(
         {"weighted_std": (("design", "output"), std), "lifetime_del": ("design", [9e7, 6e7, 6.5e7]),
          "design_status": ("design", [cube.DONE] * 3), "hull_material_cost": ("design", list(cost)),
          "psd": (("design", "wind_speed", "sea_state", "frequency", "output"), psd),
          "peak_period": (("wind_speed", "sea_state"), tp),
-         "natural_frequency": (("design", "wind_speed", "sea_state", "mode"), natural)},
+         "natural_frequency": (("design", "wind_speed", "sea_state", "mode"), natural),
+         "case_status": (("design", "wind_speed", "sea_state"), status)},
         coords={"spacing": ("design", [15.0, 24.0, 24.0]), "heave_plate_height": ("design", [4.5, 4.5, 1.0]),
                 "output": outputs, "frequency": f, "wind_speed": winds, "mode": modes})
 
@@ -325,7 +330,7 @@ def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
         return {c[0].split(" (")[0]: (c[2], c[3]) for c in claims(ds)}
 
     good = verdicts(_response_claims_store())
-    assert good["Spacing of the minimum weighted rotor speed STD"] == ("d = 24 m, h_hp = 4.5 m", "reproduced")
+    assert good["Design with the minimum weighted rotor speed STD"] == ("d = 24 m, h_hp = 4.5 m", "reproduced")
     assert good["Design with the minimum weighted platform pitch STD"] == ("d = 24 m, h_hp = 1 m", "reproduced")
     assert good["Blade-pitch activity over the design space"] == ("57.296 to 60.161 deg, spread (max - min) / min 5.0 %", "reproduced")
     assert good["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"] == (
@@ -338,10 +343,13 @@ def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
 
     bad = verdicts(_response_claims_store(wave_ratio=0.7, pitch_ratio=1.5, surge_ratio=0.5, rotor_std=(0.9, 1.0, 1.05),
                                           pitch_std=(0.5, 0.3, 0.4), blade_std=(1.0, 1.2, 1.1), cost=(10.0e6, 11.5e6, 10.2e6)))
-    assert bad["Spacing of the minimum weighted rotor speed STD"] == (
-        "d = 15 m, h_hp = 4.5 m; d = 24 m, h_hp = 4.5 m 11.1 % higher", "not reproduced")
+    assert bad["Design with the minimum weighted rotor speed STD"] == (
+        "d = 15 m, h_hp = 4.5 m; the paper's is 11.1 % higher", "not reproduced")
+    near = verdicts(_response_claims_store(rotor_std=(1.2, 1.0, 0.99)))  # the paper's spacing, another h_hp
+    assert near["Design with the minimum weighted rotor speed STD"] == (
+        "d = 24 m, h_hp = 1 m; the paper's is 1.0 % higher (the paper's spacing)", "not reproduced")
     assert bad["Design with the minimum weighted platform pitch STD"] == (
-        "d = 24 m, h_hp = 4.5 m; the paper's is 33.3 % higher", "not reproduced")
+        "d = 24 m, h_hp = 4.5 m; the paper's is 33.3 % higher (the paper's spacing)", "not reproduced")
     assert bad["Blade-pitch activity over the design space"][1] == "not reproduced"  # 20 % spread
     assert bad["Optimum's material cost against the deep draft d = 15 m, h_hp = 4.5 m"][1] == "not reproduced"  # +15 %
     for name in ("first-order wave frequency", "pitch eigenfrequency", "surge below 0.02 Hz"):
@@ -349,6 +357,15 @@ def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
     # smaller but not "even more": the other outputs' ratios above the pitch's
     assert verdicts(_response_claims_store(wave_ratio=0.6, pitch_ratio=0.5))[
         "Shallow against deep draft at the first-order wave frequency"][1] == "not reproduced"
+    # one of the four cases pending (the shallow design at 25 m/s, middle sea state): not "not reproduced"
+    pending = verdicts(_response_claims_store(pending_case=(1, 1, 1)))
+    for name in ("at the first-order wave frequency", "at the pitch eigenfrequency", "in surge below 0.02 Hz"):
+        text, verdict = pending[f"Shallow against deep draft {name}"]
+        assert verdict == "not available" and "d = 24 m, h_hp = 4.5 m at 25 m/s" in text, (name, text)
+    # a store without the closed-loop modes: the pitch-peak claim is not available, the others judged
+    no_modes = verdicts(_response_claims_store().drop_vars("natural_frequency"))
+    assert no_modes["Shallow against deep draft at the pitch eigenfrequency"] == ("the store has no closed-loop modes", "not available")
+    assert no_modes["Shallow against deep draft in surge below 0.02 Hz"][1] == "reproduced"
     # a store without the spectra or the costs: not available, nothing raised
     reduced = verdicts(_response_claims_store().drop_vars(["psd", "hull_material_cost"]))
     assert reduced["Shallow against deep draft in surge below 0.02 Hz"] == ("not in this store", "not available")

@@ -74,9 +74,10 @@ def run(args) -> int:
             for f in failures:
                 print(f"infeasible: d={f['spacing']:g} m, h_hp={f['heave_plate_height']:g} m: {f['error']}")
         if args.plot is not None:
-            from ..report_hull import figure_hull_shapes
+            from ..report_hull import figure_hull_shapes, infeasible_mark
 
-            figure_hull_shapes(rows, Path(args.plot), [(f["spacing"], f["heave_plate_height"]) for f in failures])
+            marks = [(f["spacing"], f["heave_plate_height"], infeasible_mark(f["error"])) for f in failures]
+            figure_hull_shapes(rows, Path(args.plot), marks)
             print(f"written: {args.plot} (hull shapes)", file=sys.stderr)
         return 0  # infeasible designs are results of the design routines, listed above
     if args.spacing is None or args.heave_plate_height is None:
