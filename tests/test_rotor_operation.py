@@ -106,6 +106,32 @@ def test_cli_json_schema():
     assert bad.returncode == 2 and "wind_speed = 30.0" in bad.stderr
 
 
+def test_cli_turbine_plot_with_the_reference_schedule(tmp_path):
+    """``turbine --plot`` draws the Cp surface, the schedule (here beside HAWCStab2's), power,
+    thrust and the tower modes; the reference file is read (and refused with the missing column
+    named) before anything is drawn."""
+    from matplotlib.image import imread
+
+    from pipeline.report_turbine import read_reference_schedule
+
+    ref = read_reference_schedule(REFERENCE)
+    assert ref["wind_speed_mps"][0] == 5.0 and ref["rotor_speed_rpm"][-1] == 9.6 and ref["pitch_deg"].size == 21
+    run = lambda *args: subprocess.run([sys.executable, "-m", "pipeline", "turbine", *map(str, args)], capture_output=True,
+                                       text=True, cwd=Path(__file__).resolve().parents[1])
+    figure = tmp_path / "turbine.png"
+    out = run("--json", "--plot", figure, "--reference-schedule", REFERENCE)
+    assert out.returncode == 0, out.stderr
+    assert json.loads(out.stdout)["rated_wind_speed"] > 11  # stdout stays JSON
+    image = imread(figure)
+    assert image.shape[0] > 700 and image.shape[1] > 1000 and image[..., :3].std() > 0.05
+    broken = tmp_path / "schedule.csv"
+    broken.write_text("# no pitch\nwind_speed_mps,rotor_speed_rpm\n5,6\n")
+    bad = run("--plot", tmp_path / "b.png", "--reference-schedule", broken)
+    assert bad.returncode == 2 and "missing column(s) pitch_deg" in bad.stderr and not (tmp_path / "b.png").exists(), bad.stderr
+    alone = run("--reference-schedule", REFERENCE)
+    assert alone.returncode == 2 and "give --plot FILE too" in alone.stderr
+
+
 def test_lowest_accepted_wind_speed_is_inside_the_table():
     """At 3 m/s and the 6 rpm minimum the TSR is 18.7: the table reaches TSR 20, so the point is
     the BEM's own (negative power below cut-in, non-zero rotor-speed gradients); with a table

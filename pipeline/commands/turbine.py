@@ -34,6 +34,11 @@ def register(sub) -> None:
     p.add_argument("--cp-table", type=Path, metavar="FILE", help="write the Cp/Ct/Cq surfaces in ROSCO format")
     p.add_argument("--read-cp-table", type=Path, metavar="FILE", help="use a ROSCO Cp/Ct/Cq file instead of the default")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--plot", metavar="FILE", help="draw the Cp surface with the operating trajectory, the steady schedule, "
+                   "power and thrust, and the tower modes (format from the suffix: .png, .pdf, .svg, ...)")
+    p.add_argument("--reference-schedule", type=Path, metavar="CSV",
+                   help="with --plot: a steady schedule to draw beside this model's (columns wind_speed_mps, pitch_deg, "
+                        "rotor_speed_rpm; e.g. tests/data/dtu10mw_steady_operation.csv, HAWCStab2)")
     p.set_defaults(func=run)
 
 
@@ -73,10 +78,24 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None) -> d
 
 
 def run(args) -> int:
-    from ..cli import UserError, check_output_path
+    from ..cli import UserError, check_figure_path, check_output_path
 
     if args.cp_table is not None:
         check_output_path("--cp-table", args.cp_table)
+    if args.reference_schedule is not None and args.plot is None:
+        raise UserError("--reference-schedule is drawn by --plot: give --plot FILE too")
+    if args.plot is not None:
+        if args.cp_table is not None:
+            raise UserError("--plot draws the steady operation; give it without --cp-table")
+        check_figure_path("--plot", args.plot)
+    reference = None
+    if args.reference_schedule is not None:
+        from ..report_turbine import read_reference_schedule
+
+        try:
+            reference = read_reference_schedule(args.reference_schedule)
+        except ValueError as err:
+            raise UserError(f"--reference-schedule {args.reference_schedule}: {err}") from None
     if args.read_cp_table is not None and not args.read_cp_table.is_file():
         what = "is a directory, give a file name" if args.read_cp_table.is_dir() else "no such file"
         raise UserError(f"--read-cp-table {args.read_cp_table}: {what}")
@@ -95,6 +114,14 @@ def run(args) -> int:
         print(f"wrote {args.cp_table} ({s.tsr.size} TSR x {s.pitch.size} pitch)")
         return 0
     result = summary(turbine.name, args.wind_speed, surfaces)
+    if args.plot is not None:
+        from ..report_turbine import figure_turbine
+
+        s = rotor.default_surfaces() if surfaces is None else surfaces
+        figure_turbine(s, rotor.operating_table(args.wind_speed, s, turbine), tower.floating_tower_mode(turbine),
+                       tower.onshore_tower_mode(turbine), Path(args.plot), reference,
+                       args.reference_schedule.name if args.reference_schedule is not None else "reference")
+        print(f"written: {args.plot} (turbine figure)", file=sys.stderr)
     if args.json:
         print_json(result)
         return 0
