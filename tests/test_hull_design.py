@@ -399,3 +399,17 @@ def test_cli_design_plot_draws_the_design_and_the_grid(tmp_path):
     bad = _cli("design", "--spacing", "24", "--heave-plate-height", "4.5", "--plot", str(tmp_path / "design.xyz"))
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "unknown figure format 'xyz'" in bad.stderr, bad.stderr
     assert not (tmp_path / "design.xyz").exists()
+
+
+def test_design_space_ends_just_beyond_the_paper_s_grid():
+    """The upper edge of the design space (docs/hull.md): the draft falls steeply towards it; just
+    beyond it the thick plates find no draft whose C55 is as low as the target (the waterplane is
+    too stiff) and the thin plate runs out of ballast first (the hull alone is too heavy for the
+    buoyancy at the draft that meets C55). Edges bisected 2026-12-24: 24.91 / 24.89 / 24.55 m for
+    h_hp = 1 / 4.5 / 8 m."""
+    for height, edge, reason in ((1.0, 24.91, "is too heavy"), (4.5, 24.89, "waterplane is too stiff"),
+                                 (8.0, 24.55, "waterplane is too stiff")):
+        drafts = [design_platform(d, height).draft for d in (24.0, 24.25, edge - 0.01)]
+        assert drafts[0] > drafts[1] > drafts[2] > height + 1.0, (height, drafts)
+        with pytest.raises(InfeasibleDesignError, match=reason):
+            design_platform(edge + 0.01, height)

@@ -659,6 +659,18 @@ def test_paper_time_domain_workflow_is_the_paper_study_plus_its_time_domain(name
     assert plain.digest() == load_study(PAPER).digest()
 
 
+def test_feasible_edge_workflow_is_the_paper_study_on_another_grid():
+    """workflows/feasible_edge.toml must not drift from paper.toml: with the paper's name,
+    description and design grid it is the same study (same digest); its grid walks from 23 m in
+    quarter metres towards the edge of the design space (docs/hull.md)."""
+    import dataclasses
+
+    edge, paper = load_study(ROOT / "workflows" / "feasible_edge.toml"), load_study(PAPER)
+    assert edge.spacing == (23.0, 24.0, 24.25, 24.5, 24.75) and edge.heave_plate_height == paper.heave_plate_height
+    same = dataclasses.replace(edge, name=paper.name, description=paper.description, spacing=paper.spacing)
+    assert same.digest() == paper.digest()
+
+
 def test_deep_water_is_accepted_and_negative_infinity_is_not():
     """water_depth = inf (TOML) is deep water, as `pipeline hydro --water-depth inf`; it was
     refused as "not finite" (review 2026-12-16)."""
