@@ -17,11 +17,15 @@ import numpy as np
 
 from . import cube
 
-# (csv column, table header, store variable or (weighted_std output), scale, table format)
+# (csv column, table header, store variable, (weighted_std, output) or f(ds, i), scale, table format)
 COLUMNS = (
     ("spacing", "d [m]", "spacing", 1.0, "{:g}"),
     ("heave_plate_height", "h_hp [m]", "heave_plate_height", 1.0, "{:g}"),
     ("draft", "draft [m]", "hull_draft", 1.0, "{:.1f}"),
+    # How far the heave plates' tops lie below still water: near the edge of the design space
+    # they come up to within a few metres, where the linear wave model is least safe (docs/response.md).
+    ("heave_plate_top_depth", "plate top depth [m]", lambda ds, i: _value(ds, i, "hull_draft", 1.0) - float(ds["heave_plate_height"].values[i]),
+     1.0, "{:.1f}"),
     ("platform_mass_t", "platform [t]", "hull_platform_mass", 1e-3, "{:,.0f}"),
     ("material_cost_meur", "cost [MEUR]", "hull_material_cost", 1e-6, "{:.2f}"),
     ("lifetime_del_mnm", "lifetime DEL [MN m]", "lifetime_del", 1e-6, "{:.1f}"),
@@ -34,6 +38,8 @@ COLUMNS = (
 
 
 def _value(ds, i: int, source, scale: float) -> float:
+    if callable(source):
+        return float(source(ds, i)) * scale
     if isinstance(source, tuple):
         name, output = source
         if name not in ds or "output" not in ds.coords or output not in list(ds["output"].values):
