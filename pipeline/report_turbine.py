@@ -17,18 +17,32 @@ REFERENCE_COLUMNS = ("wind_speed_mps", "pitch_deg", "rotor_speed_rpm")
 
 def read_reference_schedule(path: Path) -> dict[str, np.ndarray]:
     """A steady schedule CSV (``#`` comment lines, then a header with at least
-    wind_speed_mps, pitch_deg, rotor_speed_rpm). Raises ValueError naming what is missing."""
-    lines = [line for line in Path(path).read_text().splitlines() if line.strip() and not line.lstrip().startswith("#")]
-    rows = list(csv.DictReader(lines))
+    wind_speed_mps, pitch_deg, rotor_speed_rpm; other columns are ignored). Raises ValueError
+    naming what is wrong (a missing column, or the row and column of a bad value)."""
+    text = Path(path).read_text(encoding="utf-8-sig")
+    lines = [line for line in text.splitlines() if line.strip() and not line.lstrip().startswith("#")]
+    reader = csv.DictReader(lines, skipinitialspace=True)
+    rows = list(reader)
     if not rows:
         raise ValueError("no data rows")
-    missing = [c for c in REFERENCE_COLUMNS if c not in rows[0]]
+    missing = [c for c in REFERENCE_COLUMNS if c not in (reader.fieldnames or [])]
     if missing:
         raise ValueError(f"missing column(s) {', '.join(missing)}; expected {', '.join(REFERENCE_COLUMNS)}")
-    try:
-        return {c: np.array([float(r[c]) for r in rows]) for c in REFERENCE_COLUMNS}
-    except (TypeError, ValueError) as err:
-        raise ValueError(f"a value is not a number ({err})") from None
+    values = {c: [] for c in REFERENCE_COLUMNS}
+    for n, row in enumerate(rows, 1):
+        if None in row:  # csv puts the fields beyond the header's under the key None
+            raise ValueError(f"data row {n} has more fields than the header's {len(reader.fieldnames)}")
+        if any(v is None for v in row.values()):
+            raise ValueError(f"data row {n} has fewer fields than the header's {len(reader.fieldnames)}")
+        for c in REFERENCE_COLUMNS:
+            try:
+                x = float(row[c])
+            except ValueError:
+                raise ValueError(f"data row {n}, {c}: {row[c]!r} is not a number") from None
+            if not math.isfinite(x):
+                raise ValueError(f"data row {n}, {c}: {row[c]!r} is not finite")
+            values[c].append(x)
+    return {c: np.array(v) for c, v in values.items()}
 
 
 def figure_turbine(surfaces, table, floating, onshore, path: Path, reference: dict | None = None,
@@ -59,9 +73,9 @@ def figure_turbine(surfaces, table, floating, onshore, path: Path, reference: di
     cp_ax.set_title("power coefficient (BEM) and the operating trajectory")
     _legend(cp_ax, fontsize=8, loc="upper right")
 
-    schedule.plot(v, rpm, "-", color="tab:blue", label="rotor speed (this model)")
+    schedule.plot(v, rpm, ".-", color="tab:blue", label="rotor speed (this model)")
     twin = schedule.twinx()
-    twin.plot(v, pitch, "-", color="tab:orange", label="blade pitch (this model)")
+    twin.plot(v, pitch, ".-", color="tab:orange", label="blade pitch (this model)")
     if reference is not None:
         schedule.plot(reference["wind_speed_mps"], reference["rotor_speed_rpm"], "o", mfc="none", color="tab:blue",
                       label=f"rotor speed ({reference_label})")
@@ -79,9 +93,9 @@ def figure_turbine(surfaces, table, floating, onshore, path: Path, reference: di
     schedule.legend(handles, [h.get_label() for h in handles], fontsize=8, loc="center right")
     schedule.set_title("steady schedule")
 
-    loads.plot(v, np.array([p.power for p in points]) / 1e6, "-", color="tab:green", label="electrical power")
+    loads.plot(v, np.array([p.power for p in points]) / 1e6, ".-", color="tab:green", label="electrical power")
     twin = loads.twinx()
-    twin.plot(v, np.array([p.thrust for p in points]) / 1e3, "-", color="tab:purple", label="rotor thrust")
+    twin.plot(v, np.array([p.thrust for p in points]) / 1e3, ".-", color="tab:purple", label="rotor thrust")
     loads.set_ylabel("electrical power [MW]", color="tab:green")
     twin.set_ylabel("rotor thrust [kN]", color="tab:purple")
     loads.set_title("power and thrust")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -124,10 +125,27 @@ def test_cli_turbine_plot_with_the_reference_schedule(tmp_path):
     assert json.loads(out.stdout)["rated_wind_speed"] > 11  # stdout stays JSON
     image = imread(figure)
     assert image.shape[0] > 700 and image.shape[1] > 1000 and image[..., :3].std() > 0.05
-    broken = tmp_path / "schedule.csv"
-    broken.write_text("# no pitch\nwind_speed_mps,rotor_speed_rpm\n5,6\n")
-    bad = run("--plot", tmp_path / "b.png", "--reference-schedule", broken)
-    assert bad.returncode == 2 and "missing column(s) pitch_deg" in bad.stderr and not (tmp_path / "b.png").exists(), bad.stderr
+    cases = {"missing column(s) pitch_deg": "# no pitch\nwind_speed_mps,rotor_speed_rpm\n5,6\n",
+             "data row 2, pitch_deg: 'nan' is not finite": "wind_speed_mps,pitch_deg,rotor_speed_rpm\n5,1,6\n6,nan,6\n",
+             "data row 1, rotor_speed_rpm: 'x' is not a number": "wind_speed_mps,pitch_deg,rotor_speed_rpm\n5,1,x\n",
+             "data row 1 has more fields than the header's 3": "wind_speed_mps,pitch_deg,rotor_speed_rpm\n5,1,6,7\n",
+             "data row 1 has fewer fields than the header's 3": "wind_speed_mps,pitch_deg,rotor_speed_rpm\n5,1\n",
+             "no data rows": "# only a comment\n"}
+    for k, (expected, text) in enumerate(cases.items()):
+        broken = tmp_path / f"schedule{k}.csv"
+        broken.write_text(text)
+        with pytest.raises(ValueError, match=re.escape(expected)):
+            read_reference_schedule(broken)
+    # a spreadsheet's BOM and spaces after the commas are read, extra columns ignored
+    sheet = tmp_path / "sheet.csv"
+    sheet.write_text("\ufeffwind_speed_mps, pitch_deg, rotor_speed_rpm, note\n5, 1.5, 6.0, x\n", encoding="utf-8")
+    assert read_reference_schedule(sheet)["pitch_deg"].tolist() == [1.5]
+    bad = run("--plot", tmp_path / "b.png", "--reference-schedule", tmp_path / "schedule1.csv")
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--reference-schedule" in bad.stderr and "not finite" in bad.stderr
+    assert not (tmp_path / "b.png").exists()
+    for missing, what in ((tmp_path / "nope.csv", "no such file"), (tmp_path, "is a directory")):
+        bad = run("--plot", tmp_path / "b.png", "--reference-schedule", missing)
+        assert bad.returncode == 2 and f"--reference-schedule {missing}: {what}" in bad.stderr, bad.stderr
     alone = run("--reference-schedule", REFERENCE)
     assert alone.returncode == 2 and "give --plot FILE too" in alone.stderr
 

@@ -92,10 +92,16 @@ def run(args) -> int:
     if args.reference_schedule is not None:
         from ..report_turbine import read_reference_schedule
 
+        if not args.reference_schedule.is_file():
+            what = "is a directory, give a file name" if args.reference_schedule.is_dir() else "no such file"
+            raise UserError(f"--reference-schedule {args.reference_schedule}: {what}")
+
         try:
             reference = read_reference_schedule(args.reference_schedule)
-        except ValueError as err:
+        except ValueError as err:  # UnicodeDecodeError included
             raise UserError(f"--reference-schedule {args.reference_schedule}: {err}") from None
+        except OSError as err:
+            raise UserError(f"--reference-schedule {args.reference_schedule}: {err.strerror or err}") from None
     if args.read_cp_table is not None and not args.read_cp_table.is_file():
         what = "is a directory, give a file name" if args.read_cp_table.is_dir() else "no such file"
         raise UserError(f"--read-cp-table {args.read_cp_table}: {what}")
