@@ -249,7 +249,7 @@ def figure_hull_shapes(ds, path: Path) -> None:
         else:  # its design task has not run, or failed for another reason than infeasibility
             status = int(ds["design_status"].values[i]) if "design_status" in ds else cube.PENDING
             marks.append((d, h, "failed\n(see Gaps)" if status == cube.FAILED else "pending"))
-    draw(designs, path, marks)
+    draw(designs, path, marks, study_hull_parameters(ds))
 
 
 def figure_weighted(ds, path: Path) -> None:
@@ -501,6 +501,19 @@ def _study_section(ds, section: str, defaults: dict) -> dict:
     except (TypeError, ValueError):
         stored = {}
     return {k: stored.get(k, v) for k, v in defaults.items()}
+
+
+def study_hull_parameters(ds):
+    """The HullParameters the store's study made its designs with (its [hull] section applied)."""
+    import dataclasses
+
+    from model.parameters import HullParameters
+
+    try:
+        hull = json.loads(ds.attrs.get("study_json", "{}")).get("hull", {})
+    except (TypeError, ValueError):
+        hull = {}
+    return dataclasses.replace(HullParameters(), **hull)
 
 
 def controller_rules(ds) -> dict[str, str]:

@@ -181,13 +181,15 @@ def infeasible_mark(message: str, params: HullParameters = HullParameters()) -> 
     return next((mark for key, mark in rules if key in str(message)), "infeasible")
 
 
-def figure_hull_shapes(designs: Sequence[Mapping], path: Path, marks: Sequence[tuple[float, float, str]] = ()) -> None:
+def figure_hull_shapes(designs: Sequence[Mapping], path: Path, marks: Sequence[tuple[float, float, str]] = (),
+                       params: HullParameters = HullParameters()) -> None:
     """The hull shapes of a design grid (paper Fig. DesignSpace): one row per heave-plate height,
     in it one column of every spacing (its section through the axis: concrete, cavities and
     ballast), side by side in order of d and all to one scale, so that the draft falling and the
     column widening with d show. ``designs``: mappings of PlatformDesign fields (with
     ``ballast_top_z``); ``marks``: (d, h_hp, text) of designs without a hull (infeasible,
-    pending, failed), the text written in their place. Nothing to draw gives a figure saying so."""
+    pending, failed), the text written in their place; ``params`` the hull parameters the designs
+    were made with (their walls and lids). Nothing to draw gives a figure saying so."""
     from .report import _legend, _plt, _save
 
     plt = _plt()
@@ -198,8 +200,7 @@ def figure_hull_shapes(designs: Sequence[Mapping], path: Path, marks: Sequence[t
         ax.set_axis_off()
         _save(fig, path)
         return
-    params = HullParameters()
-    geometries = [(_geometry(g), float(g.get("ballast_top_z", -math.inf))) for g in designs]
+    geometries = [(_geometry(g, params), float(g.get("ballast_top_z", -math.inf))) for g in designs]
     spacings = sorted({g.spacing for g, _ in geometries} | {float(d) for d, _, _ in marks})
     gap = 4.0  # [m] between neighbouring sections
     widths = [2 * heave_plate_radius(d, params) for d in spacings]

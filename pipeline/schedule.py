@@ -117,7 +117,7 @@ def design_task(study: Study, store: str, i: int, cache_dir: str | None) -> dict
     t0 = time.perf_counter()
     d, h = study.designs[i]
     try:
-        design = design_platform(d, h)
+        design = design_platform(d, h, study.hull_parameters())
         ds = _hydro(study, design, cache_dir)
     except (InfeasibleDesignError, InputError, RuntimeError, ValueError, np.linalg.LinAlgError) as err:
         message = _message(err)
@@ -136,9 +136,10 @@ def _design_model(study: Study, i: int, cache_dir):
     from model.system import HydroCoefficients, design_model
 
     def make():
-        design = design_platform(*study.designs[i])
+        params = study.hull_parameters()
+        design = design_platform(*study.designs[i], params)
         ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
-        return design_model(design, HydroCoefficients.from_dataset(ds))
+        return design_model(design, HydroCoefficients.from_dataset(ds), params=params)
 
     return _memoised(_MODELS, (study.digest(), i, cache_dir), make)
 

@@ -46,6 +46,13 @@ Schema (every key is required unless a default is given; unknown keys are errors
                                          # quadratic loads (model.load_case.solve_wind_speed;
                                          # beyond the paper's linear model); default false
 
+    [hull]                               # optional: fixed hull parameters other than the
+    target_c55 = 2.0e9                   # defaults (model.parameters.HullParameters), any subset
+    concrete_cost = 450.0                # of HULL_OVERRIDES (C55 target, draft bound, costs,
+                                         # densities, wall and lid thicknesses: what leaves the
+                                         # outer hull at a given draft to the design routines and
+                                         # is not the tower's or the mooring's); default none
+
     [time_domain]                        # optional: the nonlinear time-domain model (paper
     spacing = [15.0, 24.0]               # Section 5.3) on the designs spacing x heave_plate_height,
     heave_plate_height = [4.5]           # each a value of design_grid; every case of theirs,
@@ -119,9 +126,30 @@ SCHEMA: dict[str, dict[str, bool]] = {  # section -> key -> required
     "response": {"second_order_aero": False},
     "time_domain": {"spacing": True, "heave_plate_height": True, "seeds": False, "duration": False,
                     "transient": False, "time_step": False},
+    "hull": {},  # filled from HULL_OVERRIDES below
 }
+# [hull]: the HullParameters a study may set, with the range accepted and its unit. Left out on
+# purpose: the freeboard and the column and heave-plate radius rules (they change the outer hull
+# the panel code meshes, and the freeboard is the calibration's), the tower and RNA masses (they
+# are the tower model's, model.tower), the mooring pull and fairleads (the mooring lines', which
+# build_floating_turbine checks against them), the tripod's Table 3 end points, water density and
+# gravity (the hydrodynamics' too).
+HULL_OVERRIDES: dict[str, tuple[float, float, str]] = {
+    "target_c55": (1.0e8, 1.0e11, "N m/rad"),
+    "max_draft": (5.0, 125.0, "m"),
+    "concrete_cost": (0.0, 1.0e5, "EUR/t"),
+    "steel_cost": (0.0, 1.0e5, "EUR/t"),
+    "concrete_density": (1000.0, 5000.0, "kg/m^3"),
+    "steel_density": (5000.0, 9000.0, "kg/m^3"),
+    "ballast_density": (1000.0, 8000.0, "kg/m^3"),
+    "column_wall_thickness": (0.05, 3.0, "m"),
+    "heave_plate_lid_thickness": (0.05, 3.0, "m"),
+    "heave_plate_wall_thickness": (0.05, 3.0, "m"),
+    "column_top_lid_thickness": (0.05, 3.0, "m"),
+}
+SCHEMA["hull"] = {key: False for key in HULL_OVERRIDES}
 # every key of these has a default, except time_domain's designs (the section is optional, its designs are not)
-OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response", "time_domain"}
+OPTIONAL_SECTIONS = {"analysis", "spectral", "controller", "response", "time_domain", "hull"}
 CONTROLLER_DEFAULTS = {"floating": "tuned", "onshore": "tuned"}
 RESPONSE_DEFAULTS = {"second_order_aero": False}
 SEED_MAX = 2**32 - 1  # largest time-domain seed (study and `case --seed`)
@@ -177,6 +205,7 @@ class Study:
     time_domain_duration: float = TIME_DOMAIN_DEFAULTS["duration"]
     time_domain_transient: float = TIME_DOMAIN_DEFAULTS["transient"]
     time_domain_time_step: float = TIME_DOMAIN_DEFAULTS["time_step"]
+    hull: tuple[tuple[str, float], ...] = ()  # [hull] overrides of HullParameters, sorted by name
 
     def analysis_case(self) -> LoadCase:
         """The sea state and wind of the design indicators."""
@@ -239,6 +268,10 @@ class Study:
                     controller=self.onshore_controller if onshore else self.floating_controller,
                     second_order_aero=self.second_order_aero)
 
+    def hull_parameters(self):
+        """The model.parameters.HullParameters of the study: the defaults with [hull] applied."""
+        return _hull_parameters(self.hull)
+
     def to_dict(self) -> dict:
         """The study as a TOML-shaped dict (sections as in the file)."""
         return {
@@ -262,6 +295,7 @@ class Study:
                          "peak_period": self.analysis_peak_period},
             "controller": {"floating": self.floating_controller, "onshore": self.onshore_controller},
             "response": {"second_order_aero": self.second_order_aero},
+            "hull": dict(self.hull),
         } | ({"time_domain": {  # only with time-domain runs (its designs are required)
             "spacing": list(self.time_domain_spacing), "heave_plate_height": list(self.time_domain_heave_plate_height),
             "seeds": list(self.time_domain_seeds), "duration": self.time_domain_duration,
@@ -276,6 +310,8 @@ class Study:
             d.pop("controller")  # the digest of a study without the section is the one it had before it existed
         if d["response"] == RESPONSE_DEFAULTS:
             d.pop("response")  # likewise
+        if not d["hull"]:
+            d.pop("hull")  # likewise
         d["schema_version"] = SCHEMA_VERSION
         return json.dumps(d, sort_keys=True, separators=(",", ":"))
 
@@ -410,6 +446,9 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     if not isinstance(description, str):
         c.fail("study.description", "must be a string")
 
+    hull = _hull_section(c, raw.get("hull", {}))
+    params = _hull_parameters(hull)
+
     spacing = c.vector("design_grid.spacing", g["spacing"])
     heights = c.vector("design_grid.heave_plate_height", g["heave_plate_height"])
     _check_unique_increasing(c, "design_grid.spacing", spacing)
@@ -417,7 +456,7 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     for i, d in enumerate(spacing):
         for k, h in enumerate(heights):
             try:
-                check_free_variables(d, h)
+                check_free_variables(d, h, params)
             except InputError as err:
                 which = f"heave_plate_height[{k}]" if err.field == "heave_plate_height" else f"spacing[{i}]"
                 c.fail(f"design_grid.{which}", str(err))
@@ -526,7 +565,41 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
 
     return Study(name.strip(), description, spacing, heights, wind, hs, tp, pw, tuple(ps), turbulence,
                  tuple(sorted(spectral.items())), mesh, w_min, w_max, n_w, depth, relax, tol, n_drag, v0, n_outer, gtol,
-                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"], bool(second_order), *td)
+                 a_wind, a_hs, a_tp, rules["floating"], rules["onshore"], bool(second_order), *td, hull=hull)
+
+
+def _hull_section(c: _Checker, table: dict) -> tuple[tuple[str, float], ...]:
+    """The [hull] overrides, each checked against its HULL_OVERRIDES range (keys by _check_keys)."""
+    out = []
+    for key in sorted(table):
+        low, high, unit = HULL_OVERRIDES[key]
+        out.append((key, c.number(f"hull.{key}", table[key], low=low, high=high, low_open=low == 0.0, unit=unit)))
+    return tuple(out)
+
+
+def hull_parameters_from_options(options: list[str] | None, source: str = "--hull"):
+    """HullParameters from ``KEY=VALUE`` strings (the CLI's ``--hull``), checked as a [hull]
+    section is; raises StudyError naming the option and the key."""
+    c = _Checker(source)
+    table = {}
+    for text in options or []:
+        key, sep, value = text.partition("=")
+        key = key.strip()
+        if not sep or key not in HULL_OVERRIDES:
+            c.fail(key or text, f"give KEY=VALUE with KEY one of {', '.join(HULL_OVERRIDES)}")
+        try:
+            table[key] = float(value)
+        except ValueError:
+            c.fail(f"hull.{key}", f"{value.strip()!r} is not a number")
+    return _hull_parameters(_hull_section(c, table))
+
+
+def _hull_parameters(hull: tuple[tuple[str, float], ...]):
+    import dataclasses
+
+    from model.parameters import HullParameters
+
+    return dataclasses.replace(HullParameters(), **dict(hull))
 
 
 def _time_domain_section(c: _Checker, td: dict | None, spacing: tuple[float, ...], heights: tuple[float, ...]) -> tuple:
@@ -589,7 +662,7 @@ def _check_depth_against_drafts(study: Study, source: str) -> None:
     deepest = None
     for d, h in study.designs:
         try:
-            draft = design_platform(d, h).draft
+            draft = design_platform(d, h, study.hull_parameters()).draft
         except InfeasibleDesignError:
             continue  # reported as failed by its own solve
         if deepest is None or draft > deepest[0]:

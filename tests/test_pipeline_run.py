@@ -1506,6 +1506,37 @@ def test_a_time_domain_task_that_raises_is_stored_failed_and_the_others_run(tiny
     assert int(ds.td_aggregate_status[0]) == 2 and np.isnan(float(ds.td_lifetime_del[0]))
 
 
+def test_hull_section_reaches_every_task(tiny, tmp_path):
+    """A study's [hull] section is the design routines' parameters in the design task (stored
+    hull) and in the coupled model of the cases: the stored draft and cost are those of
+    design_platform with the same parameters (not the defaults), and the cases and lifetime
+    aggregates are computed on that hull."""
+    import dataclasses
+
+    from model.hull import design_platform
+    from model.parameters import HullParameters
+
+    path = tmp_path / "hull.toml"
+    path.write_text(TINY.replace("spacing = [15.0, 20.0, 24.0]", "spacing = [24.0]")
+                    + "\n[hull]\ntarget_c55 = 2.1e9\nconcrete_cost = 450.0\n")
+    store = tmp_path / "hull.zarr"
+    p = submit(path, store, tiny[1], "--workers", "1")
+    assert p.returncode == 0, p.stderr
+    ds = xr.open_zarr(store).load()
+    mine = design_platform(24.0, 1.0, dataclasses.replace(HullParameters(), target_c55=2.1e9, concrete_cost=450.0))
+    default = design_platform(24.0, 1.0)
+    assert float(ds.hull_draft[0]) == pytest.approx(mine.draft, rel=1e-12) and mine.draft < default.draft - 1.0
+    assert float(ds.hull_c55[0]) == pytest.approx(2.1e9, rel=1e-9)
+    assert float(ds.hull_material_cost[0]) == pytest.approx(mine.material_cost, rel=1e-12)
+    assert bool((ds.case_status == 1).all()) and np.isfinite(float(ds.lifetime_del[0]))
+    # the cases' coupled model is built on that hull (its hydrodynamics cached by the submit)
+    from pipeline import schedule
+    from pipeline.study import load_study
+
+    model = schedule._design_model(load_study(path), 0, str(tiny[1]))
+    assert model.design == mine
+
+
 def test_progress_counts_the_designs_until_they_are_done():
     from pipeline.schedule import Progress
 

@@ -5,6 +5,8 @@ import math
 import dataclasses
 import subprocess
 import sys
+import json
+import re
 import tomllib
 from pathlib import Path
 
@@ -670,6 +672,46 @@ def test_feasible_edge_workflow_is_the_paper_study_on_another_grid():
     assert edge.spacing == (23.0, 24.0, 24.25, 24.5, 24.75) and edge.heave_plate_height == paper.heave_plate_height
     same = dataclasses.replace(edge, name=paper.name, description=paper.description, spacing=paper.spacing)
     assert same.digest() == paper.digest()
+
+
+def test_hull_section_sets_the_design_routines_parameters():
+    """An optional [hull] section overrides HullParameters for every design of the study: checked
+    per key (range with its unit, unknown keys named with the allowed ones), part of the digest
+    (a study without it keeps its digest), round-tripped, and used by the design-grid check
+    (thicker lids make a 1 m heave plate impossible)."""
+    from model.hull import design_platform
+    from model.parameters import HullParameters
+    from pipeline.study import HULL_OVERRIDES, StudyError, hull_parameters_from_options
+
+    plain = study_from_dict(raw())
+    r = raw()
+    r["hull"] = {"target_c55": 2.0e9, "concrete_cost": 450.0}
+    s = study_from_dict(r)
+    assert s.hull == (("concrete_cost", 450.0), ("target_c55", 2.0e9))
+    params = s.hull_parameters()
+    assert params.target_c55 == 2.0e9 and params.concrete_cost == 450.0 and params.freeboard == HullParameters().freeboard
+    assert s.digest() != plain.digest() and study_from_dict(s.to_dict()) == s
+    assert "hull" not in json.loads(plain.canonical_json())  # old studies' digests unchanged
+    assert design_platform(24.0, 4.5, params).draft < design_platform(24.0, 4.5).draft - 2.0  # softer C55, shallower
+    for table, message in (({"tower_mass": 1.0}, "hull.tower_mass: unknown key (allowed: target_c55, "),
+                           ({"target_c55": 1.0}, "hull.target_c55: 1.0 N m/rad is outside the allowed range [1e+08, 1e+11]"),
+                           ({"concrete_cost": 0.0}, "hull.concrete_cost: 0.0 EUR/t is outside the allowed range (0, 100000]"),
+                           ({"steel_cost": "high"}, "hull.steel_cost: 'high' is not a number")):
+        r["hull"] = table
+        with pytest.raises(StudyError, match=re.escape(message)):
+            study_from_dict(r)
+    r["hull"] = {"heave_plate_lid_thickness": 0.6}
+    r["design_grid"]["heave_plate_height"] = [1.0]
+    with pytest.raises(StudyError, match=re.escape("design_grid.heave_plate_height[0]")):
+        study_from_dict(r)
+    # the CLI's --hull KEY=VALUE, checked the same way
+    assert hull_parameters_from_options(["target_c55=2.1e9"]).target_c55 == 2.1e9
+    for bad, message in ((["freeboard=10"], "--hull: freeboard: give KEY=VALUE with KEY one of "),
+                         (["target_c55"], "give KEY=VALUE"), (["max_draft=deep"], "hull.max_draft: 'deep' is not a number"),
+                         (["max_draft=200"], "hull.max_draft: 200.0 m is outside the allowed range [5, 125] m")):
+        with pytest.raises(StudyError, match=re.escape(message)):
+            hull_parameters_from_options(bad)
+    assert set(HULL_OVERRIDES) <= {f.name for f in dataclasses.fields(HullParameters)}
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():

@@ -9,6 +9,7 @@ from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError
 
 from ..cube import HULL_UNITS
+from ..study import hull_parameters_from_options
 from ..output import format_fields, format_table, print_json
 from .linearize import HEIGHT_HELP, SPACING_HELP
 
@@ -34,6 +35,9 @@ def register(sub) -> None:
     p.add_argument("--heave-plate-height", type=float, help=HEIGHT_HELP)
     p.add_argument("--grid", action="store_true", help="the paper's 30-design grid instead of one design")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    p.add_argument("--hull", action="append", metavar="KEY=VALUE",
+                   help="a hull parameter other than the default, as a study's [hull] section sets it (repeatable; "
+                        "e.g. target_c55=2.0e9, concrete_cost=450; keys: pipeline.study.HULL_OVERRIDES)")
     p.add_argument("--plot", metavar="FILE", help="draw the design (plan, hull and system elevations) or, with --grid, the "
                    "hull shapes of the grid (format from the suffix: .png, .pdf, .svg, ...)")
     p.set_defaults(func=run)
@@ -58,11 +62,12 @@ def run(args) -> int:
         raise UserError("--grid runs the paper's 30 designs: give it without --spacing/--heave-plate-height")
     if args.plot is not None:
         check_figure_path("--plot", args.plot)  # before anything is drawn
+    params = hull_parameters_from_options(args.hull)
     if args.grid:
         rows, failures, in_grid_order = [], [], []
         for d, h in paper_grid():
             try:
-                rows.append(_row(design_platform(d, h)))
+                rows.append(_row(design_platform(d, h, params)))
                 in_grid_order.append(rows[-1])
             except InfeasibleDesignError as err:
                 failures.append({"spacing": d, "heave_plate_height": h, "error": str(err)})
@@ -77,12 +82,12 @@ def run(args) -> int:
             from ..report_hull import figure_hull_shapes, infeasible_mark
 
             marks = [(f["spacing"], f["heave_plate_height"], infeasible_mark(f["error"])) for f in failures]
-            figure_hull_shapes(rows, Path(args.plot), marks)
+            figure_hull_shapes(rows, Path(args.plot), marks, params)
             print(f"written: {args.plot} (hull shapes)", file=sys.stderr)
         return 0  # infeasible designs are results of the design routines, listed above
     if args.spacing is None or args.heave_plate_height is None:
         raise UserError("give --spacing and --heave-plate-height, or --grid")
-    row = _row(design_platform(args.spacing, args.heave_plate_height))
+    row = _row(design_platform(args.spacing, args.heave_plate_height, params))
     if args.json:
         print_json(row)
     else:
@@ -90,6 +95,6 @@ def run(args) -> int:
     if args.plot is not None:
         from ..report_hull import figure_hull
 
-        figure_hull(row, Path(args.plot))
+        figure_hull(row, Path(args.plot), params)
         print(f"written: {args.plot} (design drawing)", file=sys.stderr)
     return 0
