@@ -413,3 +413,21 @@ def test_design_space_ends_just_beyond_the_paper_s_grid():
         assert drafts[0] > drafts[1] > drafts[2] > height + 1.0, (height, drafts)
         with pytest.raises(InfeasibleDesignError, match=reason):
             design_platform(edge + 0.01, height)
+
+
+def test_cli_hull_option_sets_the_design_parameters():
+    """``--hull KEY=VALUE`` (design, hydro, linearize, case, indicators) applies a study's [hull]
+    override: the design's draft is the design routines' with it; a bad key or value exits 2 with
+    one line naming --hull, before any solve."""
+    soft = dataclasses.replace(P, target_c55=2.0e9, concrete_cost=450.0)
+    out = _cli("design", "--spacing", "24", "--heave-plate-height", "4.5", "--hull", "target_c55=2.0e9",
+               "--hull", "concrete_cost=450", "--json")
+    assert out.returncode == 0, out.stderr
+    data = json.loads(out.stdout)
+    expected = design_platform(24.0, 4.5, soft)
+    assert data["draft"] == pytest.approx(expected.draft, rel=1e-12) and data["c55"] == pytest.approx(2.0e9, rel=1e-9)
+    assert data["material_cost"] == pytest.approx(expected.material_cost, rel=1e-12)
+    for command in (("design",), ("linearize", "--wind-speed", "13.9"), ("hydro", "--out", "/tmp/never.nc")):
+        bad = _cli(*command, "--spacing", "24", "--heave-plate-height", "4.5", "--hull", "freeboard=12")
+        assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: --hull: freeboard:"), (
+            command, bad.stderr)

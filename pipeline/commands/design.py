@@ -11,7 +11,7 @@ from model.validation import InfeasibleDesignError
 from ..cube import HULL_UNITS
 from ..study import hull_parameters_from_options
 from ..output import format_fields, format_table, print_json
-from .linearize import HEIGHT_HELP, SPACING_HELP
+from .linearize import HEIGHT_HELP, HULL_HELP, SPACING_HELP
 
 TABLE_COLUMNS = [
     ("spacing", "d [m]", ".1f"),
@@ -35,9 +35,7 @@ def register(sub) -> None:
     p.add_argument("--heave-plate-height", type=float, help=HEIGHT_HELP)
     p.add_argument("--grid", action="store_true", help="the paper's 30-design grid instead of one design")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
-    p.add_argument("--hull", action="append", metavar="KEY=VALUE",
-                   help="a hull parameter other than the default, as a study's [hull] section sets it (repeatable; "
-                        "e.g. target_c55=2.0e9, concrete_cost=450; keys: pipeline.study.HULL_OVERRIDES)")
+    p.add_argument("--hull", action="append", metavar="KEY=VALUE", help=HULL_HELP)
     p.add_argument("--plot", metavar="FILE", help="draw the design (plan, hull and system elevations) or, with --grid, the "
                    "hull shapes of the grid (format from the suffix: .png, .pdf, .svg, ...)")
     p.set_defaults(func=run)

@@ -15,13 +15,14 @@ from model.hydrodynamics.mesh import MESH_SIZE_MIN, check_mesh_size
 from model.validation import InputError
 
 from ..output import panel_solve_progress, print_json
-from .linearize import CACHE_DIR_HELP, HEIGHT_HELP, SPACING_HELP, cache_dir_flag
+from .linearize import CACHE_DIR_HELP, HEIGHT_HELP, HULL_HELP, SPACING_HELP, cache_dir_flag
 
 
 def register(sub) -> None:
     p = sub.add_parser("hydro", help="panel-code hydrodynamics (A, B, X, mean drift) of one design")
     p.add_argument("--spacing", type=float, required=True, help=SPACING_HELP)
     p.add_argument("--heave-plate-height", type=float, required=True, help=HEIGHT_HELP)
+    p.add_argument("--hull", action="append", metavar="KEY=VALUE", help=HULL_HELP)
     p.add_argument("--out", required=True, help="output netCDF file (complex values split into re/im)")
     p.add_argument("--mesh-size", type=float, default=DEFAULT_MESH_SIZE, help=f"target panel size [m] (default {DEFAULT_MESH_SIZE}), from {MESH_SIZE_MIN:g} up to the "
                         "heave plate's overhang r_hp - r")
@@ -82,7 +83,9 @@ def run(args) -> int:
         check_figure_path("--plot", args.plot, create_parents=True)
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
-    design = design_platform(args.spacing, args.heave_plate_height)
+    from ..study import hull_parameters_from_options
+
+    design = design_platform(args.spacing, args.heave_plate_height, hull_parameters_from_options(args.hull))
     check_mesh_size(geometry_of(design), args.mesh_size)  # before announcing a solve
     if args.no_cache or not is_cached(design, None, depth, args.mesh_size, cache_dir=args.cache_dir):
         where = "--no-cache" if args.no_cache else f"no entry in {cache_directory(args.cache_dir)}"

@@ -46,6 +46,11 @@ def add_design_arguments(p, onshore: bool = True) -> None:
     when = " (required unless --onshore)" if onshore else " (required)"
     p.add_argument("--spacing", type=float, default=None, help=SPACING_HELP + when)
     p.add_argument("--heave-plate-height", type=float, default=None, help=HEIGHT_HELP + when)
+    p.add_argument("--hull", action="append", metavar="KEY=VALUE", help=HULL_HELP)
+
+
+HULL_HELP = ("a hull parameter other than the default, as a study's [hull] section sets it (repeatable; e.g. "
+             "target_c55=2.0e9; keys: pipeline.study.HULL_OVERRIDES)")
 
 
 def add_controller_argument(p) -> None:
@@ -71,7 +76,8 @@ def model_for(args):
     """The design model of ``args`` (or the onshore turbine), hydrodynamics from the cache. The
     design and the cache directory are checked first, and a cold panel solve is announced."""
     if getattr(args, "onshore", False):
-        ignored = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height))
+        ignored = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height),
+                                            ("--hull", getattr(args, "hull", None)))
                    if value is not None]
         if ignored:  # silently ignored until 2026-12-17 (walkthrough review)
             print(f"note: {' and '.join(ignored)} ignored with --onshore (the fixed-base turbine has no platform)",
@@ -84,13 +90,16 @@ def model_for(args):
                if value is None]
     if missing:
         raise UserError(f"{' and '.join(missing)} {'is' if len(missing) == 1 else 'are'} required (the design)")
+    from ..study import hull_parameters_from_options
+
+    params = hull_parameters_from_options(getattr(args, "hull", None))
     directory = check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
-    design = design_platform(args.spacing, args.heave_plate_height)
+    design = design_platform(args.spacing, args.heave_plate_height, params)
     if not is_cached(design, cache_dir=args.cache_dir):
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m (no entry in "
               f"{directory}; about 1-3 min on 2 cores, cached afterwards) ...", file=sys.stderr, flush=True)
     ds = cached_hydrodynamics(design, cache_dir=args.cache_dir, progress=panel_solve_progress("panel solve"))
-    return design_model(design, HydroCoefficients.from_dataset(ds))
+    return design_model(design, HydroCoefficients.from_dataset(ds), params=params)
 
 
 def run(args) -> int:
