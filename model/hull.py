@@ -382,6 +382,8 @@ def design_platform(
     :class:`InfeasibleDesignError` when no draft up to 80 m meets the target.
     """
     d, h = check_free_variables(spacing, heave_plate_height, params)
+    if not params.max_draft > h + 0.05:  # the draft scan starts 5 cm below the plate's top
+        raise InputError("max_draft", params.max_draft, f"a draft bound above h_hp + 0.05 m = {h + 0.05:g} m")
 
     def residual(draft: float) -> float:
         return _evaluate(d, h, draft, params, strict=False)[-1] - params.target_c55

@@ -235,6 +235,7 @@ def figure_hull_shapes(ds, path: Path) -> None:
     marked with the reason: infeasible (which failure), pending or failed."""
     from .report_hull import figure_hull_shapes as draw, infeasible_mark
 
+    params = study_hull_parameters(ds)
     feasible = _feasible(ds)
     messages = ds["design_message"].values if "design_message" in ds else np.full(ds.sizes["design"], "")
     draft = ds["hull_draft"].values if "hull_draft" in ds else np.full(ds.sizes["design"], np.nan)
@@ -243,13 +244,13 @@ def figure_hull_shapes(ds, path: Path) -> None:
     for i in range(ds.sizes["design"]):
         d, h = float(ds["spacing"].values[i]), float(ds["heave_plate_height"].values[i])
         if not feasible[i]:
-            marks.append((d, h, infeasible_mark(messages[i])))
+            marks.append((d, h, infeasible_mark(messages[i], params)))
         elif np.isfinite(draft[i]):
             designs.append({"spacing": d, "heave_plate_height": h, "draft": float(draft[i]), "ballast_top_z": float(top[i])})
         else:  # its design task has not run, or failed for another reason than infeasibility
             status = int(ds["design_status"].values[i]) if "design_status" in ds else cube.PENDING
             marks.append((d, h, "failed\n(see Gaps)" if status == cube.FAILED else "pending"))
-    draw(designs, path, marks, study_hull_parameters(ds))
+    draw(designs, path, marks, params)
 
 
 def figure_weighted(ds, path: Path) -> None:
@@ -501,6 +502,18 @@ def _study_section(ds, section: str, defaults: dict) -> dict:
     except (TypeError, ValueError):
         stored = {}
     return {k: stored.get(k, v) for k, v in defaults.items()}
+
+
+def hull_parameters_line(ds) -> str:
+    """What the study's [hull] section changed, against the defaults, in words."""
+    from model.parameters import HullParameters
+
+    params, defaults = study_hull_parameters(ds), HullParameters()
+    changed = [f"{k} = {getattr(params, k):g} (default {getattr(defaults, k):g})" for k in sorted(vars(defaults))
+               if getattr(params, k) != getattr(defaults, k)]
+    if not changed:
+        return "The defaults of model.parameters.HullParameters (the study has no [hull] section)."
+    return "The study's [hull] section sets " + "; ".join(changed) + "; the rest are the defaults of model.parameters.HullParameters."
 
 
 def study_hull_parameters(ds):
@@ -911,7 +924,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     ranking.write_csv(ranked, out / "ranking.csv")
     lines += ["## Designs ranked by lifetime tower-base DEL", ""] + ranking.section(ranked, left_out) + [""]
     if ranked:
-        ranking.figure_tradeoff(ranked, out / "tradeoff.png")
+        ranking.figure_tradeoff(ranked, out / "tradeoff.png", study_hull_parameters(raw))
         lines += ["![Fatigue against cost](tradeoff.png)", ""]
     for title, name, _ in figures:
         lines += [f"## {title}", "", f"![{title}]({name})", ""]
@@ -932,6 +945,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
               "\"reference\": the DTU gains, whose K_p range is given instead):", ""]
     lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
     lines += [""]
+    lines += ["## Hull parameters", "", hull_parameters_line(raw), ""]
     second_order = response_options(raw)["second_order_aero"]
     lines += ["## Response model", "",
               "Frequency domain of the linear model (paper Section 5)" + (

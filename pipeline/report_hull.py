@@ -40,7 +40,8 @@ def _column_outline(x: float, geometry) -> tuple[np.ndarray, np.ndarray]:
     return np.array(xs), np.array(zs)
 
 
-def _draw_column_elevation(ax, x: float, geometry, ballast_top_z: float, label: bool) -> None:
+def _draw_column_elevation(ax, x: float, geometry, ballast_top_z: float, label: bool,
+                           ballast_density: float = HullParameters().ballast_density) -> None:
     xs, zs = _column_outline(x, geometry)
     ax.fill(xs, zs, color=CONCRETE, ec="k", lw=0.8, label="concrete column and heave plate" if label else None)
     first = label
@@ -51,7 +52,7 @@ def _draw_column_elevation(ax, x: float, geometry, ballast_top_z: float, label: 
         if filled is not None:
             ax.fill([x - filled.radius, x + filled.radius, x + filled.radius, x - filled.radius],
                     [filled.z_bottom, filled.z_bottom, filled.z_top, filled.z_top], color=BALLAST,
-                    label="ballast (2500 kg/m^3)" if first else None)
+                    label=f"ballast ({ballast_density:g} kg/m^3)" if first else None)
             first = False
 
 
@@ -112,7 +113,8 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
     hull.fill_between([left, right], bottom, 0.0, color=WATER, zorder=0)
     hull.axhline(0.0, color="tab:blue", lw=0.8)
     for k, x in enumerate(xs_unique):
-        _draw_column_elevation(hull, x, geometry, float(design["ballast_top_z"]), label=k == 0)
+        _draw_column_elevation(hull, x, geometry, float(design["ballast_top_z"]), label=k == 0,
+                               ballast_density=params.ballast_density)
     hull.fill([min(xs_unique), max(xs_unique), max(xs_unique), min(xs_unique)], [top, top, top + strut, top + strut],
               color=STEEL, alpha=0.8, label=f"tripod struts ({strut:.1f} m)")
     tower_base = params.tower_base_z
@@ -215,7 +217,8 @@ def figure_hull_shapes(designs: Sequence[Mapping], path: Path, marks: Sequence[t
         first = row == 0
         for g, ballast_top in geometries:
             if math.isclose(g.heave_plate_height, h):
-                _draw_column_elevation(ax, where[g.spacing], g, ballast_top, label=first)
+                _draw_column_elevation(ax, where[g.spacing], g, ballast_top, label=first,
+                                       ballast_density=params.ballast_density)
                 ax.text(where[g.spacing], g.keel_z - 1.5, f"{g.draft:.1f} m", ha="center", va="top", fontsize=7)
                 first = False
         for d, hh, text in marks:

@@ -117,9 +117,13 @@ def section(rows: list[dict], left_out: list[str]) -> list[str]:
     return lines
 
 
-def figure_tradeoff(rows: list[dict], path: Path) -> None:
+def figure_tradeoff(rows: list[dict], path: Path, params=None) -> None:
     """Lifetime DEL over onshore against the material cost, one marker per design (darker with
-    h_hp, labelled with d), the Pareto front joined."""
+    h_hp, labelled with d), the Pareto front joined; ``params`` (HullParameters) gives the unit
+    costs named on the axis."""
+    from model.parameters import HullParameters
+
+    params = HullParameters() if params is None else params
     from .report import _legend, _plt, _save, _shades
 
     plt = _plt()
@@ -137,7 +141,7 @@ def figure_tradeoff(rows: list[dict], path: Path) -> None:
     if front:
         ax.plot([r["material_cost_meur"] for r in front], [r[y_key] for r in front], "-", color="tab:red", lw=1,
                 label="Pareto front (DEL, cost)", zorder=0)
-    ax.set_xlabel("material cost [MEUR] (concrete 399 EUR/t, steel 4500 EUR/t)")
+    ax.set_xlabel(f"material cost [MEUR] (concrete {params.concrete_cost:g} EUR/t, steel {params.steel_cost:g} EUR/t)")
     ax.set_ylabel("lifetime tower-base DEL / onshore [-]" if y_key == "normalised_lifetime_del" else "lifetime tower-base DEL [MN m]")
     ax.grid(alpha=0.3)
     _legend(ax, fontsize=8)

@@ -310,6 +310,8 @@ class Study:
             d.pop("controller")  # the digest of a study without the section is the one it had before it existed
         if d["response"] == RESPONSE_DEFAULTS:
             d.pop("response")  # likewise
+        defaults = _hull_parameters(())
+        d["hull"] = {k: v for k, v in d["hull"].items() if v != getattr(defaults, k)}  # a default given is no change
         if not d["hull"]:
             d.pop("hull")  # likewise
         d["schema_version"] = SCHEMA_VERSION
@@ -459,7 +461,12 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                 check_free_variables(d, h, params)
             except InputError as err:
                 which = f"heave_plate_height[{k}]" if err.field == "heave_plate_height" else f"spacing[{i}]"
-                c.fail(f"design_grid.{which}", str(err))
+                lids = dict(hull).get("heave_plate_lid_thickness")
+                hint = f" (twice hull.heave_plate_lid_thickness = {lids:g} m)" if lids is not None and "height" in which else ""
+                c.fail(f"design_grid.{which}", str(err) + hint)
+    if heights and not params.max_draft > max(heights) + 0.05:
+        c.fail("hull.max_draft", f"{params.max_draft:g} m must exceed the largest heave_plate_height + 0.05 m "
+                                 f"({max(heights) + 0.05:g} m)")
 
     # model.system.linear_model's range: the DTU 10 MW's cut-in to cut-out
     wind = c.vector("load_cases.wind_speed", lc["wind_speed"], low=DTU10MW.cut_in_wind_speed, high=DTU10MW.cut_out_wind_speed,
@@ -586,7 +593,9 @@ def hull_parameters_from_options(options: list[str] | None, source: str = "--hul
         key, sep, value = text.partition("=")
         key = key.strip()
         if not sep or key not in HULL_OVERRIDES:
-            c.fail(key or text, f"give KEY=VALUE with KEY one of {', '.join(HULL_OVERRIDES)}")
+            c.fail(f"hull.{key or text}", f"give KEY=VALUE with KEY one of {', '.join(HULL_OVERRIDES)}")
+        if key in table:
+            c.fail(f"hull.{key}", "given twice")
         try:
             table[key] = float(value)
         except ValueError:

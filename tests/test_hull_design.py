@@ -429,5 +429,35 @@ def test_cli_hull_option_sets_the_design_parameters():
     assert data["material_cost"] == pytest.approx(expected.material_cost, rel=1e-12)
     for command in (("design",), ("linearize", "--wind-speed", "13.9"), ("hydro", "--out", "/tmp/never.nc")):
         bad = _cli(*command, "--spacing", "24", "--heave-plate-height", "4.5", "--hull", "freeboard=12")
-        assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: --hull: freeboard:"), (
+        assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and bad.stderr.startswith("error: --hull: hull.freeboard:"), (
             command, bad.stderr)
+
+
+def test_single_design_commands_build_their_model_with_the_hull_option(monkeypatch):
+    """linearize / case / indicators build their design and coupled model through
+    pipeline.commands.linearize.model_for: with --hull, both get the parameters (the hydrodynamics
+    stubbed: this checks the plumbing, not the solve); with --onshore a bad --hull is still refused."""
+    import argparse
+
+    import pipeline.hydro_cache as hydro_cache
+    from pipeline.commands import linearize
+    from pipeline.study import StudyError
+
+    built = {}
+    monkeypatch.setattr(hydro_cache, "is_cached", lambda *a, **k: True)
+    monkeypatch.setattr(hydro_cache, "cached_hydrodynamics", lambda design, **k: "hydro")
+    monkeypatch.setattr(linearize.HydroCoefficients, "from_dataset", staticmethod(lambda ds: ds))
+    monkeypatch.setattr(linearize, "design_model", lambda design, hydro, params: built.update(design=design, params=params))
+    args = argparse.Namespace(spacing=24.0, heave_plate_height=4.5, hull=["target_c55=2.0e9"], cache_dir=None, onshore=False)
+    linearize.model_for(args)
+    soft = dataclasses.replace(P, target_c55=2.0e9)
+    assert built["params"] == soft and built["design"] == design_platform(24.0, 4.5, soft)
+    with pytest.raises(StudyError, match="hull.freeboard"):
+        linearize.model_for(argparse.Namespace(spacing=None, heave_plate_height=None, hull=["freeboard=1"], cache_dir=None,
+                                               onshore=True))
+
+
+def test_draft_bound_below_the_plate_is_refused():
+    """A max_draft not above the heave plate (the draft scan would run backwards) is an input error."""
+    with pytest.raises(InputError, match=re.escape("max_draft = 8.0 is not allowed: expected a draft bound above h_hp + 0.05 m")):
+        design_platform(24.0, 8.0, dataclasses.replace(P, max_draft=8.0))

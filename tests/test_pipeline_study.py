@@ -674,7 +674,7 @@ def test_feasible_edge_workflow_is_the_paper_study_on_another_grid():
     assert same.digest() == paper.digest()
 
 
-def test_hull_section_sets_the_design_routines_parameters():
+def test_hull_section_sets_the_design_routines_parameters(tmp_path):
     """An optional [hull] section overrides HullParameters for every design of the study: checked
     per key (range with its unit, unknown keys named with the allowed ones), part of the digest
     (a study without it keeps its digest), round-tripped, and used by the design-grid check
@@ -706,12 +706,50 @@ def test_hull_section_sets_the_design_routines_parameters():
         study_from_dict(r)
     # the CLI's --hull KEY=VALUE, checked the same way
     assert hull_parameters_from_options(["target_c55=2.1e9"]).target_c55 == 2.1e9
-    for bad, message in ((["freeboard=10"], "--hull: freeboard: give KEY=VALUE with KEY one of "),
+    for bad, message in ((["freeboard=10"], "--hull: hull.freeboard: give KEY=VALUE with KEY one of "),
+                         (["target_c55=2e9", "target_c55=2.5e9"], "--hull: hull.target_c55: given twice"),
                          (["target_c55"], "give KEY=VALUE"), (["max_draft=deep"], "hull.max_draft: 'deep' is not a number"),
                          (["max_draft=200"], "hull.max_draft: 200.0 m is outside the allowed range [5, 125] m")):
         with pytest.raises(StudyError, match=re.escape(message)):
             hull_parameters_from_options(bad)
     assert set(HULL_OVERRIDES) <= {f.name for f in dataclasses.fields(HullParameters)}
+    # a default given explicitly is no change: the same digest as without the section
+    r = raw()
+    r["hull"] = {"target_c55": HullParameters().target_c55}
+    assert study_from_dict(r).digest() == plain.digest()
+    # the draft bound must lie above every plate; a lid too thick for a plate says it is the lid's
+    r["hull"], r["design_grid"]["heave_plate_height"] = {"max_draft": 5.0}, [4.5, 8.0]
+    with pytest.raises(StudyError, match=re.escape("hull.max_draft: 5 m must exceed the largest heave_plate_height + 0.05 m")):
+        study_from_dict(r)
+    r["hull"] = {"heave_plate_lid_thickness": 3.0}
+    with pytest.raises(StudyError, match=re.escape("(twice hull.heave_plate_lid_thickness = 3 m)")):
+        study_from_dict(r)
+    # the water-depth check uses the study's hull: a stiffer C55 needs deeper drafts (d = 18 m: 55.9 m
+    # by default, 58.4 m with 2.6e9 N m/rad)
+    for hull, refused in (({}, False), ({"target_c55": 2.6e9}, True)):
+        path = tmp_path / f"depth{int(refused)}.toml"
+        text = CI.read_text().replace("water_depth = 130.0", "water_depth = 57.0")
+        path.write_text(text + ("\n[hull]\ntarget_c55 = 2.6e9\n" if hull else ""))
+        if refused:
+            with pytest.raises(StudyError, match=re.escape("hydrodynamics.water_depth: 57 m is not deeper than the draft 58.35 m")):
+                load_study(path)
+        else:
+            load_study(path)
+
+
+def test_report_names_the_study_s_hull_parameters():
+    """The report says what a [hull] section changed (and draws and labels with it)."""
+    import xarray as xr
+
+    from pipeline.report import hull_parameters_line, study_hull_parameters
+
+    r = raw()
+    r["hull"] = {"target_c55": 2.0e9}
+    ds = xr.Dataset(attrs={"study_json": json.dumps(study_from_dict(r).to_dict())})
+    assert study_hull_parameters(ds).target_c55 == 2.0e9
+    assert hull_parameters_line(ds).startswith("The study's [hull] section sets target_c55 = 2e+09 (default 2.255e+09);")
+    old = xr.Dataset(attrs={"study_json": json.dumps({k: v for k, v in study_from_dict(raw()).to_dict().items() if k != "hull"})})
+    assert hull_parameters_line(old).startswith("The defaults")  # a store from before the section
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():

@@ -79,7 +79,7 @@ def run(args) -> int:
         if args.plot is not None:
             from ..report_hull import figure_hull_shapes, infeasible_mark
 
-            marks = [(f["spacing"], f["heave_plate_height"], infeasible_mark(f["error"])) for f in failures]
+            marks = [(f["spacing"], f["heave_plate_height"], infeasible_mark(f["error"], params)) for f in failures]
             figure_hull_shapes(rows, Path(args.plot), marks, params)
             print(f"written: {args.plot} (hull shapes)", file=sys.stderr)
         return 0  # infeasible designs are results of the design routines, listed above

@@ -75,6 +75,9 @@ def cache_dir_flag(cache_dir) -> str:
 def model_for(args):
     """The design model of ``args`` (or the onshore turbine), hydrodynamics from the cache. The
     design and the cache directory are checked first, and a cold panel solve is announced."""
+    from ..study import hull_parameters_from_options
+
+    params = hull_parameters_from_options(getattr(args, "hull", None))  # checked with --onshore too
     if getattr(args, "onshore", False):
         ignored = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height),
                                             ("--hull", getattr(args, "hull", None)))
@@ -90,9 +93,6 @@ def model_for(args):
                if value is None]
     if missing:
         raise UserError(f"{' and '.join(missing)} {'is' if len(missing) == 1 else 'are'} required (the design)")
-    from ..study import hull_parameters_from_options
-
-    params = hull_parameters_from_options(getattr(args, "hull", None))
     directory = check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     design = design_platform(args.spacing, args.heave_plate_height, params)
     if not is_cached(design, cache_dir=args.cache_dir):
