@@ -752,6 +752,19 @@ def test_report_names_the_study_s_hull_parameters():
     assert hull_parameters_line(old).startswith("The defaults")  # a store from before the section
 
 
+@pytest.mark.parametrize("name,c55", [("c55_softer.toml", 2.0e9), ("c55_stiffer.toml", 2.5e9)])
+def test_c55_workflows_are_the_paper_study_with_another_target(name, c55):
+    """workflows/c55_*.toml: the paper study's load cases and settings on four spacings at
+    h_hp = 4.5 m, only the [hull] target C55 changed (docs/response.md "The pitch-restoring target")."""
+    import dataclasses
+
+    study, paper = load_study(ROOT / "workflows" / name), load_study(PAPER)
+    assert study.hull == (("target_c55", c55),) and study.designs == [(d, 4.5) for d in (18.0, 20.0, 22.0, 24.0)]
+    same = dataclasses.replace(study, name=paper.name, description=paper.description, spacing=paper.spacing,
+                               heave_plate_height=paper.heave_plate_height, hull=())
+    assert same.digest() == paper.digest()
+
+
 def test_deep_water_is_accepted_and_negative_infinity_is_not():
     """water_depth = inf (TOML) is deep water, as `pipeline hydro --water-depth inf`; it was
     refused as "not finite" (review 2026-12-16)."""
