@@ -524,9 +524,10 @@ def study_hull_parameters(ds):
 
     try:
         hull = json.loads(ds.attrs.get("study_json", "{}")).get("hull", {})
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, AttributeError):
         hull = {}
-    return dataclasses.replace(HullParameters(), **hull)
+    known = {f.name for f in dataclasses.fields(HullParameters)}
+    return dataclasses.replace(HullParameters(), **{k: v for k, v in dict(hull).items() if k in known})
 
 
 def controller_rules(ds) -> dict[str, str]:

@@ -9,8 +9,8 @@ from model.hull import design_platform, paper_grid
 from model.validation import InfeasibleDesignError
 
 from ..cube import HULL_UNITS
-from ..study import hull_parameters_from_options
 from ..output import format_fields, format_table, print_json
+from ..study import hull_parameters_from_options
 from .linearize import HEIGHT_HELP, HULL_HELP, SPACING_HELP
 
 TABLE_COLUMNS = [
