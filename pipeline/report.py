@@ -494,6 +494,33 @@ def harmonic_crossings(ds) -> list[str]:
     return lines
 
 
+def under_resolved_modes(ds) -> list[str]:
+    """One line per closed-loop mode that is narrower than the response grid in some done case:
+    its half-power width 2 zeta f_n below the grid's local step at f_n, where the trapezoid sum
+    over the grid misses the resonance's variance by a few per cent either way (docs/response.md,
+    "Heave resonance in the smallest seas"). ``ds`` masked: cases not done are NaN, not counted."""
+    if not {"natural_frequency", "damping_ratio"} <= set(ds.data_vars) or "frequency" not in ds.coords:
+        return []
+    f = ds["frequency"].values
+    mid, step = 0.5 * (f[1:] + f[:-1]), np.diff(f)
+    lines = []
+    for m, mode in enumerate(ds["mode"].values):
+        fn, zeta = ds["natural_frequency"].values[..., m], ds["damping_ratio"].values[..., m]
+        ok = np.isfinite(fn) & np.isfinite(zeta) & (fn > f[0]) & (fn < f[-1])
+        width = 2.0 * np.where(ok, zeta * fn, np.nan)
+        local = np.where(ok, np.interp(np.where(ok, fn, f[0]), mid, step), np.nan)
+        ratio = width / local
+        narrow = ok & (ratio < 1.0)
+        if not narrow.any():
+            continue
+        i, j, k = np.unravel_index(int(np.nanargmin(np.where(narrow, ratio, np.nan))), ratio.shape)
+        lines.append(f"{mode}: {int(narrow.sum())} of {int(ok.sum())} cases; the narrowest d = {ds['spacing'].values[i]:g} m, "
+                     f"h_hp = {ds['heave_plate_height'].values[i]:g} m, v = {ds['wind_speed'].values[j]:g} m/s, "
+                     f"Tp = {ds['peak_period'].values[j, k]:g} s: zeta {100 * zeta[i, j, k]:.2f} % at {fn[i, j, k]:.4f} Hz, "
+                     f"half-power width {width[i, j, k]:.2g} Hz against a grid step of {local[i, j, k]:.2g} Hz")
+    return lines
+
+
 def _study_section(ds, section: str, defaults: dict) -> dict:
     """One optional section of the study from the store's ``study_json``, each key at its
     default where the study (or a store older than the option) does not say."""
@@ -934,6 +961,14 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
               f"Cases whose closed-loop tower mode lies within {100 * HARMONIC_MARGIN:.0f} % of 3P or 6P at the "
               "operating rotor speed (the rotationally sampled turbulence drives it there):", ""]
     lines += [f"- {m}" for m in near] if near else ["None."]
+    lines += [""]
+    narrow = under_resolved_modes(ds)
+    lines += ["## Lightly damped modes and the response grid", "",
+              "Closed-loop modes whose half-power width 2 zeta f_n is below the response grid's step at f_n in "
+              "some case: there the STD of the outputs that mode dominates (heave for the heave mode) can be a "
+              "few per cent off either way; the DELs hardly move (docs/response.md, \"Heave resonance in the "
+              "smallest seas\"):", ""]
+    lines += [f"- {m}" for m in narrow] if narrow else ["None."]
     lines += [""]
     limits = controller_limits(raw)
     rules = controller_rules(raw)

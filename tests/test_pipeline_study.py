@@ -765,6 +765,28 @@ def test_c55_workflows_are_the_paper_study_with_another_target(name, c55):
     assert same.digest() == paper.digest()
 
 
+def test_report_lists_modes_narrower_than_the_response_grid():
+    """A closed-loop mode whose half-power width 2 zeta f_n is below the grid step at f_n is
+    listed with its narrowest case; a wider one is not, and a case not done (NaN) is not counted."""
+    import xarray as xr
+
+    from pipeline.report import under_resolved_modes
+
+    f = np.geomspace(0.001, 0.08, 100)  # a 4.4 % step: 0.0022 Hz at 0.05 Hz
+    fn = np.full((2, 1, 2, 2), 0.05)
+    zeta = np.full((2, 1, 2, 2), 0.10)  # pitch-like, 0.01 Hz wide: resolved
+    zeta[..., 0] = [[[0.01, 0.03]], [[0.002, np.nan]]]  # heave: 0.001 / 0.003 / 0.0002 Hz wide, one not done
+    ds = xr.Dataset({"natural_frequency": (("design", "wind_speed", "sea_state", "mode"), fn),
+                     "damping_ratio": (("design", "wind_speed", "sea_state", "mode"), zeta),
+                     "peak_period": (("wind_speed", "sea_state"), [[7.0, 9.5]])},
+                    coords={"frequency": f, "mode": ["heave", "pitch"], "spacing": ("design", [15.0, 24.0]),
+                            "heave_plate_height": ("design", [8.0, 4.5]), "wind_speed": [5.0]})
+    lines = under_resolved_modes(ds)
+    assert len(lines) == 1 and lines[0].startswith("heave: 2 of 3 cases; the narrowest d = 24 m, h_hp = 4.5 m, v = 5 m/s, "
+                                                    "Tp = 7 s: zeta 0.20 % at 0.0500 Hz, half-power width 0.0002 Hz"), lines
+    assert under_resolved_modes(ds.drop_vars("damping_ratio")) == []
+
+
 def test_deep_water_is_accepted_and_negative_infinity_is_not():
     """water_depth = inf (TOML) is deep water, as `pipeline hydro --water-depth inf`; it was
     refused as "not finite" (review 2026-12-16)."""
