@@ -925,6 +925,11 @@ def gaps(ds) -> list[str]:
     return lines
 
 
+def _bullets(title: str, intro: str, items: list[str], empty: str = "None.") -> list[str]:
+    """A page section: its title, an introduction, then one bullet per item (or ``empty``)."""
+    return [f"## {title}", "", intro, ""] + ([f"- {m}" for m in items] if items else [empty]) + [""]
+
+
 def write_report(ds, out_dir: str | os.PathLike) -> Path:
     """Write the figures and ``report.md`` into ``out_dir``; returns the page's path."""
     out = Path(out_dir)
@@ -956,31 +961,23 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
         lines += ["![Fatigue against cost](tradeoff.png)", ""]
     for title, name, _ in figures:
         lines += [f"## {title}", "", f"![{title}]({name})", ""]
-    near = harmonic_crossings(ds)
-    lines += ["## Rotor harmonics near the tower mode", "",
-              f"Cases whose closed-loop tower mode lies within {100 * HARMONIC_MARGIN:.0f} % of 3P or 6P at the "
-              "operating rotor speed (the rotationally sampled turbulence drives it there):", ""]
-    lines += [f"- {m}" for m in near] if near else ["None."]
-    lines += [""]
-    narrow = under_resolved_modes(ds)
-    lines += ["## Lightly damped modes and the response grid", "",
-              "Closed-loop modes whose half-power width 2 zeta f_n is below the response grid's step at f_n in "
-              "some case: there the STD of the outputs that mode dominates (heave for the heave mode) can be a "
-              "few per cent off either way; the DELs hardly move (docs/response.md, \"Heave resonance in the "
-              "smallest seas\"):", ""]
-    lines += [f"- {m}" for m in narrow] if narrow else ["None."]
-    lines += [""]
-    limits = controller_limits(raw)
+    lines += _bullets("Rotor harmonics near the tower mode",
+                      f"Cases whose closed-loop tower mode lies within {100 * HARMONIC_MARGIN:.0f} % of 3P or 6P at the "
+                      "operating rotor speed (the rotationally sampled turbulence drives it there):", harmonic_crossings(ds))
+    lines += _bullets("Lightly damped modes and the response grid",
+                      "Closed-loop modes whose half-power width 2 zeta f_n is below the response grid's step at f_n in "
+                      "some case: there the STD of the outputs that mode dominates (heave for the heave mode) can be a "
+                      "few per cent off either way; the DELs hardly move (docs/response.md, \"Heave resonance in the "
+                      "smallest seas\"):", under_resolved_modes(ds))
     rules = controller_rules(raw)
-    lines += ["## Controller tunings", "",
-              f"Controller rule of the floating designs: {rules['floating']}; of the onshore turbine: {rules['onshore']} (\"tuned\": "
-              "above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
-              "wind speed's sea states, model.control.tune_controller; \"reference\": the DTU 10 MW controller's "
-              "gain-scheduled gains, model.control.reference_gains). Per wind speed, the designs' bandwidths and "
-              "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them; "
-              "\"reference\": the DTU gains, whose K_p range is given instead):", ""]
-    lines += [f"- {m}" for m in limits] if limits else ["None above rated."]
-    lines += [""]
+    lines += _bullets("Controller tunings",
+                      f"Controller rule of the floating designs: {rules['floating']}; of the onshore turbine: {rules['onshore']} (\"tuned\": "
+                      "above rated, the PI bandwidth omega_c rises until the first robustness margin fails on one of the "
+                      "wind speed's sea states, model.control.tune_controller; \"reference\": the DTU 10 MW controller's "
+                      "gain-scheduled gains, model.control.reference_gains). Per wind speed, the designs' bandwidths and "
+                      "the margin that limited them (\"grid top\": every bandwidth up to the grid's fastest met them; "
+                      "\"reference\": the DTU gains, whose K_p range is given instead):", controller_limits(raw),
+                      empty="None above rated.")
     lines += ["## Hull parameters", "", hull_parameters_line(raw), ""]
     second_order = response_options(raw)["second_order_aero"]
     lines += ["## Response model", "",
