@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import cube
+from .report_time_domain import design_label
 
 # (output, words, the paper's design of the minimum) of Sec. 5.1: "[the weighted DEL] has a minimum
 # at the shallow-draft shape (d = 24 m, h_hp = 4.5 m). The same holds for the weighted STD of the
@@ -31,10 +32,6 @@ PITCH_BAND = (0.8, 1.25)  # around each design's own closed-loop pitch frequency
 LOW_END = 0.02  # [Hz] "the lower end of the frequency axis": below the pitch mode, surge slow drift and wind
 WAVE_OUTPUTS = (("pitch", "pitch"), ("tower_deflection", "tower deflection"), ("tower_base_moment", "tower-base moment"),
                 ("rotor_speed", "rotor speed"), ("electrical_power", "power"))
-
-
-def _label(ds, i: int) -> str:
-    return f"d = {ds['spacing'].values[i]:g} m, h_hp = {ds['heave_plate_height'].values[i]:g} m"
 
 
 def claims(ds) -> list[tuple[str, str, str, str]]:
@@ -68,7 +65,7 @@ def _weighted_claims(ds) -> list[tuple[str, str, str, str]]:
             continue
         i = int(np.nanargmin(values))
         target = _design_index(ds, d, h)
-        text = _label(ds, i)
+        text = design_label(ds, i)
         if target is None:
             out.append((claim, paper, text + "; the paper's design is not in this study's grid", "not available"))
             continue
@@ -138,7 +135,7 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
         return [(c, p, why, "not available") for c, p in claims_]
     s = ds.sizes["sea_state"] // 2
     if "case_status" in ds:
-        not_done = [f"{_label(ds, i)} at {winds[j]:g} m/s" for i in (deep, shallow) for j in columns
+        not_done = [f"{design_label(ds, i)} at {winds[j]:g} m/s" for i in (deep, shallow) for j in columns
                     if int(ds["case_status"].values[i, j, s]) != cube.DONE]
         if not_done:
             why = "case(s) pending or failed (see Gaps): " + "; ".join(not_done)

@@ -63,7 +63,7 @@ def designs(ds) -> list[int]:
     return [int(i) for i in np.flatnonzero(ds["time_domain"].values == 1)]
 
 
-def _label(ds, i: int) -> str:
+def design_label(ds, i: int) -> str:
     return f"d = {ds['spacing'].values[i]:g} m, h_hp = {ds['heave_plate_height'].values[i]:g} m"
 
 
@@ -118,7 +118,7 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
     if not np.isfinite(rotor).all():  # an STD aggregate missing beside the DELs: not judged on part of the designs
         lacking = [i for i, row in zip(chosen, rotor) if not np.isfinite(row).all()]
         out.append((_ROTOR_CLAIM, _ROTOR_PAPER, "no rotor-speed or blade-pitch STD ratio for "
-                    + "; ".join(_label(ds, i) for i in lacking), "not available"))
+                    + "; ".join(design_label(ds, i) for i in lacking), "not available"))
     else:
         out.append((_ROTOR_CLAIM, _ROTOR_PAPER,
                     f"nonlinear / linear: rotor speed {rotor[:, 0].min():.2f}-{rotor[:, 0].max():.2f}, blade pitch "
@@ -133,12 +133,12 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
     pitch = np.array([r[i]["pitch"] for i in shallow])
     missing = [i for i in chosen if not np.isfinite(r[i]["pitch"])]
     if missing:  # an STD aggregate missing beside the DELs: no pitch claim on part of the designs
-        why = "no platform-pitch STD ratio for " + "; ".join(_label(ds, i) for i in missing)
+        why = "no platform-pitch STD ratio for " + "; ".join(design_label(ds, i) for i in missing)
         return out + [(c, p, why, "not available") for c, p in ((_PITCH_CLAIM, _PITCH_PAPER),
                                                                 (_PARTICULAR_CLAIM, _PARTICULAR_PAPER),
                                                                 (_DISTINCT_CLAIM, _DISTINCT_PAPER))]
     out.append((_PITCH_CLAIM, _PITCH_PAPER,
-                "; ".join(f"{_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}{deepest(i)}" for i in shallow),
+                "; ".join(f"{design_label(ds, i)}: nonlinear / linear {r[i]['pitch']:.2f}{deepest(i)}" for i in shallow),
                 "reproduced" if bool(np.all(pitch > 1.0)) else "not reproduced"))
     excess = {i: r[i]["pitch"] - 1.0 for i in chosen}
 
@@ -159,7 +159,7 @@ def claims(ds) -> list[tuple[str, str, str, str]]:
     if len(shallow) >= 2:
         values = np.array([excess[i] for i in shallow])
         spread = float((values.max() - values.min()) / np.abs(values).max()) if np.abs(values).max() > 0 else 0.0
-        text = "; ".join(f"{_label(ds, i)} {100 * excess[i]:+.1f} %" for i in shallow) + f": they differ by {100 * spread:.0f} %"
+        text = "; ".join(f"{design_label(ds, i)} {100 * excess[i]:+.1f} %" for i in shallow) + f": they differ by {100 * spread:.0f} %"
         # an underprediction at every height, by amounts more than DISTINCT_FRACTION apart
         distinct = bool(np.all(values > 0)) and spread > DISTINCT_FRACTION
         out.append((_DISTINCT_CLAIM, _DISTINCT_PAPER, text, "reproduced" if distinct else "not reproduced"))
@@ -190,14 +190,14 @@ def section(ds) -> list[str]:
         r = _ratios(ds, i)
         seconds = ds["td_seconds"].values[i]
         median = float(np.nanmedian(seconds)) if np.isfinite(seconds).any() else math.nan
-        lines.append(f"| {_label(ds, i)} | {int(np.sum(status == cube.DONE))}/{status.size} | "
+        lines.append(f"| {design_label(ds, i)} | {int(np.sum(status == cube.DONE))}/{status.size} | "
                      f"{ds['lifetime_del'].values[i] / 1e6:.2f} | {ds['td_lifetime_del'].values[i] / 1e6:.2f} | {r['del']:.3f} | "
                      + " | ".join(f"{r[name]:.3f}" for name, _ in COMPARED) + f" | {median:.0f} |")
     if failed:
-        lines += ["", "Not run (the design failed, see Gaps): " + "; ".join(_label(ds, i) for i in failed) + "."]
+        lines += ["", "Not run (the design failed, see Gaps): " + "; ".join(design_label(ds, i) for i in failed) + "."]
     if len(not_run) > len(failed):
         lines += ["", "Not done yet (the design is pending: submit again to resume): "
-                  + "; ".join(_label(ds, i) for i in not_run if i not in failed) + "."]
+                  + "; ".join(design_label(ds, i) for i in not_run if i not in failed) + "."]
     return lines
 
 
@@ -247,7 +247,7 @@ def figure(ds, path: Path) -> None:
                 fd = ds["std"].values[i, :, :, k] ** 2
                 ratio = np.sqrt(np.sum(p_sea * td, axis=1) / np.sum(p_sea * fd, axis=1))
             style = "o" + ["-", "--", ":", "-."][heights.index(float(ds["heave_plate_height"].values[i])) % 4]
-            ax.plot(wind, ratio, style, color=colour, label=_label(ds, i))  # line style: the height, shade: the design
+            ax.plot(wind, ratio, style, color=colour, label=design_label(ds, i))  # line style: the height, shade: the design
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set_xlabel("mean wind speed [m/s]")
         ax.set_ylabel(f"{label}: nonlinear / linear [-]")
@@ -268,7 +268,7 @@ def gaps(ds) -> list[str]:
             continue  # the design's own line says why (pipeline.report.gaps)
         status = ds["td_status"].values[i]
         for j, k, r in np.argwhere(status != cube.DONE):
-            lines.append(f"time-domain run {_label(ds, i)}, v = {ds['wind_speed'].values[j]:g} m/s, Tp = "
+            lines.append(f"time-domain run {design_label(ds, i)}, v = {ds['wind_speed'].values[j]:g} m/s, Tp = "
                          f"{ds['peak_period'].values[j, k]:g} s, seed {int(seeds[r])}: "
                          f"{_state(int(status[j, k, r]), ds['td_message'].values[i, j, k, r])}")
     return lines
