@@ -282,13 +282,21 @@ def pitch_loop_plant(lin: LinearModel, torque_gain: float, omega: np.ndarray) ->
     return _frequency_response(a, lin.b[:, 1:2], c, np.zeros((1, 1)), omega)[:, 0, 0]
 
 
-def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray, plant: np.ndarray | None = None) -> float:
-    """max |1 / (1 - C(jw) G(jw))| of the pitch loop broken at the blade-pitch demand (module
-    docstring: theta_c = +C Omega, so L = -C G); ``plant`` = :func:`pitch_loop_plant` on
-    ``omega`` when already known."""
+def sensitivity_magnitude(lin: LinearModel, gains: ControllerGains, omega: np.ndarray,
+                          plant: np.ndarray | None = None) -> np.ndarray:
+    """|S(jw)| = |1 / (1 - C(jw) G(jw))| of the pitch loop broken at the blade-pitch demand
+    (module docstring: theta_c = +C Omega, so L = -C G), C = kp + ki / (jw), at ``omega``
+    [rad/s] (> 0); ``plant`` = :func:`pitch_loop_plant` on ``omega`` when already known."""
+    omega = np.asarray(omega, float)
     if plant is None:
         plant = pitch_loop_plant(lin, gains.torque_gain, omega)
-    sensitivity = lambda w, g: np.abs(1.0 / (1.0 - (gains.kp + gains.ki / (1j * w)) * g))
+    return np.abs(1.0 / (1.0 - (gains.kp + gains.ki / (1j * omega)) * plant))
+
+
+def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray, plant: np.ndarray | None = None) -> float:
+    """max |S(jw)| (:func:`sensitivity_magnitude`) on ``omega``, refined around its peaks;
+    ``plant`` = :func:`pitch_loop_plant` on ``omega`` when already known."""
+    sensitivity = lambda w, g: sensitivity_magnitude(lin, gains, w, g)
     coarse = sensitivity(omega, plant)
     # Refine between the grid neighbours of every local maximum near the highest: a lightly
     # damped peak can fall between grid points (600 log points: 1.990 against 2.001 on a
@@ -317,7 +325,7 @@ def _pitch_mode_damping(cl: ClosedLoop) -> float:
     return platform_pitch_mode(cl.a, cl.state_names, cl.mass_diagonal).damping_ratio
 
 
-def _torque_gain(lin: LinearModel, region: str) -> float:
+def torque_law_gain(lin: LinearModel, region: str) -> float:
     """dM_g/dOmega of the torque law: 2 M_g0 / Omega_0 below rated (M_g = k Omega^2), 0 above."""
     x0, u0 = lin.operating.state, lin.operating.inputs
     speed = x0[STATE_NAMES.index(RHO_SPEED)]  # the full state, also of a reduced (onshore) model
@@ -383,7 +391,7 @@ def reference_gains(lin: LinearModel | Sequence[LinearModel], pitch: float, regi
     models = [lin] if isinstance(lin, LinearModel) else list(lin)
     if not models:
         raise ValueError("reference_gains needs at least one linear model")
-    torque_gain = _torque_gain(models[0], region)
+    torque_gain = torque_law_gain(models[0], region)
     if region == "below":
         return ControllerGains("below", 0.0, 0.0, torque_gain)
     schedule = 1.0 / (1.0 + pitch / turbine.pitch_gain_kk1 + pitch**2 / turbine.pitch_gain_kk2)
@@ -431,7 +439,7 @@ def tune_controller(
     models = [lin] if isinstance(lin, LinearModel) else list(lin)
     if not models:
         raise ValueError("tune_controller needs at least one linear model")
-    torque_gain = _torque_gain(models[0], region)
+    torque_gain = torque_law_gain(models[0], region)
     if region == "below":
         gains = ControllerGains("below", 0.0, 0.0, torque_gain)
         for m in models:

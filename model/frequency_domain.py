@@ -253,6 +253,54 @@ def _node_moments(jac: np.ndarray, env: SeaAndWind, pre: _NodeSpectra, v_wind, v
     return np.maximum(moments, 0.0)  # round-off can leave a tiny negative where r ~ 0
 
 
+def _wave_input(cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, node_damping: np.ndarray | None) -> np.ndarray:
+    """Disturbance vector per unit wave amplitude (n_f, n_d): first-order force + the linearised
+    drag's wave excitation J^T diag(b) u_w on the force columns."""
+    wave_force = env.wave_force
+    if nodes is not None and nodes.count > 0:
+        wave_force = wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
+    wave_input = np.zeros((env.frequency.size, cl.bd.shape[1]), complex)
+    wave_input[:, FORCE_INPUTS] = wave_force
+    return wave_input
+
+
+@dataclass(frozen=True)
+class TransferFunctions:
+    """Closed-loop output amplitudes per unit disturbance on ``frequency`` [Hz], Laplace
+    convention, each (n_f, n_y) complex in the outputs' units (model.coupled.OUTPUT_UNITS):
+    ``wind`` per m/s of rotor-effective wind, ``wave`` per m of wave amplitude (first-order force
+    and the linearised drag's wave excitation), ``drift`` per N of slow-drift surge force. The
+    output spectra of :func:`spectral_response` are |H|^2 times each input's spectrum, summed
+    (times the record window)."""
+
+    frequency: np.ndarray
+    wind: np.ndarray
+    wave: np.ndarray
+    drift: np.ndarray
+    output_names: tuple[str, ...]
+
+    def output(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(wind, wave, drift) transfer functions of output ``name``."""
+        k = self.output_names.index(name)
+        return self.wind[:, k], self.wave[:, k], self.drift[:, k]
+
+
+def transfer_functions(cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None = None,
+                       node_damping: np.ndarray | None = None) -> TransferFunctions:
+    """Transfer functions of the closed loop ``cl`` from wind, wave amplitude and slow-drift force
+    to every output, on ``env.frequency`` (its spectra are not used; its wave forces and nodal
+    water velocities per unit amplitude are), with the drag nodes' Borgman coefficients
+    ``node_damping`` [N s/m] in the wave excitation (as in :func:`spectral_response`)."""
+    omega = 2 * math.pi * env.frequency
+    wave_input = _wave_input(cl, env, nodes, node_damping)
+    resolvent = _Resolvent(cl.a, cl.bd, omega)
+    unit = np.eye(cl.bd.shape[1])
+    wind = resolvent.apply(unit[0]) @ cl.c.T + cl.dd[:, 0]
+    wave = resolvent.apply(wave_input) @ cl.c.T + wave_input @ cl.dd.T
+    drift = resolvent.apply(unit[1]) @ cl.c.T + cl.dd[:, 1]
+    return TransferFunctions(env.frequency, wind, wave, drift, cl.output_names)
+
+
 def spectral_response(
     cl: ClosedLoop, env: SeaAndWind, nodes: DragNodes | None, node_damping: np.ndarray | None, *,
     spectra: bool = True, node_spectra: _NodeSpectra | None = None, resolvent: _Resolvent | None = None,
@@ -270,14 +318,10 @@ def spectral_response(
     has_nodes = nodes is not None and nodes.count > 0
     if has_nodes:
         jac = nodes.jacobian()
-        wave_force = env.wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
-    else:
-        wave_force = env.wave_force
     if resolvent is None:
         resolvent = _Resolvent(cl.a, cl.bd, omega)
     unit = np.eye(n_d)
-    wave_input = np.zeros((f.size, n_d), complex)
-    wave_input[:, FORCE_INPUTS] = wave_force
+    wave_input = _wave_input(cl, env, nodes, node_damping)
     drift = env.drift_psd[:, 0, 0]
     # Only the platform velocities are needed for the drag statistics alone.
     states = None if spectra or not has_nodes else [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
@@ -400,11 +444,7 @@ def second_order_aero_psd(cl: ClosedLoop, quadratic: RotorQuadratic, env: SeaAnd
     n_cl = cl.a.shape[0]
     rows = np.zeros((3, n_cl))
     rows[:, :n_x] = quadratic.argument_rows  # closed-loop states: the plant's, then the controller's
-    wave_force = env.wave_force
-    if nodes is not None and nodes.count:
-        wave_force = wave_force + drag_wave_excitation(nodes, node_damping, env.node_water_velocity)
-    wave_input = np.zeros((f.size, n_d), complex)
-    wave_input[:, FORCE_INPUTS] = wave_force
+    wave_input = _wave_input(cl, env, nodes, node_damping)
     unit = np.eye(n_d)
     resolvent = _Resolvent(cl.a, cl.bd, omega)
     csd = np.zeros((f.size, 3, 3), complex)

@@ -113,14 +113,27 @@ def sea_and_wind(
     check_waves_within_hydrodynamics(case.peak_period, float(hydro.omega[-1]), peak_enhancement)
     s_omega = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period, peak_enhancement)
     wave_psd = 2 * math.pi * s_omega  # [m^2/Hz]
-    force = interpolate_complex(omega, hydro.omega, hydro.excitation)
-    velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
+    unit = unit_wave_forcing(hydro, nodes, f)
     drift = np.zeros((f.size, 3, 3))
     if slow_drift:
         s_newman = newman_wave_spectrum(case, peak_enhancement)
         coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)
         drift[:, 0, 0] = 2 * math.pi * environment.slow_drift_force_spectrum(omega, NEWMAN_GRID, s_newman, coefficient)
-    return SeaAndWind(f, wind, wave_psd, force, velocity, drift)
+    return SeaAndWind(f, wind, wave_psd, unit.wave_force, unit.node_water_velocity, drift)
+
+
+def unit_wave_forcing(hydro: HydroCoefficients, nodes: DragNodes | None, frequency: np.ndarray) -> SeaAndWind:
+    """The wave inputs per unit wave amplitude on ``frequency`` [Hz], for transfer functions
+    (:func:`model.frequency_domain.transfer_functions`): first-order forces interpolated from the
+    panel-code grid (zero outside it) and Airy water velocity at the drag nodes; the spectra are
+    zero."""
+    f = np.asarray(frequency, float)
+    omega = 2 * math.pi * f
+    n_nodes = 0 if nodes is None else nodes.count
+    force = interpolate_complex(omega, hydro.omega, hydro.excitation)
+    velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
+    zeros = np.zeros(f.size)
+    return SeaAndWind(f, zeros, zeros, force, velocity, np.zeros((f.size, 3, 3)))
 
 
 def drift_frequency_grid(panel_omega: np.ndarray) -> np.ndarray:

@@ -152,6 +152,49 @@ def test_design_commands_choose_the_rotor():
     assert bad.returncode == 2 and "--tracking-tsr = 16.0 is not allowed: expected a finite value in [3, 15]" in bad.stderr
 
 
+@pytest.mark.parametrize("wind_speed,curves", [(13.9, 2), (8.0, 1)])
+def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, capsys, wind_speed, curves):
+    """`linearize --plot` on the coarse optimum (the CLI's default-mesh solve replaced by the
+    coarse model): above rated the tuned loop and the pitch loop opened, and the sensitivity
+    below the tuning's bound; below rated the torque law alone. The marks are the modes the
+    JSON reports; the JSON on stdout stays one object. A bad suffix is refused before any solve."""
+    from matplotlib.image import imread
+
+    import pipeline.commands.linearize as linearize_cmd
+    import pipeline.report_linear as report_linear
+    from pipeline.cli import main
+
+    monkeypatch.setattr(linearize_cmd, "model_for", lambda args: coarse_design_model(24.0, 4.5))
+    drawn = {}
+    figure = report_linear.figure_transfer_functions
+
+    def spy(curves_, path, title, modes, band, sensitivity=None, bound=None):
+        drawn.update(curves=[label for _, label in curves_], sensitivity=sensitivity, bound=bound, band=band)
+        drawn["marks"] = figure(curves_, path, title, modes, band, sensitivity, bound)
+        return drawn["marks"]
+
+    monkeypatch.setattr(report_linear, "figure_transfer_functions", spy)
+    path = tmp_path / "tf.png"
+    args = ["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", str(wind_speed)]
+    assert main(args + ["--plot", str(path), "--json"]) == 0
+    captured = capsys.readouterr()
+    data = json.loads(captured.out)
+    assert f"written: {path} (transfer-function figure)" in captured.err
+    assert len(drawn["curves"]) == curves
+    assert drawn["marks"] == {k: v for k, v in data["frequencies_hz"].items() if k in ("surge", "heave", "pitch", "tower")}
+    assert drawn["band"][1] == pytest.approx(2.5 / (2 * np.pi))  # the coarse panel grid's top
+    if curves == 2:
+        f, s = drawn["sensitivity"]
+        assert s.max() < drawn["bound"] == TuningMargins().max_sensitivity
+        assert s.max() == pytest.approx(data["sensitivity_peak"], rel=0.05)  # the tuning's refined peak
+    else:
+        assert drawn["sensitivity"] is None
+    image = imread(path)
+    assert image.shape[0] > 800 and image.shape[1] > 1000 and image[..., :3].std() > 0.05
+    assert main(args + ["--plot", str(tmp_path / "tf.xyz")]) == 2
+    assert "--plot" in capsys.readouterr().err and not (tmp_path / "tf.xyz").exists()
+
+
 def test_linearize_cli_bad_wind_speed():
     out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "40", "--json"],
                          capture_output=True, text=True, timeout=300)

@@ -13,7 +13,7 @@ from model.control import closed_loop, tune_controller
 from model.coupled import linearize, static_equilibrium, with_viscous_damping
 from model.environment import LoadCase, paper_load_cases
 from model.frequency_domain import (
-    PLATFORM_VELOCITY_STATES, _batched_response, _Resolvent, check_response_grid, response_frequency_grid,
+    PLATFORM_VELOCITY_STATES, SeaAndWind, _batched_response, _Resolvent, check_response_grid, response_frequency_grid,
     spectral_response, with_linear_damping,
 )
 from model.load_case import NEWMAN_GRID, newman_wave_spectrum, sea_and_wind, solve_wind_speed
@@ -119,6 +119,59 @@ def test_one_hour_statistics_are_the_mean_variance_of_one_hour_records(wind_spee
     assert error < 0.005 * mean
     assert windowed == pytest.approx(mean, abs=3 * error)
     assert abs(hard_cut / mean - 1) > 6 * error / mean
+
+
+def test_transfer_functions_compose_the_output_spectra(optimum):
+    """model.frequency_domain.transfer_functions (what `linearize --plot` draws) are the spectra's
+    transfer functions: sum over wind, waves and slow drift of |H|^2 S times the record window
+    is spectral_response's psd; the unit wave forcing is the case's per-amplitude forcing."""
+    from model.frequency_domain import record_window, transfer_functions
+    from model.load_case import unit_wave_forcing
+
+    lin, op = linear_model(optimum, 13.9)
+    f = response_frequency_grid()
+    env = sea_and_wind(_cases(13.9)[1], optimum.hydro, optimum.nodes, f, rotor_speed=op.rotor_speed)
+    unit = unit_wave_forcing(optimum.hydro, optimum.nodes, f)
+    assert np.array_equal(unit.wave_force, env.wave_force) and np.array_equal(unit.node_water_velocity, env.node_water_velocity)
+    nodes = optimum.nodes
+    jac = nodes.jacobian()
+    b = np.linspace(1e3, 5e4, nodes.count)
+    damped = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+    gains = tune_controller(damped, op.dtorque_drotor_speed, op.dtorque_dpitch, optimum.turbine.drivetrain_inertia, "above")
+    cl = closed_loop(damped, gains)
+    drift = np.zeros_like(env.drift_psd)
+    drift[:, 0, 0] = 1e8 * np.exp(-((f - 0.01) / 0.005) ** 2)  # a slow-drift spectrum, so its column counts
+    env = SeaAndWind(f, env.wind_psd, env.wave_psd, env.wave_force, env.node_water_velocity, drift)
+    tf = transfer_functions(cl, unit, nodes, b)
+    composed = (np.abs(tf.wind) ** 2 * env.wind_psd[:, None] + np.abs(tf.wave) ** 2 * env.wave_psd[:, None]
+                + np.abs(tf.drift) ** 2 * drift[:, 0, 0][:, None]) * record_window(f)[:, None]
+    psd = spectral_response(cl, env, nodes, b).psd
+    assert np.allclose(composed, psd, rtol=1e-9, atol=1e-12 * psd.max(axis=0))
+    wind, wave, _ = tf.output("pitch")
+    assert np.array_equal(wind, tf.wind[:, tf.output_names.index("pitch")]) and np.array_equal(wave, tf.wave[:, 2])
+
+
+def test_transfer_functions_static_limits_onshore():
+    """Onshore at 17.9 m/s, the rotor-speed response to wind at 1e-5 Hz: with the blade-pitch loop
+    open (constant generator torque above rated) the static balance dQ/dv dv + dQ/dOmega dOmega = 0
+    of the steady BEM gradients (model.rotor, central differences: independent of the linear
+    model's Jacobian) gives dOmega/dv = -(dQ/dv) / (dQ/dOmega); with the tuned PI loop the
+    integral action takes the static speed error to zero."""
+    from model.control import ControllerGains
+    from model.frequency_domain import transfer_functions
+
+    dm = onshore_design_model()
+    lin, op = linear_model(dm, 17.9)
+    f = np.array([1e-5, 1e-4])
+    env = SeaAndWind(f, np.zeros(2), np.zeros(2), np.zeros((2, 3), complex), np.zeros((2, 0), complex), np.zeros((2, 3, 3)))
+    speed = lin.output_names.index("rotor_speed")
+    held = transfer_functions(closed_loop(lin, ControllerGains("below", 0.0, 0.0, 0.0)), env)
+    static = -op.dtorque_dwind / op.dtorque_drotor_speed
+    assert held.wind[0, speed].real == pytest.approx(static, rel=1e-3)
+    gains = tune_controller(lin, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    tuned = transfer_functions(closed_loop(lin, gains), env)
+    assert abs(tuned.wind[0, speed]) < 1e-3 * abs(static)
+    assert abs(tuned.wind[1, speed]) == pytest.approx(10 * abs(tuned.wind[0, speed]), rel=1e-2)  # rises as j omega
 
 
 def test_node_velocity_moments_equal_direct_integration(optimum):

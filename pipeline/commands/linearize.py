@@ -12,7 +12,7 @@ from model.control import (
 )
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
-from model.frequency_domain import DragIteration, with_linear_damping
+from model.frequency_domain import DragIteration, SeaAndWind, with_linear_damping
 from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform
 from model.load_case import controller_region
 from model.rotor import INDUCTION_CORRECTIONS, TRACKING_TSR_RANGE
@@ -32,6 +32,9 @@ def register(sub) -> None:
                    help="nodal relative-velocity STD for the Borgman drag linearisation [m/s] (the load-case "
                         "command iterates it to a fixed point)")
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
+    p.add_argument("--plot", metavar="FILE", help="draw the transfer functions from wind and waves to platform pitch, "
+                   "rotor speed, tower-base moment and blade pitch (tuned and with the pitch loop open), the modes and "
+                   "the pitch loop's sensitivity (format from the suffix: .png, .pdf, .svg)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -130,12 +133,17 @@ def model_for(args):
 
 def run(args) -> int:
     check_range("drag_velocity_std", args.drag_velocity_std, 0.0, low_inclusive=False, unit="m/s")
+    if args.plot is not None:
+        from ..cli import check_figure_path
+
+        check_figure_path("--plot", args.plot)  # before any solve
     dm = model_for(args)
     lin, op = linear_model(dm, args.wind_speed)
+    node_damping = None
     if dm.nodes is not None:
         jac = dm.nodes.jacobian()
-        b = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, args.drag_velocity_std))
-        lin = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+        node_damping = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, args.drag_velocity_std))
+        lin = with_linear_damping(lin, jac.T @ (node_damping[:, None] * jac))
     region = controller_region(op, dm.rotor.rated_wind_speed())
     open_modes = modal_analysis(lin.a, lin.state_names, lin.mass_diagonal)
     out = {
@@ -157,6 +165,7 @@ def run(args) -> int:
         "open_loop": {"frequencies_hz": {m.name: m.frequency_hz for m in open_modes},
                       "damping_ratios": {m.name: m.damping_ratio for m in open_modes}},
     }
+    gains = None
     try:
         gains = controller_gains(args.controller, lin, op, region, dm.turbine.drivetrain_inertia)
     except TuningError as err:
@@ -172,11 +181,51 @@ def run(args) -> int:
             out["controller_status"] = "reference gains: closed loop unstable"
     out["frequencies_hz"] = {m.name: m.frequency_hz for m in modes}
     out["damping_ratios"] = {m.name: m.damping_ratio for m in modes}
+    if args.plot is not None:
+        _plot(args, dm, lin, op, region, gains, node_damping, out)
     if args.json:
         print_json(out)
     else:
         print("\n".join(format_fields(out, LINEARIZE_UNITS)))
     return 0 if out["controller_status"] in ("tuned", "reference gains") else 1
+
+
+def _plot(args, dm, lin, op, region: str, gains, node_damping, out: dict) -> None:
+    """The --plot figure (pipeline.report_linear): transfer functions with the controller and,
+    above rated, with the blade-pitch loop open (the torque law kept); with a controller that
+    cannot be stabilised, the open loop alone."""
+    from pathlib import Path
+
+    from model.control import ControllerGains, TuningMargins, closed_loop, sensitivity_magnitude, torque_law_gain
+    from model.frequency_domain import transfer_functions
+    from model.load_case import unit_wave_forcing
+
+    from ..report_linear import figure_transfer_functions, transfer_frequency_grid
+
+    f = transfer_frequency_grid(out["frequencies_hz"].values())
+    zeros = np.zeros(f.size)
+    env = (unit_wave_forcing(dm.hydro, dm.nodes, f) if dm.hydro is not None else
+           SeaAndWind(f, zeros, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, 0), complex), np.zeros((f.size, 3, 3))))
+    torque_gain = gains.torque_gain if gains is not None else torque_law_gain(lin, region)
+    held = ControllerGains("below", 0.0, 0.0, torque_gain)  # the torque law alone: no pitch loop
+    curves = []
+    if gains is not None:
+        label = "tuned controller" if args.controller == "tuned" else "reference controller"
+        curves.append((transfer_functions(closed_loop(lin, gains), env, dm.nodes, node_damping),
+                       label if region == "above" else "generator-torque law (below rated)"))
+    if region == "above" or gains is None:
+        curves.append((transfer_functions(closed_loop(lin, held), env, dm.nodes, node_damping),
+                       "blade-pitch loop open (torque law kept)"))
+    sensitivity = None
+    if gains is not None and region == "above":
+        sensitivity = (f, sensitivity_magnitude(lin, gains, 2 * math.pi * f))
+    band = None if dm.hydro is None else (float(dm.hydro.omega[0]) / (2 * math.pi), float(dm.hydro.omega[-1]) / (2 * math.pi))
+    where = "onshore" if args.onshore else f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m"
+    title = (f"{where}, v = {args.wind_speed:g} m/s ({region} rated): transfer functions of the linear model"
+             + ("" if dm.nodes is None else f" (drag linearised at {args.drag_velocity_std:g} m/s)"))
+    figure_transfer_functions(curves, Path(args.plot), title, out["frequencies_hz"], band, sensitivity,
+                              TuningMargins().max_sensitivity if sensitivity is not None else None)
+    print(f"written: {args.plot} (transfer-function figure)", file=sys.stderr)
 
 
 LINEARIZE_UNITS = {
