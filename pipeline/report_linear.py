@@ -32,7 +32,7 @@ def transfer_frequency_grid(mode_frequencies_hz, low: float = 1e-3, high: float 
 
 def figure_transfer_functions(curves, path: Path, title: str, modes: dict[str, float],
                               wave_band_hz: tuple[float, float] | None, sensitivity=None,
-                              sensitivity_bound: float | None = None) -> dict:
+                              sensitivity_bound: float | None = None, sensitivity_label: str = "|S| of the pitch loop") -> dict:
     """Draw |H(f)| of each of ``curves`` [(model.frequency_domain.TransferFunctions, label), the
     first solid, the others dashed, all on one grid] per m/s of wind (left) and per m of wave
     amplitude (right, inside ``wave_band_hz``, the panel-code grid; None: no waves, onshore), the
@@ -75,7 +75,7 @@ def figure_transfer_functions(curves, path: Path, title: str, modes: dict[str, f
     if sensitivity is not None:
         ax = axes[-1, 0]
         fs, s = sensitivity
-        ax.semilogx(fs, s, color="tab:blue", label="|S| of the pitch loop")
+        ax.semilogx(fs, s, color="tab:blue", label=sensitivity_label)
         if sensitivity_bound is not None:
             ax.axhline(sensitivity_bound, color="k", ls="--", lw=0.8, label=f"tuning bound {sensitivity_bound:g}")
         ax.set_ylabel("sensitivity |S| [-]", fontsize=8)

@@ -152,43 +152,50 @@ def test_design_commands_choose_the_rotor():
     assert bad.returncode == 2 and "--tracking-tsr = 16.0 is not allowed: expected a finite value in [3, 15]" in bad.stderr
 
 
-@pytest.mark.parametrize("wind_speed,curves", [(13.9, 2), (8.0, 1)])
-def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, capsys, wind_speed, curves):
-    """`linearize --plot` on the coarse optimum (the CLI's default-mesh solve replaced by the
+@pytest.mark.parametrize("spacing,wind_speed,controller,curves", [(24.0, 13.9, "tuned", 2), (24.0, 8.0, "tuned", 1),
+                                                                   (15.0, 13.9, "reference", 2)])
+def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, capsys, spacing, wind_speed, controller, curves):
+    """`linearize --plot` on the coarse designs (the CLI's default-mesh solve replaced by the
     coarse model): above rated the tuned loop and the pitch loop opened, and the sensitivity
-    below the tuning's bound; below rated the torque law alone. The marks are the modes the
-    JSON reports; the JSON on stdout stays one object. A bad suffix is refused before any solve."""
+    below the tuning's bound; below rated the torque law alone; the DTU gains on the deep draft
+    (unstable, test_onshore_gains_destabilise_the_deep_draft_floater) are labelled unstable, and
+    so is their |S|. The marks are the modes the JSON reports; the JSON on stdout stays one
+    object. A bad suffix is refused before any solve."""
     from matplotlib.image import imread
 
     import pipeline.commands.linearize as linearize_cmd
     import pipeline.report_linear as report_linear
     from pipeline.cli import main
 
-    monkeypatch.setattr(linearize_cmd, "model_for", lambda args: coarse_design_model(24.0, 4.5))
+    monkeypatch.setattr(linearize_cmd, "model_for", lambda args: coarse_design_model(spacing, 4.5))
     drawn = {}
     figure = report_linear.figure_transfer_functions
 
-    def spy(curves_, path, title, modes, band, sensitivity=None, bound=None):
-        drawn.update(curves=[label for _, label in curves_], sensitivity=sensitivity, bound=bound, band=band)
-        drawn["marks"] = figure(curves_, path, title, modes, band, sensitivity, bound)
+    def spy(curves_, path, title, modes, band, sensitivity=None, bound=None, sensitivity_label="|S|"):
+        drawn.update(curves=[label for _, label in curves_], sensitivity=sensitivity, bound=bound, band=band,
+                     sensitivity_label=sensitivity_label)
+        drawn["marks"] = figure(curves_, path, title, modes, band, sensitivity, bound, sensitivity_label)
         return drawn["marks"]
 
     monkeypatch.setattr(report_linear, "figure_transfer_functions", spy)
     path = tmp_path / "tf.png"
-    args = ["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", str(wind_speed)]
-    assert main(args + ["--plot", str(path), "--json"]) == 0
+    args = ["linearize", "--spacing", f"{spacing:g}", "--heave-plate-height", "4.5", "--wind-speed", str(wind_speed),
+            "--controller", controller]
+    unstable = controller == "reference"
+    assert main(args + ["--plot", str(path), "--json"]) == (1 if unstable else 0)  # an unstable loop exits 1, drawn
     captured = capsys.readouterr()
     data = json.loads(captured.out)
     assert f"written: {path} (transfer-function figure)" in captured.err
-    assert len(drawn["curves"]) == curves
+    assert data["controller_status"] == ("reference gains: closed loop unstable" if unstable else "tuned")
+    assert len(drawn["curves"]) == curves and ("UNSTABLE" in drawn["curves"][0]) == unstable
+    assert ("unstable" in drawn["sensitivity_label"]) == unstable
     assert drawn["marks"] == {k: v for k, v in data["frequencies_hz"].items() if k in ("surge", "heave", "pitch", "tower")}
     assert drawn["band"][1] == pytest.approx(2.5 / (2 * np.pi))  # the coarse panel grid's top
-    if curves == 2:
+    if curves == 2 and not unstable:
         f, s = drawn["sensitivity"]
         assert s.max() < drawn["bound"] == TuningMargins().max_sensitivity
         assert s.max() == pytest.approx(data["sensitivity_peak"], rel=0.05)  # the tuning's refined peak
-    else:
-        assert drawn["sensitivity"] is None
+    assert (drawn["sensitivity"] is None) == (curves == 1)  # no pitch loop below rated
     image = imread(path)
     assert image.shape[0] > 800 and image.shape[1] > 1000 and image[..., :3].std() > 0.05
     assert main(args + ["--plot", str(tmp_path / "tf.xyz")]) == 2

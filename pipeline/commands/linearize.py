@@ -206,11 +206,14 @@ def _plot(args, dm, lin, op, region: str, gains, node_damping, out: dict) -> Non
     zeros = np.zeros(f.size)
     env = (unit_wave_forcing(dm.hydro, dm.nodes, f) if dm.hydro is not None else
            SeaAndWind(f, zeros, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, 0), complex), np.zeros((f.size, 3, 3))))
+    unstable = gains is not None and min(out["damping_ratios"].values()) <= 0
     torque_gain = gains.torque_gain if gains is not None else torque_law_gain(lin, region)
     held = ControllerGains("below", 0.0, 0.0, torque_gain)  # the torque law alone: no pitch loop
     curves = []
     if gains is not None:
         label = "tuned controller" if args.controller == "tuned" else "reference controller"
+        if unstable:  # |H| of an unstable loop is no steady response
+            label += ": closed loop UNSTABLE, not a steady response"
         curves.append((transfer_functions(closed_loop(lin, gains), env, dm.nodes, node_damping),
                        label if region == "above" else "generator-torque law (below rated)"))
     if region == "above" or gains is None:
@@ -224,7 +227,8 @@ def _plot(args, dm, lin, op, region: str, gains, node_damping, out: dict) -> Non
     title = (f"{where}, v = {args.wind_speed:g} m/s ({region} rated): transfer functions of the linear model"
              + ("" if dm.nodes is None else f" (drag linearised at {args.drag_velocity_std:g} m/s)"))
     figure_transfer_functions(curves, Path(args.plot), title, out["frequencies_hz"], band, sensitivity,
-                              TuningMargins().max_sensitivity if sensitivity is not None else None)
+                              TuningMargins().max_sensitivity if sensitivity is not None else None,
+                              "|S| (closed loop unstable: no robustness margin)" if unstable else "|S| of the pitch loop")
     print(f"written: {args.plot} (transfer-function figure)", file=sys.stderr)
 
 
