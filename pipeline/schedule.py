@@ -42,10 +42,33 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import cube
-from .store import StoreRef, StoreReplacedError, model_digest, read_arrays, require_store_code, store_ref, write_region
+from .store import (
+    DIGESTED_PIPELINE_MODULES, StoreRef, StoreReplacedError, model_digest, read_arrays, require_store_code, store_ref,
+    write_region,
+)
 from .study import Study
 
-model_digest()  # the code this process loads now (store.model_digest: a later checkout change is not its code)
+
+
+def _load_digested_code() -> None:
+    """Import every module the model digest covers (the model package, the digested pipeline
+    modules) now: a module first imported inside a task (model.time_domain, pipeline.aggregate)
+    would otherwise be read from disk minutes or hours later, and an edit meanwhile would run
+    under the digest of the code before it (review of 2026-12-24). Data files read lazily are
+    not covered: edit model/data only with no study running."""
+    import importlib
+    import pkgutil
+
+    import model
+
+    for info in pkgutil.walk_packages(model.__path__, "model."):
+        importlib.import_module(info.name)
+    for name in DIGESTED_PIPELINE_MODULES:
+        importlib.import_module(f"pipeline.{name.removesuffix('.py')}")
+
+
+_load_digested_code()
+model_digest()  # the code this process loaded now (store.model_digest: a later checkout change is not its code)
 
 BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 MESSAGE_LIMIT = 500  # characters kept of a failure message

@@ -43,7 +43,7 @@ from .study import Study, study_from_json
 # What computes a store's numbers: the physics package, the pipeline modules that turn model
 # results into stored arrays and aggregates, and the numerical libraries underneath.
 DIGESTED_PIPELINE_MODULES = ("schedule.py", "aggregate.py", "cube.py", "study.py", "hydro_cache.py")
-DIGESTED_LIBRARIES = ("numpy", "scipy", "capytaine", "moorpy", "control")
+DIGESTED_LIBRARIES = ("numpy", "scipy", "capytaine", "moorpy", "control", "rainflow")
 
 
 @functools.lru_cache(maxsize=1)
@@ -269,7 +269,7 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
 @contextlib.contextmanager
 def damaged_store_errors(path: str | os.PathLike):
     """Report a failure to read or decode a store's chunks (a truncated or overwritten chunk
-    file) as one line naming the store, for the reading commands (status, query, report)."""
+    file) as one line naming the store, for the reading commands (status, query, report) and submit's first read of the status flags."""
     from .cli import USER_ERRORS
 
     try:

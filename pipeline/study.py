@@ -357,7 +357,11 @@ class _Checker:
                unit: str = "") -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
             self.fail(field, f"{value!r} is not {'an integer' if integer else 'a number'}")
-        if not math.isfinite(value):
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:  # an int beyond a float's range (TOML integers are unbounded)
+            self.fail(field, f"an integer of {len(str(abs(value)))} digits is beyond the range of a number here")
+        if not finite:
             self.fail(field, f"{value!r} is not finite")
         below = low is not None and (value <= low if low_open else value < low)
         if below or (high is not None and value > high):  # the whole allowed range, with its unit

@@ -340,7 +340,7 @@ def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, cap
     assert p.returncode == 2 and "is damaged" in p.stderr and "Traceback" not in p.stderr, p.stderr
 
 
-def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(reference, tmp_path, capsys):
+def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(reference, tiny, tmp_path, capsys):
     """An array whose metadata is not JSON is refused like a missing one; a chunk that does not
     decode (overwritten, cut short) stops the command that reads it with one line naming the
     store, and the commands that do not read it still work (audit of 2026-12-24: tracebacks)."""
@@ -370,6 +370,8 @@ def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(ref
     chunks[0].write_bytes(b"not a zstd frame")
     p = subprocess.run([sys.executable, "-m", "pipeline", "status", str(bad_status)], capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "is damaged: a chunk cannot be read" in p.stderr, p.stderr
+    p = submit(tiny[0], bad_status, tiny[1])  # its first read of the flags (a traceback until review 2026-12-24)
+    assert p.returncode == 2 and "is damaged: a chunk cannot be read" in p.stderr and "Traceback" not in p.stderr, p.stderr
     # metadata that is JSON but not an array's
     (bad_metadata / "std" / "zarr.json").write_text('{"zarr_format": 3, "node_type": "group"}')
     p = cli_here(capsys, "status", bad_metadata)
@@ -1136,6 +1138,22 @@ def test_tasks_of_a_worker_with_other_code_write_nothing(tiny, tmp_path, monkeyp
         schedule.onshore_task(study, str(store), 0)
     a = _arrays(store, "design_status", "onshore_status")
     assert not a["design_status"].any() and not a["onshore_status"].any()  # nothing written: still pending
+
+
+def test_the_digested_code_is_loaded_when_the_digest_is_taken():
+    """A worker takes the digest when it imports pipeline.schedule; every module the digest
+    covers is imported then, so none is read from disk later (model.time_domain and
+    pipeline.aggregate were first imported inside their tasks, minutes or hours after the
+    digest: an edit meanwhile ran under the old digest; review of 2026-12-24)."""
+    code = ("import pkgutil, sys, model, pipeline.schedule\n"
+            "from pipeline.store import DIGESTED_PIPELINE_MODULES\n"
+            "names = [m.name for m in pkgutil.walk_packages(model.__path__, 'model.')]\n"
+            "names += ['pipeline.' + n[:-3] for n in DIGESTED_PIPELINE_MODULES]\n"
+            "print(len(names), [n for n in names if n not in sys.modules])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    count, missing = out.stdout.split(" ", 1)
+    assert int(count) > 20 and missing.strip() == "[]", out.stdout
 
 
 def test_resubmit_of_a_finished_store_starts_no_cluster(tiny, tmp_path, monkeypatch, capsys):

@@ -75,6 +75,9 @@ BAD = [
     (lambda r: r.setdefault("analysis", {}).update(significant_wave_height=0.1, peak_period=3.0), "analysis.peak_period"),
     (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 5.0), "hydrodynamics.mesh_size"),
     (lambda r: r["hydrodynamics"].__setitem__("n_omega", 10**19), "hydrodynamics.n_omega"),  # was a traceback
+    # beyond a float's range (TOML integers are unbounded): an OverflowError traceback (review 2026-12-24)
+    (lambda r: r["hydrodynamics"].__setitem__("n_omega", 10**300), "hydrodynamics.n_omega"),
+    (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 10**400), "hydrodynamics.mesh_size"),
     (lambda r: r["hydrodynamics"].__setitem__("water_depth", 10.0), "hydrodynamics.water_depth"),  # k h < 0.14 at omega_min
     (lambda r: r["iteration"].__setitem__("max_outer", 2.5), "iteration.max_outer"),
     (lambda r: r["iteration"].pop("gain_tolerance"), "iteration.gain_tolerance"),

@@ -267,7 +267,7 @@ def _finished(study, store: str) -> bool:
 
 def run(args) -> int:
     from ..schedule import run_study
-    from ..store import StoreReplacedError, check_worker_code
+    from ..store import StoreReplacedError, check_worker_code, damaged_store_errors
 
     # Workers resolve paths in their own working directory (a remote worker's is not ours).
     args.store = os.path.abspath(os.path.expanduser(args.store))  # absolute and normalised (no "..")
@@ -275,7 +275,9 @@ def run(args) -> int:
         args.hydro_cache = os.path.abspath(os.path.expanduser(args.hydro_cache))
     study = check_store(args.study, args.store)
     check_arguments(args)
-    if _finished(study, args.store):  # a resubmit of a finished store needs no cluster (10-20 s to start)
+    with damaged_store_errors(args.store):  # the status chunks are read here first (plan reads the same)
+        finished = _finished(study, args.store)
+    if finished:  # a resubmit of a finished store needs no cluster (10-20 s to start)
         log(f"store {args.store} is finished (every case, indicator and aggregate done): nothing to compute")
         return 0
     t0 = time.perf_counter()
