@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import threading
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -418,6 +419,33 @@ def plan(study: Study, store: str) -> Plan:
     return p
 
 
+def _reset_aggregates(study: Study, store, p: Plan) -> None:
+    """Flag pending, before any task runs, the aggregates whose inputs this run recomputes (the
+    designs with cases to compute, all of them if onshore cases are, whose DELs normalise
+    theirs; the time-domain designs with runs to compute): a run interrupted before its
+    aggregation then leaves them pending, not done or failed from the run before (a failed
+    aggregate of a recomputed design made `status` say "complete"; review of 2026-12-24). The
+    aggregation at the end rewrites every flag."""
+    flags = read_arrays(store, ["aggregate_status", "onshore_aggregate_status"]
+                        + (["td_aggregate_status"] if study.has_time_domain else []))
+    designs = np.zeros(len(study.designs), bool)
+    designs[[i for i, _ in p.wind_tasks]] = True
+    if p.onshore_tasks:
+        designs[:] = True
+    values = {}
+    if np.any(flags["aggregate_status"][designs] != cube.PENDING):
+        values["aggregate_status"] = ((slice(None),), np.where(designs, cube.PENDING, flags["aggregate_status"]))
+    if p.onshore_tasks and int(flags["onshore_aggregate_status"]) != cube.PENDING:
+        values["onshore_aggregate_status"] = ((), cube.PENDING)
+    if study.has_time_domain:
+        runs = np.zeros(len(study.designs), bool)
+        runs[[t[0] for t in p.time_domain_tasks]] = True
+        if np.any(flags["td_aggregate_status"][runs] != cube.PENDING):
+            values["td_aggregate_status"] = ((slice(None),), np.where(runs, cube.PENDING, flags["td_aggregate_status"]))
+    if values:
+        write_region(store, values)
+
+
 @dataclass
 class RunSummary:
     wall_s: float = 0.0
@@ -443,7 +471,8 @@ class Progress:
     ``designs`` (design tasks to run), until every one is done, how many are (a failed design
     included) and how many of them needed a panel solve (a cold study spends its first minutes there, before any case)."""
 
-    def __init__(self, total: int, enabled: bool = True, stream=None, runs: int = 0, designs: int = 0):
+    def __init__(self, total: int, enabled: bool = True, stream=None, runs: int = 0, designs: int = 0,
+                 interval: float = 5.0):
         stream = sys.stderr if stream is None else stream  # the current stderr, not the one at import
         self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
         self.runs, self.runs_done, self.runs_failed, self._first_run = runs, 0, 0, None
@@ -451,6 +480,12 @@ class Progress:
         self.t0 = time.perf_counter()
         self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self._last = 0.0
+        # Not a terminal (a log file): a line at most every ``interval`` s; an update inside it
+        # is written when the interval ends (a timer), not only at the next event, which can be
+        # a panel solve or a time-domain run later (review of 2026-12-24).
+        self.interval = interval
+        self._lock = threading.Lock()
+        self._timer: threading.Timer | None = None
 
     def design_done(self, solved: bool) -> None:
         """A design task finished (``solved``: it ran a panel solve rather than read the cache)."""
@@ -470,8 +505,24 @@ class Progress:
             self._first_run = (now, self.runs_done + self.runs_failed)
         if not self.enabled:
             return
-        if not force and not self.tty and now - self._last < 5.0:
-            return
+        with self._lock:
+            if not force and not self.tty and now - self._last < self.interval:
+                if self._timer is None:
+                    self._timer = threading.Timer(self.interval - (now - self._last), self._flush)
+                    self._timer.daemon = True
+                    self._timer.start()
+                return
+            self._write(now)
+
+    def _flush(self) -> None:
+        with self._lock:
+            self._timer = None
+            self._write(time.perf_counter())
+
+    def _write(self, now: float) -> None:
+        if self._timer is not None and threading.current_thread() is not self._timer:
+            self._timer.cancel()  # this line carries the deferred update
+            self._timer = None
         self._last = now
         n = self.done + self.failed
         elapsed = now - self.t0
@@ -498,6 +549,10 @@ class Progress:
         self.stream.flush()
 
     def close(self) -> None:
+        with self._lock:
+            if self._timer is not None:
+                self._timer.cancel()
+                self._timer = None
         if self.enabled and self.tty:
             self.stream.write("\n")
 
@@ -528,6 +583,7 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
         log(f"time domain: {p.time_domain_total} runs of {study.time_domain_duration:g} s over "
             f"{len(study.time_domain_designs)} designs, {p.time_domain_done_before} already done; computing "
             f"{len(p.time_domain_tasks)} (about 2 min per simulated hour on one core at 0.1 s steps)")
+    _reset_aggregates(study, store, p)
     run = uuid.uuid4().hex[:8]
     summary = RunSummary(cases_computed=to_compute, time_domain_computed=len(p.time_domain_tasks))
     design_futures = {i: client.submit(design_task, study, store, i, cache_dir, key=f"design-{i}-{run}", priority=10)

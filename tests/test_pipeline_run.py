@@ -647,6 +647,42 @@ def test_task_exception_is_stored_as_failed_and_the_study_carries_on(reference, 
     assert info["complete"] and info["cases"] == {"total": 18, "done": 6, "failed": 12, "pending": 0}
 
 
+def test_an_interrupted_resume_leaves_the_recomputed_designs_aggregates_pending(reference, tiny, tmp_path, monkeypatch):
+    """A store whose design 2 had a failed wind speed (so its aggregates failed) is resumed and
+    stopped after the cases, before the aggregation: the aggregates of design 2 (and of the
+    infeasible design 0, whose failed cases every resume recomputes) are pending then,
+    and `status` is not complete (it said "complete" with the stale failed flag; review
+    2026-12-24); the other designs' aggregates are kept. The next resume aggregates them."""
+    import shutil
+
+    from distributed import Client
+
+    from pipeline import cube, schedule
+    from pipeline.store import write_region
+
+    study, cache = _tiny_study(tiny), str(tiny[1])
+    store = tmp_path / "stale.zarr"
+    shutil.copytree(reference[0], store)
+    write_region(store, {"case_status": ((2, 0, slice(None)), cube.FAILED), "aggregate_status": ((2,), cube.FAILED)})
+
+    def interrupt(self):  # Ctrl-C after the last case, before the aggregation tasks
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(schedule.Progress, "close", interrupt)
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        with pytest.raises(KeyboardInterrupt):
+            schedule.run_study(client, study, str(store), cache_dir=cache, progress=False, log=lambda m: None)
+        a = _arrays(store, "case_status", "aggregate_status")
+        # design 0 (infeasible: its cases fail) is recomputed by every resume, so it is pending too
+        assert bool((a["case_status"][1:] == cube.DONE).all()) and list(a["aggregate_status"]) == [0, 1, 0]
+        info = collect(str(store))
+        assert not info["complete"] and info["pending"]["aggregates"] == 2, info
+        monkeypatch.undo()
+        schedule.run_study(client, study, str(store), cache_dir=cache, progress=False, log=lambda m: None)
+    assert list(_arrays(store, "aggregate_status")["aggregate_status"]) == [2, 1, 1]
+    assert collect(str(store))["complete"]
+
+
 def test_design_failing_on_resume_keeps_done_cases_and_clears_hull_values(reference, tiny, tmp_path, monkeypatch):
     """Resume with one case of design 2 pending: the design task re-runs and now fails. Cases
     done earlier stay done (their payload is valid); the pending one fails; hull_* is cleared."""
@@ -1602,6 +1638,36 @@ def test_progress_counts_the_designs_until_they_are_done():
     assert lines[0].endswith("; designs 0/2 done (0 by a panel solve)")
     assert lines[1].endswith("; designs 1/2 done (1 by a panel solve)")
     assert len(lines) == 3 and "designs" not in lines[2] and "cases 0/6" in lines[2]
+
+
+def test_progress_writes_a_held_back_update_when_its_interval_ends():
+    """Not a terminal: an update inside the interval is written when the interval ends (it
+    waited for the next event, minutes later behind a panel solve; review 2026-12-24), once; a
+    forced line meanwhile carries it instead."""
+    import time as clock
+
+    from pipeline.schedule import Progress
+
+    stream = io.StringIO()
+    bar = Progress(6, stream=stream, interval=0.3)
+    bar.update(0, 0, force=True)
+    bar.update(1, 0)  # held back
+    bar.update(1, 0)  # held back too: one timer
+    assert len(stream.getvalue().splitlines()) == 1
+    clock.sleep(0.8)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 2 and "cases 2/6" in lines[1], lines
+    bar.update(0, 0, force=True)  # a new interval starts
+    bar.update(1, 0)  # held back
+    bar.update(0, 0, force=True)  # written now, with it: the timer is cancelled
+    clock.sleep(0.8)
+    lines = stream.getvalue().splitlines()
+    assert len(lines) == 4 and "cases 3/6" in lines[3], lines
+    bar.update(0, 0, force=True)  # a new interval
+    bar.update(1, 0)  # held back
+    bar.close()  # the end of the run (after the last, forced line): nothing written after it
+    clock.sleep(0.8)
+    assert len(stream.getvalue().splitlines()) == 5
 
 
 def test_progress_counts_time_domain_runs_apart():
