@@ -187,6 +187,8 @@ def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, caps
     data = json.loads(captured.out)
     assert f"written: {path} (transfer-function figure)" in captured.err
     assert data["controller_status"] == ("reference gains: closed loop unstable" if unstable else "tuned")
+    # a K_p the pole placement clipped at 0 is said to be (review 2026-12-24: "kp 0" unexplained)
+    assert ("kp_note" in data) == (curves == 2 and not unstable and data["kp"] == 0.0)
     assert len(drawn["curves"]) == curves and ("UNSTABLE" in drawn["curves"][0]) == unstable
     assert ("unstable" in drawn["sensitivity_label"]) == unstable
     assert drawn["marks"] == {k: v for k, v in data["frequencies_hz"].items() if k in ("surge", "heave", "pitch", "tower")}

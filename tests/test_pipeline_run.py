@@ -510,6 +510,12 @@ def test_case_time_domain_uses_the_drag_fixed_point(reference, tiny, monkeypatch
     assert seen.get("drag_coefficients") is not None
     np.testing.assert_array_equal(seen["drag_coefficients"], expected)
     assert not np.array_equal(expected, dm.nodes.drag_coefficient)  # the fixed point moved the plates' C_D
+    # a 10 s record is compared with the FD spectra through a 10 s record's window, not with the
+    # one-hour statistics (review 2026-12-24: a 200 s run's "TD/FD 0.59" in surge)
+    td = out["time_domain"]
+    for name in ("surge", "pitch", "tower_base_moment"):
+        assert td["fd_std_of_this_record"][name] < (0.5 if name != "tower_base_moment" else 1) * out["std"][name], name
+        assert td["std_ratio_to_fd"][name] == pytest.approx(td["std"][name] / td["fd_std_of_this_record"][name], rel=1e-12)
 
 
 def test_case_second_order_aero_flag_reaches_the_solver_and_the_json(tiny, monkeypatch, capsys):
@@ -556,6 +562,7 @@ def test_case_time_domain_is_printed_and_reports_progress(reference, tiny, monke
     assert rc in (0, 1)
     lines = captured.out.splitlines()
     (head,) = [i for i, line in enumerate(lines) if line.startswith("time domain (20 s after a 5 s transient, seed 1)")]
+    assert "seen through a 20 s record's window" in lines[head]
     td_rows = [line for line in lines[head + 1:] if "TD/FD" in line and "rainflow" not in line]
     assert [line.split()[0] for line in td_rows] == list(OUTPUT_NAMES)
     assert lines[-1].startswith("  tower-base DEL (rainflow, m=4, 1 Hz eq.)")
@@ -922,6 +929,11 @@ def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):
     assert capsys.readouterr().err == f"error: {target}: Read-only file system\n"
     p = cli("turbine", "--read-cp-table", tmp_path)
     assert p.returncode == 2 and p.stderr == f"error: --read-cp-table {tmp_path}: is a directory, give a file name\n"
+    binary = tmp_path / "h.nc"
+    binary.write_bytes(b"\x89HDF\r\n\x1a\n\x00\x90\xff")  # a netCDF-4 file's start (a traceback until 2026-12-24)
+    p = cli("turbine", "--read-cp-table", binary)
+    assert p.returncode == 2 and p.stderr == (f"error: --read-cp-table {binary}: not a text file (byte 0 is not UTF-8); "
+                                              "give a ROSCO Cp_Ct_Cq text table\n"), p.stderr
     p = cli("turbine", "--cp-table", "/proc/fowt-cp.txt")  # the write itself fails: the message names the flag
     assert p.returncode == 2 and p.stderr.startswith("error: --cp-table /proc/fowt-cp.txt: "), p.stderr
     p = cli("case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", tmp_path)  # the reported command

@@ -10,7 +10,7 @@ import xarray as xr
 
 from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
-from model.frequency_domain import trapezoid_weights
+from model.frequency_domain import RECORD_DURATION, record_window, trapezoid_weights
 from model.load_case import solve_wind_speed
 from model.validation import InputError
 
@@ -133,6 +133,16 @@ def run(args) -> int:
             "std": dict(zip(names, ts.std().tolist())), "mean": dict(zip(names, ts.mean().tolist())),
             "del_tower_base_rainflow": time_domain.rainflow_del(ts),
         }
+        fd_std = res.std
+        if args.duration != RECORD_DURATION:
+            # The FD statistics are a one-hour record's; the same spectra seen through this
+            # record's window (docs/response.md, "The one-hour record window") compare with it.
+            f = res.frequency
+            ensemble = res.psd / record_window(f)[:, None]
+            fd_std = np.sqrt(trapezoid_weights(f) @ (ensemble * record_window(f, args.duration)[:, None]))
+            out["time_domain"]["fd_std_of_this_record"] = dict(zip(names, fd_std.tolist()))
+        out["time_domain"]["std_ratio_to_fd"] = {
+            n: (float(out["time_domain"]["std"][n] / fd_std[i]) if fd_std[i] > 0 else None) for i, n in enumerate(names)}
         if pitch_gains is not None:
             out["time_domain"]["pitch_gains_above_rated"] = {
                 "kp": pitch_gains.kp, "ki": pitch_gains.ki, "bandwidth": pitch_gains.bandwidth,
@@ -178,12 +188,18 @@ def run(args) -> int:
         print(f"  tower-base DEL (m=4, 1 Hz eq.) {res.del_tower_base:.4g} N m")
         if args.time_domain:
             td = out["time_domain"]
-            print(f"time domain ({td['duration']:g} s after a {td['transient']:g} s transient, seed {td['seed']}):")
-            for i, n in enumerate(names):
-                ratio = td["std"][n] / res.std[i] if res.std[i] > 0 else float("nan")
-                print(f"  {n:24s} mean {td['mean'][n]: .4g}  std {td['std'][n]: .4g}  [{OUTPUT_UNITS[n]}]  TD/FD {ratio:.3f}")
+            same = "fd_std_of_this_record" not in td
+            print(f"time domain ({td['duration']:g} s after a {td['transient']:g} s transient, seed {td['seed']}); TD/FD "
+                  + ("against the one-hour FD statistics:" if same else
+                     f"against the FD spectra seen through a {td['duration']:g} s record's window (the FD table above "
+                     "is a one-hour record's):"))
+            for n in names:
+                ratio = td["std_ratio_to_fd"][n]
+                shown = "n/a (FD std 0)" if ratio is None else f"{ratio:.3f}"
+                print(f"  {n:24s} mean {td['mean'][n]: .4g}  std {td['std'][n]: .4g}  [{OUTPUT_UNITS[n]}]  TD/FD {shown}")
             print(f"  tower-base DEL (rainflow, m=4, 1 Hz eq.) {td['del_tower_base_rainflow']:.4g} N m "
-                  f"(TD/FD {td['del_tower_base_rainflow'] / res.del_tower_base:.3f})")
+                  f"(TD/FD {td['del_tower_base_rainflow'] / res.del_tower_base:.3f}"
+                  + (")" if same else "; the FD DEL is a one-hour record's)"))
     return 0 if res.converged else 1
 
 

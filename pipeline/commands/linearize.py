@@ -176,6 +176,10 @@ def run(args) -> int:
                    controller=args.controller, kp=gains.kp, ki=gains.ki, torque_gain=gains.torque_gain,
                    bandwidth_rad_s=gains.bandwidth, sensitivity_peak=gains.sensitivity_peak,
                    bandwidth_limited_by=gains.limited_by or None, margins_violated=margin_violations(lin, gains) or None)
+        if region == "above" and args.controller == "tuned" and gains.kp == 0.0:
+            out["kp_note"] = ("K_p clipped at 0: at this bandwidth the rotor's own aerodynamic damping (-dQ/dOmega) "
+                              "exceeds the rigid-rotor design's 2 zeta omega_c J, so the loop is integral only and its "
+                              "speed mode better damped than designed (model.control.pole_placement_gains)")
         modes = named_closed_loop_modes(lin, gains)
         if args.controller == "reference" and min(m.damping_ratio for m in modes) <= 0:
             out["controller_status"] = "reference gains: closed loop unstable"
@@ -238,5 +242,5 @@ LINEARIZE_UNITS = {
     "open_loop.damping_ratios": "-", "frequencies_hz": "Hz", "damping_ratios": "-", "kp": "rad/(rad/s)", "ki": "rad/rad",
     "rotor.rotor_speed_rpm": "rpm", "rotor.blade_pitch_deg": "deg", "rotor.thrust": "N", "rotor.tracking_tsr": "-",
     "rotor.induction_correction": "",
-    "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "bandwidth_limited_by": "", "margins_violated": "", "controller": "", "drag_velocity_std": "m/s",
+    "kp_note": "", "torque_gain": "N m s/rad", "bandwidth_rad_s": "rad/s", "sensitivity_peak": "-", "bandwidth_limited_by": "", "margins_violated": "", "controller": "", "drag_velocity_std": "m/s",
 }

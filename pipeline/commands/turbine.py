@@ -126,8 +126,12 @@ def run(args) -> int:
     turbine = get_turbine(args.turbine)
     surfaces = None
     if args.read_cp_table is not None:
-        surfaces = rotor.parse_rosco_table(args.read_cp_table.read_text(), f"--read-cp-table {args.read_cp_table}",
-                                           turbine.rotor_radius)
+        try:
+            text = args.read_cp_table.read_text(encoding="utf-8")
+        except UnicodeDecodeError as err:  # a binary file (a traceback until the review of 2026-12-24)
+            raise UserError(f"--read-cp-table {args.read_cp_table}: not a text file (byte {err.start} is not UTF-8); "
+                            "give a ROSCO Cp_Ct_Cq text table") from None
+        surfaces = rotor.parse_rosco_table(text, f"--read-cp-table {args.read_cp_table}", turbine.rotor_radius)
     if args.tracking_tsr is not None:
         s = rotor.default_surfaces() if surfaces is None else surfaces  # a read table's range may be narrower
         check_range("--tracking-tsr", args.tracking_tsr, max(rotor.TRACKING_TSR_RANGE[0], float(s.tsr[0])),
