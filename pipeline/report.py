@@ -334,9 +334,9 @@ def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: st
     fig, axes = plt.subplots(rows, 2, figsize=(12, 2.5 * rows), squeeze=False, sharex=True)
     marks = []
     if rotor_speed is not None and rotor_speed > 0:
-        marks += [(rotor_speed / (2 * math.pi), "1P", "0.5"), (3 * rotor_speed / (2 * math.pi), "3P", "0.3")]
+        marks += [(rotor_speed / (2 * math.pi), "1P", ("0.45", ":")), (3 * rotor_speed / (2 * math.pi), "3P", ("0.2", "-."))]
     if peak_period is not None and np.isfinite(peak_period):
-        marks.append((1.0 / peak_period, "1/Tp", "tab:blue"))
+        marks.append((1.0 / peak_period, "1/Tp", ("tab:blue", "--")))
     for k, name in enumerate(names):
         ax = axes[k // 2, k % 2]
         values = np.asarray(psd[name], float)
@@ -345,8 +345,8 @@ def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: st
         else:
             ax.set_xscale("log")
             ax.text(0.5, 0.5, "no response", transform=ax.transAxes, ha="center", va="center", color="0.5")
-        for f, label, colour in marks:
-            ax.axvline(f, color=colour, lw=0.8, ls="--", label=label)
+        for f, label, (colour, style) in marks:  # told apart by line style too (user review 2026-12-24)
+            ax.axvline(f, color=colour, lw=1.0, ls=style, label=label)
         unit = units.get(name, "-")
         squared = f"({unit})^2" if (" " in unit or "/" in unit) else f"{unit}^2"
         ax.set_ylabel(f"{name.replace('_', ' ')} [{squared}/Hz]", fontsize=8)
@@ -454,6 +454,9 @@ def figure_u_min(ds, path: Path) -> None:
         if finite.size and np.max(finite) > 0:  # all NaN, inf or 0: leave the axis to matplotlib
             top_ax.set_ylim(0.0, 1.2 * float(np.max(finite)))
         top_ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+        if finite.size and np.max(finite) > 0 and np.ptp(finite) < 1e-2 * np.max(finite):  # one line on the plot
+            top_ax.text(0.02, 0.05, "the designs' curves coincide within 1 %: wind and blade pitch act through the same derivatives (docs/response.md, finding 4)",
+                        transform=top_ax.transAxes, fontsize=8, color="0.3")
         bottom_ax.set_xlabel("wave frequency [Hz]")
         bottom_ax.set_ylabel("U*min, waves [-]")
         bottom_ax.set_yscale("log")
@@ -723,7 +726,7 @@ def claims(ds) -> list[Claim]:
                          "does not move significantly with the wave period", _span(cor, "{:.0f}", " to ", " m"),
                          _verdict(cor, near(cor))))
         phase = ds["surge_pitch_phase"].values[opt][band]
-        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", ("phase " if np.isfinite(phase).any() else "") + _span(np.abs(phase), "{:.0f}", "-", " deg"),
+        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", ("phase " if np.isfinite(phase).any() else "") + _span(phase, "{:.0f}", " to ", " deg (angle of surge / pitch)"),
                          _verdict(phase, np.all(np.abs(phase) > 90))))
     else:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
@@ -871,6 +874,10 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
     return out
 
 
+def _count(n: int, noun: str) -> str:
+    return f"{n} {noun}{'s' if n != 1 else ''}"
+
+
 def _span(values, fmt: str, sep: str, unit: str = "") -> str:
     """'min<sep>max<unit>' of the finite values, or why there is none (an empty band, NaN or inf
     from a singular transfer function), so a claim never reads 'nan to nan'."""
@@ -958,8 +965,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
         if isinstance(result, list):
             notes += result
     lines = [f"# Study report: {ds.attrs.get('study_name', '')}", "", ds.attrs.get("study_description", ""), "",
-             f"{ds.sizes['design']} designs x {ds.sizes['wind_speed']} wind speeds x {ds.sizes['sea_state']} sea states.", "",
-             "## The paper's claims", "", "| claim | paper | this store | verdict |", "|---|---|---|---|"]
+             f"{_count(ds.sizes['design'], 'design')} x {_count(ds.sizes['wind_speed'], 'wind speed')} x "
+             f"{_count(ds.sizes['sea_state'], 'sea state')}.", "",
+             "## The paper's claims", "",
+             f"\"Optimum\" below is the paper's optimum, d = {PAPER_OPTIMUM[0]:g} m, h_hp = {PAPER_OPTIMUM[1]:g} m, "
+             "whichever design has this store's lowest DEL (the ranking further down).", "",
+             "| claim | paper | this store | verdict |", "|---|---|---|---|"]
     cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
     lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]
     lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]

@@ -31,7 +31,7 @@ COLUMNS = (
     ("lifetime_del_mnm", "lifetime DEL [MN m]", "lifetime_del", 1e-6, "{:.1f}"),
     ("normalised_lifetime_del", "DEL / onshore", "normalised_lifetime_del", 1.0, "{:.3f}"),
     ("pitch_std_deg", "pitch STD [deg]", ("weighted_std", "pitch"), math.degrees(1.0), "{:.3f}"),
-    ("tower_top_acceleration_std", "tower-top acc. STD [m/s^2]", ("weighted_std", "tower_top_acceleration"), 1.0, "{:.3f}"),
+    ("tower_top_acceleration_std_mps2", "tower-top acc. STD [m/s^2]", ("weighted_std", "tower_top_acceleration"), 1.0, "{:.3f}"),
     ("rotor_speed_std_rpm", "rotor speed STD [rpm]", ("weighted_std", "rotor_speed"), 30.0 / math.pi, "{:.3f}"),
     ("blade_pitch_std_deg", "blade pitch STD [deg]", ("weighted_std", "blade_pitch"), math.degrees(1.0), "{:.3f}"),
 )

@@ -577,7 +577,7 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
     to_compute = len(p.wind_tasks) * n_s
     log(f"study {study.name!r}: {p.cases_total} cases, {p.cases_done_before} already done; computing "
         f"{to_compute} cases in {len(p.wind_tasks)} wind-speed tasks over {len({i for i, _ in p.wind_tasks})} designs; "
-        f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speeds "
+        f"onshore: {len(p.onshore_tasks)} of {len(study.wind_speed)} wind speed{'s' if len(study.wind_speed) != 1 else ''} "
         f"({len(p.onshore_tasks) * n_s} cases)")
     if study.has_time_domain:
         log(f"time domain: {p.time_domain_total} runs of {study.time_domain_duration:g} s over "

@@ -862,6 +862,9 @@ def _no_compute(*args, **kwargs):
      "--out /dev/null/x.nc: cannot create directory /dev/null (/dev/null is not a directory)"),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--cache-dir", "/dev/null/c"],
      "--cache-dir /dev/null/c: cannot create directory (/dev/null is not a directory)"),
+    # refused after "solving the hydrodynamics ..." was announced (user review 2026-12-24)
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--cache-dir", "{tmp}/h",
+      "--water-depth", "20"], "water_depth = '20 m' is not allowed: expected deeper than the hull's draft 21.94 m"),
     # linearize and indicators went into a silent panel solve before failing at the cache write
     (["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--cache-dir", "/dev/null"],
      "--cache-dir /dev/null: exists and is not a directory"),
@@ -1333,6 +1336,10 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     captured = capsys.readouterr()
     assert "note: --spacing and --heave-plate-height ignored with --onshore" in captured.err
     assert json.loads(captured.out)["spacing"] is None
+    # the sea state too (user review 2026-12-24: `case --onshore --hs 3` said nothing)
+    assert main(["case", "--onshore", "--wind-speed", "13.9", "--hs", "3", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert "note: --hs ignored with --onshore (no waves on the fixed-base turbine)" in captured.err
 
 
 TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"

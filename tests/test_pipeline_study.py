@@ -406,7 +406,7 @@ def test_ranking_orders_by_lifetime_del_and_marks_the_pareto_front(tmp_path):
     assert [(r["rank"], r["spacing"], r["pareto"]) for r in rows] == [(1, 24.0, True), (2, 23.0, False), (3, 15.0, True)]
     assert rows[0]["lifetime_del_mnm"] == pytest.approx(60.0) and rows[0]["material_cost_meur"] == pytest.approx(12.0)
     assert rows[0]["pitch_std_deg"] == pytest.approx(1.0) and rows[0]["rotor_speed_std_rpm"] == pytest.approx(np.radians(1.0) * 30 / np.pi)
-    assert np.isnan(rows[0]["tower_top_acceleration_std"])  # not among the store's outputs
+    assert np.isnan(rows[0]["tower_top_acceleration_std_mps2"])  # not among the store's outputs
     assert rows[0]["heave_plate_top_depth"] == pytest.approx(22.0 - 4.5)  # draft - h_hp
     assert left_out == ["d = 16 m, h_hp = 4.5 m: no lifetime aggregates (a case failed, see Gaps)",
                         "d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)"]

@@ -177,6 +177,7 @@ def test_cli_json_schema():
     keys = {"wind_speed", "pitch_deg", "rotor_speed_rpm", "power", "thrust", "cp", "ct", "dthrust_dwind",
             "dthrust_drotor_speed", "dthrust_dpitch", "dtorque_dwind", "dtorque_drotor_speed", "dtorque_dpitch"}
     assert keys <= set(points[0])
+    assert set(points[0]) <= set(data["point_units"]) and data["point_units"]["dthrust_dpitch"] == "N/rad"  # every field's unit
     for k in ("rated_wind_speed", "tower_frequency_hz", "onshore_tower_frequency_hz", "drivetrain_inertia"):
         assert isinstance(data[k], float)
     bad = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--wind-speed", "30"], capture_output=True,

@@ -45,6 +45,9 @@ def load_case_for(args) -> LoadCase:
     from model.system import check_operating_wind_speed
 
     check_operating_wind_speed(args.wind_speed)  # first: outside the range whatever --hs and --tp say
+    given = [flag for flag, value in (("--hs", args.hs), ("--tp", args.tp)) if value is not None]
+    if given and getattr(args, "onshore", False):  # silently ignored until the user review of 2026-12-24
+        print(f"note: {' and '.join(given)} ignored with --onshore (no waves on the fixed-base turbine)", file=sys.stderr)
     table = [c for c in paper_load_cases() if abs(c.wind_speed - args.wind_speed) < 1e-9]
     hs = args.hs if args.hs is not None else (table[0].significant_wave_height if table else None)
     tp = args.tp if args.tp is not None else (table[1].peak_period if table else None)

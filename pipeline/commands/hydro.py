@@ -10,7 +10,11 @@ from pathlib import Path
 import numpy as np
 
 from model.hull import design_platform, geometry_of
-from model.hydrodynamics import DEFAULT_MESH_SIZE, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_water_depth
+from model.hydrodynamics import (
+    DEFAULT_MESH_SIZE, REFERENCE_OMEGA, REFERENCE_PERIOD, SITE_WATER_DEPTH, check_depth_for, check_water_depth,
+    default_frequency_grid,
+)
+from model.parameters import GRAVITY
 from model.hydrodynamics.mesh import MESH_SIZE_MIN, check_mesh_size
 from model.validation import InputError
 
@@ -87,6 +91,8 @@ def run(args) -> int:
 
     design = design_platform(args.spacing, args.heave_plate_height, hull_parameters_from_options(args.hull))
     check_mesh_size(geometry_of(design), args.mesh_size)  # before announcing a solve
+    # the depth against this hull's draft too (it was refused after the announcement; user review 2026-12-24)
+    check_depth_for(design.draft, depth, np.union1d(default_frequency_grid(), [REFERENCE_OMEGA]), GRAVITY)
     if args.no_cache or not is_cached(design, None, depth, args.mesh_size, cache_dir=args.cache_dir):
         where = "--no-cache" if args.no_cache else f"no entry in {cache_directory(args.cache_dir)}"
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m at "

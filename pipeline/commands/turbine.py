@@ -17,6 +17,13 @@ POINT_KEYS = (
     "dthrust_dwind", "dthrust_drotor_speed", "dthrust_dpitch",
     "dtorque_dwind", "dtorque_drotor_speed", "dtorque_dpitch",
 )
+# the units of an operating point's fields (``turbine --json`` carries them as "point_units")
+POINT_UNITS = {
+    "wind_speed": "m/s", "pitch_deg": "deg", "rotor_speed_rpm": "rpm", "power": "W (electrical)", "thrust": "N",
+    "cp": "-", "ct": "-", "dthrust_dwind": "N/(m/s)", "dthrust_drotor_speed": "N/(rad/s)", "dthrust_dpitch": "N/rad",
+    "dtorque_dwind": "N m/(m/s)", "dtorque_drotor_speed": "N m/(rad/s)", "dtorque_dpitch": "N m/rad",
+    "pitch": "rad", "rotor_speed": "rad/s", "generator_torque": "N m (low-speed shaft)", "torque": "N m (aerodynamic)",
+}
 TABLE_COLUMNS = [
     ("wind_speed", "v [m/s]", ".3f"),
     ("pitch_deg", "pitch [deg]", ".2f"),
@@ -75,6 +82,7 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None, trac
     return {
         "turbine": turbine.name,
         "operating_points": [point_dict(p) for p in table.points],
+        "point_units": POINT_UNITS,
         "rated_wind_speed": table.rated_wind_speed,
         "max_cp": table.max_cp,
         "optimal_tsr": table.optimal_tsr,
@@ -174,6 +182,10 @@ def run(args) -> int:
     return 0
 
 
-SUMMARY_UNITS = {"rated_wind_speed": "m/s", "max_cp": "-", "optimal_tsr": "-", "tracking_tsr": "-", "induction_correction": "", "tower_frequency_hz": "Hz",
-                 "onshore_tower_frequency_hz": "Hz", "floating_tower_mass": "kg",
+# The tower frequencies are of the tower alone, clamped at its base with the RNA on top (issue 3's
+# definition); on the floater the coupled tower mode is higher (`linearize`: about 0.6 Hz).
+SUMMARY_UNITS = {"rated_wind_speed": "m/s", "max_cp": "-", "optimal_tsr": "-", "tracking_tsr": "-", "induction_correction": "",
+                 "tower_frequency_hz": "Hz (floating tower clamped at its base, with the RNA; the coupled mode on the "
+                                       "platform: linearize)",
+                 "onshore_tower_frequency_hz": "Hz (clamped, with the RNA)", "floating_tower_mass": "kg",
                  "floating_tower_cog_height_above_base": "m", "drivetrain_inertia": "kg m^2 (low-speed shaft)"}
