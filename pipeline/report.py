@@ -455,7 +455,7 @@ def figure_u_min(ds, path: Path) -> None:
             top_ax.set_ylim(0.0, 1.2 * float(np.max(finite)))
         top_ax.ticklabel_format(axis="y", useOffset=False, style="plain")
         if finite.size and np.max(finite) > 0 and np.ptp(finite) < 1e-2 * np.max(finite):  # one line on the plot
-            top_ax.text(0.02, 0.05, "the designs' curves coincide within 1 %: wind and blade pitch act through the same derivatives (docs/response.md, finding 4)",
+            top_ax.text(0.02, 0.05, "the designs' curves coincide within 1 %: wind and blade pitch act\nthrough the same derivatives (docs/response.md, finding 4)",
                         transform=top_ax.transAxes, fontsize=8, color="0.3")
         bottom_ax.set_xlabel("wave frequency [Hz]")
         bottom_ax.set_ylabel("U*min, waves [-]")
