@@ -374,7 +374,7 @@ def _centre_line_panel(ax, amplitude, z, labels, fmt: str, unit: str, cog_z: flo
     ax.set_xlabel(f"amplitude |Phi| [{unit}]")
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
-    _legend(ax, fontsize=7)
+    _legend(ax, fontsize=7, framealpha=0.5)  # see-through: nine entries cover curves (user review 2026-12-24)
 
 
 def figure_harmonic(ds, path: Path) -> None:
