@@ -103,7 +103,8 @@ def drag_nodes(geometry: HullGeometry, segment_length: float = 2.0, initial_plat
     radius a / sqrt(2) on the x and y axes through the column centre, a quarter of the area each.
     That keeps the disc's area, first and second moments (int x^2 dA = A a^2 / 4: the plate's own
     lever arm in pitch, which a single node at the centre drops) and the average of the wave's
-    phase across it to O((k a)^2) (1 - (k a)^2 / 8, as 2 J1(ka) / (ka)); 1 puts one node at the
+    phase across it to O((k a)^4) ((1 + cos(ka / sqrt 2)) / 2 = 1 - (ka)^2 / 8 + (ka)^4 / 192 - ..., as
+    2 J1(ka) / (ka)); 1 puts one node at the
     column centre (the plate's pitch damping is then that of its area at the column's lever arm
     only, and the wave excitation that of the centre's velocity: at Tp 6-9 s 10-50 % too high for
     r_hp = 17.4 m).

@@ -318,7 +318,9 @@ def _turbine_moments(params: HullParameters) -> MassMoments:
 
 def _evaluate(spacing: float, heave_plate_height: float, draft: float, params: HullParameters, strict: bool):
     """Masses and C55 at a trial draft. Off the feasible range (``strict`` False) the ballast is
-    extended linearly as a layer at the cavity floor, so the draft root finder sees a smooth C55."""
+    extended linearly as a layer at the cavity floor, so the draft root finder sees a C55 that is
+    continuous through zero ballast; past full cavities it jumps (the filled ballast's centre moves
+    to the floor), which no grid design reaches and the final strict evaluation rejects."""
     geom = hull_geometry(spacing, heave_plate_height, draft, params)
     hydro = hydrostatics(geom, params)
     concrete = column_stack_moments(list(geom.outer), params.concrete_density, spacing) + column_stack_moments(

@@ -46,7 +46,8 @@ class TowerMode:
     dphi/dz [1/m]; mass_per_length mu [kg/m] and bending_stiffness EI [N m^2] at the nodes (at
     a can joint, where mu jumps, the value of the can above); node_mass: the elements' masses
     lumped to the nodes [kg], each element's split so that its mass and first moment are kept
-    (sum = tower_mass, mass-weighted height = tower_cog_height, exactly);
+    (sum = tower_mass exactly; mass-weighted height = tower_cog_height to 0.1 mm, the 1 mm steps
+    between cans shifting the node heights);
     generalized_mass = int mu phi^2 dz + RNA terms [kg]; elastic_stiffness = int EI phi''^2 dz
     [N/m]; gravity_stiffness = -int N phi'^2 dz - m_RNA g z_c phi'_top^2 [N/m] (negative);
     surge_coupling = int mu phi dz + m_RNA (phi_top + z_c phi'_top) [kg]; pitch_coupling =

@@ -167,6 +167,12 @@ def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, caps
     import pipeline.report_linear as report_linear
     from pipeline.cli import main
 
+    import importlib
+
+    from pipeline.cli import COMMAND_MODULES
+
+    for name in COMMAND_MODULES:  # first: case, indicators, ... bind linearize.model_for when imported
+        importlib.import_module(f"pipeline.commands.{name}")
     monkeypatch.setattr(linearize_cmd, "model_for", lambda args: coarse_design_model(spacing, 4.5))
     drawn = {}
     figure = report_linear.figure_transfer_functions

@@ -839,8 +839,8 @@ def _no_compute(*args, **kwargs):
 
 
 @pytest.mark.parametrize("argv,expected", [
-    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}"], "--spectra {tmp}: is a directory, give a file name"),
-    (["case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", "{tmp}/no/x.nc"],
+    (["case", "--onshore", "--wind-speed", "17.9", "--spectra", "{tmp}"], "--spectra {tmp}: is a directory, give a file name"),
+    (["case", "--onshore", "--wind-speed", "17.9", "--spectra", "{tmp}/no/x.nc"],
      "--spectra {tmp}/no/x.nc: directory {tmp}/no does not exist"),
     (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "17.9", "--tp", "10", "--cache-dir", "/dev/null/cache"],
      "--cache-dir /dev/null/cache: cannot create directory (/dev/null is not a directory)"),
@@ -940,7 +940,8 @@ def test_other_os_errors_are_one_line_exit_2(tmp_path, monkeypatch, capsys):
     p = cli("turbine", "--cp-table", "/proc/fowt-cp.txt")  # the write itself fails: the message names the flag
     assert p.returncode == 2 and p.stderr.startswith("error: --cp-table /proc/fowt-cp.txt: "), p.stderr
     p = cli("case", "--onshore", "--wind-speed", "17.9", "--tp", "10", "--spectra", tmp_path)  # the reported command
-    assert p.returncode == 2 and p.stderr == f"error: --spectra {tmp_path}: is a directory, give a file name\n"
+    assert p.returncode == 2 and p.stderr == ("note: --tp ignored with --onshore (no waves on the fixed-base turbine)\n"
+                                              f"error: --spectra {tmp_path}: is a directory, give a file name\n")
 
 
 def test_status_is_complete_only_when_indicators_and_aggregates_ran(reference, tmp_path, capsys):
