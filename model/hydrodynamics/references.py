@@ -5,6 +5,7 @@ Unit wave amplitude throughout; forces per metre of wave amplitude, drift per m^
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -236,8 +237,18 @@ def haskind_excitation_axisymmetric(omega: float, damping: float, dof: str, wate
     return math.sqrt(damping / unit)
 
 
-def _gauss_legendre(start: float, end: float, n: int):
+@functools.lru_cache(maxsize=8)
+def _legendre_nodes(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1], kept: numpy's leggauss solves an n x n
+    eigenproblem (3.4 s at the 3600 points of 200 modes), and every solve asks for the same n."""
     x, w = np.polynomial.legendre.leggauss(n)
+    x.setflags(write=False)
+    w.setflags(write=False)
+    return x, w
+
+
+def _gauss_legendre(start: float, end: float, n: int):
+    x, w = _legendre_nodes(int(n))
     return 0.5 * (end - start) * x + 0.5 * (end + start), 0.5 * (end - start) * w
 
 
