@@ -121,6 +121,20 @@ def test_one_hour_statistics_are_the_mean_variance_of_one_hour_records(wind_spee
     assert abs(hard_cut / mean - 1) > 6 * error / mean
 
 
+def _tuned_closed_loop_at_13_9(dm):
+    """The 13.9 m/s Tp 9.5 s case's environment on the response grid and the loop tuned with
+    made-up nodal Borgman coefficients b: (frequency, env, nodes, b, closed loop)."""
+    lin, op = linear_model(dm, 13.9)
+    f = response_frequency_grid()
+    env = sea_and_wind(_cases(13.9)[1], dm.hydro, dm.nodes, f, rotor_speed=op.rotor_speed)
+    nodes = dm.nodes
+    jac = nodes.jacobian()
+    b = np.linspace(1e3, 5e4, nodes.count)
+    damped = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
+    gains = tune_controller(damped, op.dtorque_drotor_speed, op.dtorque_dpitch, dm.turbine.drivetrain_inertia, "above")
+    return f, env, nodes, b, closed_loop(damped, gains)
+
+
 def test_transfer_functions_compose_the_output_spectra(optimum):
     """model.frequency_domain.transfer_functions (what `linearize --plot` draws) are the spectra's
     transfer functions: sum over wind, waves and slow drift of |H|^2 S times the record window
@@ -128,17 +142,9 @@ def test_transfer_functions_compose_the_output_spectra(optimum):
     from model.frequency_domain import record_window, transfer_functions
     from model.load_case import unit_wave_forcing
 
-    lin, op = linear_model(optimum, 13.9)
-    f = response_frequency_grid()
-    env = sea_and_wind(_cases(13.9)[1], optimum.hydro, optimum.nodes, f, rotor_speed=op.rotor_speed)
+    f, env, nodes, b, cl = _tuned_closed_loop_at_13_9(optimum)
     unit = unit_wave_forcing(optimum.hydro, optimum.nodes, f)
     assert np.array_equal(unit.wave_force, env.wave_force) and np.array_equal(unit.node_water_velocity, env.node_water_velocity)
-    nodes = optimum.nodes
-    jac = nodes.jacobian()
-    b = np.linspace(1e3, 5e4, nodes.count)
-    damped = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
-    gains = tune_controller(damped, op.dtorque_drotor_speed, op.dtorque_dpitch, optimum.turbine.drivetrain_inertia, "above")
-    cl = closed_loop(damped, gains)
     drift = np.zeros_like(env.drift_psd)
     drift[:, 0, 0] = 1e8 * np.exp(-((f - 0.01) / 0.005) ** 2)  # a slow-drift spectrum, so its column counts
     env = SeaAndWind(f, env.wind_psd, env.wave_psd, env.wave_force, env.node_water_velocity, drift)
@@ -178,15 +184,8 @@ def test_node_velocity_moments_equal_direct_integration(optimum):
     """The drag iteration's nodal STD and mean period (expanded into 3x3 weighted cross-spectra)
     equal a direct trapezoid integration of |u_w - J x_wave|^2 S_w + |J x_wind|^2 S_v +
     |J x_drift|^2 S_drift per node."""
-    lin, op = linear_model(optimum, 13.9)
-    f = response_frequency_grid()
-    env = sea_and_wind(_cases(13.9)[1], optimum.hydro, optimum.nodes, f, rotor_speed=op.rotor_speed)
-    nodes = optimum.nodes
+    f, env, nodes, b, cl = _tuned_closed_loop_at_13_9(optimum)
     jac = nodes.jacobian()
-    b = np.linspace(1e3, 5e4, nodes.count)
-    damped = with_linear_damping(lin, jac.T @ (b[:, None] * jac))
-    gains = tune_controller(damped, op.dtorque_drotor_speed, op.dtorque_dpitch, optimum.turbine.drivetrain_inertia, "above")
-    cl = closed_loop(damped, gains)
     resp = spectral_response(cl, env, nodes, b, spectra=False)
     res = _Resolvent(cl.a, cl.bd, 2 * np.pi * f)
     vel = [cl.state_names.index(n) for n in PLATFORM_VELOCITY_STATES]
