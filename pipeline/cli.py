@@ -106,11 +106,32 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"error: {self.prog}: {message} (see {self.prog} --help)\n")
 
 
+class _VersionAction(argparse.Action):
+    """--version: the package version and the model digest a store of this checkout records
+    (pipeline.store.model_digest), worked out only when asked for (it imports zarr)."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib import metadata
+
+        from .store import model_digest
+
+        try:
+            version = metadata.version("fowt-hullshape")
+        except metadata.PackageNotFoundError:  # a checkout without `pip install -e .`
+            version = "(not installed)"
+        print(f"{parser.prog} {version} (model digest {model_digest()[:12]})")
+        parser.exit(0)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="python -m pipeline",
         description="Semi-submersible FOWT hull-shape design study (Lemmer et al.).",
     )
+    parser.add_argument("--version", action=_VersionAction, help="print the version and the model digest and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_Parser)
     parser.set_defaults(command_parsers=sub.choices)
     for name in COMMAND_MODULES:

@@ -1192,6 +1192,18 @@ def test_tasks_of_a_worker_with_other_code_write_nothing(tiny, tmp_path, monkeyp
     assert not a["design_status"].any() and not a["onshore_status"].any()  # nothing written: still pending
 
 
+def test_version_names_the_package_and_the_model_digest():
+    """`python -m pipeline --version` (it asked for a COMMAND; user review 2026-12-24): the
+    installed version and the digest a store of this checkout records, on stdout."""
+    from importlib import metadata
+
+    from pipeline.store import model_digest
+
+    p = subprocess.run([sys.executable, "-m", "pipeline", "--version"], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and p.stderr == "", p.stderr
+    assert p.stdout == f"python -m pipeline {metadata.version('fowt-hullshape')} (model digest {model_digest()[:12]})\n"
+
+
 def test_the_digested_code_is_loaded_when_the_digest_is_taken():
     """A worker takes the digest when it imports pipeline.schedule; every module the digest
     covers is imported then, so none is read from disk later (model.time_domain and
