@@ -124,7 +124,7 @@ def figure_hull(design: Mapping, path: Path, params: HullParameters = HullParame
                               (0.0, "platform centre of mass", design["platform_cog_z"], "s"),
                               (offset, "system centre of mass", design["system_cog_z"], "D")):
         hull.plot(x, float(z), style, ms=7, mfc="white" if style == "o" else "k", mec="k", zorder=5,
-                  label=f"{name}, z = {float(z):.2f} m")
+                  label=f"{name}, z = {float(z):.2f} m" + (" (all three on the centreline; drawn apart)" if x > 0 else ""))
     hull.plot(fx, np.full(fx.size, mooring.fairlead_z), "o", color="tab:green", ms=4)  # the two upwind ones coincide
     hull.annotate("", xy=(right - 0.02 * (right - left), keel), xytext=(right - 0.02 * (right - left), 0.0),
                   arrowprops={"arrowstyle": "<->", "color": "k", "lw": 0.8})
