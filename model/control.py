@@ -16,7 +16,7 @@ K_i = omega_c^2 J / (-dQ/dtheta), K_p clipped at 0). omega_c rises along a grid 
 until the COUPLED closed loop first violates one of these robustness margins
 (:class:`TuningMargins`); the last bandwidth before it is taken:
 
-- every closed-loop eigenvalue in the left half-plane with damping ratio >= ``min_damping``;
+- every closed-loop eigenvalue in the left half-plane with damping ratio > ``min_damping``;
 - the platform-pitch mode damped at least min(``min_pitch_damping``, ``pitch_damping_fraction``
   x its damping with the blade pitch held): the coupling of the pitch loop with the platform's
   fore-aft motion is what destabilises floating turbines. A lightly damped platform (held

@@ -71,7 +71,9 @@ class CentreLineResponse:
 
 
 def mode_shape_along(z: np.ndarray, tower_base_z: float, node_z: np.ndarray, phi: np.ndarray) -> np.ndarray:
-    """Tower mode shape at elevations ``z`` [m] (zero below the base, linear interpolation)."""
+    """Tower mode shape at elevations ``z`` [m] (zero below the base, linear interpolation; held
+    at its top value above the tower top, where the RNA would turn with the top slope instead:
+    phi(hub) 1.069 rather than 1, +0.2-0.4 % on the wave centre-line amplitude at the hub)."""
     return np.where(z < tower_base_z, 0.0, np.interp(z, np.concatenate([[tower_base_z], node_z]), np.concatenate([[0.0], phi])))
 
 

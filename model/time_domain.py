@@ -11,7 +11,7 @@ on the relative velocity at every node, catenary mooring, aerodynamic surfaces) 
   difference-frequency sum F(t) = sum_ij a_i a_j (D_i + D_j)/2 cos(theta_i - theta_j)
   = Re[(sum_i a_i D_i e^{i theta_i}) (sum_j a_j e^{i theta_j})^*], theta = omega t + phi: the
   arithmetic-mean QTF of the frequency domain (:func:`model.environment.slow_drift_force_spectrum`),
-  mean 2 int S D domega, valid for D < 0, no sum-frequency part. The components are spaced at
+  mean 2 int S D domega, valid for small difference frequencies (Newman), no sum-frequency part. The components are spaced at
   most 2 pi / (transient + duration) apart, so the sea does not repeat within the run and the
   difference frequencies resolve the lightly damped surge resonance; their amplitudes follow
   the spectrum normalised on (0, inf), as the frequency domain's (no energy folded into the
@@ -317,8 +317,9 @@ def simulate(
         dx = state_derivative(model, xs, [torque, demand], [v, *f_wave], u_nodes)
         dx[10] = np.clip(dx[10], -1e3, 1e3)
         rate = xs[10]
-        if abs(rate) > pitch_rate_limit:  # actuator rate limit: no further acceleration outwards
+        if abs(rate) > pitch_rate_limit:  # actuator rate limit: no further acceleration outwards,
             dx[10] = min(dx[10], 0.0) if rate > 0 else max(dx[10], 0.0)
+            dx[9] = math.copysign(pitch_rate_limit, rate)  # and the pitch moves at the limit (RK4 stages overshoot)
         d_int = speed_error
         if xa[-1] <= integral_min and speed_error < 0:  # anti-windup at fine pitch
             d_int = 0.0
@@ -346,6 +347,10 @@ def simulate(
         # anti-windup as a bound: a step that starts above it with a negative error could end
         # below it and stay there (the derivative is frozen only once at the bound; review)
         x[-1] = max(x[-1], integral_min)
+        # the rate limit as a bound too: the outward acceleration is frozen only once the rate is
+        # past it, and one step of the 1 Hz actuator overshoots it by up to omega^2 (theta_c -
+        # theta) dt, which then stayed (49 deg/s with aggressive gains at 0.1 s steps; review)
+        x[10] = min(max(x[10], -pitch_rate_limit), pitch_rate_limit)
         if not np.all(np.isfinite(x)):
             raise RuntimeError(f"time-domain simulation diverged at t = {t:.1f} s")
     if progress is not None:

@@ -441,3 +441,26 @@ def test_low_wind_case_rests_at_its_scheduled_pitch_and_refuses_misplaced_settin
     ctrl = time_domain.Controller(gains, T.rated_rotor_speed, RATED_TORQUE, k, op.pitch, math.radians(10.0))
     assert ctrl.torque(op.rotor_speed, op.pitch) == pytest.approx(op.generator_torque, rel=1e-12)
     assert ctrl.torque(op.rotor_speed, op.pitch + math.radians(0.1)) == RATED_TORQUE
+
+
+@pytest.mark.parametrize("time_step", [0.1, 0.05])
+def test_the_blade_pitch_rate_limit_holds_at_any_step(time_step):
+    """The actuator's 10 deg/s rate limit holds: onshore at 13.9 m/s with gains far above the
+    tuned ones (K_p 20, K_i 0.5) and twice the turbulence the demand runs away and the blade
+    pitch moves at the limit, never faster. Until the review of 2026-12-24 only the outward
+    acceleration was frozen past the limit, and an RK4 step's overshoot stayed: 49 / 32 deg/s
+    at 0.1 / 0.05 s steps."""
+    from model.control import ControllerGains
+    from model.environment import LoadCase
+    from model.system import onshore_design_model
+
+    dm = onshore_design_model()
+    _, op = linear_model(dm, 13.9)
+    limit = math.radians(10.0)
+    run = time_domain.simulate(dm, LoadCase(13.9, 3.0, 10.0, 1.0), op, ControllerGains("above", 20.0, 0.5, 0.0),
+                               duration=200.0, transient=0.0, time_step=time_step, waves=False,
+                               rated_speed=T.rated_rotor_speed, rated_torque=RATED_TORQUE, turbulence_scale=2.0,
+                               pitch_rate_limit=limit)
+    rate = np.abs(np.diff(run.series("blade_pitch"))) / time_step
+    assert rate.max() <= limit * (1 + 1e-9)
+    assert rate.max() >= 0.999 * limit and np.mean(rate > 0.99 * limit) > 0.05  # the limit is reached, often
