@@ -726,7 +726,7 @@ def claims(ds) -> list[Claim]:
                          "does not move significantly with the wave period", _span(cor, "{:.0f}", " to ", " m"),
                          _verdict(cor, near(cor))))
         phase = ds["surge_pitch_phase"].values[opt][band]
-        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", ("phase " if np.isfinite(phase).any() else "") + _span(phase, "{:.0f}", " to ", " deg (angle of surge / pitch)"),
+        out.append(Claim("Optimum's surge and pitch under waves (Tp 7-12 s)", "counter-phase", ("phase " if np.isfinite(phase).any() else "") + _span(_phase_across_180(phase), "{:.0f}", " to ", " deg (angle of surge / pitch)"),
                          _verdict(phase, np.all(np.abs(phase) > 90))))
     else:
         out.append(Claim("Optimum's centre of rotation under waves", "near the rotor hub",
@@ -874,6 +874,15 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
     return out
 
 
+def _phase_across_180(phase_deg) -> np.ndarray:
+    """Phases [deg] in (-180, 180], moved to (0, 360) when they straddle +-180 (counter-phase
+    values on both sides read -178 to 179 otherwise, as if they spread over the circle)."""
+    p = np.asarray(phase_deg, float)
+    if np.any(p > 90) and np.any(p < -90):
+        return np.mod(p, 360.0)
+    return p
+
+
 def _count(n: int, noun: str) -> str:
     return f"{n} {noun}{'s' if n != 1 else ''}"
 
@@ -969,7 +978,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
              f"{_count(ds.sizes['sea_state'], 'sea state')}.", "",
              "## The paper's claims", "",
              f"\"Optimum\" below is the paper's optimum, d = {PAPER_OPTIMUM[0]:g} m, h_hp = {PAPER_OPTIMUM[1]:g} m, "
-             "whichever design has this store's lowest DEL (the ranking further down).", "",
+             "not necessarily the design with this store's lowest DEL (the ranking further down).", "",
              "| claim | paper | this store | verdict |", "|---|---|---|---|"]
     cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
     lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]

@@ -426,8 +426,11 @@ def _reset_aggregates(study: Study, store, p: Plan) -> None:
     aggregation then leaves them pending, not done or failed from the run before (a failed
     aggregate of a recomputed design made `status` say "complete"; review of 2026-12-24). The
     aggregation at the end rewrites every flag."""
-    flags = read_arrays(store, ["aggregate_status", "onshore_aggregate_status"]
-                        + (["td_aggregate_status"] if study.has_time_domain else []))
+    from .store import damaged_store_errors
+
+    with damaged_store_errors(str(store)):  # a damaged flag chunk: one line, as submit's first read
+        flags = read_arrays(store, ["aggregate_status", "onshore_aggregate_status"]
+                            + (["td_aggregate_status"] if study.has_time_domain else []))
     designs = np.zeros(len(study.designs), bool)
     designs[[i for i, _ in p.wind_tasks]] = True
     if p.onshore_tasks:
@@ -472,20 +475,24 @@ class Progress:
     included) and how many of them needed a panel solve (a cold study spends its first minutes there, before any case)."""
 
     def __init__(self, total: int, enabled: bool = True, stream=None, runs: int = 0, designs: int = 0,
-                 interval: float = 5.0):
+                 interval: float = 5.0, clock=time.perf_counter, timer=threading.Timer):
         stream = sys.stderr if stream is None else stream  # the current stderr, not the one at import
         self.total, self.done, self.failed, self.enabled, self.stream = total, 0, 0, enabled, stream
         self.runs, self.runs_done, self.runs_failed, self._first_run = runs, 0, 0, None
         self.designs, self.designs_done, self.designs_solved = designs, 0, 0
-        self.t0 = time.perf_counter()
+        self._clock = clock
+        self.t0 = clock()
         self.tty = enabled and hasattr(stream, "isatty") and stream.isatty()
         self._last = 0.0
         # Not a terminal (a log file): a line at most every ``interval`` s; an update inside it
         # is written when the interval ends (a timer), not only at the next event, which can be
-        # a panel solve or a time-domain run later (review of 2026-12-24).
+        # a panel solve or a time-domain run later (review of 2026-12-24). ``clock`` and
+        # ``timer`` (threading.Timer's signature) are there for tests.
         self.interval = interval
         self._lock = threading.Lock()
-        self._timer: threading.Timer | None = None
+        self._make_timer = timer
+        self._timer = None
+        self._closed = False
 
     def design_done(self, solved: bool) -> None:
         """A design task finished (``solved``: it ran a panel solve rather than read the cache)."""
@@ -500,27 +507,33 @@ class Progress:
         else:
             self.done += done
             self.failed += failed
-        now = time.perf_counter()
+        now = self._clock()
         if run and self._first_run is None and done + failed:
             self._first_run = (now, self.runs_done + self.runs_failed)
         if not self.enabled:
             return
         with self._lock:
+            if self._closed:
+                return
             if not force and not self.tty and now - self._last < self.interval:
                 if self._timer is None:
-                    self._timer = threading.Timer(self.interval - (now - self._last), self._flush)
-                    self._timer.daemon = True
-                    self._timer.start()
+                    timer = self._make_timer(self.interval - (now - self._last), self._flush)
+                    timer.args = (timer,)  # _flush(timer): a timer that lost the race writes nothing
+                    timer.daemon = True
+                    self._timer = timer
+                    timer.start()
                 return
             self._write(now)
 
-    def _flush(self) -> None:
+    def _flush(self, timer) -> None:
         with self._lock:
+            if self._closed or timer is not self._timer:  # cancelled: a line carried its update
+                return
             self._timer = None
-            self._write(time.perf_counter())
+            self._write(self._clock())
 
     def _write(self, now: float) -> None:
-        if self._timer is not None and threading.current_thread() is not self._timer:
+        if self._timer is not None:
             self._timer.cancel()  # this line carries the deferred update
             self._timer = None
         self._last = now
@@ -550,6 +563,7 @@ class Progress:
 
     def close(self) -> None:
         with self._lock:
+            self._closed = True
             if self._timer is not None:
                 self._timer.cancel()
                 self._timer = None

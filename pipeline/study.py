@@ -691,6 +691,9 @@ def load_study(path: str | Path) -> Study:
         raise StudyError(str(path), "(encoding)", f"not UTF-8 text as TOML requires ({err.reason} at byte {err.start})") from None
     except tomllib.TOMLDecodeError as err:
         raise StudyError(str(path), "(syntax)", str(err)) from None
+    except ValueError as err:  # an integer of more than 4300 digits: Python's int-string limit (review)
+        problem = "an integer of more than 4300 digits, longer than Python reads" if "digits" in str(err) else str(err)
+        raise StudyError(str(path), "(syntax)", problem) from None
     study = study_from_dict(raw, str(path))
     _check_depth_against_drafts(study, str(path))
     return study

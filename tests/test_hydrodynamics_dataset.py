@@ -214,7 +214,7 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--mesh-size", "9"]) == 2
     assert "mesh_size" in capsys.readouterr().err
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--water-depth", "-3"]) == 2
-    assert "water_depth" in capsys.readouterr().err
+    assert "--water-depth = '-3' is not allowed" in capsys.readouterr().err  # the option, as given
     bad_plot = tmp_path / "hydro.xyz"
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--plot", str(bad_plot)]) == 2
     err = capsys.readouterr().err

@@ -372,6 +372,12 @@ def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(ref
     assert p.returncode == 2 and p.stderr.count("\n") == 1 and "is damaged: a chunk cannot be read" in p.stderr, p.stderr
     p = submit(tiny[0], bad_status, tiny[1])  # its first read of the flags (a traceback until review 2026-12-24)
     assert p.returncode == 2 and "is damaged: a chunk cannot be read" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    bad_flags = tmp_path / "aggregate.zarr"  # read when the submit flags its aggregates pending, on the cluster
+    shutil.copytree(reference[0], bad_flags)
+    chunks = sorted(p for p in (bad_flags / "aggregate_status").rglob("*") if p.is_file() and p.name != "zarr.json")
+    chunks[0].write_bytes(b"not a zstd frame")
+    p = submit(tiny[0], bad_flags, tiny[1])
+    assert p.returncode == 2 and "is damaged: a chunk cannot be read" in p.stderr and "Traceback" not in p.stderr, p.stderr
     # metadata that is JSON but not an array's
     (bad_metadata / "std" / "zarr.json").write_text('{"zarr_format": 3, "node_type": "group"}')
     p = cli_here(capsys, "status", bad_metadata)
@@ -864,7 +870,7 @@ def _no_compute(*args, **kwargs):
      "--cache-dir /dev/null/c: cannot create directory (/dev/null is not a directory)"),
     # refused after "solving the hydrodynamics ..." was announced (user review 2026-12-24)
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--cache-dir", "{tmp}/h",
-      "--water-depth", "20"], "water_depth = '20 m' is not allowed: expected deeper than the hull's draft 21.94 m"),
+      "--water-depth", "20"], "--water-depth = '20 m' is not allowed: expected deeper than the hull's draft 21.94 m"),
     # linearize and indicators went into a silent panel solve before failing at the cache write
     (["linearize", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--cache-dir", "/dev/null"],
      "--cache-dir /dev/null: exists and is not a directory"),
@@ -1675,31 +1681,51 @@ def test_progress_counts_the_designs_until_they_are_done():
 def test_progress_writes_a_held_back_update_when_its_interval_ends():
     """Not a terminal: an update inside the interval is written when the interval ends (it
     waited for the next event, minutes later behind a panel solve; review 2026-12-24), once; a
-    forced line meanwhile carries it instead."""
-    import time as clock
-
+    line written meanwhile carries it, and a timer that fires after that, or after close,
+    writes nothing (a race found in review). A fake clock and timers fired by hand: no sleeps."""
     from pipeline.schedule import Progress
 
+    now = [0.0]
+    timers = []
+
+    class Timer:
+        def __init__(self, delay, function):
+            self.delay, self.function, self.args, self.cancelled = delay, function, (), False
+            timers.append(self)
+
+        def start(self):
+            pass
+
+        def cancel(self):
+            self.cancelled = True
+
+        def fire(self):  # what threading.Timer does, cancelled or not once it is past its wait
+            self.function(*self.args)
+
     stream = io.StringIO()
-    bar = Progress(6, stream=stream, interval=0.3)
+    lines = lambda: stream.getvalue().splitlines()  # noqa: E731
+    bar = Progress(6, stream=stream, interval=5.0, clock=lambda: now[0], timer=Timer)
     bar.update(0, 0, force=True)
-    bar.update(1, 0)  # held back
-    bar.update(1, 0)  # held back too: one timer
-    assert len(stream.getvalue().splitlines()) == 1
-    clock.sleep(0.8)
-    lines = stream.getvalue().splitlines()
-    assert len(lines) == 2 and "cases 2/6" in lines[1], lines
-    bar.update(0, 0, force=True)  # a new interval starts
-    bar.update(1, 0)  # held back
+    now[0] = 1.0
+    bar.update(1, 0)  # held back: one timer, for the rest of the interval
+    bar.update(1, 0)  # held back too, on the same timer
+    assert len(lines()) == 1 and len(timers) == 1 and timers[0].delay == pytest.approx(4.0)
+    now[0] = 5.0
+    timers[0].fire()
+    assert len(lines()) == 2 and "cases 2/6" in lines()[1]
+    now[0] = 6.0
+    bar.update(1, 0)  # held back: a new timer
+    now[0] = 7.0
     bar.update(0, 0, force=True)  # written now, with it: the timer is cancelled
-    clock.sleep(0.8)
-    lines = stream.getvalue().splitlines()
-    assert len(lines) == 4 and "cases 3/6" in lines[3], lines
-    bar.update(0, 0, force=True)  # a new interval
+    assert len(timers) == 2 and timers[1].cancelled and "cases 3/6" in lines()[-1]
+    timers[1].fire()  # it had already fired and waited for the lock: it writes nothing
+    assert len(lines()) == 3
+    now[0] = 8.0
     bar.update(1, 0)  # held back
-    bar.close()  # the end of the run (after the last, forced line): nothing written after it
-    clock.sleep(0.8)
-    assert len(stream.getvalue().splitlines()) == 5
+    bar.close()
+    timers[2].fire()  # after close: nothing
+    bar.update(1, 0, force=True)  # nor an update after close
+    assert len(lines()) == 3
 
 
 def test_progress_counts_time_domain_runs_apart():

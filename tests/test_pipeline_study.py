@@ -184,6 +184,18 @@ def test_study_file_that_is_not_utf8_is_one_line(tmp_path):
     assert "(encoding)" in p.stderr and "UTF-8" in p.stderr
 
 
+def test_an_integer_too_long_for_python_is_one_line(tmp_path):
+    """More than 4300 digits: tomllib raises Python's int-string ValueError, which was a
+    traceback (review 2026-12-24; shorter huge integers are range errors of their field)."""
+    from pipeline.study import StudyError, load_study
+
+    study = tmp_path / "long.toml"
+    study.write_text(CI.read_text() + "\n[extra]\nn = " + "9" * 5000 + "\n")
+    with pytest.raises(StudyError) as err:
+        load_study(study)
+    assert err.value.field == "(syntax)" and "more than 4300 digits" in str(err.value)
+
+
 def test_paths_that_are_not_what_they_should_be_are_named(tmp_path):
     """A directory given as the study file, and `status` of a path that does not exist or is not
     a store made by submit, are one line each (walkthrough review 2026-12-16)."""

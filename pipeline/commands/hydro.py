@@ -78,7 +78,10 @@ def run(args) -> int:
     from ..cli import check_directory, check_figure_path, check_output_path
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
-    depth = check_water_depth(args.water_depth)
+    try:
+        depth = check_water_depth(args.water_depth)
+    except InputError as err:  # named as the option the user gave
+        raise InputError("--water-depth", args.water_depth, err.allowed) from None
     if math.isinf(depth) and args.water_depth.strip().lower().lstrip("+") not in {"inf", "infinity", "deep"}:
         # a number too large for a float (1e400) is not a request for deep water
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
@@ -92,7 +95,10 @@ def run(args) -> int:
     design = design_platform(args.spacing, args.heave_plate_height, hull_parameters_from_options(args.hull))
     check_mesh_size(geometry_of(design), args.mesh_size)  # before announcing a solve
     # the depth against this hull's draft too (it was refused after the announcement; user review 2026-12-24)
-    check_depth_for(design.draft, depth, np.union1d(default_frequency_grid(), [REFERENCE_OMEGA]), GRAVITY)
+    try:
+        check_depth_for(design.draft, depth, np.union1d(default_frequency_grid(), [REFERENCE_OMEGA]), GRAVITY)
+    except InputError as err:
+        raise InputError("--water-depth" if err.field == "water_depth" else err.field, err.value, err.allowed) from None
     if args.no_cache or not is_cached(design, None, depth, args.mesh_size, cache_dir=args.cache_dir):
         where = "--no-cache" if args.no_cache else f"no entry in {cache_directory(args.cache_dir)}"
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m at "
