@@ -11,9 +11,10 @@ on the relative velocity at every node, catenary mooring, aerodynamic surfaces) 
   difference-frequency sum F(t) = sum_ij a_i a_j (D_i + D_j)/2 cos(theta_i - theta_j)
   = Re[(sum_i a_i D_i e^{i theta_i}) (sum_j a_j e^{i theta_j})^*], theta = omega t + phi: the
   arithmetic-mean QTF of the frequency domain (:func:`model.environment.slow_drift_force_spectrum`),
-  mean 2 int S D domega, valid for small difference frequencies (Newman), no sum-frequency part. The components are spaced at
-  most 2 pi / (transient + duration) apart, so the sea does not repeat within the run and the
-  difference frequencies resolve the lightly damped surge resonance; their amplitudes follow
+  mean 2 int S D domega, valid for small difference frequencies (Newman), no sum-frequency
+  part. The components are spaced at most 2 pi / (transient + duration) apart, so the sea
+  does not repeat within the run and the difference frequencies resolve the lightly damped
+  surge resonance; their amplitudes follow
   the spectrum normalised on (0, inf), as the frequency domain's (no energy folded into the
   truncated band);
 

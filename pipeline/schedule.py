@@ -50,7 +50,6 @@ from .store import (
 from .study import Study
 
 
-
 def _load_digested_code() -> None:
     """Import every module the model digest covers (the model package, the digested pipeline
     modules) now: a module first imported inside a task (model.time_domain, pipeline.aggregate)

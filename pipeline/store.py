@@ -269,7 +269,8 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
 @contextlib.contextmanager
 def damaged_store_errors(path: str | os.PathLike):
     """Report a failure to read or decode a store's chunks (a truncated or overwritten chunk
-    file) as one line naming the store, for the reading commands (status, query, report) and submit's first read of the status flags."""
+    file) as one line naming the store, for the reading commands (status, query, report) and
+    submit's reads of the status flags."""
     from .cli import USER_ERRORS
 
     try:
