@@ -58,6 +58,16 @@ def record_window(frequency: np.ndarray, duration: float = RECORD_DURATION) -> n
     return 1.0 - np.sinc(np.asarray(frequency, float) * duration) ** 2
 
 
+def record_std(frequency: np.ndarray, psd: np.ndarray, duration: float) -> np.ndarray:
+    """STDs (n_y,) of a record of ``duration`` [s] from one-hour spectra ``psd`` (n_f, n_y) on
+    ``frequency`` [Hz] (a case's, which carry :func:`record_window` at RECORD_DURATION): the
+    ensemble spectra seen through this record's window instead, e.g. to compare with a time
+    domain of another length."""
+    f = np.asarray(frequency, float)
+    ensemble = np.asarray(psd, float) / record_window(f)[:, None]
+    return np.sqrt(trapezoid_weights(f) @ (ensemble * record_window(f, duration)[:, None]))
+
+
 def response_frequency_grid(f_min: float = 0.2 / RECORD_DURATION, f_split: float = 0.08, f_max: float = 1.2, n_low: int = 257,
                             spacing: float = 0.002) -> np.ndarray:
     """Frequency grid [Hz] shared by every load case: ``n_low`` log-spaced points from f_min to

@@ -263,6 +263,27 @@ def test_every_table6_case_converges_with_physical_spectra(which, request, solve
             assert abs(f_wave_peak - fp) < 0.35 * fp, (v, res.case.peak_period, f_wave_peak)
 
 
+def test_record_std_rewindows_the_one_hour_spectra(solved):
+    """model.frequency_domain.record_std (what `case --time-domain` compares a record of another
+    length with): at one hour it is the case's STD; shorter records hold less of the slow surge
+    and pitch (a 60 s record, a third of a surge period: much less), a very long one tends to the
+    ensemble's (the window 1 - sinc^2 -> 1)."""
+    from model.frequency_domain import RECORD_DURATION, record_std, record_window, trapezoid_weights
+
+    res = solved["optimum"][13.9].cases[1]
+    f = res.frequency
+    np.testing.assert_allclose(record_std(f, res.psd, RECORD_DURATION), res.std, rtol=1e-12)
+    durations = (60.0, 200.0, 600.0, RECORD_DURATION, 1e7)
+    stds = np.array([record_std(f, res.psd, t) for t in durations])
+    ensemble = np.sqrt(trapezoid_weights(f) @ (res.psd / record_window(f)[:, None]))
+    for name in ("surge", "pitch"):
+        k = res.output_names.index(name)
+        assert np.all(np.diff(stds[:, k]) > 0) and stds[-1, k] <= ensemble[k] * (1 + 1e-12), (name, stds[:, k])
+        assert stds[-1, k] == pytest.approx(ensemble[k], rel=1e-3), name
+    surge = res.output_names.index("surge")
+    assert stds[0, surge] < 0.7 * res.std[surge]  # a 60 s record: 0.60 of the hour's surge STD (coarse mesh)
+
+
 def test_onshore_del_below_every_floating_del(solved):
     for v in WIND_SPEEDS:
         land = solved["onshore"][v].cases

@@ -10,7 +10,7 @@ import xarray as xr
 
 from model.coupled import OUTPUT_UNITS
 from model.environment import LoadCase, paper_load_cases
-from model.frequency_domain import RECORD_DURATION, record_window, trapezoid_weights
+from model.frequency_domain import RECORD_DURATION, record_std, trapezoid_weights
 from model.load_case import solve_wind_speed
 from model.validation import InputError
 
@@ -140,9 +140,7 @@ def run(args) -> int:
         if args.duration != RECORD_DURATION:
             # The FD statistics are a one-hour record's; the same spectra seen through this
             # record's window (docs/response.md, "The one-hour record window") compare with it.
-            f = res.frequency
-            ensemble = res.psd / record_window(f)[:, None]
-            fd_std = np.sqrt(trapezoid_weights(f) @ (ensemble * record_window(f, args.duration)[:, None]))
+            fd_std = record_std(res.frequency, res.psd, args.duration)
             out["time_domain"]["fd_std_of_this_record"] = dict(zip(names, fd_std.tolist()))
         out["time_domain"]["std_ratio_to_fd"] = {
             n: (float(out["time_domain"]["std"][n] / fd_std[i]) if fd_std[i] > 0 else None) for i, n in enumerate(names)}
