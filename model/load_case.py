@@ -100,7 +100,6 @@ def sea_and_wind(
     rotor speed)."""
     f = np.asarray(frequency, float)
     omega = 2 * math.pi * f
-    n_nodes = 0 if nodes is None else nodes.count
     # Rotational sampling at the operating rotor speed (the paper samples at the nominal speed
     # of the operating point, so 3P sits where the rotor puts it).
     if wind_psd is None:
@@ -108,8 +107,7 @@ def sea_and_wind(
     else:
         wind = np.asarray(wind_psd, float)
     if not waves or hydro is None:
-        zeros = np.zeros(f.size)
-        return SeaAndWind(f, wind, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, n_nodes), complex), np.zeros((f.size, 3, 3)))
+        return replace(unit_wave_forcing(None, nodes, f), wind_psd=wind)
     check_waves_within_hydrodynamics(case.peak_period, float(hydro.omega[-1]), peak_enhancement)
     s_omega = environment.jonswap_spectrum(omega, case.significant_wave_height, case.peak_period, peak_enhancement)
     wave_psd = 2 * math.pi * s_omega  # [m^2/Hz]
@@ -122,17 +120,20 @@ def sea_and_wind(
     return SeaAndWind(f, wind, wave_psd, unit.wave_force, unit.node_water_velocity, drift)
 
 
-def unit_wave_forcing(hydro: HydroCoefficients, nodes: DragNodes | None, frequency: np.ndarray) -> SeaAndWind:
+def unit_wave_forcing(hydro: HydroCoefficients | None, nodes: DragNodes | None, frequency: np.ndarray) -> SeaAndWind:
     """The wave inputs per unit wave amplitude on ``frequency`` [Hz], for transfer functions
     (:func:`model.frequency_domain.transfer_functions`): first-order forces interpolated from the
     panel-code grid (zero outside it) and Airy water velocity at the drag nodes; the spectra are
-    zero."""
+    zero. Without hydrodynamics (onshore) every input is zero."""
     f = np.asarray(frequency, float)
     omega = 2 * math.pi * f
     n_nodes = 0 if nodes is None else nodes.count
+    zeros = np.zeros(f.size)
+    if hydro is None:
+        return SeaAndWind(f, zeros, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, n_nodes), complex),
+                          np.zeros((f.size, 3, 3)))
     force = interpolate_complex(omega, hydro.omega, hydro.excitation)
     velocity = wave_particle_velocity(nodes, omega, hydro.water_depth) if n_nodes else np.zeros((f.size, 0), complex)
-    zeros = np.zeros(f.size)
     return SeaAndWind(f, zeros, zeros, force, velocity, np.zeros((f.size, 3, 3)))
 
 

@@ -12,7 +12,7 @@ from model.control import (
 )
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
-from model.frequency_domain import DragIteration, SeaAndWind, with_linear_damping
+from model.frequency_domain import DragIteration, with_linear_damping
 from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform
 from model.load_case import controller_region
 from model.rotor import INDUCTION_CORRECTIONS, TRACKING_TSR_RANGE
@@ -207,9 +207,7 @@ def _plot(args, dm, lin, op, region: str, gains, node_damping, out: dict) -> Non
     from ..report_linear import figure_transfer_functions, transfer_frequency_grid
 
     f = transfer_frequency_grid(out["frequencies_hz"].values())
-    zeros = np.zeros(f.size)
-    env = (unit_wave_forcing(dm.hydro, dm.nodes, f) if dm.hydro is not None else
-           SeaAndWind(f, zeros, zeros, np.zeros((f.size, 3), complex), np.zeros((f.size, 0), complex), np.zeros((f.size, 3, 3))))
+    env = unit_wave_forcing(dm.hydro, dm.nodes, f)
     unstable = gains is not None and min(out["damping_ratios"].values()) <= 0
     torque_gain = gains.torque_gain if gains is not None else torque_law_gain(lin, region)
     held = ControllerGains("below", 0.0, 0.0, torque_gain)  # the torque law alone: no pitch loop
