@@ -135,7 +135,8 @@ def test_design_commands_choose_the_rotor():
     """``--induction`` and ``--tracking-tsr`` set the rotor of ``linearize`` (and ``case``,
     ``indicators``: the same options) as a study's [rotor] section does: onshore at 8 m/s with
     TSR 8.5 (the committed table, to keep it fast; ``--induction hawc2`` takes the same path) the
-    rotor runs at HAWCStab2's 7.28 rpm, with Buhl's relation at its best pitch there (1.39 deg);
+    rotor runs at 7.28 rpm (TSR x v / R: this shows the option reached the model, not an agreement
+    with HAWCStab2), with Buhl's relation at its best pitch there (1.39 deg);
     the default at its Cp optimum (TSR 7.30, 6.26 rpm); a TSR outside 3-15 exits 2 naming the
     option."""
     run = lambda *args: subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "8",

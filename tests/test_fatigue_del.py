@@ -257,7 +257,7 @@ def test_synthesis_variance_reproducibility_and_spectrum():
     for f0 in (0.04, 0.48):
         i = np.argmin(np.abs(freq - f0))
         band = slice(i - 3, i + 4)
-        assert np.mean(welch[band]) == pytest.approx(np.mean(np.interp(freq[band], F, S)), rel=0.3)
+        assert np.mean(welch[band]) == pytest.approx(np.mean(np.interp(freq[band], F, S)), rel=0.15)  # measured 0.91-1.09 over 7 seeds
 
 
 def test_synthesis_random_amplitudes_is_gaussian():

@@ -307,6 +307,7 @@ def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum
         pressure_error = b33 / ref.damping - 1
         haskind_error = haskind_damping_axisymmetric(w, x3, "Heave", 130.0, RHO, G) / ref.damping - 1
         assert a33 == pytest.approx(ref.added_mass, rel=0.02), w
+        assert abs(haskind_error) < 0.07, (w, haskind_error)
         assert abs(haskind_error) < 0.2 * abs(pressure_error), (w, haskind_error, pressure_error)
     b06 = ds.radiation_damping.sel(omega=0.6, influenced_dof="Heave", radiating_dof="Heave").item()
     assert b06 / exact[0.6].damping - 1 < -0.3  # the finding: the pressure B33 far too low at 0.6 rad/s
@@ -358,9 +359,10 @@ def test_hull_haskind_relation(hull_case):
     plates' radiated waves (B33 ~ 1 % of critical), and Haskind's B33 differs from the pressure
     B33 by ~20 % at the default mesh (docs/hydrodynamics.md). The pressure-integrated B33 is the wrong one: on the
     optimum's column alone against a converged mesh it is -45 % at 0.6 rad/s while Haskind's
-    relation on the default mesh's |X3| is within 0.5 % (slow test
-    test_stepped_column_default_mesh_against_a_converged_reference); the heave relation itself is
-    checked on the single cylinder."""
+    relation on the default mesh's |X3| is within 0.5 % of the converged mesh's B33 (measured; the slow test
+    test_stepped_column_default_mesh_against_a_converged_reference asserts 5 %) and -5.5 % from
+    the exact solution (test_stepped_column_heave_damping_against_the_eigenfunction_solution); the
+    heave relation itself is checked on the single cylinder."""
     _, _, ds = hull_case
     for w in (0.7,):
         k, cg = wavenumber(w, 130.0, G), group_velocity(w, 130.0, G)

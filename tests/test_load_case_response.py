@@ -326,6 +326,7 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
     from hydro_fixtures import coarse_hydro_dataset
     from model.drag import drag_wave_excitation
     from model.frequency_domain import FORCE_INPUTS, PLATFORM_STATES, _Resolvent
+    from model.hydrodynamics import drift_from_quadratic_form
     from model.load_case import mean_drift_force, slow_drift_following_motion
 
     ds = coarse_hydro_dataset(24.0, 4.5)
@@ -341,34 +342,32 @@ def test_drift_follows_the_closed_loop_motion(optimum, solved):
                                        rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
             assert res.mean_drift_force == pytest.approx(mean_drift_force(res.case, hydro, drift_coefficient=res.drift_coefficient,
                                                                           drift_omega=res.drift_omega))
-        np.testing.assert_array_equal(res.drift_omega, drift.omega)
-        force = drift.wave_force + drag_wave_excitation(optimum.nodes, res.node_damping, drift.node_water_velocity)
-        u = np.zeros((drift.omega.size, cl.bd.shape[1]), complex)
-        u[:, FORCE_INPUTS] = force
-        rao = _Resolvent(cl.a, cl.bd, drift.omega).apply(u, [cl.state_names.index(n) for n in PLATFORM_STATES])
-        from model.hydrodynamics import drift_from_quadratic_form
-
-        # D is the quadratic form of the RAO in Capytaine's convention (the conjugate of ours).
-        np.testing.assert_allclose(drift_from_quadratic_form(drift.quadratic_form, np.conj(rao)), res.drift_coefficient,
-                                   rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
-        # on the panel-code frequencies, which the drift grid contains, the inputs are the panel code's
-        at_panel = np.isin(drift.omega, hydro.omega)
-        np.testing.assert_array_equal(drift.omega[at_panel], hydro.omega)
-        np.testing.assert_allclose(drift.quadratic_form[at_panel], hydro.drift_quadratic_form, rtol=1e-12)
-        rao, coefficient = rao[at_panel], res.drift_coefficient[at_panel]
-        band = hydro.omega >= 0.7
-        ratio = np.conj(rao[band, 0]) / free_surge[band]
-        # Inertia-dominated, |RAO| ~ 1 / (m11 + A11): the coupled model holds A11 at the reference
-        # frequency, the free RAO uses A11(omega), which has a resonance trough near 1.36 rad/s
-        # (docs/hydrodynamics.md); divide that known difference out before comparing sizes.
-        m11 = ds["inertia_matrix"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
-        a11 = ds["added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").values[band]
-        a11_ref = ds["reference_added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
-        inertia = (m11 + a11) / (m11 + a11_ref)
-        assert np.all(np.abs(np.abs(ratio) / inertia - 1) < 0.3), np.abs(ratio) / inertia
-        assert np.all(np.abs(np.degrees(np.angle(ratio))) < 20), np.degrees(np.angle(ratio))
-        short = hydro.omega >= 2.0
-        np.testing.assert_allclose(coefficient[short], hydro.mean_drift[short], rtol=0.03)
+            np.testing.assert_array_equal(res.drift_omega, drift.omega)
+            force = drift.wave_force + drag_wave_excitation(optimum.nodes, res.node_damping, drift.node_water_velocity)
+            u = np.zeros((drift.omega.size, cl.bd.shape[1]), complex)
+            u[:, FORCE_INPUTS] = force
+            rao = _Resolvent(cl.a, cl.bd, drift.omega).apply(u, [cl.state_names.index(n) for n in PLATFORM_STATES])
+            # D is the quadratic form of the RAO in Capytaine's convention (the conjugate of ours).
+            np.testing.assert_allclose(drift_from_quadratic_form(drift.quadratic_form, np.conj(rao)), res.drift_coefficient,
+                                       rtol=1e-9, atol=1e-9 * np.abs(res.drift_coefficient).max())
+            # on the panel-code frequencies, which the drift grid contains, the inputs are the panel code's
+            at_panel = np.isin(drift.omega, hydro.omega)
+            np.testing.assert_array_equal(drift.omega[at_panel], hydro.omega)
+            np.testing.assert_allclose(drift.quadratic_form[at_panel], hydro.drift_quadratic_form, rtol=1e-12)
+            rao, coefficient = rao[at_panel], res.drift_coefficient[at_panel]
+            band = hydro.omega >= 0.7
+            ratio = np.conj(rao[band, 0]) / free_surge[band]
+            # Inertia-dominated, |RAO| ~ 1 / (m11 + A11): the coupled model holds A11 at the reference
+            # frequency, the free RAO uses A11(omega), which has a resonance trough near 1.36 rad/s
+            # (docs/hydrodynamics.md); divide that known difference out before comparing sizes.
+            m11 = ds["inertia_matrix"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
+            a11 = ds["added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").values[band]
+            a11_ref = ds["reference_added_mass"].sel(influenced_dof="Surge", radiating_dof="Surge").item()
+            inertia = (m11 + a11) / (m11 + a11_ref)
+            assert np.all(np.abs(np.abs(ratio) / inertia - 1) < 0.1), np.abs(ratio) / inertia  # measured <= 7.4 %
+            assert np.all(np.abs(np.degrees(np.angle(ratio))) < 20), np.degrees(np.angle(ratio))
+            short = hydro.omega >= 2.0
+            np.testing.assert_allclose(coefficient[short], hydro.mean_drift[short], rtol=0.03)
         # Long-period sea states: the drag-damped closed loop lowers the mean drift (measured:
         # -13 to -30 % at Tp = 11-15 s on the paper grid's hydrodynamics).
         longest = result.cases[-1]

@@ -261,7 +261,11 @@ def _kill_when_started(proc, store, victim):
             break
         assert proc.poll() is None, proc.communicate()
         time.sleep(0.01)
+    else:
+        pytest.fail("no wind-speed task wrote its flags within 600 s")
+    assert proc.poll() is None, "the run finished before the kill"
     done_at_kill = int(np.sum(_case_flags(store) == 1))
+    assert done_at_kill < 18, "every case was done before the kill"
     if victim == "client":
         proc.send_signal(signal.SIGKILL)
         proc.wait(timeout=60)

@@ -123,7 +123,7 @@ def test_rosco_round_trip_and_malformed_input(surfaces):
     np.testing.assert_allclose(back.pitch, surfaces.pitch, atol=1e-9)
     np.testing.assert_allclose(back.tsr, surfaces.tsr)
     broken = text.replace("#  Thrust coefficient", "#  nothing here")
-    with pytest.raises(InputError, match="ct"):
+    with pytest.raises(InputError, match=r"broken\.txt: missing ct: expected a ROSCO"):
         rotor.parse_rosco_table(broken, "broken.txt")
     lines = text.splitlines()
     lines[13] = lines[13].replace("0.", "x.", 1)

@@ -102,7 +102,8 @@ def test_hawc2_induction_with_the_reference_tracking_tsr_meets_the_schedule(hawc
     """With HAWC2's induction relation (``induction_correction="hawc2"``) and the reference's
     own tracking TSR 8.5, the rigid-blade BEM meets the acceptance band at every wind speed,
     5-25 m/s (measured: pitch +0.40/+0.36 deg at 5/6 m/s, +0.03 deg at 7-10 m/s, +0.42...+0.86
-    deg above rated; rotor speed equal). With Buhl's correction at the same TSR the pitch at
+    deg above rated; rotor speed equal, by construction: below rated it is the reference's TSR x v / R,
+    above rated the rated speed; the pitch is the comparison). With Buhl's correction at the same TSR the pitch at
     7-10 m/s is 1.39 deg, outside it: the induction relation, not the TSR, is what moves it."""
     table = rotor.operating_table(reference[:, 0], hawc2_surfaces, tsr=REFERENCE_TRACKING_TSR)
     for p, (v, pitch_deg, rpm) in zip(table.points, reference):

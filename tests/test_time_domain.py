@@ -33,14 +33,14 @@ def _run(duration, transient, seed=1, mesh="coarse", turbulence_scale=1.0):
 
 def test_short_simulation_starts_in_equilibrium_and_stays_finite():
     """In a steady wind with the waves ramped in, over 60 s the mean rotor speed stays at its set
-    point and the mean pitch at the static value of the frequency domain (a 5 % band, measured
+    point (0.2 %, measured -0.035 %: the PI's integral action) and the mean pitch at the static value of the frequency domain (a 5 % band, measured
     +1.8 %; switched on without the ramp -4.2 %). Until 2026-12-24 this ran in turbulent wind,
     where the 60 s mean is that of one gust's realisation (+3.9 % then, +9.5 % with the ramp):
     a check of the start belongs in a steady wind."""
     fd, ts = _run(duration=60.0, transient=20.0, turbulence_scale=0.0)
     names = fd.output_names
     assert np.all(np.isfinite(ts.values))
-    assert ts.mean()[names.index("rotor_speed")] == pytest.approx(op_speed(), rel=0.02)
+    assert ts.mean()[names.index("rotor_speed")] == pytest.approx(op_speed(), rel=2e-3)
     assert ts.mean()[names.index("pitch")] == pytest.approx(fd.mean[names.index("pitch")], rel=0.05)
 
 
