@@ -14,6 +14,7 @@ dependencies:
   - capytaine>=3.0,<3.1
   - matplotlib>=3.8,<4
   - pytest>=8,<10
+  - pytest-xdist>=3.5,<4
   - pip
   - pip:
       - moorpy>=1.3,<2
