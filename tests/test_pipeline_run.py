@@ -610,6 +610,27 @@ def test_case_table_names_why_a_case_failed(reference, tiny, monkeypatch, capsys
     assert "NOT CONVERGED: closed loop unstable with the fixed-point drag; the statistics below are not meaningful" in out
 
 
+def test_case_table_shows_a_round_off_mean_as_zero(tiny, monkeypatch, capsys):
+    """The tower-top acceleration's mean is the static solve's round-off (about 1e-13 m/s^2): the
+    table shows 0, --json the computed value; a mean that is not round-off prints as computed."""
+    import re
+
+    import pipeline.commands.case as case_cmd
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    args = ["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5"]
+    assert main([*args, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert abs(data["mean"]["tower_top_acceleration"]) < 1e-9 * data["std"]["tower_top_acceleration"]
+    assert main(args) == 0
+    table = capsys.readouterr().out
+    assert re.search(r"tower_top_acceleration +mean  0  std ", table), table
+    assert re.search(r"pitch +mean  0\.04\d* ", table), table
+
+
 def test_indicators_of_a_failed_case_are_refused(reference, tiny, monkeypatch, capsys):
     """`indicators` printed the harmonic response of an unstable closed loop with exit 0 (the
     store marks the same analysis failed; walkthrough review 2026-12-17)."""

@@ -185,7 +185,10 @@ def run(args) -> int:
             print(f"  NOT CONVERGED: {res.message or 'no reason recorded'}; the statistics below are not meaningful")
         for n in names:
             i = names.index(n)
-            print(f"  {n:24s} mean {res.mean[i]: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")
+            # an acceleration's mean is zero up to the static solve's round-off (~1e-13); the table
+            # shows 0, --json the computed value
+            mean = 0.0 if abs(res.mean[i]) < 1e-9 * res.std[i] else res.mean[i]
+            print(f"  {n:24s} mean {mean: .4g}  std {res.std[i]: .4g}  [{OUTPUT_UNITS[n]}]")
         print(f"  tower-base DEL (m=4, 1 Hz eq.) {res.del_tower_base:.4g} N m")
         if args.time_domain:
             td = out["time_domain"]
