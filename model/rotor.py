@@ -416,6 +416,21 @@ def format_rosco_table(surfaces: RotorSurfaces, turbine_name: str = "DTU 10 MW R
     return "".join(lines)
 
 
+class TableRangeError(InputError):
+    """The Cp table does not reach what the steady schedule needs (a TSR or pitch beyond its
+    range, rated power never reached): one line naming the wind speed and the table's range (an
+    InputError, so the CLI prints it without a traceback)."""
+
+    def __init__(self, message: str):
+        ValueError.__init__(self, message)
+        self.field, self.value, self.allowed = "Cp table", None, message
+
+
+def _table_range(s: "RotorSurfaces") -> str:
+    return (f"the Cp table's TSR {s.tsr[0]:g}-{s.tsr[-1]:g}, pitch {math.degrees(s.pitch[0]):.3g}-"
+            f"{math.degrees(s.pitch[-1]):.3g} deg")
+
+
 class TableFormatError(InputError):
     """A malformed table file: ``"{source}: {where}: expected {expected}"`` (an InputError, so the
     CLI prints it as one line)."""
@@ -544,8 +559,11 @@ class OperatingTable:
 
 
 def _cp(surfaces: RotorSurfaces, tsr, pitch):
-    """Power coefficient as TSR x Cq spline, so that power = torque x rotor speed exactly."""
-    return surfaces.coefficient("cq", tsr, pitch) * np.clip(tsr, surfaces.tsr[0], surfaces.tsr[-1])
+    """Power coefficient as TSR x Cq spline, so that power = torque x rotor speed exactly: Cq is
+    held at the table's edge beyond it (as :func:`aero_loads` holds it), the TSR factor is not
+    (until 2026-12-24 it was clipped too, so outside a read table's TSR range the schedule was
+    solved on another Cp than the point reported)."""
+    return surfaces.coefficient("cq", tsr, pitch) * np.asarray(tsr, float)
 
 
 @lru_cache(maxsize=32)
@@ -598,7 +616,14 @@ def tracking_torque_constant(surfaces: RotorSurfaces | None = None, turbine: DTU
 def rated_wind_speed(surfaces: RotorSurfaces | None = None, turbine: DTU10MW = DTU10MW(), tsr: float | None = None) -> float:
     """Wind speed at which the below-rated schedule first reaches P_rated / eta_gen [m/s]."""
     s = default_surfaces() if surfaces is None else surfaces
-    return float(brentq(lambda v: _tracking(s, v, turbine, tsr)[2] - turbine.rated_aero_power, 6.0, 20.0, xtol=1e-9))
+    excess = lambda v: _tracking(s, v, turbine, tsr)[2] - turbine.rated_aero_power
+    low, high = 6.0, 20.0
+    if not excess(low) < 0 < excess(high):
+        reached = "already at" if excess(low) >= 0 else "not even at"
+        raise TableRangeError(f"the below-rated schedule on {_table_range(s)} reaches rated power "
+                              f"({turbine.rated_aero_power / 1e6:.4g} MW aerodynamic) {reached} "
+                              f"{low if reached == 'already at' else high:g} m/s; rated wind must lie in {low:g}-{high:g} m/s")
+    return float(brentq(excess, low, high, xtol=1e-9))
 
 
 def steady_operation(
@@ -626,6 +651,9 @@ def steady_operation(
         pitch_r = _best_pitch(s, lam_r, turbine.min_pitch)
         if q * v**3 * float(_cp(s, lam_r, pitch_r)) >= target:
             omega = omega_r
+            if q * v**3 * float(_cp(s, lam_r, s.pitch[-1])) > target:
+                raise TableRangeError(f"wind_speed = {v:g} m/s: the power stays above rated up to the largest pitch of "
+                                      f"{_table_range(s)}; give a table to a larger pitch")
             pitch = brentq(lambda th: q * v**3 * float(_cp(s, lam_r, th)) - target,
                            pitch_r, s.pitch[-1], xtol=1e-11)
         else:
@@ -635,6 +663,10 @@ def steady_operation(
 
             omega = brentq(excess, omega, omega_r, xtol=1e-11)
             pitch = _best_pitch(s, omega * R / v, turbine.min_pitch)
+    lam = omega * R / v
+    if not s.tsr[0] <= lam <= s.tsr[-1]:  # the coefficients would be held at the edge: not this rotor
+        raise TableRangeError(f"wind_speed = {v:g} m/s: the steady point's TSR {lam:.3g} is outside "
+                              f"{_table_range(s)}; give a table that covers it")
     return _point(s, v, omega, pitch, turbine)
 
 

@@ -186,10 +186,11 @@ class _OnshoreFoundation:
     mooring_vertical_load: float = HullParameters.mooring_vertical_load
 
 
-def check_operating_wind_speed(wind_speed) -> float:
+def check_operating_wind_speed(wind_speed, field: str = "wind_speed") -> float:
     """Hub-height mean wind speed [m/s] within the turbine's operating range, cut-in..cut-out
-    (4..25 m/s, the range :func:`linear_model` linearises); InputError naming the range."""
-    return check_range("wind_speed", wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
+    (4..25 m/s, the range :func:`linear_model` linearises); InputError naming ``field`` (a CLI
+    gives its option, ``--wind-speed``) and the range."""
+    return check_range(field, wind_speed, DTU10MW.cut_in_wind_speed, DTU10MW.cut_out_wind_speed, unit="m/s")
 
 
 def linear_model(dm: DesignModel, wind_speed: float) -> tuple[LinearModel, rotor_module.OperatingPoint]:

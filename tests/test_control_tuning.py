@@ -214,7 +214,8 @@ def test_linearize_plot_draws_the_transfer_functions(tmp_path, monkeypatch, caps
 def test_linearize_cli_bad_wind_speed():
     out = subprocess.run([sys.executable, "-m", "pipeline", "linearize", "--onshore", "--wind-speed", "40", "--json"],
                          capture_output=True, text=True, timeout=300)
-    assert out.returncode == 2 and "wind_speed" in out.stderr and "Traceback" not in out.stderr
+    assert out.returncode == 2 and "--wind-speed = 40.0 is not allowed: expected a finite value in [4, 25] m/s" in out.stderr
+    assert "Traceback" not in out.stderr
 
 
 @pytest.mark.parametrize("command", ["linearize", "case", "indicators"])

@@ -1384,6 +1384,12 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     assert main(["case", "--onshore", "--wind-speed", "13.9", "--hs", "3", "--json"]) == 0
     captured = capsys.readouterr()
     assert "note: --hs ignored with --onshore (no waves on the fixed-base turbine)" in captured.err
+    assert json.loads(captured.out)["significant_wave_height"] is None
+    # a wind speed off Table 6 needs no sea state onshore (it asked for --hs and --tp, then ignored them)
+    assert main(["case", "--onshore", "--wind-speed", "8", "--json"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err == "" and json.loads(captured.out)["peak_period"] is None
+    assert json.loads(captured.out)["std"]["rotor_speed"] > 0
 
 
 TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"

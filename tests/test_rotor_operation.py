@@ -169,6 +169,35 @@ def test_bad_wind_speed_names_the_value():
             rotor.steady_operation(bad)
 
 
+def _cut(surfaces, tsr_range=None, pitch_max=None, scale=1.0):
+    """The default surfaces cut to a TSR range / largest pitch, Cp and Cq scaled (a read table)."""
+    i = np.ones(surfaces.tsr.size, bool) if tsr_range is None else (surfaces.tsr >= tsr_range[0]) & (surfaces.tsr <= tsr_range[1])
+    j = np.ones(surfaces.pitch.size, bool) if pitch_max is None else surfaces.pitch <= pitch_max
+    return rotor.RotorSurfaces(surfaces.tsr[i], surfaces.pitch[j], scale * surfaces.cp[np.ix_(i, j)],
+                               surfaces.ct[np.ix_(i, j)], scale * surfaces.cq[np.ix_(i, j)])
+
+
+def test_a_table_that_does_not_cover_the_schedule_is_an_error():
+    """A Cp table read by the user (``--read-cp-table``) may be narrower than the schedule needs.
+    Until 2026-12-24 the point was then solved on the edge's coefficients: a table cut to TSR 5-10
+    gave 7.2 MW at 25 m/s (rated: 10 MW) and Cp 0.61 at 4 m/s, above Betz; a table whose power
+    never reached rated ended in a scipy traceback. Each is now one InputError naming the wind
+    speed and the table's range; inside the range the schedule is the full table's."""
+    full = rotor.default_surfaces()
+    narrow = _cut(full, (5.0, 10.0))
+    for v, tsr in ((25.0, 3.59), (4.0, 14.0)):
+        with pytest.raises(InputError, match=rf"wind_speed = {v:g} m/s: the steady point's TSR {tsr:.3g} is outside "
+                                             r"the Cp table's TSR 5-10, pitch"):
+            rotor.steady_operation(v, narrow)
+    inside, reference = rotor.steady_operation(9.0, narrow), rotor.steady_operation(9.0, full)
+    assert inside.rotor_speed == pytest.approx(reference.rotor_speed, rel=1e-6)
+    assert inside.power == pytest.approx(reference.power, rel=1e-6)
+    with pytest.raises(InputError, match=r"reaches rated power \(10.64 MW aerodynamic\) not even at 20 m/s"):
+        rotor.rated_wind_speed(_cut(full, scale=0.15))
+    with pytest.raises(InputError, match=r"wind_speed = 25 m/s: the power stays above rated up to the largest pitch"):
+        rotor.steady_operation(25.0, _cut(full, pitch_max=math.radians(15.0)))
+
+
 def test_cli_json_schema():
     out = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--json"], capture_output=True, text=True,
                          check=True, cwd=Path(__file__).resolve().parents[1])
@@ -183,7 +212,7 @@ def test_cli_json_schema():
         assert isinstance(data[k], float)
     bad = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--wind-speed", "30"], capture_output=True,
                          text=True, cwd=Path(__file__).resolve().parents[1])
-    assert bad.returncode == 2 and "wind_speed = 30.0" in bad.stderr
+    assert bad.returncode == 2 and "--wind-speed = 30.0 is not allowed: expected a finite value in [3, 25] m/s" in bad.stderr
 
 
 def test_cli_induction_and_tracking_tsr(tmp_path, capsys):

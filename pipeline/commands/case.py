@@ -44,18 +44,23 @@ def register(sub) -> None:
 def load_case_for(args) -> LoadCase:
     from model.system import check_operating_wind_speed
 
-    check_operating_wind_speed(args.wind_speed)  # first: outside the range whatever --hs and --tp say
+    check_operating_wind_speed(args.wind_speed, "--wind-speed")  # first: outside the range whatever --hs and --tp say
     given = [flag for flag, value in (("--hs", args.hs), ("--tp", args.tp)) if value is not None]
     if given and getattr(args, "onshore", False):  # silently ignored until the user review of 2026-12-24
         print(f"note: {' and '.join(given)} ignored with --onshore (no waves on the fixed-base turbine)", file=sys.stderr)
     table = [c for c in paper_load_cases() if abs(c.wind_speed - args.wind_speed) < 1e-9]
     hs = args.hs if args.hs is not None else (table[0].significant_wave_height if table else None)
     tp = args.tp if args.tp is not None else (table[1].peak_period if table else None)
+    if getattr(args, "onshore", False) and (hs is None or tp is None):
+        # no waves on the fixed-base turbine: a placeholder sea state the solve does not use (until
+        # 2026-12-24 a wind speed off Table 6 asked for --hs and --tp, then said they were ignored)
+        nearest = min(paper_load_cases(), key=lambda c: abs(c.wind_speed - args.wind_speed))
+        hs, tp = nearest.significant_wave_height, nearest.peak_period
     if hs is None or tp is None:
         from ..cli import UserError
 
         speeds = ", ".join(f"{c.wind_speed:g}" for c in paper_load_cases()[::3])
-        raise UserError(f"wind_speed = {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
+        raise UserError(f"--wind-speed {args.wind_speed:g} m/s is not a row of Table 6 ({speeds}); give --hs and --tp")
     defaults = [f"{flag} {value:g} {unit}" for flag, given, value, unit in (
         ("--hs", args.hs, hs, "m"), ("--tp", args.tp, tp, "s")) if given is None]
     try:
@@ -102,8 +107,9 @@ def run(args) -> int:
     out = {
         "spacing": None if args.onshore else args.spacing,
         "heave_plate_height": None if args.onshore else args.heave_plate_height,
-        "wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
-        "peak_period": case.peak_period,
+        "wind_speed": case.wind_speed,
+        "significant_wave_height": None if args.onshore else case.significant_wave_height,  # no waves onshore
+        "peak_period": None if args.onshore else case.peak_period,
         "std": dict(zip(names, res.std.tolist())),
         "mean": dict(zip(names, res.mean.tolist())),
         "units": OUTPUT_UNITS,

@@ -132,7 +132,10 @@ def model_for(args):
 
 
 def run(args) -> int:
-    check_range("drag_velocity_std", args.drag_velocity_std, 0.0, low_inclusive=False, unit="m/s")
+    from model.system import check_operating_wind_speed
+
+    check_operating_wind_speed(args.wind_speed, "--wind-speed")
+    check_range("--drag-velocity-std", args.drag_velocity_std, 0.0, low_inclusive=False, unit="m/s")
     if args.plot is not None:
         from ..cli import check_figure_path
 

@@ -102,6 +102,8 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None, trac
 def run(args) -> int:
     from ..cli import UserError, check_figure_path, check_output_path
 
+    for v in args.wind_speed or ():
+        check_range("--wind-speed", v, *rotor.WIND_SPEED_RANGE, unit="m/s")
     if args.cp_table is not None:
         check_output_path("--cp-table", args.cp_table)
     if args.reference_schedule is not None and args.plot is None:
