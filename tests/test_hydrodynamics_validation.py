@@ -327,6 +327,38 @@ def test_stepped_column_surge_against_the_eigenfunction_solution(optimum_column)
         assert x1 == pytest.approx(haskind_excitation_axisymmetric(w, ref.damping, "Surge", 130.0, RHO, G), rel=0.03), w
 
 
+def test_deep_draft_keeps_the_finite_depth_green_function_while_the_bottom_matters():
+    """The deep-water Green function is used only where the bottom no longer matters: k0 h >= 4
+    and k0 (h - T) >= 3 under the keel. The d = 15 m, h_hp = 4.5 m column (keel 78.5 m deep,
+    51.5 m above the 130 m bottom) at 0.56 rad/s has k0 h = 4.16 but k0 (h - T) = 1.65: there the
+    finite-depth solution's heave B33 (Haskind, from |X3|) is within 10 % of the exact solution
+    (measured -4.8 %), the deep-water one -63 % (the criterion on k0 h alone used it until
+    2026-12-24). At 1.0 rad/s (k0 (h - T) = 5.3) the deep-water one is used and within 5 %
+    (measured +2.1 %; the finite-depth one +54 %: its numerical error exceeds the bottom's effect)."""
+    from model.hydrodynamics.mesh import stepped_column_body
+    from model.hydrodynamics.solve import green_function_depth
+
+    geometry = geometry_of(design_platform(15.0, 4.5))
+    keel = geometry.draft
+    assert green_function_depth(0.56, 130.0, keel, G) == 130.0
+    assert green_function_depth(0.56, 130.0, 20.0, G) == math.inf  # a shallow draft switches at k0 h = 4
+    assert green_function_depth(1.0, 130.0, keel, G) == math.inf
+    assert green_function_depth(0.3, math.inf, keel, G) == math.inf
+    body, _ = stepped_column_body(geometry)
+    solved = solve_body(body, [0.56, 1.0], water_depth=130.0, rho=RHO, g=G, kochin=False)
+    deep = solve_body(body, [0.56], water_depth=math.inf, rho=RHO, g=G, kochin=False)
+    np.testing.assert_array_equal(solved.green_function_depth.values, [130.0, math.inf])
+
+    def haskind_error(ds, w):
+        exact = stepped_cylinder_heave_radiation(w, *_column_args(geometry), RHO, G)
+        x3 = complex(ds.excitation_force.sel(omega=w, wave_direction=0.0, influenced_dof="Heave").item())
+        return haskind_damping_axisymmetric(w, x3, "Heave", 130.0, RHO, G) / exact.damping - 1
+
+    assert abs(haskind_error(solved, 0.56)) < 0.10
+    assert abs(haskind_error(deep, 0.56)) > 0.3
+    assert abs(haskind_error(solved, 1.0)) < 0.05
+
+
 # ---------------------------------------------------------------- the hull (coarse mesh)
 @pytest.fixture(scope="module")
 def hull_case():

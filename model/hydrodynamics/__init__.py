@@ -29,7 +29,7 @@ from .mesh import (
     panels_around,
 )
 from .solve import (
-    DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_depth_for, check_frequencies, check_water_depth,
+    DEEP_WATER_KEEL_KH, DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_depth_for, check_frequencies, check_water_depth,
     drift_quadratic_form, release_capytaine_caches, solve_body,
 )
 
@@ -49,6 +49,7 @@ NUMERICS = {
     "waterline_grading_length": WATERLINE_GRADING_LENGTH,
     "waterplane_lid": True,
     "deep_water_kh": DEEP_WATER_KH,
+    "deep_water_keel_kh": DEEP_WATER_KEEL_KH,
     "kochin_directions": N_THETA,
     "drift_rao": "rigid body, no mooring, -rho g V z_G in C55, heave/pitch damping at DRIFT_DAMPING_RATIO",
 }
@@ -244,7 +245,7 @@ def solve_hydrodynamics(
         mesh_size=info.mesh_size, mesh_scheme=MESH_SCHEME, panels_around=info.panels_around,
         nb_hull_faces=info.nb_hull_faces, nb_lid_faces=info.nb_lid_faces,
         symmetry="dihedral D3 (3-fold rotation about z + mirror about x-z)",
-        reference_omega=w_ref, deep_water_kh=DEEP_WATER_KH,
+        reference_omega=w_ref, deep_water_kh=DEEP_WATER_KH, deep_water_keel_kh=DEEP_WATER_KEEL_KH,
         solve_seconds=solve_seconds, seconds_per_frequency=solve_seconds / all_w.size,
         displaced_volume_mesh=hydro.displaced_volume, waterplane_area_mesh=hydro.waterplane_area,
         buoyancy_centre_z_mesh=hydro.buoyancy_centre[2],
@@ -256,7 +257,7 @@ def solve_hydrodynamics(
 
 __all__ = [
     "DEFAULT_MESH_SIZE", "MESH_SCHEME", "SITE_WATER_DEPTH", "REFERENCE_OMEGA", "REFERENCE_PERIOD", "RIGID_BODY_DOFS",
-    "DRIFT_TERMS", "FORMAT_VERSION", "DEEP_WATER_KH", "MeshInfo", "default_frequency_grid", "solve_hydrodynamics",
+    "DRIFT_TERMS", "FORMAT_VERSION", "DEEP_WATER_KH", "DEEP_WATER_KEEL_KH", "MeshInfo", "default_frequency_grid", "solve_hydrodynamics",
     "hull_body", "cylinder_body", "mesh_hydrostatics", "check_mesh_size", "panels_around", "inertia_matrix",
     "solve_body", "drift_quadratic_form", "drift_from_quadratic_form", "motion_rao", "check_frequencies",
     "check_water_depth", "release_capytaine_caches", "capytaine_cache_size",

@@ -6,10 +6,15 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
   ``lru_cache``-decorated method, so the class-level cache keeps every frequency's influence
   matrices alive (+66 MB per frequency at 2,100 panels). Each frequency is solved with a fresh
   ``BEMSolver`` and the cache is cleared after it (:func:`release_capytaine_caches`);
-- finite depth costs ~2.5x the deep-water Green function. For ``k0 h >= DEEP_WATER_KH`` (= 4, i.e.
-  tanh(k h) > 0.9993) the deep-water Green function is used; the physical difference is < 0.1 %,
-  the switch shows a numerical step of about 0.35 % between Capytaine's two Green-function
-  implementations (documented);
+- finite depth costs ~2.5x the deep-water Green function. Where the sea bottom no longer
+  matters, ``k0 h >= DEEP_WATER_KH`` (= 4, tanh(k h) > 0.9993) and ``k0 (h - T) >=
+  DEEP_WATER_KEEL_KH`` (= 3, the keel at depth T: the bottom changes the incident pressure there
+  by about exp(-2 k0 (h - T)) = 0.25 %), the deep-water Green function is used
+  (:func:`green_function_depth`). The keel condition was added on 2026-12-24: with k0 h alone the
+  deep drafts (d = 15 m: 51.5 m of water under the keel) switched at 0.549 rad/s, where the
+  bottom still moved their heave excitation by tens of per cent (docs/hydrodynamics.md, "Finite
+  depth"). The switch shows a numerical step between Capytaine's two Green-function
+  implementations (0.35 % in A33 on the optimum, 0.5 % on the d = 15 m column; documented);
 - the Green-function tabulation cache is written non-atomically (``np.savez_compressed`` to its
   final path) and the loader does not catch ``zipfile.BadZipFile``: a Dask worker that reads it
   while another worker is still writing it failed its design on a fresh machine. The Green
@@ -33,7 +38,24 @@ from ..validation import InputError, check_range
 from .drift import kochin_directions, surge_drift_quadratic_form
 from .mesh import RIGID_BODY_DOFS
 
-DEEP_WATER_KH = 4.0  # [-] k0 h above which the deep-water Green function is used
+DEEP_WATER_KH = 4.0  # [-] k0 h above which the deep-water Green function may be used
+# [-] k0 (h - T) above which it is used: fitted (2026-12-24) to where the deep-water solution of a
+# single column with its plate becomes the more accurate of the two against the exact
+# finite-depth eigenfunction solution (d = 15 / 19 / 24 m columns: crossovers at k0 (h - T)
+# 2.9-3.4 in heave, both within 0.5 % in surge); docs/hydrodynamics.md, "Finite depth".
+DEEP_WATER_KEEL_KH = 3.0
+
+
+def green_function_depth(omega: float, water_depth: float, keel_depth: float, g: float) -> float:
+    """Water depth [m] of the Green function at ``omega`` [rad/s]: ``water_depth`` (finite) unless
+    both k0 h >= DEEP_WATER_KH and k0 (h - keel_depth) >= DEEP_WATER_KEEL_KH (k0 = omega^2 / g,
+    keel_depth [m] the body's deepest point below still water), then inf (deep water)."""
+    if math.isinf(water_depth):
+        return math.inf
+    k0 = omega**2 / g
+    if k0 * water_depth >= DEEP_WATER_KH and k0 * (water_depth - keel_depth) >= DEEP_WATER_KEEL_KH:
+        return math.inf
+    return water_depth
 DRIFT_TERMS = ("Diffraction",) + RIGID_BODY_DOFS
 
 
@@ -161,10 +183,10 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
     k = np.zeros(nw)
     gf_depth = np.zeros(nw)
     seconds = np.zeros(nw)
+    keel_depth = -float(np.min(body.mesh.vertices[:, 2]))
     for i, w in enumerate(omegas):
         t0 = time.perf_counter()
-        deep = math.isinf(depth) or (w**2 / g) * depth >= DEEP_WATER_KH
-        gf_depth[i] = math.inf if deep else depth
+        gf_depth[i] = green_function_depth(float(w), depth, keel_depth, g)
         # fresh engine per frequency (no cross-frequency caches), shared Green function
         solver = cpt.BEMSolver(green_function=green_function())
         common = dict(body=body, omega=float(w), water_depth=gf_depth[i], rho=rho, g=g)
