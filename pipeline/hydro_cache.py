@@ -173,8 +173,11 @@ def load_entry(path: Path, key: str) -> xr.Dataset:
         raise
     except Exception as err:  # unreadable/truncated netCDF, missing digest, ...
         raise CorruptCacheEntry(f"{path}: {err}") from err
-    required = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass", "mean_drift_force",
-                "mean_drift_quadratic_form", "hydrostatic_stiffness")
+    # every variable the model reads: an entry without one (an older or hand-edited file) is re-solved,
+    # not read with a silent fallback (review 2026-12-24: reference_radiation_damping fell back to None)
+    required = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass",
+                "reference_radiation_damping", "reference_excitation_force", "mean_drift_force",
+                "mean_drift_quadratic_form", "drift_motion_rao", "hydrostatic_stiffness")
     if ds.attrs.get("cache_key") != key or any(v not in ds for v in required):
         raise CorruptCacheEntry(f"{path}: wrong key or missing variables")
     if not all(np.all(np.isfinite(ds[v].values)) for v in required):

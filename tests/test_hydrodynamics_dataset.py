@@ -185,15 +185,18 @@ def test_key_depends_on_the_solver_code_not_its_comments(design, tmp_path, monke
     assert hc.cache_key(design, **base) != k0
 
 
-def test_entry_without_the_drift_quadratic_form_is_recomputed(design, cache_dir, first):
-    """The slow drift that follows the motion needs Q; an entry without it is not served."""
+@pytest.mark.parametrize("variable", ["mean_drift_quadratic_form", "reference_radiation_damping"])
+def test_entry_without_the_drift_quadratic_form_is_recomputed(design, cache_dir, first, variable):
+    """The slow drift that follows the motion needs Q, the radiation-damping option the reference
+    damping (model.system fell back to None without it until 2026-12-24); an entry without a
+    variable the model reads is not served."""
     from pipeline.hydro_cache import _digest
 
     (path,) = [p for p in cache_dir.glob("hydro-*.nc") if first.attrs["cache_key"][:32] in p.name]
-    write_dataset(first.drop_vars("mean_drift_quadratic_form"), path)
+    write_dataset(first.drop_vars(variable), path)
     path.with_suffix(path.suffix + ".sha256").write_text(_digest(path) + "\n")
     redone = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=cache_dir)
-    assert redone.attrs["cache_hit"] == 0 and "mean_drift_quadratic_form" in redone
+    assert redone.attrs["cache_hit"] == 0 and variable in redone
 
 
 def test_netcdf_roundtrip(first, tmp_path):

@@ -33,7 +33,9 @@ validation cylinders keep uniform panels (their convergence is documented agains
 Polygon correction: a circle of radius ``rho`` discretised by ``n`` straight panels has the area
 ``(n / 2 pi) sin(2 pi / n) pi rho^2`` (-0.5 % for n = 36). Vertex rings are placed at
 ``rho sqrt(dtheta / sin dtheta)`` so that every polygon has the circle's area; the mesh then has
-the hull's exact displaced volume and waterplane area (hydrostatics within 0.01 %).
+the hull's exact displaced volume and waterplane area (to 1e-15). The waterplane's second moment,
+summed at the face centroids, is 0.12-0.21 % low (optimum / d = 15 m), which moves the buoyancy
+part of C55 by +0.6 % on the optimum (docs/hydrodynamics.md).
 """
 
 from __future__ import annotations
