@@ -210,6 +210,8 @@ def test_cli_json_schema():
     assert set(points[0]) <= set(data["point_units"]) and data["point_units"]["dthrust_dpitch"] == "N/rad"  # every field's unit
     for k in ("rated_wind_speed", "tower_frequency_hz", "onshore_tower_frequency_hz", "drivetrain_inertia"):
         assert isinstance(data[k], float)
+    # every number of the summary has its unit (optimal_pitch is in rad, the points' pitch in deg)
+    assert {k for k, v in data.items() if isinstance(v, float)} <= set(data["units"]) and data["units"]["optimal_pitch"] == "rad"
     bad = subprocess.run([sys.executable, "-m", "pipeline", "turbine", "--wind-speed", "30"], capture_output=True,
                          text=True, cwd=Path(__file__).resolve().parents[1])
     assert bad.returncode == 2 and "--wind-speed = 30.0 is not allowed: expected a finite value in [3, 25] m/s" in bad.stderr

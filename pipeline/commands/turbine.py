@@ -96,6 +96,7 @@ def summary(turbine_name: str = "DTU10MW", wind_speeds=None, surfaces=None, trac
         "drivetrain_inertia": turbine.drivetrain_inertia,
         "air_density": s.air_density,
         "rotor_radius": s.radius,
+        "units": SUMMARY_UNITS,  # of the fields above; the points' in point_units
     }
 
 
@@ -190,4 +191,5 @@ SUMMARY_UNITS = {"rated_wind_speed": "m/s", "max_cp": "-", "optimal_tsr": "-", "
                  "tower_frequency_hz": "Hz (floating tower clamped at its base, with the RNA; the coupled mode on the "
                                        "platform: linearize)",
                  "onshore_tower_frequency_hz": "Hz (clamped, with the RNA)", "floating_tower_mass": "kg",
-                 "floating_tower_cog_height_above_base": "m", "drivetrain_inertia": "kg m^2 (low-speed shaft)"}
+                 "floating_tower_cog_height_above_base": "m", "drivetrain_inertia": "kg m^2 (low-speed shaft)",
+                 "optimal_pitch": "rad", "air_density": "kg/m^3", "rotor_radius": "m"}
