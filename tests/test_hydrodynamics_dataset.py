@@ -229,6 +229,28 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     assert s["A33_ref"] > 0 and s["X3_abs_10s"] > 0
 
 
+def test_cli_reports_what_the_mesh_resolves_and_where_the_water_is_deep(design, first):
+    """`hydro` says up to which frequency the mesh resolves the waves (Capytaine's wavelength >= 8
+    panel radii, whose own warning the solver switches off) and from which frequency the Green
+    function is deep-water (review 2026-12-24)."""
+    from model.hydrodynamics import hull_body
+    from model.hull import geometry_of
+    from model.parameters import GRAVITY
+    from pipeline.commands.hydro import resolution
+
+    body, _ = hull_body(geometry_of(design), MESH)
+    radius = float(np.max(body.mesh.faces_radiuses))
+    deep = resolution(design, MESH, first, math.inf)
+    wavelength = 2 * math.pi * GRAVITY / deep["resolved_omega"] ** 2
+    assert deep["largest_panel_radius"] == radius and wavelength == pytest.approx(8 * radius, rel=1e-12)
+    # 4 m panels resolve to 1.73 rad/s (measured): every test frequency, not the default grid's top (2.5)
+    assert 1.2 < deep["resolved_omega"] < 2.0 and deep["frequencies_above_resolved"] == 0
+    assert deep["deep_water_green_function_from_omega"] is None  # deep water everywhere: no switch
+    finite = first.copy()
+    finite["green_function_depth"] = ("omega", [130.0, math.inf, math.inf])
+    assert resolution(design, MESH, finite, 130.0)["deep_water_green_function_from_omega"] == 0.7
+
+
 def test_hydrodynamics_figure_is_drawn(first, tmp_path):
     from matplotlib.image import imread
 

@@ -60,6 +60,25 @@ def summary(ds) -> dict:
     }
 
 
+def resolution(design, mesh_size: float, ds, water_depth: float) -> dict:
+    """What the mesh resolves and where the Green function is deep-water: the largest hull panel
+    radius r [m]; the highest frequency whose deep-water wavelength 2 pi g / omega^2 is at least
+    8 r (Capytaine's rule; its own warning is off in the solver, docs/hydrodynamics.md) and how
+    many solved frequencies lie above it; the lowest frequency solved with the deep-water Green
+    function (None if none or if the water is deep everywhere)."""
+    from model.hydrodynamics import hull_body
+
+    body, _ = hull_body(geometry_of(design), mesh_size)
+    radius = float(np.max(body.mesh.faces_radiuses))
+    resolved = math.sqrt(2 * math.pi * GRAVITY / (8 * radius))
+    omega = ds["omega"].values
+    gf_depth = ds["green_function_depth"].values
+    switched = np.isinf(gf_depth) & (not math.isinf(water_depth))
+    return {"largest_panel_radius": radius, "resolved_omega": resolved,
+            "frequencies_above_resolved": int(np.sum(omega > resolved)),
+            "deep_water_green_function_from_omega": float(omega[switched].min()) if switched.any() else None}
+
+
 WAVE_BAND = (0.2, 1.6)  # [rad/s] wave-frequency band for the cancellation minimum (T = 4..31 s)
 
 
@@ -119,6 +138,7 @@ def run(args) -> int:
     info["wall_seconds"] = wall
     info["cache_hit"] = bool(ds.attrs.get("cache_hit", 0))
     info["out"] = str(args.out)
+    info.update(resolution(design, args.mesh_size, ds, depth))
     if args.plot is not None:
         from ..report import figure_hydrodynamics
 
@@ -141,6 +161,12 @@ def run(args) -> int:
     def fmt(v):
         return "none" if v is None else f"{v:.3f} rad/s"
 
+    above = info["frequencies_above_resolved"]
+    print(f"mesh resolves waves to {info['resolved_omega']:.2f} rad/s (largest panel radius {info['largest_panel_radius']:.2f} m, "
+          f"wavelength >= 8 radii)" + (f"; {above} of {info['frequencies']} frequencies above it" if above else ""))
+    if info["deep_water_green_function_from_omega"] is not None:
+        print(f"Green function: finite depth below {info['deep_water_green_function_from_omega']:.3f} rad/s, deep water from there "
+              "(k0 h >= 4 and k0 (h - draft) >= 3)")
     print(f"wave cancellation (first minimum in {WAVE_BAND[0]:g}-{WAVE_BAND[1]:g} rad/s): |X3| at {fmt(info['X3_min_omega'])}, "
           f"|X5| at {fmt(info['X5_min_omega'])}")
     print(f"written: {args.out}" + (f", {args.plot}" if args.plot is not None else ""))
