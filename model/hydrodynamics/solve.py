@@ -56,6 +56,8 @@ def green_function_depth(omega: float, water_depth: float, keel_depth: float, g:
     if k0 * water_depth >= DEEP_WATER_KH and k0 * (water_depth - keel_depth) >= DEEP_WATER_KEEL_KH:
         return math.inf
     return water_depth
+
+
 DRIFT_TERMS = ("Diffraction",) + RIGID_BODY_DOFS
 
 
