@@ -1392,6 +1392,25 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     assert json.loads(captured.out)["std"]["rotor_speed"] > 0
 
 
+def test_case_spectra_file_integrates_to_the_reported_variances(tmp_path, capsys):
+    """`case --spectra FILE` writes the one-sided output spectra the reported STDs come from (their
+    trapezoid integrals are the variances, to round-off) with the case in its attributes (onshore:
+    no sea state, it has none; until 2026-12-24 a placeholder Hs and Tp were written)."""
+    import xarray as xr
+
+    from pipeline.cli import main
+
+    path = tmp_path / "spectra.nc"
+    assert main(["case", "--onshore", "--wind-speed", "8", "--spectra", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    with xr.open_dataset(path) as ds:
+        assert ds.attrs["onshore"] == 1 and ds.attrs["wind_speed"] == 8.0
+        assert "significant_wave_height" not in ds.attrs and "peak_period" not in ds.attrs
+        for name in ("rotor_speed", "tower_base_moment", "electrical_power"):  # below rated: no blade-pitch motion
+            variance = np.trapezoid(ds[name].values, ds["frequency"].values)
+            assert out["std"][name] > 0 and variance == pytest.approx(out["std"][name] ** 2, rel=1e-9), name
+
+
 TD_SECTION = "\n[time_domain]\nspacing = [15.0, 24.0]\nheave_plate_height = [1.0]\nseeds = [1, 7]\nduration = 10.0\ntransient = 5.0\n"
 
 

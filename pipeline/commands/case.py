@@ -158,8 +158,10 @@ def run(args) -> int:
         ds = xr.Dataset(
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"one-sided PSD of {n}, one-hour record window applied"}) for i, n in enumerate(names)},
             coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
-            attrs={"wind_speed": case.wind_speed, "significant_wave_height": case.significant_wave_height,
-                   "peak_period": case.peak_period, "onshore": int(args.onshore),
+            # onshore: no sea state (the load case's is a placeholder the solve does not use)
+            attrs={"wind_speed": case.wind_speed, **({} if args.onshore else {
+                   "significant_wave_height": case.significant_wave_height, "peak_period": case.peak_period}),
+                   "onshore": int(args.onshore),
                    "second_order_aero": int(args.second_order_aero),
                    "record_window": "1 - sinc^2(pi f T), T = 3600 s: a one-hour record's fluctuation about its mean "
                                     "(model.frequency_domain.record_window)"},
