@@ -155,6 +155,14 @@ def panels_around(radius: float, mesh_size: float) -> int:
     return 2 * n_half
 
 
+def wave_resolution(body, g: float) -> tuple[float, float]:
+    """(r [m], omega [rad/s]): the largest panel radius of ``body``'s mesh and the highest wave
+    frequency it resolves by Capytaine's rule, a deep-water wavelength 2 pi g / omega^2 of at least
+    8 r (the solver switches Capytaine's own warning off, docs/hydrodynamics.md)."""
+    radius = float(np.max(body.mesh.faces_radiuses))
+    return radius, math.sqrt(2 * math.pi * g / (8 * radius))
+
+
 def check_mesh_size(geometry: HullGeometry, mesh_size: float) -> float:
     """Validate the target panel size [m] for this hull and return it.
 

@@ -62,15 +62,14 @@ def summary(ds) -> dict:
 
 def resolution(design, mesh_size: float, ds, water_depth: float) -> dict:
     """What the mesh resolves and where the Green function is deep-water: the largest hull panel
-    radius r [m]; the highest frequency whose deep-water wavelength 2 pi g / omega^2 is at least
-    8 r (Capytaine's rule; its own warning is off in the solver, docs/hydrodynamics.md) and how
-    many solved frequencies lie above it; the lowest frequency solved with the deep-water Green
-    function (None if none or if the water is deep everywhere)."""
+    radius r [m] and the highest frequency it resolves (model.hydrodynamics.mesh.wave_resolution)
+    with how many solved frequencies lie above it; the lowest frequency solved with the deep-water
+    Green function (None if none or if the water is deep everywhere)."""
     from model.hydrodynamics import hull_body
+    from model.hydrodynamics.mesh import wave_resolution
 
     body, _ = hull_body(geometry_of(design), mesh_size)
-    radius = float(np.max(body.mesh.faces_radiuses))
-    resolved = math.sqrt(2 * math.pi * GRAVITY / (8 * radius))
+    radius, resolved = wave_resolution(body, GRAVITY)
     omega = ds["omega"].values
     gf_depth = ds["green_function_depth"].values
     switched = np.isinf(gf_depth) & (not math.isinf(water_depth))
