@@ -134,7 +134,8 @@ def test_key_depends_on_inputs(design, first):
 
 
 @pytest.mark.parametrize("setting", ["mesh_scheme", "min_panels_around", "waterline_panel_fraction",
-                                     "deep_water_kh", "kochin_directions"])
+                                     "deep_water_kh", "deep_water_keel_kh", "green_function_precision",
+                                     "kochin_directions"])
 def test_key_depends_on_the_numerical_settings(design, monkeypatch, setting):
     """The solver's own settings (model.hydrodynamics.NUMERICS) are in the key: a result of other
     numerics is never reused (before 2026-12-16 only the mesh scheme and format version were)."""
@@ -227,6 +228,7 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     s = summary(first)
     assert s["panels"] == first.attrs["nb_hull_faces"] + first.attrs["nb_lid_faces"]
     assert s["A33_ref"] > 0 and s["X3_abs_10s"] > 0
+    assert s["green_function_precision"] == "float32"  # docs/hydrodynamics.md, "Precision"
 
 
 def test_cli_reports_what_the_mesh_resolves_and_where_the_water_is_deep(design, first):

@@ -14,6 +14,7 @@ import pytest
 from scipy import special
 
 from model.hull import design_platform, geometry_of
+from model.validation import InputError
 from model.hydrodynamics import (
     capytaine_cache_size, cylinder_body, drift_quadratic_form, hull_body, mesh_hydrostatics, solve_body,
 )
@@ -359,6 +360,30 @@ def test_deep_draft_keeps_the_finite_depth_green_function_while_the_bottom_matte
     assert abs(haskind_error(solved, 1.0)) < 0.05
 
 
+def test_single_precision_solve_matches_double_precision():
+    """The default single-precision Green function and solve (GREEN_FUNCTION_PRECISION) against
+    double precision on the deep-draft hull (coarse 4 m mesh), at a finite-depth frequency near the
+    heave resonance (0.35 rad/s), a low one (0.1) and a deep-water one (1.2): every coefficient
+    within 1e-4 of its variable's largest value (measured on the default mesh and full grid: at
+    most 1.6e-5; the mesh's own discretisation error is ~1e-2)."""
+    from model.hydrodynamics.solve import GREEN_FUNCTION_PRECISION
+
+    assert GREEN_FUNCTION_PRECISION == "float32"
+    body, _ = hull_body(geometry_of(design_platform(15.0, 4.5)), 4.0)
+    omegas = [0.1, 0.35, 1.2]
+    single = solve_body(body, omegas, water_depth=130.0, rho=RHO, g=G)
+    double = solve_body(body, omegas, water_depth=130.0, rho=RHO, g=G, precision="float64")
+    assert single.attrs["green_function_precision"] == "float32"
+    assert double.attrs["green_function_precision"] == "float64"
+    np.testing.assert_array_equal(single.green_function_depth.values, [130.0, 130.0, math.inf])
+    for name in ("added_mass", "radiation_damping", "excitation_force", "kochin_diffraction"):
+        a, b = single[name].values, double[name].values
+        assert np.max(np.abs(a - b)) < 1e-4 * np.max(np.abs(b)), name
+        assert np.max(np.abs(a - b)) > 0.0, name  # the two precisions really differ
+    with pytest.raises(InputError, match="precision"):
+        solve_body(body, [0.35], water_depth=130.0, rho=RHO, g=G, precision="float16")
+
+
 # ---------------------------------------------------------------- the hull (coarse mesh)
 @pytest.fixture(scope="module")
 def hull_case():
@@ -443,7 +468,6 @@ def test_finite_depth_limits_are_checked_before_solving():
     Capytaine itself fails: the check is Capytaine's limit, not a guess."""
     from model.hydrodynamics import check_depth_for, solve_hydrodynamics
     from model.hydrodynamics.solve import FINITE_DEPTH_MIN_KH
-    from model.validation import InputError
 
     with pytest.raises(InputError, match="water_depth.*deeper than the hull's draft 21.94 m"):
         solve_hydrodynamics(design_platform(24.0, 4.5), [0.5], water_depth=20.0)

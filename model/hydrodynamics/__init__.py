@@ -29,8 +29,8 @@ from .mesh import (
     panels_around,
 )
 from .solve import (
-    DEEP_WATER_KEEL_KH, DEEP_WATER_KH, DRIFT_TERMS, capytaine_cache_size, check_depth_for, check_frequencies, check_water_depth,
-    drift_quadratic_form, release_capytaine_caches, solve_body,
+    DEEP_WATER_KEEL_KH, DEEP_WATER_KH, DRIFT_TERMS, GREEN_FUNCTION_PRECISION, capytaine_cache_size, check_depth_for,
+    check_frequencies, check_precision, check_water_depth, drift_quadratic_form, release_capytaine_caches, solve_body,
 )
 
 SITE_WATER_DEPTH = 130.0  # [m] LIFES50+ Gulf of Maine site (paper Sec. 4, facts.md)
@@ -50,6 +50,7 @@ NUMERICS = {
     "waterplane_lid": True,
     "deep_water_kh": DEEP_WATER_KH,
     "deep_water_keel_kh": DEEP_WATER_KEEL_KH,
+    "green_function_precision": GREEN_FUNCTION_PRECISION,
     "kochin_directions": N_THETA,
     "drift_rao": "rigid body, no mooring, -rho g V z_G in C55, heave/pitch damping at DRIFT_DAMPING_RATIO",
 }
@@ -121,6 +122,7 @@ def solve_hydrodynamics(
     g: float = GRAVITY,
     drift_damping_ratio: float = DRIFT_DAMPING_RATIO,
     keep_kochin: bool = False,
+    precision: str = GREEN_FUNCTION_PRECISION,
     progress: Callable[[int, int], None] | None = None,
 ) -> xr.Dataset:
     """First-order hydrodynamic coefficients and mean surge drift of one hull design.
@@ -146,6 +148,10 @@ def solve_hydrodynamics(
         re-evaluates the drift from ``mean_drift_quadratic_form`` with its own RAO).
     keep_kochin : bool
         Also return the Kochin functions (large).
+    precision : str
+        Floating-point precision of Capytaine's Green function and solve, "float32" (default,
+        :data:`GREEN_FUNCTION_PRECISION`) or "float64" (the double-precision reference;
+        docs/hydrodynamics.md, "Precision"). The pipeline's cache solves with the default only.
     progress : callable, optional
         Called as ``progress(done, total)`` after each frequency's panel solve (``total`` counts
         the reference frequency too); it does not change the result.
@@ -169,11 +175,13 @@ def solve_hydrodynamics(
     rho = check_range("rho", rho, 0.0, None, low_inclusive=False, unit="kg/m^3")
     g = check_range("g", g, 0.0, None, low_inclusive=False, unit="m/s^2")
     check_depth_for(geometry.draft, depth, np.union1d(grid, [w_ref]), g)
+    check_precision(precision)
     body, info = hull_body(geometry, mesh_size)
 
     t0 = time.perf_counter()
     all_w = np.union1d(grid, [w_ref])
-    raw = solve_body(body, all_w, water_depth=depth, rho=rho, g=g, kochin=True, progress=progress)
+    raw = solve_body(body, all_w, water_depth=depth, rho=rho, g=g, kochin=True, precision=precision,
+                     progress=progress)
     solve_seconds = time.perf_counter() - t0
     hydro = mesh_hydrostatics(body, rho, g)
 
@@ -246,6 +254,7 @@ def solve_hydrodynamics(
         nb_hull_faces=info.nb_hull_faces, nb_lid_faces=info.nb_lid_faces,
         symmetry="dihedral D3 (3-fold rotation about z + mirror about x-z)",
         reference_omega=w_ref, deep_water_kh=DEEP_WATER_KH, deep_water_keel_kh=DEEP_WATER_KEEL_KH,
+        green_function_precision=raw.attrs["green_function_precision"],
         solve_seconds=solve_seconds, seconds_per_frequency=solve_seconds / all_w.size,
         displaced_volume_mesh=hydro.displaced_volume, waterplane_area_mesh=hydro.waterplane_area,
         buoyancy_centre_z_mesh=hydro.buoyancy_centre[2],
@@ -257,7 +266,7 @@ def solve_hydrodynamics(
 
 __all__ = [
     "DEFAULT_MESH_SIZE", "MESH_SCHEME", "SITE_WATER_DEPTH", "REFERENCE_OMEGA", "REFERENCE_PERIOD", "RIGID_BODY_DOFS",
-    "DRIFT_TERMS", "FORMAT_VERSION", "DEEP_WATER_KH", "DEEP_WATER_KEEL_KH", "MeshInfo", "default_frequency_grid", "solve_hydrodynamics",
+    "DRIFT_TERMS", "FORMAT_VERSION", "DEEP_WATER_KH", "DEEP_WATER_KEEL_KH", "GREEN_FUNCTION_PRECISION", "MeshInfo", "default_frequency_grid", "solve_hydrodynamics",
     "hull_body", "cylinder_body", "mesh_hydrostatics", "check_mesh_size", "panels_around", "inertia_matrix",
     "solve_body", "drift_quadratic_form", "drift_from_quadratic_form", "motion_rao", "check_frequencies",
     "check_water_depth", "release_capytaine_caches", "capytaine_cache_size",

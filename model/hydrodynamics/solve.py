@@ -20,6 +20,15 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
   while another worker is still writing it failed its design on a fresh machine. The Green
   function is built once per process (:func:`green_function`) and an unreadable tabulation is
   recomputed in memory (:func:`load_green_function`).
+
+Precision: the Green function and the linear solve run in single precision
+(:data:`GREEN_FUNCTION_PRECISION`, Capytaine's own ``floating_point_precision="float32"``,
+capytaine/capytaine#224). Measured 2026-12-24 over the full default grid against double
+precision on d = 15 m, d = 24 m and d = 21 m / h_hp = 1 m: added mass, damping, excitation and
+mean drift agree to 1.6e-5 of each variable's largest value (entries above 1e-3 of it: damping
+within 2.2e-4, excitation 2.3e-5, drift 3.5e-5), three orders or more below the mesh's 3 %
+discretisation error, for 1.2-1.8x less solve time (most where most frequencies are in finite
+depth); docs/hydrodynamics.md, "Precision".
 """
 
 from __future__ import annotations
@@ -44,6 +53,9 @@ DEEP_WATER_KH = 4.0  # [-] k0 h above which the deep-water Green function may be
 # finite-depth eigenfunction solution (d = 15 / 19 / 24 m columns: crossovers at k0 (h - T)
 # 2.9-3.4 in heave, both within 0.5 % in surge); docs/hydrodynamics.md, "Finite depth".
 DEEP_WATER_KEEL_KH = 3.0
+# Capytaine's floating-point precision of the Green function and the BEM matrices (module docstring)
+GREEN_FUNCTION_PRECISION = "float32"
+GREEN_FUNCTION_PRECISIONS = ("float32", "float64")
 
 
 def green_function_depth(omega: float, water_depth: float, keel_depth: float, g: float) -> float:
@@ -61,9 +73,17 @@ def green_function_depth(omega: float, water_depth: float, keel_depth: float, g:
 DRIFT_TERMS = ("Diffraction",) + RIGID_BODY_DOFS
 
 
-def load_green_function(tabulation_cache_dir: str | None = None):
-    """Capytaine's Delhommeau Green function, its tabulation read from ``tabulation_cache_dir``
-    (default: Capytaine's cache directory) or computed there on first use (~25 s).
+def check_precision(precision) -> str:
+    """``precision`` must be one of :data:`GREEN_FUNCTION_PRECISIONS`."""
+    if precision not in GREEN_FUNCTION_PRECISIONS:
+        raise InputError("precision", precision, " or ".join(repr(p) for p in GREEN_FUNCTION_PRECISIONS))
+    return precision
+
+
+def load_green_function(tabulation_cache_dir: str | None = None, precision: str = GREEN_FUNCTION_PRECISION):
+    """Capytaine's Delhommeau Green function in ``precision`` ("float32" or "float64"), its
+    tabulation read from ``tabulation_cache_dir`` (default: Capytaine's cache directory) or
+    computed there on first use (~25 s; one file per precision).
 
     A tabulation that cannot be read (truncated while another process writes it, corrupt) is
     recomputed in memory with the same parameters (identical values) and nothing is written, so a
@@ -72,20 +92,22 @@ def load_green_function(tabulation_cache_dir: str | None = None):
     from capytaine.green_functions.delhommeau import Delhommeau
     from capytaine.tools.cache_on_disk import cache_directory
 
+    precision = check_precision(precision)
     directory = cache_directory() if tabulation_cache_dir is None else str(tabulation_cache_dir)
     try:
-        return Delhommeau(tabulation_cache_dir=directory)
+        return Delhommeau(tabulation_cache_dir=directory, floating_point_precision=precision)
     except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError) as exc:
         warnings.warn(f"Capytaine's Green-function tabulation in {directory} is unreadable "
                       f"({type(exc).__name__}: {exc}); recomputing it in memory", RuntimeWarning,
                       stacklevel=2)
-        return Delhommeau(tabulation_cache_dir=None)
+        return Delhommeau(tabulation_cache_dir=None, floating_point_precision=precision)
 
 
-@functools.lru_cache(maxsize=1)
-def green_function():
-    """The process's shared Green function (tabulation loaded once, not once per frequency)."""
-    return load_green_function()
+@functools.lru_cache(maxsize=len(GREEN_FUNCTION_PRECISIONS))
+def green_function(precision: str = GREEN_FUNCTION_PRECISION):
+    """The process's shared Green function of ``precision`` (tabulation loaded once, not once per
+    frequency)."""
+    return load_green_function(precision=precision)
 
 
 def release_capytaine_caches() -> None:
@@ -154,7 +176,7 @@ def check_depth_for(draft: float, water_depth: float, omegas, g: float) -> None:
 
 
 def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_directions=(0.0,),
-               kochin: bool = True, n_theta: int | None = None,
+               kochin: bool = True, n_theta: int | None = None, precision: str = GREEN_FUNCTION_PRECISION,
                progress: Callable[[int, int], None] | None = None) -> xr.Dataset:
     """Radiation (all DoFs of ``body``) and diffraction problems at each frequency.
 
@@ -164,6 +186,8 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
     ``wavenumber``/``period``, and with ``kochin`` the Kochin functions ``kochin_radiation``
     (omega, radiating_dof, theta) and ``kochin_diffraction`` (omega, wave_direction, theta);
     ``green_function_depth`` records which depth was used for the Green function.
+    ``precision`` is Capytaine's floating-point precision of the Green function and the solve
+    (default :data:`GREEN_FUNCTION_PRECISION`; "float64" for a double-precision reference).
     ``progress``, if given, is called as ``progress(done, total)`` after each frequency (a panel
     solve takes minutes; the caller decides what to show).
     """
@@ -173,6 +197,7 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
 
     omegas = check_frequencies(omegas)
     depth = check_water_depth(water_depth)
+    precision = check_precision(precision)
     dofs = list(body.dofs)
     betas = [float(b) for b in np.atleast_1d(wave_directions)]
     theta = kochin_directions() if n_theta is None else kochin_directions(n_theta)
@@ -190,7 +215,7 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
         t0 = time.perf_counter()
         gf_depth[i] = green_function_depth(float(w), depth, keel_depth, g)
         # fresh engine per frequency (no cross-frequency caches), shared Green function
-        solver = cpt.BEMSolver(green_function=green_function())
+        solver = cpt.BEMSolver(green_function=green_function(precision))
         common = dict(body=body, omega=float(w), water_depth=gf_depth[i], rho=rho, g=g)
         for j, dof in enumerate(dofs):
             res = solver.solve(cpt.RadiationProblem(radiating_dof=dof, **common), keep_details=kochin,
@@ -232,7 +257,7 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
         ds.coords["theta"] = ("theta", theta, {"units": "rad"})
         ds["kochin_radiation"] = (("omega", "radiating_dof", "theta"), h_rad)
         ds["kochin_diffraction"] = (("omega", "wave_direction", "theta"), h_diff)
-    ds.attrs.update(rho=rho, g=g, water_depth=depth)
+    ds.attrs.update(rho=rho, g=g, water_depth=depth, green_function_precision=precision)
     return ds
 
 

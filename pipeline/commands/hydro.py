@@ -40,7 +40,8 @@ def register(sub) -> None:
 
 
 def summary(ds) -> dict:
-    """Short summary: A33, A55 at the reference frequency, |X1|, |X3|, |X5| at the 10 s wave."""
+    """Short summary: A33, A55 at the reference frequency, |X1|, |X3|, |X5| at the 10 s wave, the
+    mesh, the solve time and the Green function's floating-point precision."""
     a = ds["reference_added_mass"]
     x = ds["reference_excitation_force"].sel(wave_direction=0.0)
     return {
@@ -49,6 +50,7 @@ def summary(ds) -> dict:
         "lid_panels": int(ds.attrs["nb_lid_faces"]),
         "frequencies": int(ds.sizes["omega"]),
         "solve_seconds": float(ds.attrs["solve_seconds"]),
+        "green_function_precision": ds.attrs.get("green_function_precision", "an unrecorded precision"),
         "reference_omega": float(ds.attrs["reference_omega"]),
         "A33_ref": float(a.sel(influenced_dof="Heave", radiating_dof="Heave")),
         "A55_ref": float(a.sel(influenced_dof="Pitch", radiating_dof="Pitch")),
@@ -163,9 +165,12 @@ def run(args) -> int:
     above = info["frequencies_above_resolved"]
     print(f"mesh resolves waves to {info['resolved_omega']:.2f} rad/s (largest panel radius {info['largest_panel_radius']:.2f} m, "
           f"wavelength >= 8 radii)" + (f"; {above} of {info['frequencies']} frequencies above it" if above else ""))
+    precision = f"Green function in {info['green_function_precision']}"
     if info["deep_water_green_function_from_omega"] is not None:
-        print(f"Green function: finite depth below {info['deep_water_green_function_from_omega']:.3f} rad/s, deep water from there "
+        print(f"{precision}: finite depth below {info['deep_water_green_function_from_omega']:.3f} rad/s, deep water from there "
               "(k0 h >= 4 and k0 (h - draft) >= 3)")
+    else:
+        print(f"{precision}: " + ("deep water" if math.isinf(depth) else "finite depth") + " at every frequency")
     print(f"wave cancellation (first minimum in {WAVE_BAND[0]:g}-{WAVE_BAND[1]:g} rad/s): |X3| at {fmt(info['X3_min_omega'])}, "
           f"|X5| at {fmt(info['X5_min_omega'])}")
     print(f"written: {args.out}" + (f", {args.plot}" if args.plot is not None else ""))
