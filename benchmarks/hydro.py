@@ -2,7 +2,7 @@
 
 Prints ONE JSON line. ``--repeat N`` runs the full solve N times (median reported); the
 Green-function tabulations are warmed up first so that they are not counted. The baseline, in the
-same run and interleaved with it, is the same solve in double precision (``--baseline float64``,
+same run and interleaved with it (alternating which runs first), is the same solve in double precision (``--baseline float64``,
 the default; ``--baseline none`` skips it): ``speedup_vs_baseline`` and the largest difference of
 the coefficients relative to each variable's largest value (docs/hydrodynamics.md, "Precision").
 Run it with both cores (not with the workers' OMP_NUM_THREADS=1).
@@ -47,8 +47,8 @@ def main() -> None:
     warm = time.perf_counter() - t0
     walls = {p: [] for p in precisions}
     results = {}
-    for _ in range(a.repeat):
-        for precision in precisions:
+    for repeat in range(a.repeat):
+        for precision in (precisions if repeat % 2 == 0 else precisions[::-1]):  # alternate who runs first
             t = time.perf_counter()
             results[precision] = solve_hydrodynamics(design, None, a.water_depth, precision=precision)
             walls[precision].append(time.perf_counter() - t)

@@ -363,12 +363,17 @@ def test_deep_draft_keeps_the_finite_depth_green_function_while_the_bottom_matte
 def test_single_precision_solve_matches_double_precision():
     """The default single-precision Green function and solve (GREEN_FUNCTION_PRECISION) against
     double precision on the deep-draft hull (coarse 4 m mesh), at a finite-depth frequency near the
-    heave resonance (0.35 rad/s), a low one (0.1) and a deep-water one (1.2): every coefficient
-    within 1e-4 of its variable's largest value (measured on the default mesh and full grid: at
-    most 1.6e-5; the mesh's own discretisation error is ~1e-2)."""
-    from model.hydrodynamics.solve import GREEN_FUNCTION_PRECISION
+    heave resonance (0.35 rad/s), a low one (0.1) and a deep-water one (1.2): each coefficient
+    (each DoF pair, Kochin direction) within 1e-4 of its own largest value over the frequencies,
+    for those above 1e-3 of the variable's largest (measured on the default mesh and full grid:
+    at most 1.6e-5 of the variable's largest, 2.2e-4 of an entry's own; the mesh's
+    discretisation error is ~1e-2)."""
+    from model.hydrodynamics import solve_hydrodynamics
+    from model.hydrodynamics.solve import GREEN_FUNCTION_PRECISION, green_function
 
     assert GREEN_FUNCTION_PRECISION == "float32"
+    assert green_function().floating_point_precision == "float32"
+    assert green_function("float64").floating_point_precision == "float64"
     body, _ = hull_body(geometry_of(design_platform(15.0, 4.5)), 4.0)
     omegas = [0.1, 0.35, 1.2]
     single = solve_body(body, omegas, water_depth=130.0, rho=RHO, g=G)
@@ -377,11 +382,17 @@ def test_single_precision_solve_matches_double_precision():
     assert double.attrs["green_function_precision"] == "float64"
     np.testing.assert_array_equal(single.green_function_depth.values, [130.0, 130.0, math.inf])
     for name in ("added_mass", "radiation_damping", "excitation_force", "kochin_diffraction"):
-        a, b = single[name].values, double[name].values
-        assert np.max(np.abs(a - b)) < 1e-4 * np.max(np.abs(b)), name
-        assert np.max(np.abs(a - b)) > 0.0, name  # the two precisions really differ
+        a, b = single[name].values, double[name].values  # omega first
+        entry_max = np.max(np.abs(b), axis=0)
+        significant = entry_max > 1e-3 * entry_max.max()
+        error = np.max(np.abs(a - b), axis=0)
+        assert np.all(error[significant] < 1e-4 * entry_max[significant]), name
+        # the two precisions really differ (float32 round-off is ~1e-7, never below 1e-9)
+        assert error.max() > 1e-9 * entry_max.max(), name
     with pytest.raises(InputError, match="precision"):
         solve_body(body, [0.35], water_depth=130.0, rho=RHO, g=G, precision="float16")
+    one = solve_hydrodynamics(design_platform(24.0, 4.5), [1.2], math.inf, 4.0, precision="float64")
+    assert one.attrs["green_function_precision"] == "float64"  # passed through to the solve
 
 
 # ---------------------------------------------------------------- the hull (coarse mesh)

@@ -25,10 +25,10 @@ Precision: the Green function and the linear solve run in single precision
 (:data:`GREEN_FUNCTION_PRECISION`, Capytaine's own ``floating_point_precision="float32"``,
 capytaine/capytaine#224). Measured 2026-12-24 over the full default grid against double
 precision on d = 15 m, d = 24 m and d = 21 m / h_hp = 1 m: added mass, damping, excitation and
-mean drift agree to 1.6e-5 of each variable's largest value (entries above 1e-3 of it: damping
-within 2.2e-4, excitation 2.3e-5, drift 3.5e-5), three orders or more below the mesh's 3 %
-discretisation error, for 1.2-1.8x less solve time (most where most frequencies are in finite
-depth); docs/hydrodynamics.md, "Precision".
+mean drift agree to 1.6e-5 of each variable's largest value, three orders below the mesh's 3 %
+discretisation error (entry by entry, for entries above 1e-3 of it: damping within 2.2e-4,
+excitation 2.3e-5, drift 3.5e-5, two orders below), for 1.2-1.8x less solve time (the ratio
+varies with the run as much as with the design); docs/hydrodynamics.md, "Precision".
 """
 
 from __future__ import annotations
@@ -103,10 +103,15 @@ def load_green_function(tabulation_cache_dir: str | None = None, precision: str 
         return Delhommeau(tabulation_cache_dir=None, floating_point_precision=precision)
 
 
-@functools.lru_cache(maxsize=len(GREEN_FUNCTION_PRECISIONS))
 def green_function(precision: str = GREEN_FUNCTION_PRECISION):
     """The process's shared Green function of ``precision`` (tabulation loaded once, not once per
     frequency)."""
+    return _shared_green_function(check_precision(precision))
+
+
+@functools.lru_cache(maxsize=len(GREEN_FUNCTION_PRECISIONS))
+def _shared_green_function(precision: str):
+    # one entry per precision, however green_function was called
     return load_green_function(precision=precision)
 
 
