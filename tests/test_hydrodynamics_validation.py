@@ -395,6 +395,34 @@ def test_single_precision_solve_matches_double_precision():
     assert one.attrs["green_function_precision"] == "float64"  # passed through to the solve
 
 
+def test_batched_kochin_functions_equal_capytaines():
+    """solve_body builds the far-field kernel once per frequency for all its problems
+    (kochin_functions); each problem's Kochin function must equal Capytaine's compute_kochin,
+    in finite depth and in deep water, on the hull with its lid (coarse mesh)."""
+    import capytaine as cpt
+    from capytaine.post_pro.kochin import compute_kochin
+
+    from model.hydrodynamics.drift import kochin_directions
+    from model.hydrodynamics.solve import green_function, kochin_functions
+
+    body, _ = hull_body(geometry_of(design_platform(15.0, 4.5)), 4.0)
+    theta = kochin_directions()
+    solver = cpt.BEMSolver(green_function=green_function())
+    for omega, depth in ((0.35, 130.0), (1.2, math.inf)):
+        common = dict(body=body, omega=omega, water_depth=depth, rho=RHO, g=G)
+        results = [solver.solve(cpt.RadiationProblem(radiating_dof=dof, **common), keep_details=True)
+                   for dof in ("Surge", "Heave", "Pitch")]
+        results.append(solver.solve(cpt.DiffractionProblem(wave_direction=0.0, **common), keep_details=True))
+        batched = kochin_functions(results, theta)
+        for res, h in zip(results, batched):
+            reference = compute_kochin(res, theta)
+            np.testing.assert_allclose(h, reference, rtol=0, atol=1e-12 * np.max(np.abs(reference)))
+    with pytest.raises(ValueError, match="share one body"):
+        kochin_functions([results[0], solver.solve(cpt.RadiationProblem(radiating_dof="Heave", body=body, omega=0.5,
+                                                                          water_depth=math.inf, rho=RHO, g=G),
+                                                     keep_details=True)], theta)
+
+
 # ---------------------------------------------------------------- the hull (coarse mesh)
 @pytest.fixture(scope="module")
 def hull_case():

@@ -180,6 +180,28 @@ def check_depth_for(draft: float, water_depth: float, omegas, g: float) -> None:
                          "or a deeper or infinite water depth")
 
 
+def kochin_functions(results, theta) -> np.ndarray:
+    """Kochin functions H(theta) of solved problems that share one body and frequency, as
+    Capytaine's ``capytaine.post_pro.kochin.compute_kochin`` (reference point (0, 0)) computes
+    each: H = sum over panels (lid included) of sigma A Z(z) exp(-i k (x cos theta + y sin theta))
+    / (4 pi), Z = cosh k (z + h) / cosh k h (exp(k z) where k h >= 20 or h is infinite). The
+    far-field kernel depends on the panels and the wavenumber only, so it is built once for all
+    the problems of a frequency: Capytaine rebuilds it per problem, 20 % of a deep-water
+    frequency's solve (measured 2026-12-24: 0.15-0.20 s of 0.9-2.4 s). Returns
+    (len(results), len(theta)) complex."""
+    first = results[0]
+    mesh = first.body.mesh_including_lid
+    k, h = first.wavenumber, first.water_depth
+    if any(r.wavenumber != k or r.water_depth != h or r.body is not first.body for r in results):
+        raise ValueError("kochin_functions: the problems must share one body, wavenumber and water depth")
+    centres = mesh.faces_centers
+    phase = centres[:, 0:2] @ np.array([np.cos(theta), np.sin(theta)])  # (faces, theta)
+    depth_factor = np.cosh(k * (centres[:, 2] + h)) / np.cosh(k * h) if 0 <= k * h < 20 else np.exp(k * centres[:, 2])
+    kernel = (depth_factor * mesh.faces_areas)[None, :] * np.exp(-1j * k * phase.T)  # (theta, faces)
+    sources = np.stack([np.asarray(r.sources) for r in results], axis=1)  # (faces, problems)
+    return (kernel @ sources).T / (4 * np.pi)
+
+
 def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_directions=(0.0,),
                kochin: bool = True, n_theta: int | None = None, precision: str = GREEN_FUNCTION_PRECISION,
                progress: Callable[[int, int], None] | None = None) -> xr.Dataset:
@@ -198,7 +220,6 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
     """
     import capytaine as cpt
     from capytaine.bem.airy_waves import froude_krylov_force
-    from capytaine.post_pro.kochin import compute_kochin
 
     omegas = check_frequencies(omegas)
     depth = check_water_depth(water_depth)
@@ -222,12 +243,12 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
         # fresh engine per frequency (no cross-frequency caches), shared Green function
         solver = cpt.BEMSolver(green_function=green_function(precision))
         common = dict(body=body, omega=float(w), water_depth=gf_depth[i], rho=rho, g=g)
+        solved = []
         for j, dof in enumerate(dofs):
             res = solver.solve(cpt.RadiationProblem(radiating_dof=dof, **common), keep_details=kochin,
                                _check_wavelength=False)
             forces[i, :, j] = [res.forces[d] for d in dofs]
-            if kochin:
-                h_rad[i, j] = compute_kochin(res, theta)
+            solved.append(res)
             k[i] = res.wavenumber
         for b, beta in enumerate(betas):
             pb = cpt.DiffractionProblem(wave_direction=beta, **common)
@@ -235,9 +256,11 @@ def solve_body(body, omegas, *, water_depth: float, rho: float, g: float, wave_d
             diff[i, b] = [res.forces[d] for d in dofs]
             fkd = froude_krylov_force(pb)
             fk[i, b] = [fkd[d] for d in dofs]
-            if kochin:
-                h_diff[i, b] = compute_kochin(res, theta)
-        del solver, res
+            solved.append(res)
+        if kochin:
+            h_all = kochin_functions(solved, theta)
+            h_rad[i], h_diff[i] = h_all[:nd], h_all[nd:]
+        del solver, res, solved
         release_capytaine_caches()
         seconds[i] = time.perf_counter() - t0
         if progress is not None:
