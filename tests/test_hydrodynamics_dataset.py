@@ -242,7 +242,7 @@ def test_cli_reports_what_the_mesh_resolves_and_where_the_water_is_deep(design, 
 
     body, _ = hull_body(geometry_of(design), MESH)
     radius = float(np.max(body.mesh.faces_radiuses))
-    deep = resolution(design, MESH, first, math.inf)
+    deep = resolution(first, math.inf)
     wavelength = 2 * math.pi * GRAVITY / deep["resolved_omega"] ** 2
     assert deep["largest_panel_radius"] == radius and wavelength == pytest.approx(8 * radius, rel=1e-12)
     # 4 m panels resolve to 1.73 rad/s (measured): every test frequency, not the default grid's top (2.5)
@@ -250,7 +250,7 @@ def test_cli_reports_what_the_mesh_resolves_and_where_the_water_is_deep(design, 
     assert deep["deep_water_green_function_from_omega"] is None  # deep water everywhere: no switch
     finite = first.copy()
     finite["green_function_depth"] = ("omega", [130.0, math.inf, math.inf])
-    assert resolution(design, MESH, finite, 130.0)["deep_water_green_function_from_omega"] == 0.7
+    assert resolution(finite, 130.0)["deep_water_green_function_from_omega"] == 0.7
 
 
 def test_hydrodynamics_figure_is_drawn(first, tmp_path):

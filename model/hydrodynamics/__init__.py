@@ -26,7 +26,7 @@ from .drift import N_THETA, drift_from_quadratic_form, motion_rao
 from .mesh import (
     DEFAULT_MESH_SIZE, MESH_SCHEME, MIN_PANELS_AROUND, RIGID_BODY_DOFS, WATERLINE_GRADING_LENGTH,
     WATERLINE_PANEL_FRACTION, MeshInfo, check_mesh_size, cylinder_body, hull_body, mesh_hydrostatics,
-    panels_around,
+    panels_around, wave_resolution,
 )
 from .solve import (
     DEEP_WATER_KEEL_KH, DEEP_WATER_KH, DRIFT_TERMS, GREEN_FUNCTION_PRECISION, capytaine_cache_size, check_depth_for,
@@ -184,6 +184,7 @@ def solve_hydrodynamics(
                      progress=progress)
     solve_seconds = time.perf_counter() - t0
     hydro = mesh_hydrostatics(body, rho, g)
+    largest_panel_radius, resolved_wave_omega = wave_resolution(body, g)
 
     ds = raw.sel(omega=grid)
     ref = raw.sel(omega=w_ref)
@@ -252,6 +253,7 @@ def solve_hydrodynamics(
         column_radius=geometry.column_radius, heave_plate_radius=geometry.heave_plate_radius,
         mesh_size=info.mesh_size, mesh_scheme=MESH_SCHEME, panels_around=info.panels_around,
         nb_hull_faces=info.nb_hull_faces, nb_lid_faces=info.nb_lid_faces,
+        largest_panel_radius=largest_panel_radius, resolved_wave_omega=resolved_wave_omega,
         symmetry="dihedral D3 (3-fold rotation about z + mirror about x-z)",
         reference_omega=w_ref, deep_water_kh=DEEP_WATER_KH, deep_water_keel_kh=DEEP_WATER_KEEL_KH,
         green_function_precision=raw.attrs["green_function_precision"],

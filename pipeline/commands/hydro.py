@@ -62,16 +62,13 @@ def summary(ds) -> dict:
     }
 
 
-def resolution(design, mesh_size: float, ds, water_depth: float) -> dict:
+def resolution(ds, water_depth: float) -> dict:
     """What the mesh resolves and where the Green function is deep-water: the largest hull panel
-    radius r [m] and the highest frequency it resolves (model.hydrodynamics.mesh.wave_resolution)
-    with how many solved frequencies lie above it; the lowest frequency solved with the deep-water
-    Green function (None if none or if the water is deep everywhere)."""
-    from model.hydrodynamics import hull_body
-    from model.hydrodynamics.mesh import wave_resolution
-
-    body, _ = hull_body(geometry_of(design), mesh_size)
-    radius, resolved = wave_resolution(body, GRAVITY)
+    radius r [m] and the highest frequency it resolves (model.hydrodynamics.mesh.wave_resolution,
+    recorded by the solve in the dataset's attributes) with how many solved frequencies lie above
+    it; the lowest frequency solved with the deep-water Green function (None if none or if the
+    water is deep everywhere)."""
+    radius, resolved = float(ds.attrs["largest_panel_radius"]), float(ds.attrs["resolved_wave_omega"])
     omega = ds["omega"].values
     gf_depth = ds["green_function_depth"].values
     switched = np.isinf(gf_depth) & (not math.isinf(water_depth))
@@ -139,7 +136,7 @@ def run(args) -> int:
     info["wall_seconds"] = wall
     info["cache_hit"] = bool(ds.attrs.get("cache_hit", 0))
     info["out"] = str(args.out)
-    info.update(resolution(design, args.mesh_size, ds, depth))
+    info.update(resolution(ds, depth))
     if args.plot is not None:
         from ..report import figure_hydrodynamics
 
