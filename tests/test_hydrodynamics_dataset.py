@@ -295,3 +295,53 @@ def test_half_written_green_function_tabulation_is_recomputed_not_fatal(tmp_path
         recomputed = load_green_function(tmp_path)
     np.testing.assert_array_equal(recomputed.tabulated_integrals, shared.tabulated_integrals)
     assert (tmp_path / source.name).read_bytes() == partial
+
+
+_PRONY_DIGEST = """
+import hashlib, sys
+import numpy as np
+from model.hydrodynamics.solve import green_function
+decomposition = green_function().find_best_exponential_decomposition(float(sys.argv[1]))
+print(hashlib.sha256(np.ascontiguousarray(decomposition).tobytes()).hexdigest())
+"""
+
+
+def test_finite_depth_green_function_is_the_same_in_every_process():
+    """Capytaine 3.0 fits the finite-depth Prony decomposition on a domain jittered by an
+    unseeded module-level generator, so each process solved with a slightly different Green
+    function (solves differed by 1e-7 to 1e-6). The solver's Green function seeds the jitter
+    from k h: the same decomposition in any process, whatever the generator's state."""
+    import hashlib
+    import subprocess
+    import sys
+
+    from capytaine.green_functions.delhommeau import Delhommeau
+    from capytaine.tools import prony_decomposition
+
+    from model.hydrodynamics.solve import green_function
+
+    gf = green_function()
+    kh = 0.35**2 / 9.81 * 130.0 * 1.3  # a finite-depth k h of the study's range
+    unseeded = Delhommeau.find_best_exponential_decomposition.__wrapped__
+    # precondition: Capytaine's own fit does depend on its generator (else the workaround is moot)
+    assert not np.array_equal(unseeded(gf, kh), unseeded(gf, kh))
+
+    type(gf).find_best_exponential_decomposition.cache_clear()
+    first = gf.find_best_exponential_decomposition(kh)
+    prony_decomposition.RNG.uniform(size=7)  # another state of Capytaine's generator
+    type(gf).find_best_exponential_decomposition.cache_clear()
+    np.testing.assert_array_equal(gf.find_best_exponential_decomposition(kh), first)
+    # the seeded fit meets Capytaine's own tolerance (mean square error 1e-4 on its domain)
+    lamda, a = first
+    x = np.linspace(-0.1, 20.0, 8 * lamda.size + 1)
+    t = np.tanh(kh)
+    exact = ((x + kh * t) * np.exp(x)) / (x * np.sinh(x) - kh * t * np.cosh(x)) \
+        - (1 + t) ** 2 / (1 - t**2 + t / kh) / (x - kh) - 2
+    fit = (a[:, None] * np.exp(lamda[:, None] * x[None, :])).sum(axis=0)
+    assert np.mean((fit - exact) ** 2) < 1e-4
+
+    digest = hashlib.sha256(np.ascontiguousarray(first).tobytes()).hexdigest()
+    for _ in range(2):
+        run = subprocess.run([sys.executable, "-c", _PRONY_DIGEST, repr(kh)], capture_output=True,
+                             text=True, check=True, cwd=Path(__file__).resolve().parents[1])
+        assert run.stdout.strip() == digest

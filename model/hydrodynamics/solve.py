@@ -19,7 +19,14 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
   final path) and the loader does not catch ``zipfile.BadZipFile``: a Dask worker that reads it
   while another worker is still writing it failed its design on a fresh machine. The Green
   function is built once per process (:func:`green_function`) and an unreadable tabulation is
-  recomputed in memory (:func:`load_green_function`).
+  recomputed in memory (:func:`load_green_function`);
+- the finite-depth Green function's Prony decomposition (fitted per k h) jitters its fitting
+  domain with an unseeded module-level random generator
+  (``capytaine.tools.prony_decomposition.RNG``), so each process fitted a slightly different
+  decomposition and its solves differed by 1e-7 to 1e-6 (a study's stored numbers in the sixth
+  digit). :func:`reproducible_delhommeau_class` seeds the jitter from k h itself: the same Capytaine
+  algorithm, but the decomposition is a function of k h alone (docs/hydrodynamics.md,
+  "Repeatability").
 
 Precision: the Green function and the linear solve run in single precision
 (:data:`GREEN_FUNCTION_PRECISION`, Capytaine's own ``floating_point_precision="float32"``,
@@ -35,6 +42,7 @@ from __future__ import annotations
 
 import functools
 import math
+import threading
 import time
 import warnings
 import zipfile
@@ -89,18 +97,62 @@ def load_green_function(tabulation_cache_dir: str | None = None, precision: str 
     recomputed in memory with the same parameters (identical values) and nothing is written, so a
     concurrent writer is not disturbed; a warning names the file's directory.
     """
-    from capytaine.green_functions.delhommeau import Delhommeau
     from capytaine.tools.cache_on_disk import cache_directory
 
     precision = check_precision(precision)
     directory = cache_directory() if tabulation_cache_dir is None else str(tabulation_cache_dir)
+    delhommeau = reproducible_delhommeau_class()
     try:
-        return Delhommeau(tabulation_cache_dir=directory, floating_point_precision=precision)
+        return delhommeau(tabulation_cache_dir=directory, floating_point_precision=precision)
     except (zipfile.BadZipFile, OSError, EOFError, ValueError, KeyError) as exc:
         warnings.warn(f"Capytaine's Green-function tabulation in {directory} is unreadable "
                       f"({type(exc).__name__}: {exc}); recomputing it in memory", RuntimeWarning,
                       stacklevel=2)
-        return Delhommeau(tabulation_cache_dir=None, floating_point_precision=precision)
+        return delhommeau(tabulation_cache_dir=None, floating_point_precision=precision)
+
+
+# Capytaine's module-level generator is swapped for a seeded one while a decomposition is fitted;
+# the lock keeps two threads of one process from swapping it under each other.
+_PRONY_RNG_LOCK = threading.Lock()
+
+
+def prony_seed(dimensionless_wavenumber: float) -> int:
+    """Seed of the Prony fit's domain jitter at ``dimensionless_wavenumber`` k h [-]: the bits of
+    its float64 value, so equal k h give equal fits in every process."""
+    return int(np.float64(dimensionless_wavenumber).view(np.uint64))
+
+
+@functools.cache
+def reproducible_delhommeau_class():
+    """The class ``ReproducibleDelhommeau`` (below), a subclass of Capytaine's ``Delhommeau``."""
+    # built on first use: importing capytaine costs seconds, and solve.py is imported without it
+    from capytaine.green_functions.delhommeau import Delhommeau
+    from capytaine.tools import prony_decomposition
+
+    class ReproducibleDelhommeau(Delhommeau):
+        """Capytaine's Delhommeau Green function whose finite-depth Prony decomposition is a
+        function of k h alone.
+
+        Capytaine 3.0 fits the decomposition (``find_best_exponential_decomposition``) on
+        ``[-0.1, 20 (1 + 0.01 U)]`` with ``U`` drawn from an unseeded module-level generator (so a
+        sample point landing on the singular x = k h is not hit again on the next try). Here
+        ``U`` comes from a generator seeded with :func:`prony_seed` (k h): the same algorithm and
+        tolerance, the same decomposition in every process and in any order of frequencies.
+        """
+
+        @functools.lru_cache(maxsize=128)
+        def find_best_exponential_decomposition(self, dimensionless_wavenumber, *, method=None):
+            with _PRONY_RNG_LOCK:
+                unseeded = prony_decomposition.RNG
+                prony_decomposition.RNG = np.random.default_rng(prony_seed(dimensionless_wavenumber))
+                try:
+                    # the parent's own cache is bypassed: its entries may predate the seeding
+                    return Delhommeau.find_best_exponential_decomposition.__wrapped__(
+                        self, dimensionless_wavenumber, method=method)
+                finally:
+                    prony_decomposition.RNG = unseeded
+
+    return ReproducibleDelhommeau
 
 
 def green_function(precision: str = GREEN_FUNCTION_PRECISION):
