@@ -321,7 +321,7 @@ def test_finite_depth_green_function_is_the_same_in_every_process():
     from model.hydrodynamics.solve import green_function
 
     gf = green_function()
-    kh = 0.35**2 / 9.81 * 130.0 * 1.3  # a finite-depth k h of the study's range
+    kh = 2.0  # k h of about 0.38 rad/s in the site's 130 m, a finite-depth frequency
     unseeded = Delhommeau.find_best_exponential_decomposition.__wrapped__
     # precondition: Capytaine's own fit does depend on its generator (else the workaround is moot)
     assert not np.array_equal(unseeded(gf, kh), unseeded(gf, kh))
