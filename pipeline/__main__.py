@@ -2,8 +2,10 @@ import os
 import sys
 
 # One BLAS thread before numpy loads: the low-order model's small dense algebra is ~6x slower
-# when BLAS threads oversubscribe the cores (the panel solves use their own parallelism).
-for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+# when BLAS threads oversubscribe the cores. OpenMP is left alone: it is Capytaine's panel solve
+# (a single-design command's hydrodynamics), which runs 1.4x faster on both cores than on one
+# (docs/hydrodynamics.md, "Cost"); the study's Dask workers set it to 1 themselves.
+for _var in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 from .cli import main  # noqa: E402

@@ -1235,6 +1235,34 @@ def test_version_names_the_package_and_the_model_digest():
     assert p.stdout == f"python -m pipeline {metadata.version('fowt-hullshape')} (model digest {model_digest()[:12]})\n"
 
 
+_CLI_THREAD_SETTINGS = """
+import os, runpy, sys
+sys.argv = ["pipeline", "--version"]
+try:
+    runpy.run_module("pipeline", run_name="__main__")
+except SystemExit:
+    pass
+print({v: os.environ.get(v) for v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}, file=sys.stderr)
+"""
+
+
+def test_the_cli_limits_blas_threads_not_the_panel_solves_openmp():
+    """`python -m pipeline` sets one BLAS thread (the low-order model's small algebra) but leaves
+    OpenMP, Capytaine's panel solve, to every core: with OMP_NUM_THREADS=1 `hydro` took 105.9 s
+    for d = 15 m against 56.9 s (docs/hydrodynamics.md, "Cost"). A user's own setting is kept."""
+    import ast
+
+    env = {k: v for k, v in os.environ.items() if k not in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}
+    run = subprocess.run([sys.executable, "-c", _CLI_THREAD_SETTINGS], capture_output=True, text=True,
+                         timeout=120, env=env)
+    assert ast.literal_eval(run.stderr.strip().splitlines()[-1]) == {
+        "OMP_NUM_THREADS": None, "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+    run = subprocess.run([sys.executable, "-c", _CLI_THREAD_SETTINGS], capture_output=True, text=True,
+                         timeout=120, env=env | {"OMP_NUM_THREADS": "3", "OPENBLAS_NUM_THREADS": "2"})
+    assert ast.literal_eval(run.stderr.strip().splitlines()[-1]) == {
+        "OMP_NUM_THREADS": "3", "OPENBLAS_NUM_THREADS": "2", "MKL_NUM_THREADS": "1"}
+
+
 def test_the_digested_code_is_loaded_when_the_digest_is_taken():
     """A worker takes the digest when it imports pipeline.schedule; every module the digest
     covers is imported then, so none is read from disk later (model.time_domain and
