@@ -309,7 +309,7 @@ print(hashlib.sha256(np.ascontiguousarray(decomposition).tobytes()).hexdigest())
 def test_finite_depth_green_function_is_the_same_in_every_process():
     """Capytaine 3.0 fits the finite-depth Prony decomposition on a domain jittered by an
     unseeded module-level generator, so each process solved with a slightly different Green
-    function (solves differed by 1e-7 to 1e-6). The solver's Green function seeds the jitter
+    function (solves differed by 2e-8 to 4e-7). The solver's Green function seeds the jitter
     from k h: the same decomposition in any process, whatever the generator's state."""
     import hashlib
     import subprocess
@@ -318,9 +318,10 @@ def test_finite_depth_green_function_is_the_same_in_every_process():
     from capytaine.green_functions.delhommeau import Delhommeau
     from capytaine.tools import prony_decomposition
 
-    from model.hydrodynamics.solve import green_function
+    from model.hydrodynamics.solve import green_function, reproducible_delhommeau_class
 
-    gf = green_function()
+    gf = green_function()  # the one solve_body uses
+    assert isinstance(gf, reproducible_delhommeau_class())
     kh = 2.0  # k h of about 0.38 rad/s in the site's 130 m, a finite-depth frequency
     unseeded = Delhommeau.find_best_exponential_decomposition.__wrapped__
     # precondition: Capytaine's own fit does depend on its generator (else the workaround is moot)

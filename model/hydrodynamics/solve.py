@@ -23,8 +23,8 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
 - the finite-depth Green function's Prony decomposition (fitted per k h) jitters its fitting
   domain with an unseeded module-level random generator
   (``capytaine.tools.prony_decomposition.RNG``), so each process fitted a slightly different
-  decomposition and its solves differed by 1e-7 to 1e-6 (a study's stored numbers in the sixth
-  digit). :func:`reproducible_delhommeau_class` seeds the jitter from k h itself: the same Capytaine
+  decomposition and its solves differed by 2e-8 to 4e-7 (two studies' cache entries by up to
+  3.6e-6, their stored numbers in the sixth digit). :func:`reproducible_delhommeau_class` seeds the jitter from k h itself: the same Capytaine
   algorithm, but the decomposition is a function of k h alone (docs/hydrodynamics.md,
   "Repeatability").
 
@@ -146,7 +146,7 @@ def reproducible_delhommeau_class():
                 unseeded = prony_decomposition.RNG
                 prony_decomposition.RNG = np.random.default_rng(prony_seed(dimensionless_wavenumber))
                 try:
-                    # the parent's own cache is bypassed: its entries may predate the seeding
+                    # past the parent's cache: the fit must run here, inside the seeded window
                     return Delhommeau.find_best_exponential_decomposition.__wrapped__(
                         self, dimensionless_wavenumber, method=method)
                 finally:
