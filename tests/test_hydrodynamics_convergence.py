@@ -165,16 +165,19 @@ def test_edge_refined_column_converges_to_the_eigenfunction_solution():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/hydrodynamics.md 'The "
-                   "optimum's column-interaction resonance near 1.35 rad/s': A11 in its resonance trough is +3.2 % "
-                   "off the mesh twice as fine (0.6 % of its band maximum)")
 def test_optimum_a11_within_3_percent_between_the_test_frequencies():
-    """The acceptance's 3 % of a mesh twice as fine, for the optimum's A11 at 1.35 rad/s, between the
-    five frequencies of the test above (deep water, as there)."""
+    """The acceptance's 3 % of a mesh twice as fine for the optimum's A11 between the five
+    frequencies of the test above (deep water, as there), over the columns' surge resonance at
+    1.2-1.5 rad/s, where A11 falls to a trough near 1.35-1.40 rad/s. With waterline panels of 0.15
+    of the mesh size (until 2026-12-25) it was +3.2 % off at 1.35 rad/s; with 0.10 +2.2 % there
+    and at most +2.6 % (1.40 rad/s) (docs/hydrodynamics.md, "The optimum's column-interaction
+    resonance")."""
     geom = geometry_of(design_platform(24.0, 4.5))
+    omegas = [1.2, 1.25, 1.3, 1.35, 1.4, 1.45, 1.5]
     a11 = []
     for size in (DEFAULT_MESH_SIZE, DEFAULT_MESH_SIZE / 2):
         body, _ = hull_body(geom, size)
-        ds = solve_body(body, [1.35], water_depth=math.inf, rho=1025.0, g=9.81, kochin=False)
-        a11.append(ds.added_mass.sel(omega=1.35, influenced_dof="Surge", radiating_dof="Surge").item())
-    assert a11[0] == pytest.approx(a11[1], rel=0.03)
+        ds = solve_body(body, omegas, water_depth=math.inf, rho=1025.0, g=9.81, kochin=False)
+        a11.append(ds.added_mass.sel(influenced_dof="Surge", radiating_dof="Surge").values)
+    print(json.dumps({"omegas": omegas, "a11_error": (a11[0] / a11[1] - 1).round(4).tolist()}))
+    np.testing.assert_allclose(a11[0], a11[1], rtol=0.03)

@@ -22,8 +22,10 @@ Panel grading (hull only): the spacing along the profile grows with the distance
 waterline circle (``rho = r``, ``z = 0``) as ``h(s) = mesh_size * min(1, WATERLINE_PANEL_FRACTION
 + s / WATERLINE_GRADING_LENGTH)``. The wave potential varies fastest there (decay length g/omega^2
 = 4.4 m at 1.5 rad/s): with uniform 2.5 m panels the optimum's A11 and |X1| were 3.4 % / 5.2 % off a
-mesh twice as fine at 1.2 / 1.5 rad/s; graded, the comparison is within 3 % at 0.3-1.5 rad/s
-except A11 in the columns' surge resonance trough near 1.35 rad/s (docs/hydrodynamics.md, "Mesh
+mesh twice as fine at 1.2 / 1.5 rad/s; graded, the comparison is within 3 % at 0.3-1.5 rad/s.
+Waterline panels of 0.10 of the mesh size (0.15 until 2026-12-25) also resolve A11 in the
+columns' surge resonance trough near 1.35 rad/s: +2.2 % there against +3.2 % with 0.15, at most
++2.6 % over 1.2-1.5 rad/s, for 3.7 % more panels on the optimum (docs/hydrodynamics.md, "Mesh
 convergence"). ``h`` scales with ``mesh_size`` everywhere, so half the mesh size halves every
 panel. The lid keeps uniform panels: a lid graded towards its rim too was slower (d = 21 m,
 h_hp = 1 m: 102 s against 68 s per design) and moved A11 in that trough further (5.0 % against
@@ -58,9 +60,9 @@ MIN_PANELS_AROUND = 24  # panels around each column (full circle) at least
 # per frequency (the slow convergence tests' fine mesh).
 MESH_SIZE_MIN = 1.0
 STEPPED_COLUMN_MESH_SIZE_MIN = 0.05  # [m] the rotation-symmetric validation column (stepped_column_body)
-WATERLINE_PANEL_FRACTION = 0.15  # [-] panel size at the waterline / mesh_size (hull, see docstring)
+WATERLINE_PANEL_FRACTION = 0.10  # [-] panel size at the waterline / mesh_size (hull, see docstring; 0.15 until 2026-12-25)
 WATERLINE_GRADING_LENGTH = 6.0  # [m] distance from the waterline over which panels grow by mesh_size
-MESH_SCHEME = "waterline-graded-2"  # part of the hydrodynamics cache key: change with the hull mesh rule
+MESH_SCHEME = "waterline-graded-3"  # part of the hydrodynamics cache key: change with the hull mesh rule
 
 RIGID_BODY_DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
 
