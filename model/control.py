@@ -294,7 +294,8 @@ def sensitivity_magnitude(lin: LinearModel, gains: ControllerGains, omega: np.nd
 
 
 def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray, plant: np.ndarray | None = None) -> float:
-    """max |S(jw)| (:func:`sensitivity_magnitude`) on ``omega``, refined around its peaks;
+    """max |S(jw)| (:func:`sensitivity_magnitude`) on ``omega``, refined around its peaks (twice
+    around the highest);
     ``plant`` = :func:`pitch_loop_plant` on ``omega`` when already known."""
     sensitivity = lambda w, g: sensitivity_magnitude(lin, gains, w, g)
     coarse = sensitivity(omega, plant)
@@ -308,8 +309,15 @@ def sensitivity_peak(lin: LinearModel, gains: ControllerGains, omega: np.ndarray
     peaks = peaks[coarse[peaks] >= _REFINED_PEAK_FRACTION * coarse.max()]
     if peaks.size == 0:  # NaN in the grid (an ill-posed loop): refine where argmax points, as before
         peaks = np.array([int(np.argmax(coarse))])
-    fine = np.concatenate([np.linspace(omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)], 65) for i in peaks])
-    return float(max(coarse.max(), np.max(sensitivity(fine, pitch_loop_plant(lin, gains.torque_gain, fine)))))
+    fine = np.stack([np.linspace(omega[max(i - 1, 0)], omega[min(i + 1, omega.size - 1)], 65) for i in peaks])
+    values = sensitivity(fine.ravel(), pitch_loop_plant(lin, gains.torque_gain, fine.ravel())).reshape(fine.shape)
+    # once more between the fine neighbours of the highest: a platform-pitch peak a few 1e-5 rad/s
+    # wide is still sampled at its half width by the first pass (3.2605 against 3.2656 on a
+    # 40,000-point grid; the optimum at 13.9 m/s, coarse mesh, 2026-12-25)
+    row, col = np.unravel_index(int(np.nanargmax(values)), values.shape) if np.isfinite(values).any() else (0, 0)
+    finer = np.linspace(fine[row, max(col - 1, 0)], fine[row, min(col + 1, fine.shape[1] - 1)], 65)
+    finest = sensitivity(finer, pitch_loop_plant(lin, gains.torque_gain, finer))
+    return float(max(coarse.max(), np.max(values), np.max(finest)))
 
 
 _REFINED_PEAK_FRACTION = 0.8  # sensitivity_peak refines the local maxima within 20 % of the grid's highest
