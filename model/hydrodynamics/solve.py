@@ -24,9 +24,9 @@ Workarounds for Capytaine 3.0.0 (measured, ``docs/hydrodynamics.md``):
   domain with an unseeded module-level random generator
   (``capytaine.tools.prony_decomposition.RNG``), so each process fitted a slightly different
   decomposition and its solves differed by 2e-8 to 4e-7 (two studies' cache entries by up to
-  3.6e-6, their stored numbers in the sixth digit). :func:`reproducible_delhommeau_class` seeds the jitter from k h itself: the same Capytaine
-  algorithm, but the decomposition is a function of k h alone (docs/hydrodynamics.md,
-  "Repeatability").
+  3.6e-6, their stored numbers in the sixth digit). :func:`reproducible_delhommeau_class` seeds
+  the jitter from k h itself: the same Capytaine algorithm, but the decomposition is a function
+  of k h alone (docs/hydrodynamics.md, "Repeatability").
 
 Precision: the Green function and the linear solve run in single precision
 (:data:`GREEN_FUNCTION_PRECISION`, Capytaine's own ``floating_point_precision="float32"``,
