@@ -8,7 +8,11 @@ Python loop of linear solves, divided by case_median_s (same run); second_order_
 second-order aerodynamic response of the solved case (square-law spectra and their response;
 ``model.load_case.solve_wind_speed(..., second_order_aero=True)`` adds it per case),
 second_order_ratio = second_order_median_s / case_median_s, and rotor_quadratic_median_s: the
-rotor's Hessian and load columns, built once per wind speed. Memory: case_peak_alloc_mb, the
+rotor's Hessian and load columns, built once per wind speed. wind_speed_median_s: the three sea
+states of the wind speed as the study solves them (``model.load_case.solve_wind_speed``: controller
+tuning, drag <-> controller passes, each case refined around its narrow resonances and solved
+again), wind_speed_unrefined_median_s the same on the shared grid alone (``refine_resonances=False``),
+refinement_ratio their ratio, added_frequencies the most points a case added. Memory: case_peak_alloc_mb, the
 peak of the memory allocated during one case (tracemalloc, to which numpy reports its arrays),
 loop_peak_alloc_mb the same for the per-frequency loop, and peak_alloc_ratio = case / loop (the
 batched solves hold every frequency's matrices at once, the loop builds its own array of them:
@@ -28,7 +32,7 @@ from model import frequency_domain as fdm  # noqa: E402
 from model.control import tune_controller  # noqa: E402
 from model.drag import borgman_coefficients  # noqa: E402
 from model.environment import paper_load_cases  # noqa: E402
-from model.load_case import sea_and_wind, slow_drift_following_motion  # noqa: E402
+from model.load_case import sea_and_wind, slow_drift_following_motion, solve_wind_speed  # noqa: E402
 from model.system import linear_model  # noqa: E402
 
 
@@ -70,6 +74,11 @@ def main() -> None:
             n = a.shape[0]
             self.full = np.array([np.linalg.solve(1j * w * np.eye(n) - a, b) for w in omega])
 
+    cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
+    refined = median_time(lambda: solve_wind_speed(dm, cases), repeat=5)
+    unrefined = median_time(lambda: solve_wind_speed(dm, cases, refine_resonances=False), repeat=5)
+    added = max(c.added_frequencies for c in solve_wind_speed(dm, cases).cases)
+
     fdm._Resolvent = LoopResolvent
     try:
         looped = median_time(run, repeat=3)
@@ -83,6 +92,8 @@ def main() -> None:
         "case_peak_alloc_mb": round(case_peak, 2), "loop_peak_alloc_mb": round(loop_peak, 2),
         "peak_alloc_ratio": round(case_peak / loop_peak, 2), "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
+        "wind_speed_median_s": round(refined, 4), "wind_speed_unrefined_median_s": round(unrefined, 4),
+        "refinement_ratio": round(refined / unrefined, 2), "added_frequencies": int(added),
     }))
 
 

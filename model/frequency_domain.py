@@ -106,6 +106,52 @@ def check_response_grid(frequency: np.ndarray, rotor_speed: float) -> None:
         raise InputError("frequency", f"spacing {spacing:.3g} Hz at 3P", f"a spacing <= {0.01 * f3p:.3g} Hz near 3P = {f3p:.3g} Hz")
 
 
+# A resonance of half-power half-width gamma [Hz] is |1/(i omega - lambda)|^2 near its peak, a
+# Lorentzian in f. Its trapezoid sum on a uniform grid of step h is its integral times
+# sinh(b) / (cosh(b) - cos(2 pi s / h)), b = 2 pi gamma / h, s the peak's offset from a grid point
+# (the Poisson sum of the Lorentzian's Fourier transform): off by up to 1 / (cosh(b) - 1), 0.4 %
+# at h = gamma, +-9 % at 2 gamma, 260 % at 12.6 gamma, the shared log grid's step at the heave
+# resonance in the smallest seas (zeta 0.23 %). The uniform grid's errors at the peak and in
+# the tails cancel, so points added at the peak alone make it worse (measured: +0.37 % in the
+# surge variance of d = 15 m, h_hp = 8 m at 5 m/s from the tails left on the coarse grid); the
+# added points are graded in the tails too: f = f_d + gamma sinh(u), u in steps eps, a spacing of
+# eps gamma at the peak and eps |f - f_d| in the tails, out to where it reaches the grid's step.
+# Measured on a Lorentzian over a uniform grid with every offset (docs/response.md, "Narrow
+# resonances: per-case grid refinement"): eps = 0.05 leaves at most 4.1e-4 of its variance for
+# any h up to 12.6 gamma, which a uniform grid does only for h <= 0.74 gamma.
+RESONANCE_MAX_STEP = 0.75  # [gamma] the largest grid step at a resonance left as it is
+RESONANCE_GRADING = 0.05  # [-] eps, the step of u in f = f_d + gamma sinh(u)
+
+
+def resonance_frequencies(frequency: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Frequencies [Hz] to add to ``frequency`` so that every resonance of the state matrix ``a``
+    (closed loop) inside the grid is resolved: empty if none is narrower than the grid.
+
+    An eigenvalue lambda = -2 pi gamma + 2 pi i f_d (one of each conjugate pair; stable) whose
+    grid step h at f_d exceeds :data:`RESONANCE_MAX_STEP` gamma gets the points
+    f_d + gamma sinh(u), u in steps of :data:`RESONANCE_GRADING` out to the spacing h
+    (cosh(u) = h / (eps gamma)): 2 acosh(h / (eps gamma)) / eps points, 250 for the narrowest
+    resonance of the paper study (the heave of d = 15 m, h_hp = 8 m at 5 m/s, Tp 5 s, where the
+    shared grid's heave STD is 12 % low)."""
+    f = np.asarray(frequency, float)
+    lam = np.linalg.eigvals(np.asarray(a, float))
+    extra = []
+    for fd, g in zip(lam.imag / (2 * math.pi), -lam.real / (2 * math.pi)):
+        if not (f[0] < fd < f[-1] and g > 0):
+            continue
+        i = int(np.searchsorted(f, fd))
+        step = f[i] - f[i - 1]
+        if step <= RESONANCE_MAX_STEP * g:
+            continue
+        u_max = math.acosh(step / (RESONANCE_GRADING * g))
+        u = np.arange(-u_max, u_max + 0.5 * RESONANCE_GRADING, RESONANCE_GRADING)
+        points = fd + g * np.sinh(u)
+        extra.append(points[(points > f[0]) & (points < f[-1])])
+    if not extra:
+        return np.zeros(0)
+    return np.setdiff1d(np.concatenate(extra), f)
+
+
 def hydro_forces_laplace(excitation_capytaine: np.ndarray) -> np.ndarray:
     """Capytaine excitation (e^{-i omega t}) -> Laplace convention (e^{+i omega t}): conjugate."""
     return np.conj(excitation_capytaine)

@@ -28,14 +28,18 @@ from .drag import HEAVE_PLATE_KC, DragNodes, borgman_coefficients, wave_particle
 from .environment import LoadCase
 from .frequency_domain import (
     FORCE_INPUTS, RECORD_DURATION, CaseSolution, DragIteration, SeaAndWind, SlowDrift, check_response_grid,
-    SecondOrderAero, plate_keulegan_carpenter, response_frequency_grid, second_order_aero_psd, solve_drag_fixed_point,
-    spectral_response, trapezoid_weights, with_linear_damping,
+    SecondOrderAero, plate_keulegan_carpenter, resonance_frequencies, response_frequency_grid, second_order_aero_psd,
+    solve_drag_fixed_point, spectral_response, trapezoid_weights, with_linear_damping,
 )
 from .coupled import RotorQuadratic, rotor_quadratic
 from .system import DesignModel, HydroCoefficients, linear_model
 from .validation import InputError
 
 WOHLER_EXPONENT = 4.0  # [-] tower base, paper Section 5.1
+# Rounds of resonance refinement per case solve (model.frequency_domain.resonance_frequencies):
+# one resolves a resonance that the drag fixed point on the refined grid leaves where it was;
+# more are needed only where the fixed-point drag moves it out of its refined band.
+MAX_GRID_REFINEMENTS = 3
 DEL_REFERENCE_DURATION = RECORD_DURATION  # [s] one-hour statistics, 1 Hz-equivalent DEL
 # Wave-frequency grid of the slow-drift integral [rad/s]; it reaches 4 rad/s so the spectrum's
 # energy is held (beyond the panel-code grid's 2.5 rad/s the drift coefficient is held at its
@@ -181,7 +185,13 @@ def mean_drift_force(case: LoadCase, hydro: HydroCoefficients, peak_enhancement:
 @dataclass(frozen=True)
 class CaseResult:
     """Statistics of one load case: per-output STD and mean (OUTPUT_NAMES order), tower-base DEL
-    (1 Hz-equivalent, m = 4) [N m], the spectra, convergence record."""
+    (1 Hz-equivalent, m = 4) [N m], the spectra, convergence record.
+
+    ``frequency`` [Hz] is the case's own grid: the response grid it was solved on plus
+    ``added_frequencies`` points around the resonances narrower than it
+    (:func:`model.frequency_domain.resonance_frequencies`), on which ``psd`` is given and every
+    integral of the case (STDs, DEL, the drag nodes' velocity moments) is taken;
+    :meth:`psd_on` gives the spectra on the response grid alone, e.g. a study's shared one."""
 
     case: LoadCase
     std: np.ndarray
@@ -210,6 +220,18 @@ class CaseResult:
     drift_omega: np.ndarray | None = None
     # the second-order aerodynamic response included in std, mean, psd and DEL (None: linear only)
     second_order: SecondOrderAero | None = None
+    added_frequencies: int = 0  # points added to the response grid around narrow resonances
+
+    def psd_on(self, frequency: np.ndarray) -> np.ndarray:
+        """``psd`` at the points of ``frequency`` [Hz], which must all be points of the case's grid
+        (the response grid it was solved on is; the added points are not in it)."""
+        f = np.asarray(frequency, float)
+        index = np.minimum(np.searchsorted(self.frequency, f), self.frequency.size - 1)
+        missing = self.frequency[index] != f
+        if np.any(missing):
+            raise ValueError(f"{int(missing.sum())} of {f.size} frequencies are not on the case's grid "
+                             f"(first {f[missing][0]:.6g} Hz): psd_on selects, it does not interpolate")
+        return self.psd[index]
 
     @property
     def heave_plate_clipped_fraction(self) -> float:
@@ -293,7 +315,7 @@ def solve_wind_speed(
     dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
     margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
     max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True, drift_follows_motion: bool = True,
-    controller: str = "tuned", second_order_aero: bool = False,
+    controller: str = "tuned", second_order_aero: bool = False, refine_resonances: bool = True,
 ) -> WindSpeedResult:
     """Solve all ``cases`` of one wind speed with the drag <-> controller iteration.
 
@@ -304,7 +326,10 @@ def solve_wind_speed(
     cases' margins checked and reported like the tuned rule's). ``second_order_aero``: add the
     second-order response to the rotor's quadratic loads to every case's spectra, STDs, means
     and DEL (:func:`model.frequency_domain.second_order_aero_psd`; beyond the paper's linear
-    model, off by default)."""
+    model, off by default). ``refine_resonances``: solve each case again on its grid refined
+    around the closed loop's resonances that are narrower than ``frequency``
+    (:func:`model.frequency_domain.resonance_frequencies`, up to :data:`MAX_GRID_REFINEMENTS`
+    times; False keeps ``frequency``, e.g. to measure what the refinement changes)."""
     check_controller_rule(controller)
     speeds = {c.wind_speed for c in cases}
     if len(speeds) != 1:
@@ -324,25 +349,53 @@ def solve_wind_speed(
     envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
                          rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
 
+    unresolved = [False] * len(cases)
+
+    def solve_case(k: int, gains: ControllerGains, start: np.ndarray | None) -> CaseSolution:
+        """Case k's solution with ``gains``, on a grid refined until its resonances are resolved
+        (``envs`` and ``drifts`` keep each case's refined grid for the next pass)."""
+        iterations = 0
+        for refinement in range(MAX_GRID_REFINEMENTS + 1):
+            if dm.nodes is None:
+                sol = CaseSolution(spectral_response(closed_loop(lin, gains), envs[k], None, None), gains, np.zeros(0),
+                                   np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
+            else:
+                sol = solve_drag_fixed_point(lin, gains, dm.nodes, envs[k], drag, start, drifts[k])
+                start = sol.node_damping
+            iterations += sol.iterations
+            if not refine_resonances:
+                break
+            extra = resonance_frequencies(envs[k].frequency, closed_loop(with_linear_damping(lin, sol.platform_damping), gains).a)
+            unresolved[k] = extra.size > 0
+            if not unresolved[k] or refinement == MAX_GRID_REFINEMENTS:
+                break
+            grid = np.union1d(envs[k].frequency, extra)
+            drifts[k] = slow_drift_following_motion(cases[k], dm.hydro, dm.nodes, grid) if drifts[k] is not None else None
+            envs[k] = sea_and_wind(cases[k], dm.hydro, dm.nodes, grid, waves=not dm.onshore,
+                                   slow_drift=slow_drift and not dm.onshore and drifts[k] is None, rotor_speed=op.rotor_speed)
+        return replace(sol, iterations=iterations)
+
+    def result(k: int, sol: CaseSolution, message: str = "", settled: bool = True) -> CaseResult:
+        """Case k's statistics (:func:`_case_result`) with its count of added frequencies."""
+        if unresolved[k]:  # a warning: the statistics are those of the grid it has
+            message = (message + "; " if message else "") + (
+                f"a resonance is still narrower than the grid after {MAX_GRID_REFINEMENTS} refinements")
+        res = _case_result(cases[k], lin, sol, dm.hydro, message, settled, nodes=dm.nodes, margins=margins,
+                           quadratic=quadratic, env=envs[k], slow_drift=drifts[k])
+        return replace(res, added_frequencies=res.frequency.size - f.size)
+
     if dm.nodes is None:  # onshore: no drag, one tuning
         gains = controller_gains(controller, lin, op, region, inertia, margins)
-        results = []
-        for c, env in zip(cases, envs):
-            resp = spectral_response(closed_loop(lin, gains), env, None, None)
-            sol = CaseSolution(resp, gains, np.zeros(0), np.zeros(0), np.zeros((3, 3)), 0, 0.0, True)
-            # the tuned rule meets the margins; the reference's are checked
-            results.append(_case_result(c, lin, sol, None, margins=margins, quadratic=quadratic, env=env))
-        return WindSpeedResult(v, tuple(results), gains, 1, True)
+        # the tuned rule meets the margins; the reference's are checked
+        return WindSpeedResult(v, tuple(result(k, solve_case(k, gains, None)) for k in range(len(cases))), gains, 1, True)
 
     if controller == "reference":  # fixed gains: the drag fixed points alone
         gains = reference_gains(lin, op.pitch, region)
-        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, None, drift) for env, drift in zip(envs, drifts)]
+        sols = [solve_case(k, gains, None) for k in range(len(cases))]
         # the sensitivity peak on every case's fixed-point drag (the gains themselves do not change)
         gains = reference_gains([with_linear_damping(lin, s.platform_damping) for s in sols], op.pitch, region)
         sols = [replace(s, gains=gains) for s in sols]
-        return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, nodes=dm.nodes, margins=margins,
-                                                     quadratic=quadratic, env=env, slow_drift=drift)
-                                        for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, 1, True)
+        return WindSpeedResult(v, tuple(result(k, s) for k, s in enumerate(sols)), gains, 1, True)
 
     jac = dm.nodes.jacobian()
     b_tune = borgman_coefficients(dm.nodes, np.full(dm.nodes.count, drag.initial_velocity_std))
@@ -366,16 +419,11 @@ def solve_wind_speed(
             note = (f"drag <-> controller alternated between omega_c {previous.bandwidth:.3g} and {gains.bandwidth:.3g} rad/s; "
                     f"the slower kept")
             gains = previous = slower
-        sols = [solve_drag_fixed_point(lin, gains, dm.nodes, env, drag, start, drift)
-                for env, start, drift in zip(envs, starts, drifts)]
+        sols = [solve_case(k, gains, start) for k, start in enumerate(starts)]
         starts = [s.node_damping for s in sols]
         if region == "below" or same(gains, previous):
-            return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, note, nodes=dm.nodes, margins=margins,
-                                                         quadratic=quadratic, env=env, slow_drift=drift)
-                                            for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, outer, True)
+            return WindSpeedResult(v, tuple(result(k, s, note) for k, s in enumerate(sols)), gains, outer, True)
         before_previous, previous = previous, gains
         tune_on = [with_linear_damping(lin, s.platform_damping) for s in sols]
     msg = f"drag <-> controller iteration not settled after {max_outer} passes"
-    return WindSpeedResult(v, tuple(_case_result(c, lin, s, dm.hydro, msg, settled=False, nodes=dm.nodes, margins=margins,
-                                                 quadratic=quadratic, env=env, slow_drift=drift)
-                                    for c, s, env, drift in zip(cases, sols, envs, drifts)), gains, max_outer, False)
+    return WindSpeedResult(v, tuple(result(k, s, msg, settled=False) for k, s in enumerate(sols)), gains, max_outer, False)

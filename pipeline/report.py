@@ -69,12 +69,12 @@ def _plt():
 
 
 CASE_RESULTS = ("std", "mean", "del_tower_base", "mean_drift_force", "psd", "natural_frequency", "damping_ratio",
-                "heave_plate_kc_max", "heave_plate_clipped_fraction")
+                "heave_plate_kc_max", "heave_plate_clipped_fraction", "added_frequencies")
 INDICATOR_RESULTS = ("centre_of_rotation_z", "surge_pitch_phase", "centre_of_rotation_residual", "u_min_wave", "u_min_wind",
                      "u_min_bound_wave", "u_min_bound_wind", "wind_centre_of_rotation_z",
                      "wave_centre_line_amplitude", "wind_centre_line_amplitude")
 ONSHORE_RESULTS = ("onshore_std", "onshore_mean", "onshore_del_tower_base", "onshore_psd", "onshore_natural_frequency",
-                   "onshore_damping_ratio")
+                   "onshore_damping_ratio", "onshore_added_frequencies")
 
 
 def masked(ds):
@@ -517,10 +517,16 @@ def under_resolved_modes(ds) -> list[str]:
         if not narrow.any():
             continue
         i, j, k = np.unravel_index(int(np.nanargmin(np.where(narrow, ratio, np.nan))), ratio.shape)
-        lines.append(f"{mode}: {int(narrow.sum())} of {int(ok.sum())} cases; the narrowest d = {ds['spacing'].values[i]:g} m, "
-                     f"h_hp = {ds['heave_plate_height'].values[i]:g} m, v = {ds['wind_speed'].values[j]:g} m/s, "
-                     f"Tp = {ds['peak_period'].values[j, k]:g} s: zeta {100 * zeta[i, j, k]:.2f} % at {fn[i, j, k]:.4f} Hz, "
-                     f"half-power width {width[i, j, k]:.2g} Hz against a grid step of {local[i, j, k]:.2g} Hz")
+        line = (f"{mode}: {int(narrow.sum())} of {int(ok.sum())} cases; the narrowest d = {ds['spacing'].values[i]:g} m, "
+                f"h_hp = {ds['heave_plate_height'].values[i]:g} m, v = {ds['wind_speed'].values[j]:g} m/s, "
+                f"Tp = {ds['peak_period'].values[j, k]:g} s: zeta {100 * zeta[i, j, k]:.2f} % at {fn[i, j, k]:.4f} Hz, "
+                f"half-power width {width[i, j, k]:.2g} Hz against a grid step of {local[i, j, k]:.2g} Hz")
+        if "added_frequencies" in ds:
+            added = ds["added_frequencies"].values[narrow]
+            added = added[np.isfinite(added)].astype(int)
+            line += (f"; {int(np.sum(added > 0))} of these cases solved on a grid refined around their resonances "
+                     f"({added.min() if added.size else 0}-{added.max() if added.size else 0} points added)")
+        lines.append(line)
     return lines
 
 
@@ -994,11 +1000,17 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     lines += _bullets("Rotor harmonics near the tower mode",
                       f"Cases whose closed-loop tower mode lies within {100 * HARMONIC_MARGIN:.0f} % of 3P or 6P at the "
                       "operating rotor speed (the rotationally sampled turbulence drives it there):", harmonic_crossings(ds))
+    refined = "added_frequencies" in ds
     lines += _bullets("Lightly damped modes and the response grid",
-                      "Closed-loop modes whose half-power width 2 zeta f_n is below the response grid's step at f_n in "
-                      "some case: there the STD of the outputs that mode dominates (heave for the heave mode) can be a "
-                      "few per cent off either way; the DELs hardly move (docs/response.md, \"Heave resonance in the "
-                      "smallest seas\"):", under_resolved_modes(ds))
+                      "Closed-loop modes whose half-power width 2 zeta f_n is below the shared response grid's step at "
+                      "f_n in some case. " + (
+                          "Each such case adds graded points around its resonances and is solved again on that grid, "
+                          "which its STDs, DEL and drag linearisation integrate over (model.frequency_domain."
+                          "resonance_frequencies; the spectra stored and drawn are on the shared grid and under-resolve "
+                          "these peaks; docs/response.md, \"Narrow resonances: per-case grid refinement\"):" if refined else
+                          "This store's code predates the per-case refinement: the STD of the outputs that mode dominates "
+                          "(heave for the heave mode) can be off by up to 14 % there (docs/response.md, \"Narrow "
+                          "resonances: per-case grid refinement\"):"), under_resolved_modes(ds))
     rules = controller_rules(raw)
     lines += _bullets("Controller tunings",
                       f"Controller rule of the floating designs: {rules['floating']}; of the onshore turbine: {rules['onshore']} (\"tuned\": "

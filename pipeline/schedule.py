@@ -188,14 +188,16 @@ def _solve_cases(make_model, study: Study, j: int, onshore: bool = False):
         _check_outputs(result)
     except _model_errors() as err:
         result, error = None, _message(err)
-    payload, status, messages = _case_payload(result, n_s, study.frequency().size, n_o)
+    payload, status, messages = _case_payload(result, n_s, study.frequency(), n_o)
     if error:
         messages = [error] * n_s
     return result, payload, status, messages
 
 
-def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]:
-    """Arrays of one wind speed's cases from a WindSpeedResult (or None: all NaN)."""
+def _case_payload(result, n_s: int, frequency: np.ndarray, n_o: int) -> dict[str, np.ndarray]:
+    """Arrays of one wind speed's cases from a WindSpeedResult (or None: all NaN); the spectra on
+    the study's ``frequency`` grid (each case's own grid adds points around narrow resonances)."""
+    n_f = frequency.size
     p = {
         "std": np.full((n_s, n_o), np.nan), "mean": np.full((n_s, n_o), np.nan), "del_tower_base": np.full(n_s, np.nan),
         "mean_drift_force": np.full(n_s, np.nan),
@@ -204,6 +206,7 @@ def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]
         "heave_plate_kc_max": np.full(n_s, np.nan), "heave_plate_clipped_fraction": np.full(n_s, np.nan),
         "natural_frequency": np.full((n_s, len(cube.MODE_NAMES)), np.nan),
         "damping_ratio": np.full((n_s, len(cube.MODE_NAMES)), np.nan),
+        "added_frequencies": np.zeros(n_s, "i4"),
     }
     status, messages = np.full(n_s, cube.FAILED, "i1"), [""] * n_s
     if result is not None:
@@ -215,9 +218,11 @@ def _case_payload(result, n_s: int, n_f: int, n_o: int) -> dict[str, np.ndarray]
             p["drag_iterations"][k] = c.drag_iterations
             p["drag_residual"][k] = c.drag_residual
             p["case_converged"][k] = int(bool(c.converged))
-            if c.psd.shape != (n_f, n_o):
-                raise ValueError(f"psd shape {c.psd.shape} differs from the store's ({n_f}, {n_o})")
-            p["psd"][k] = c.psd
+            psd = c.psd_on(frequency)
+            if psd.shape != (n_f, n_o):
+                raise ValueError(f"psd shape {psd.shape} differs from the store's ({n_f}, {n_o})")
+            p["psd"][k] = psd
+            p["added_frequencies"][k] = c.added_frequencies
             if c.heave_plate_kc is not None and c.heave_plate_kc.size:
                 p["heave_plate_kc_max"][k] = float(np.max(c.heave_plate_kc))
                 p["heave_plate_clipped_fraction"][k] = c.heave_plate_clipped_fraction
@@ -290,6 +295,7 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
         "onshore_del_tower_base": ((j,), payload["del_tower_base"]), "onshore_psd": ((j,), payload["psd"]),
         "onshore_natural_frequency": ((j,), payload["natural_frequency"]),
         "onshore_damping_ratio": ((j,), payload["damping_ratio"]),
+        "onshore_added_frequencies": ((j,), payload["added_frequencies"]),
         "onshore_message": ((j,), np.array(messages, dtype=object)),
     }
     g = result.gains if result is not None else None

@@ -497,6 +497,84 @@ def test_output_variance_of_an_oscillator_under_white_forcing(source):
     assert resp.std[0] ** 2 == pytest.approx(s_force / (4 * c * k), rel=2e-3)  # measured -0.09 % (grid ends)
 
 
+def _white_forced_oscillator(natural_frequency: float, damping_ratio: float, frequency: np.ndarray):
+    """(closed loop, environment, variance of a one-hour record) of m x'' + c x' + k x = F with a
+    white one-sided force spectrum on ``frequency``: S_F / (4 c k) less what the record window
+    removes, S_F |H(0)|^2 / (2 T) (int_0^inf sinc^2(pi f T) df = 1 / (2 T))."""
+    from model.control import ClosedLoop, ControllerGains
+    from model.frequency_domain import RECORD_DURATION
+
+    m, s_force = 2.0e7, 1.0e10
+    k = m * (2 * math.pi * natural_frequency) ** 2
+    c = 2 * damping_ratio * math.sqrt(k * m)
+    a = np.array([[0.0, 1.0], [-k / m, -c / m]])
+    bd = np.zeros((2, 4))
+    bd[1, 1] = 1.0 / m  # the surge force column, driven by the slow-drift spectrum
+    zeros = np.zeros(frequency.size)
+    drift = np.zeros((frequency.size, 3, 3))
+    drift[:, 0, 0] = s_force
+    env = SeaAndWind(frequency, zeros, zeros, np.zeros((frequency.size, 3), complex), np.zeros((frequency.size, 0)), drift)
+    cl = ClosedLoop(a, bd, np.array([[1.0, 0.0]]), np.zeros((1, 4)), ("surge", "surge_rate"),
+                    ("wind_speed", "wave_force_surge", "wave_force_heave", "wave_moment_pitch"), ("surge",),
+                    ControllerGains("above", 0.0, 0.0, 0.0))
+    return cl, env, s_force / (4 * c * k) - s_force / (2 * RECORD_DURATION * k**2)
+
+
+@pytest.mark.parametrize("natural_frequency, damping_ratio, unrefined_error", [
+    (0.0464, 0.0023, 0.53),  # the heave of d = 15 m, h_hp = 8 m at 5 m/s, Tp 5 s, on the log grid
+    (0.0470, 0.0023, 0.37),  # the same, moved against the grid points
+    (0.005, 0.02, 0.024),  # a surge resonance
+    (0.301, 0.002, 0.26),  # on the uniform part of the grid
+    (0.03, 0.2, None),  # a well-damped pitch mode: nothing added
+])
+def test_added_frequencies_resolve_a_narrow_resonance(natural_frequency, damping_ratio, unrefined_error):
+    """A lightly damped oscillator under white forcing on the shared response grid with the
+    points of resonance_frequencies: its one-hour variance within 5e-4 of the closed form
+    (measured at most 4.0e-4, the bound of the grading on a Lorentzian being 4.1e-4), where the
+    shared grid alone misses it by up to 53 % (measured; asserted above half of it)."""
+    from model.frequency_domain import resonance_frequencies
+
+    grid = response_frequency_grid()
+    a = _white_forced_oscillator(natural_frequency, damping_ratio, grid)[0].a
+    added = resonance_frequencies(grid, a)
+    cl, env, variance = _white_forced_oscillator(natural_frequency, damping_ratio, np.union1d(grid, added))
+    assert spectral_response(cl, env, None, None).std[0] ** 2 == pytest.approx(variance, rel=5e-4)
+    cl, env, variance = _white_forced_oscillator(natural_frequency, damping_ratio, grid)
+    shared_error = abs(spectral_response(cl, env, None, None).std[0] ** 2 / variance - 1)
+    if unrefined_error is None:
+        assert added.size == 0 and shared_error < 5e-4
+    else:
+        assert added.size > 0 and not np.isin(added, grid).any() and shared_error > 0.5 * unrefined_error
+
+
+def test_cases_refine_their_grid_around_narrow_resonances(deep):
+    """The deep-draft design at 5 m/s (heave 0.24-1.2 % damped, surge 2.7 %): every case adds
+    points, and every output STD is within 5e-4 of the solution on a grid with 32 times the log
+    points (measured 1.4e-4), where the shared grid alone has the heave STD 3.0 % off (measured;
+    asserted > 1.5 %). The case's spectra on its own grid integrate to its STDs; psd_on gives
+    them at the shared grid's points, within 1 % of the shared grid's own solution there."""
+    cases = _cases(5.0)
+    grid = response_frequency_grid()
+    refined = solve_wind_speed(deep, cases)
+    shared = solve_wind_speed(deep, cases, refine_resonances=False)
+    reference = solve_wind_speed(deep, cases, frequency=response_frequency_grid(n_low=32 * 257), refine_resonances=False)
+    heave = refined.cases[0].output_names.index("heave")
+    for r, s, ref in zip(refined.cases, shared.cases, reference.cases):
+        assert r.converged and r.added_frequencies > 0 and r.frequency.size == grid.size + r.added_frequencies
+        moving = ref.std > 0  # the blade pitch is still below rated
+        np.testing.assert_allclose(r.std[moving], ref.std[moving], rtol=5e-4)
+        np.testing.assert_allclose(np.sqrt(np.trapezoid(r.psd, r.frequency, axis=0)), r.std, rtol=1e-12)
+        assert s.added_frequencies == 0 and np.array_equal(s.frequency, grid)
+        on_grid = r.psd_on(grid)
+        np.testing.assert_array_equal(on_grid, r.psd[np.isin(r.frequency, grid)])
+        # the same points; the fixed point moved a little with the resolved heave (measured 0.23 %)
+        significant = s.psd > 1e-6 * s.psd.max(axis=0)
+        np.testing.assert_allclose(on_grid[significant], s.psd[significant], rtol=0.01)
+    assert abs(shared.cases[0].std[heave] / reference.cases[0].std[heave] - 1) > 0.015
+    with pytest.raises(ValueError, match="not on the case's grid"):
+        refined.cases[0].psd_on(np.array([0.5 * (grid[300] + grid[301])]))
+
+
 def test_controller_is_retuned_on_every_sea_state_s_drag(optimum, monkeypatch):
     """After the first pass (one model, the initial drag) each tuning gets one linear model per
     sea state, each with that case's own fixed-point drag (tuning on their weighted mean left

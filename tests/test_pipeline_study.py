@@ -835,7 +835,8 @@ def test_c55_workflows_are_the_paper_study_with_another_target(name, c55):
 
 def test_report_lists_modes_narrower_than_the_response_grid():
     """A closed-loop mode whose half-power width 2 zeta f_n is below the grid step at f_n is
-    listed with its narrowest case; a wider one is not, and a case not done (NaN) is not counted."""
+    listed with its narrowest case; a wider one is not, and a case not done (NaN) is not counted.
+    With the store's added_frequencies the line says how many of them refined their grid."""
     import xarray as xr
 
     from pipeline.report import under_resolved_modes
@@ -853,6 +854,10 @@ def test_report_lists_modes_narrower_than_the_response_grid():
     assert len(lines) == 1 and lines[0].startswith("heave: 2 of 3 cases; the narrowest d = 24 m, h_hp = 4.5 m, v = 5 m/s, "
                                                     "Tp = 7 s: zeta 0.20 % at 0.0500 Hz, half-power width 0.0002 Hz"), lines
     assert under_resolved_modes(ds.drop_vars("damping_ratio")) == []
+    added = np.array([[[120, 397]], [[250, 0]]], float)  # counted over the two narrow cases only
+    lines = under_resolved_modes(ds.assign(added_frequencies=(("design", "wind_speed", "sea_state"), added)))
+    assert len(lines) == 1 and lines[0].endswith("; 2 of these cases solved on a grid refined around their resonances "
+                                                  "(120-250 points added)"), lines
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():

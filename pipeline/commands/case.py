@@ -117,6 +117,7 @@ def run(args) -> int:
         "mean_drift_force": res.mean_drift_force,
         "iterations": {"drag": res.drag_iterations, "drag_controller": result.outer_iterations},
         "drag_residual": res.drag_residual,
+        "added_frequencies": res.added_frequencies,
         "converged": res.converged,
         "message": res.message,
         "controller": {"rule": args.controller, "region": res.gains.region, "kp": res.gains.kp, "ki": res.gains.ki},
@@ -163,6 +164,10 @@ def run(args) -> int:
                    "significant_wave_height": case.significant_wave_height, "peak_period": case.peak_period}),
                    "onshore": int(args.onshore),
                    "second_order_aero": int(args.second_order_aero),
+                   "added_frequencies": res.added_frequencies,
+                   "frequency_grid": "the study's response grid (model.frequency_domain.response_frequency_grid) and the "
+                                     "added_frequencies graded around resonances narrower than it "
+                                     "(model.frequency_domain.resonance_frequencies): integrate over it for the STDs",
                    "record_window": "1 - sinc^2(pi f T), T = 3600 s: a one-hour record's fluctuation about its mean "
                                     "(model.frequency_domain.record_window)"},
         )
