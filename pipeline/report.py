@@ -1009,7 +1009,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
                           "resonance_frequencies; the spectra stored and drawn are on the shared grid and under-resolve "
                           "these peaks; docs/response.md, \"Narrow resonances: per-case grid refinement\"):" if refined else
                           "This store's code predates the per-case refinement: the STD of the outputs that mode dominates "
-                          "(heave for the heave mode) can be off by up to 14 % there (docs/response.md, \"Narrow "
+                          "(heave for the heave mode) can be off by -12 to +31 % there (docs/response.md, \"Narrow "
                           "resonances: per-case grid refinement\"):"), under_resolved_modes(ds))
     rules = controller_rules(raw)
     lines += _bullets("Controller tunings",
