@@ -109,44 +109,62 @@ def check_response_grid(frequency: np.ndarray, rotor_speed: float) -> None:
 # A resonance of half-power half-width gamma [Hz] is |1/(i omega - lambda)|^2 near its peak, a
 # Lorentzian in f. Its trapezoid sum on a uniform grid of step h is its integral times
 # sinh(b) / (cosh(b) - cos(2 pi s / h)), b = 2 pi gamma / h, s the peak's offset from a grid point
-# (the Poisson sum of the Lorentzian's Fourier transform): off by up to 1 / (cosh(b) - 1), 0.4 %
-# at h = gamma, +-9 % at 2 gamma, 260 % at 12.6 gamma, the shared log grid's step at the heave
-# resonance in the smallest seas (zeta 0.23 %). The uniform grid's errors at the peak and in
-# the tails cancel, so points added at the peak alone make it worse (measured: +0.37 % in the
-# surge variance of d = 15 m, h_hp = 8 m at 5 m/s from the tails left on the coarse grid); the
-# added points are graded in the tails too: f = f_d + gamma sinh(u), u in steps eps, a spacing of
-# eps gamma at the peak and eps |f - f_d| in the tails, out to where it reaches the grid's step.
-# Measured on a Lorentzian over a uniform grid with every offset (docs/response.md, "Narrow
-# resonances: per-case grid refinement"): eps = 0.05 leaves at most 4.1e-4 of its variance for
-# any h up to 12.6 gamma, which a uniform grid does only for h <= 0.74 gamma.
-RESONANCE_MAX_STEP = 0.75  # [gamma] the largest grid step at a resonance left as it is
+# (the Poisson sum of the Lorentzian's Fourier transform), so between tanh(b/2) - 1 and
+# coth(b/2) - 1 of it: +-4.6e-4 at h = 0.75 gamma, +-0.4 % at gamma, -8 to +9 % at 2 gamma,
+# -76 to +309 % at 12.6 gamma, the shared log grid's step at the heave resonance in the smallest
+# seas (zeta 0.23 %). The uniform grid's errors at the peak and in the tails cancel, so points
+# added at the peak alone make it worse (measured: +0.37 % in the surge variance of d = 15 m,
+# h_hp = 8 m at 5 m/s from the tails left on the coarse grid); the added points are graded in the
+# tails too: f = f_d + gamma sinh(u), u in steps eps, a spacing of eps sqrt(gamma^2 + (f - f_d)^2),
+# out to where it reaches the grid's step. On a Lorentzian over a uniform grid, for 41 offsets of
+# its peak (docs/response.md, "Narrow resonances: per-case grid refinement"), eps = 0.05 leaves
+# at most 4.1e-4 of its variance for any h from 0.75 to 12.6 gamma.
+RESONANCE_MAX_STEP = 0.75  # [gamma] the largest step of the response grid at a resonance left as it is
 RESONANCE_GRADING = 0.05  # [-] eps, the step of u in f = f_d + gamma sinh(u)
+# A refined grid still resolves a resonance whose spacing is within this factor of the grading's
+# eps sqrt(gamma^2 + (f - f_d)^2) over the graded band: it may move by about one half-width, or
+# narrow by a third, before it is graded again.
+RESONANCE_SPACING_SLACK = 1.5
 
 
-def resonance_frequencies(frequency: np.ndarray, a: np.ndarray) -> np.ndarray:
+def resonance_frequencies(frequency: np.ndarray, a: np.ndarray, response_grid: np.ndarray | None = None) -> np.ndarray:
     """Frequencies [Hz] to add to ``frequency`` so that every resonance of the state matrix ``a``
-    (closed loop) inside the grid is resolved: empty if none is narrower than the grid.
+    (closed loop) is resolved: empty if it already is.
 
-    An eigenvalue lambda = -2 pi gamma + 2 pi i f_d (one of each conjugate pair; stable) whose
-    grid step h at f_d exceeds :data:`RESONANCE_MAX_STEP` gamma gets the points
-    f_d + gamma sinh(u), u in steps of :data:`RESONANCE_GRADING` out to the spacing h
-    (cosh(u) = h / (eps gamma)): 2 acosh(h / (eps gamma)) / eps points, 250 for the narrowest
-    resonance of the paper study (the heave of d = 15 m, h_hp = 8 m at 5 m/s, Tp 5 s, where the
-    shared grid's heave STD is 12 % low)."""
+    ``response_grid``: the grid ``frequency`` was refined from (default ``frequency`` itself,
+    not yet refined). An eigenvalue lambda = -2 pi gamma + 2 pi i f_d (one of each conjugate
+    pair; stable) inside it whose step h at f_d exceeds :data:`RESONANCE_MAX_STEP` gamma is graded
+    with the points f_d + gamma sinh(u), u in steps of :data:`RESONANCE_GRADING` out to the
+    spacing h (cosh(u) = h / (eps gamma)): 2 acosh(h / (eps gamma)) / eps points, 249 for the
+    narrowest resonance of the paper study (the heave of d = 15 m, h_hp = 8 m at 5 m/s, Tp 5 s).
+    They are returned unless every interval of ``frequency`` over that band is already within
+    :data:`RESONANCE_SPACING_SLACK` of the grading's spacing (a grid refined around this
+    resonance before, which it has not left). So a resonance that lies inside another's band, where
+    the added points are graded for the other, is graded for itself."""
     f = np.asarray(frequency, float)
+    base = f if response_grid is None else np.asarray(response_grid, float)
     lam = np.linalg.eigvals(np.asarray(a, float))
     extra = []
     for fd, g in zip(lam.imag / (2 * math.pi), -lam.real / (2 * math.pi)):
-        if not (f[0] < fd < f[-1] and g > 0):
+        if not (base[0] < fd < base[-1] and g > 0):
             continue
-        i = int(np.searchsorted(f, fd))
-        step = f[i] - f[i - 1]
+        i = int(np.searchsorted(base, fd))
+        step = base[i] - base[i - 1]
         if step <= RESONANCE_MAX_STEP * g:
             continue
         u_max = math.acosh(step / (RESONANCE_GRADING * g))
         u = np.arange(-u_max, u_max + 0.5 * RESONANCE_GRADING, RESONANCE_GRADING)
         points = fd + g * np.sinh(u)
-        extra.append(points[(points > f[0]) & (points < f[-1])])
+        points = points[(points > base[0]) & (points < base[-1])]
+        lo, hi = np.searchsorted(f, points[0]), np.searchsorted(f, points[-1])
+        band = f[max(lo - 1, 0):hi + 1]  # every interval that overlaps the graded band
+        middle = 0.5 * (band[1:] + band[:-1])
+        spacing = RESONANCE_SPACING_SLACK * RESONANCE_GRADING * np.sqrt(g**2 + (middle - fd) ** 2)
+        # checked where the grading asks for less than the response grid's own step
+        finer = spacing < np.interp(middle, 0.5 * (base[1:] + base[:-1]), np.diff(base))
+        if np.all(np.diff(band)[finer] <= spacing[finer]):
+            continue
+        extra.append(points)
     if not extra:
         return np.zeros(0)
     return np.setdiff1d(np.concatenate(extra), f)

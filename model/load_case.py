@@ -220,7 +220,7 @@ class CaseResult:
     drift_omega: np.ndarray | None = None
     # the second-order aerodynamic response included in std, mean, psd and DEL (None: linear only)
     second_order: SecondOrderAero | None = None
-    added_frequencies: int = 0  # points added to the response grid around narrow resonances
+    added_frequencies: int = 0  # points added to the response grid around narrow resonances, over the refinements
 
     def psd_on(self, frequency: np.ndarray) -> np.ndarray:
         """``psd`` at the points of ``frequency`` [Hz], which must all be points of the case's grid
@@ -365,7 +365,7 @@ def solve_wind_speed(
             iterations += sol.iterations
             if not refine_resonances:
                 break
-            extra = resonance_frequencies(envs[k].frequency, closed_loop(with_linear_damping(lin, sol.platform_damping), gains).a)
+            extra = resonance_frequencies(envs[k].frequency, closed_loop(with_linear_damping(lin, sol.platform_damping), gains).a, f)
             unresolved[k] = extra.size > 0
             if not unresolved[k] or refinement == MAX_GRID_REFINEMENTS:
                 break

@@ -100,9 +100,9 @@ def variables(study=None) -> dict[str, dict]:
     v["drag_iterations"] = _v(CASE, "i4", "-", "drag fixed-point iterations")
     v["drag_residual"] = _v(CASE, "f8", "-", "final relative change of the drag coefficients")
     v["case_converged"] = _v(CASE, "i1", "-", "model converged flag (1/0)")
-    v["added_frequencies"] = _v(CASE, "i4", "-", "points the case added to the frequency grid around resonances narrower than it "
-                                "(model.frequency_domain.resonance_frequencies); std, DEL and the drag linearisation "
-                                "integrate over them, psd is stored on the shared grid")
+    v["added_frequencies"] = _v(CASE, "i4", "-", "points the case added to the shared frequency grid, over its refinements, "
+                                "around resonances narrower than it (model.frequency_domain.resonance_frequencies); std, "
+                                "DEL and the drag linearisation integrate over them, psd is stored on the shared grid")
     v["psd"] = _v(CASE + (F, O), "f8", "(output unit)^2/Hz", "one-sided response spectrum of a one-hour record about its mean (ensemble spectrum x 1 - sinc^2(pi f T), T = 3600 s; model.frequency_domain.record_window)")
     v["heave_plate_kc_max"] = _v(CASE, "f8", "-", "largest Keulegan-Carpenter number of the heave-plate keel nodes at the drag fixed point")
     v["heave_plate_clipped_fraction"] = _v(CASE, "f8", "-", "share of heave-plate nodes with KC outside the Tao & Dray data "

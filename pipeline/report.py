@@ -498,10 +498,12 @@ def harmonic_crossings(ds) -> list[str]:
 
 
 def under_resolved_modes(ds) -> list[str]:
-    """One line per closed-loop mode that is narrower than the response grid in some done case:
-    its half-power width 2 zeta f_n below the grid's local step at f_n, where the trapezoid sum
-    over the grid misses the resonance's variance by a few per cent either way (docs/response.md,
-    "Heave resonance in the smallest seas"). ``ds`` masked: cases not done are NaN, not counted."""
+    """One line per closed-loop mode that is narrower than the shared response grid in some done
+    case: its half-power width 2 zeta f_n below the grid's local step at f_n, where the trapezoid
+    sum over that grid alone can miss the resonance's variance by tens of per cent either way; with
+    the store's ``added_frequencies`` (since 2026-12-25) the line says how many of those cases were
+    solved on a grid refined around it (docs/response.md, "Narrow resonances: per-case grid
+    refinement"). ``ds`` masked: cases not done are NaN, not counted."""
     if not {"natural_frequency", "damping_ratio"} <= set(ds.data_vars) or "frequency" not in ds.coords:
         return []
     f = ds["frequency"].values

@@ -560,7 +560,7 @@ def test_cases_refine_their_grid_around_narrow_resonances(deep):
     reference = solve_wind_speed(deep, cases, frequency=response_frequency_grid(n_low=32 * 257), refine_resonances=False)
     heave = refined.cases[0].output_names.index("heave")
     for r, s, ref in zip(refined.cases, shared.cases, reference.cases):
-        assert r.converged and r.added_frequencies > 0 and r.frequency.size == grid.size + r.added_frequencies
+        assert r.converged and r.added_frequencies > 0 and np.isin(grid, r.frequency).all()
         moving = ref.std > 0  # the blade pitch is still below rated
         np.testing.assert_allclose(r.std[moving], ref.std[moving], rtol=5e-4)
         np.testing.assert_allclose(np.sqrt(np.trapezoid(r.psd, r.frequency, axis=0)), r.std, rtol=1e-12)
@@ -573,6 +573,50 @@ def test_cases_refine_their_grid_around_narrow_resonances(deep):
     assert abs(shared.cases[0].std[heave] / reference.cases[0].std[heave] - 1) > 0.015
     with pytest.raises(ValueError, match="not on the case's grid"):
         refined.cases[0].psd_on(np.array([0.5 * (grid[300] + grid[301])]))
+
+
+def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
+    """A grid refined around one resonance (0.046 Hz, gamma 1e-4 Hz) holds, 0.025 Hz either side,
+    points graded for it, among which a second, narrower resonance (gamma 3e-5 Hz) can fall into
+    an interval far too coarse or, beside a response-grid point, a very short one: judged by the
+    interval at its peak alone it could pass unrefined, +950 % off (measured over 2001 positions;
+    found in review). resonance_frequencies judges every interval of its band against its own
+    grading, and after its points the trapezoid sum of each is within 5e-4 (measured 4.2e-4). The
+    first resonance on its own refined grid needs nothing; moved by half its half-width it needs
+    nothing; moved by two, or twice as narrow, it is graded again."""
+    from model.frequency_domain import resonance_frequencies
+
+    def resonance(fd, gamma):  # the state matrix with eigenvalues -2 pi gamma +- 2 pi i fd
+        w = 2 * math.pi
+        return np.array([[-w * gamma, -w * fd], [w * fd, -w * gamma]])
+
+    def error(grid, fd, gamma):  # trapezoid sum of the Lorentzian over its exact integral, - 1
+        exact = (math.atan((grid[-1] - fd) / gamma) - math.atan((grid[0] - fd) / gamma)) / gamma
+        return np.trapezoid(1.0 / (gamma**2 + (grid - fd) ** 2), grid) / exact - 1
+
+    base = response_frequency_grid()
+    refined = np.union1d(base, resonance_frequencies(base, resonance(0.046, 1e-4)))
+    assert abs(error(refined, 0.046, 1e-4)) < 5e-4
+    assert resonance_frequencies(refined, resonance(0.046, 1e-4), base).size == 0
+    assert resonance_frequencies(refined, resonance(0.046 + 0.5e-4, 1e-4), base).size == 0
+    assert resonance_frequencies(refined, resonance(0.046 + 2e-4, 1e-4), base).size > 0
+    assert resonance_frequencies(refined, resonance(0.046, 0.5e-4), base).size > 0
+    before, after = [], []
+    for fd in np.linspace(0.021, 0.071, 2001):
+        before.append(abs(error(refined, fd, 3e-5)))
+        after.append(abs(error(np.union1d(refined, resonance_frequencies(refined, resonance(fd, 3e-5), base)), fd, 3e-5)))
+    assert max(before) > 1.0 and max(after) < 5e-4
+
+
+def test_a_case_whose_resonance_outruns_the_refinements_says_so(deep, monkeypatch):
+    """With no refinement allowed, a case with a narrow resonance keeps the shared grid and says so
+    in its message; it is still a result (a warning, not a failure)."""
+    import model.load_case as load_case
+
+    monkeypatch.setattr(load_case, "MAX_GRID_REFINEMENTS", 0)
+    case = solve_wind_speed(deep, _cases(5.0)[:1]).cases[0]
+    assert case.converged and case.added_frequencies == 0
+    assert "a resonance is still narrower than the grid after 0 refinements" in case.message
 
 
 def test_controller_is_retuned_on_every_sea_state_s_drag(optimum, monkeypatch):
