@@ -160,8 +160,9 @@ def resonance_frequencies(frequency: np.ndarray, a: np.ndarray, response_grid: n
         band = f[max(lo - 1, 0):hi + 1]  # every interval that overlaps the graded band
         middle = 0.5 * (band[1:] + band[:-1])
         spacing = RESONANCE_SPACING_SLACK * RESONANCE_GRADING * np.sqrt(g**2 + (middle - fd) ** 2)
-        # checked where the grading asks for less than the response grid's own step
-        finer = spacing < np.interp(middle, 0.5 * (base[1:] + base[:-1]), np.diff(base))
+        # checked where the grading asks for less than the step it grades down from (at the band's
+        # edges the response grid's own points take over, coarser on a log grid's upper side)
+        finer = spacing < step
         if np.all(np.diff(band)[finer] <= spacing[finer]):
             continue
         extra.append(points)
