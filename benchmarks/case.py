@@ -75,8 +75,12 @@ def main() -> None:
             self.full = np.array([np.linalg.solve(1j * w * np.eye(n) - a, b) for w in omega])
 
     cases = [c for c in paper_load_cases() if c.wind_speed == 13.9]
-    refined = median_time(lambda: solve_wind_speed(dm, cases), repeat=5)
-    unrefined = median_time(lambda: solve_wind_speed(dm, cases, refine_resonances=False), repeat=5)
+    # interleaved, so that a change of the machine's speed during the run hits both alike
+    refined_times, unrefined_times = [], []
+    for _ in range(7):
+        refined_times.append(median_time(lambda: solve_wind_speed(dm, cases), repeat=1))
+        unrefined_times.append(median_time(lambda: solve_wind_speed(dm, cases, refine_resonances=False), repeat=1))
+    refined, unrefined = float(np.median(refined_times)), float(np.median(unrefined_times))
     added = max(c.added_frequencies for c in solve_wind_speed(dm, cases).cases)
 
     fdm._Resolvent = LoopResolvent
