@@ -81,7 +81,9 @@ def response_frequency_grid(f_min: float = 0.2 / RECORD_DURATION, f_split: float
     below-rated rotor follows quasi-statically (rotor-speed STD +26-61 % at 5-10.3 m/s with the
     full band, tower-base DEL at 10.3 m/s +4-8 %); above rated the controller rejects most of it
     (0-2.5 %); from then until 2026-12-24 it started at 1/T with 200 log points, a hard cut.
-    257 log points keep the 2.9 % step that resolves the surge resonance (0.005-0.007 Hz, 2-10 % damped).
+    257 log points keep a 2.9 % step: it resolves the surge resonance (0.005-0.007 Hz) from about 4 %
+    of critical damping; a case with a narrower resonance (surge 2-3 %, heave of the deep drafts
+    0.23 % in small seas) adds points around it (:func:`resonance_frequencies`).
 
     The uniform part resolves 1P, 3P and 6P at any rotor speed of the DTU 10 MW (3P = 0.30 Hz at
     6 rpm: spacing <= 1 % of 3P, see :func:`check_response_grid`) and reaches 1.2 Hz to cover the
@@ -138,8 +140,8 @@ def resonance_frequencies(frequency: np.ndarray, a: np.ndarray, response_grid: n
     spacing h (cosh(u) = h / (eps gamma)): 2 acosh(h / (eps gamma)) / eps points, 249 for the
     narrowest resonance of the paper study (the heave of d = 15 m, h_hp = 8 m at 5 m/s, Tp 5 s).
     They are returned unless every interval of ``frequency`` over that band is already within
-    :data:`RESONANCE_SPACING_SLACK` of the grading's spacing (a grid refined around this
-    resonance before, which it has not left). So a resonance that lies inside another's band, where
+    :data:`RESONANCE_SPACING_SLACK` of the grading's spacing, where that is below h (a grid
+    refined around this resonance before, which it has not left). So a resonance that lies inside another's band, where
     the added points are graded for the other, is graded for itself."""
     f = np.asarray(frequency, float)
     base = f if response_grid is None else np.asarray(response_grid, float)
