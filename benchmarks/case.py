@@ -11,7 +11,7 @@ second_order_ratio = second_order_median_s / case_median_s, and rotor_quadratic_
 rotor's Hessian and load columns, built once per wind speed. wind_speed_median_s: the three sea
 states of the wind speed as the study solves them (``model.load_case.solve_wind_speed``: controller
 tuning, drag <-> controller passes, each case refined around its narrow resonances and solved
-again), wind_speed_unrefined_median_s the same on the shared grid alone (``refine_resonances=False``),
+again), wind_speed_unrefined_median_s the same on the shared grid alone (``refine_grid=False``),
 refinement_ratio their ratio, added_frequencies the most points a case added. Memory: case_peak_alloc_mb, the
 peak of the memory allocated during one case (tracemalloc, to which numpy reports its arrays),
 loop_peak_alloc_mb the same for the per-frequency loop, and peak_alloc_ratio = case / loop (the
@@ -79,7 +79,7 @@ def main() -> None:
     refined_times, unrefined_times = [], []
     for _ in range(7):
         refined_times.append(median_time(lambda: solve_wind_speed(dm, cases), repeat=1))
-        unrefined_times.append(median_time(lambda: solve_wind_speed(dm, cases, refine_resonances=False), repeat=1))
+        unrefined_times.append(median_time(lambda: solve_wind_speed(dm, cases, refine_grid=False), repeat=1))
     refined, unrefined = float(np.median(refined_times)), float(np.median(unrefined_times))
     added = max(c.added_frequencies for c in solve_wind_speed(dm, cases).cases)
 

@@ -893,6 +893,54 @@ def rotor_effective_wind_spectrum(
     )
 
 
+# Step of u in the graded points f = k f_1P + w sinh(u) around the rotationally sampled peaks;
+# measured against 0.00005 Hz steps over +-0.03 Hz of each peak (d = 15 m, h_hp = 8 m and onshore,
+# 5, 7.1 and 13.9 m/s; docs/response.md, "Narrow resonances: per-case grid refinement"):
+# the tower-base DEL within 2.0e-4 with 0.1 (0.0060 high on the 0.002 Hz grid alone at 5 m/s),
+# 3.1e-4 with 0.2, 3.1e-5 with 0.05 at 2.4x the points.
+ROTOR_HARMONIC_GRADING = 0.1
+
+
+def rotational_sampling_frequencies(
+    frequency: object, wind_speed: float, rotor_speed: float | None = None,
+    params: TurbulenceParameters = TurbulenceParameters(), harmonics: tuple[int, ...] | None = None,
+) -> np.ndarray:
+    """Frequencies [Hz] to add to the grid ``frequency`` so that its trapezoid sums resolve the
+    rotationally sampled peaks of :func:`rotor_effective_wind_spectrum` at k f_1P
+    (k = N, 2N by default, f_1P = Omega / 2 pi at ``rotor_speed``, default the nominal one).
+
+    Each peak is g_k(|f - k f_1P|), the Kaimal spectrum's shape mirrored about k f_1P (times the
+    disc harmonic h_k), with a cusp at its centre; the 0.002 Hz step of the response grid puts
+    about three points across it at 5 m/s. The points are graded as the resonances' are
+    (:func:`model.frequency_domain.resonance_frequencies`): f = k f_1P + w sinh(u), u in steps of
+    :data:`ROTOR_HARMONIC_GRADING`, out to where their spacing reaches the grid's step there, with
+    w = (2^(3/5) - 1) V / (6 L_1) = 0.086 V / L_1 the Kaimal spectrum's half-power frequency
+    (0.0013 Hz at 5 m/s), one point on the cusp. None where the grid is already finer than
+    that; none outside it."""
+    f = np.asarray(frequency, dtype=float)
+    v = _wind_speed(wind_speed)
+    omega = params.rotor_speed if rotor_speed is None else check_range("rotor_speed", rotor_speed, 0.0, low_inclusive=False,
+                                                                          unit="rad/s")
+    if harmonics is None:
+        harmonics = (params.number_of_blades, 2 * params.number_of_blades)
+    width = (2.0 ** 0.6 - 1.0) * v / (6.0 * params.integral_length)
+    extra = []
+    for k in harmonics:
+        centre = k * omega / (2 * math.pi)
+        if not (f[0] < centre < f[-1]):
+            continue
+        i = int(np.searchsorted(f, centre))
+        step = f[i] - f[max(i - 1, 0)]
+        if step <= ROTOR_HARMONIC_GRADING * width:
+            continue
+        n = math.ceil(math.acosh(step / (ROTOR_HARMONIC_GRADING * width)) / ROTOR_HARMONIC_GRADING)
+        points = centre + width * np.sinh(ROTOR_HARMONIC_GRADING * np.arange(-n, n + 1))  # u = 0: the cusp
+        extra.append(points[(points > f[0]) & (points < f[-1])])
+    if not extra:
+        return np.zeros(0)
+    return np.setdiff1d(np.concatenate(extra), f)
+
+
 # --------------------------------------------------------------------------------------------
 # Second-order slow drift (Newman's approximation)
 # --------------------------------------------------------------------------------------------

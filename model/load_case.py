@@ -188,9 +188,10 @@ class CaseResult:
     (1 Hz-equivalent, m = 4) [N m], the spectra, convergence record.
 
     ``frequency`` [Hz] is the case's own grid: the response grid it was solved on plus
-    ``added_frequencies`` points around the resonances narrower than it
-    (:func:`model.frequency_domain.resonance_frequencies`), on which ``psd`` is given and every
-    integral of the case (STDs, DEL, the drag nodes' velocity moments) is taken;
+    ``added_frequencies`` points on the wind's 3P and 6P peaks
+    (:func:`model.environment.rotational_sampling_frequencies`) and around the resonances
+    narrower than it (:func:`model.frequency_domain.resonance_frequencies`), on which ``psd`` is
+    given and every integral of the case (STDs, DEL, the drag nodes' velocity moments) is taken;
     :meth:`psd_on` gives the spectra on the response grid alone, e.g. a study's shared one."""
 
     case: LoadCase
@@ -220,7 +221,7 @@ class CaseResult:
     drift_omega: np.ndarray | None = None
     # the second-order aerodynamic response included in std, mean, psd and DEL (None: linear only)
     second_order: SecondOrderAero | None = None
-    added_frequencies: int = 0  # points added to the response grid around narrow resonances, over the refinements
+    added_frequencies: int = 0  # points added to the response grid: 3P/6P peaks, narrow resonances (all refinements)
 
     def psd_on(self, frequency: np.ndarray) -> np.ndarray:
         """``psd`` at the points of ``frequency`` [Hz], which must all be points of the case's grid
@@ -315,7 +316,7 @@ def solve_wind_speed(
     dm: DesignModel, cases: list[LoadCase], *, frequency: np.ndarray | None = None,
     margins: TuningMargins = TuningMargins(), drag: DragIteration = DragIteration(),
     max_outer: int = 10, gain_tolerance: float = 1e-3, slow_drift: bool = True, drift_follows_motion: bool = True,
-    controller: str = "tuned", second_order_aero: bool = False, refine_resonances: bool = True,
+    controller: str = "tuned", second_order_aero: bool = False, refine_grid: bool = True,
 ) -> WindSpeedResult:
     """Solve all ``cases`` of one wind speed with the drag <-> controller iteration.
 
@@ -326,10 +327,12 @@ def solve_wind_speed(
     cases' margins checked and reported like the tuned rule's). ``second_order_aero``: add the
     second-order response to the rotor's quadratic loads to every case's spectra, STDs, means
     and DEL (:func:`model.frequency_domain.second_order_aero_psd`; beyond the paper's linear
-    model, off by default). ``refine_resonances``: solve each case again on its grid refined
-    around the closed loop's resonances that are narrower than ``frequency``
+    model, off by default). ``refine_grid``: each case's grid is ``frequency`` with graded
+    points on the wind's rotationally sampled 3P and 6P peaks
+    (:func:`model.environment.rotational_sampling_frequencies`), and each case is solved again on
+    it refined around the closed loop's resonances that are narrower than ``frequency``
     (:func:`model.frequency_domain.resonance_frequencies`, up to :data:`MAX_GRID_REFINEMENTS`
-    times; False keeps ``frequency``, e.g. to measure what the refinement changes)."""
+    times); False keeps ``frequency`` alone, e.g. to measure what the refinement changes."""
     check_controller_rule(controller)
     speeds = {c.wind_speed for c in cases}
     if len(speeds) != 1:
@@ -342,11 +345,14 @@ def solve_wind_speed(
     rated = dm.rotor.rated_wind_speed()
     region = controller_region(op, rated)
     inertia = dm.turbine.drivetrain_inertia
-    wind = environment.rotor_effective_wind_spectrum(f, v, rotor_speed=op.rotor_speed)  # shared by the sea states
+    # The cases' grid: the response grid and graded points on the rotationally sampled 3P and 6P
+    # peaks of the wind (environment.rotational_sampling_frequencies).
+    grid = np.union1d(f, environment.rotational_sampling_frequencies(f, v, op.rotor_speed)) if refine_grid else f
+    wind = environment.rotor_effective_wind_spectrum(grid, v, rotor_speed=op.rotor_speed)  # shared by the sea states
     follow = slow_drift and drift_follows_motion and not dm.onshore and dm.hydro is not None
-    drifts = [slow_drift_following_motion(c, dm.hydro, dm.nodes, f) if follow else None for c in cases]
+    drifts = [slow_drift_following_motion(c, dm.hydro, dm.nodes, grid) if follow else None for c in cases]
     # A drift that follows the motion is set by the fixed point's first iteration: no static one.
-    envs = [sea_and_wind(c, dm.hydro, dm.nodes, f, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
+    envs = [sea_and_wind(c, dm.hydro, dm.nodes, grid, waves=not dm.onshore, slow_drift=slow_drift and not dm.onshore and d is None,
                          rotor_speed=op.rotor_speed, wind_psd=wind) for c, d in zip(cases, drifts)]
 
     unresolved = [False] * len(cases)
@@ -363,15 +369,15 @@ def solve_wind_speed(
                 sol = solve_drag_fixed_point(lin, gains, dm.nodes, envs[k], drag, start, drifts[k])
                 start = sol.node_damping
             iterations += sol.iterations
-            if not refine_resonances:
+            if not refine_grid:
                 break
             extra = resonance_frequencies(envs[k].frequency, closed_loop(with_linear_damping(lin, sol.platform_damping), gains).a, f)
             unresolved[k] = extra.size > 0
             if not unresolved[k] or refinement == MAX_GRID_REFINEMENTS:
                 break
-            grid = np.union1d(envs[k].frequency, extra)
-            drifts[k] = slow_drift_following_motion(cases[k], dm.hydro, dm.nodes, grid) if drifts[k] is not None else None
-            envs[k] = sea_and_wind(cases[k], dm.hydro, dm.nodes, grid, waves=not dm.onshore,
+            refined = np.union1d(envs[k].frequency, extra)
+            drifts[k] = slow_drift_following_motion(cases[k], dm.hydro, dm.nodes, refined) if drifts[k] is not None else None
+            envs[k] = sea_and_wind(cases[k], dm.hydro, dm.nodes, refined, waves=not dm.onshore,
                                    slow_drift=slow_drift and not dm.onshore and drifts[k] is None, rotor_speed=op.rotor_speed)
         return replace(sol, iterations=iterations)
 

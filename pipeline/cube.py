@@ -100,9 +100,11 @@ def variables(study=None) -> dict[str, dict]:
     v["drag_iterations"] = _v(CASE, "i4", "-", "drag fixed-point iterations")
     v["drag_residual"] = _v(CASE, "f8", "-", "final relative change of the drag coefficients")
     v["case_converged"] = _v(CASE, "i1", "-", "model converged flag (1/0)")
-    v["added_frequencies"] = _v(CASE, "i4", "-", "points the case added to the shared frequency grid, over its refinements, "
-                                "around resonances narrower than it (model.frequency_domain.resonance_frequencies); std, "
-                                "DEL and the drag linearisation integrate over them, psd is stored on the shared grid")
+    v["added_frequencies"] = _v(CASE, "i4", "-", "points the case added to the shared frequency grid: graded on the wind's 3P "
+                                "and 6P peaks (model.environment.rotational_sampling_frequencies) and, over its "
+                                "refinements, around resonances narrower than it (model.frequency_domain."
+                                "resonance_frequencies); std, DEL and the drag linearisation integrate over them, psd is "
+                                "stored on the shared grid")
     v["psd"] = _v(CASE + (F, O), "f8", "(output unit)^2/Hz", "one-sided response spectrum of a one-hour record about its mean (ensemble spectrum x 1 - sinc^2(pi f T), T = 3600 s; model.frequency_domain.record_window)")
     v["heave_plate_kc_max"] = _v(CASE, "f8", "-", "largest Keulegan-Carpenter number of the heave-plate keel nodes at the drag fixed point")
     v["heave_plate_clipped_fraction"] = _v(CASE, "f8", "-", "share of heave-plate nodes with KC outside the Tao & Dray data "
@@ -117,7 +119,7 @@ def variables(study=None) -> dict[str, dict]:
     v["onshore_mean"] = _v(on + (O,), "f8", "see output_unit", "onshore turbine: mean")
     v["onshore_del_tower_base"] = _v(on, "f8", "N m", "onshore turbine: tower-base DEL")
     v["onshore_psd"] = _v(on + (F, O), "f8", "(output unit)^2/Hz", "onshore turbine: response spectrum")
-    v["onshore_added_frequencies"] = _v(on, "i4", "-", "onshore turbine: points added around narrow resonances")
+    v["onshore_added_frequencies"] = _v(on, "i4", "-", "onshore turbine: points added (3P and 6P peaks, narrow resonances)")
     v["onshore_natural_frequency"] = _v(on + (MODE,), "f8", "Hz", "onshore turbine: closed-loop natural frequency (tower only; NaN for the platform DoFs)")
     v["onshore_damping_ratio"] = _v(on + (MODE,), "f8", "-", "onshore turbine: closed-loop damping ratio (tower only)")
     v["onshore_controller_region"] = _v((W,), "i1", "", **REGION_ATTRS)

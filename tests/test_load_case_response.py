@@ -547,17 +547,25 @@ def test_added_frequencies_resolve_a_narrow_resonance(natural_frequency, damping
         assert added.size > 0 and shared_error > 0.5 * unrefined_error
 
 
+def _dense_grid(dm, wind_speed: float) -> np.ndarray:
+    """The response grid with 32 times its log points and 0.00005 Hz steps over +-0.03 Hz of the
+    wind's 3P and 6P peaks at the operating rotor speed: the reference of the refined grids."""
+    rotor = linear_model(dm, wind_speed)[1].rotor_speed / (2 * math.pi)
+    bands = [np.linspace(k * rotor - 0.03, k * rotor + 0.03, 1201) for k in (3, 6)]
+    return np.union1d(response_frequency_grid(n_low=32 * 257), np.concatenate(bands))
+
+
 def test_cases_refine_their_grid_around_narrow_resonances(deep):
     """The deep-draft design at 5 m/s (heave 0.24-1.2 % damped, surge 2.7 %): every case adds
     points, and every output STD is within 5e-4 of the solution on a grid with 32 times the log
-    points (measured 1.4e-4), where the shared grid alone has the heave STD 3.0 % off (measured;
-    asserted > 1.5 %). The case's spectra on its own grid integrate to its STDs; psd_on gives
+    points and fine steps over the 3P and 6P peaks (measured 2.1e-4), where the shared grid alone
+    has the heave STD 3.0 % off (measured; asserted > 1.5 %). The case's spectra on its own grid integrate to its STDs; psd_on gives
     them at the shared grid's points, within 1 % of the shared grid's own solution there."""
     cases = _cases(5.0)
     grid = response_frequency_grid()
     refined = solve_wind_speed(deep, cases)
-    shared = solve_wind_speed(deep, cases, refine_resonances=False)
-    reference = solve_wind_speed(deep, cases, frequency=response_frequency_grid(n_low=32 * 257), refine_resonances=False)
+    shared = solve_wind_speed(deep, cases, refine_grid=False)
+    reference = solve_wind_speed(deep, cases, frequency=_dense_grid(deep, 5.0), refine_grid=False)
     heave = refined.cases[0].output_names.index("heave")
     for r, s, ref in zip(refined.cases, shared.cases, reference.cases):
         assert r.converged and r.added_frequencies > 0 and np.isin(grid, r.frequency).all()
@@ -574,6 +582,31 @@ def test_cases_refine_their_grid_around_narrow_resonances(deep):
     assert abs(shared.cases[0].std[heave] / reference.cases[0].std[heave] - 1) > 0.015
     with pytest.raises(ValueError, match="not on the case's grid"):
         refined.cases[0].psd_on(np.array([0.5 * (grid[300] + grid[301])]))
+
+
+def test_the_rotationally_sampled_peaks_get_graded_points():
+    """The 3P and 6P peaks of the rotor-effective wind (a cusp at k f_1P, 0.0013 Hz half-power
+    half-width at 5 m/s) on the 0.002 Hz part of the grid: the onshore turbine's tower-base DEL
+    at 5 m/s within 5e-4 of a grid with 0.00005 Hz steps there (measured 1.6e-4), where the
+    shared grid alone is 6.8e-3 high (measured; asserted above 3e-3); one point on each cusp;
+    none where the grid is already fine enough, none beyond it."""
+    from model.environment import rotational_sampling_frequencies
+
+    onshore = onshore_design_model()
+    grid = response_frequency_grid()
+    rotor = linear_model(onshore, 5.0)[1].rotor_speed
+    added = rotational_sampling_frequencies(grid, 5.0, rotor)
+    for k in (3, 6):
+        assert np.min(np.abs(added - k * rotor / (2 * math.pi))) < 1e-15
+    assert rotational_sampling_frequencies(np.linspace(0.01, 1.2, 200_001), 5.0, rotor).size == 0
+    assert rotational_sampling_frequencies(np.linspace(0.01, 0.2, 100), 5.0, rotor).size == 0  # 3P = 0.3 Hz beyond
+    case = _cases(5.0)[:1]
+    reference = solve_wind_speed(onshore, case, frequency=_dense_grid(onshore, 5.0), refine_grid=False).cases[0]
+    refined = solve_wind_speed(onshore, case).cases[0]
+    shared = solve_wind_speed(onshore, case, refine_grid=False).cases[0]
+    assert refined.del_tower_base == pytest.approx(reference.del_tower_base, rel=5e-4)
+    assert shared.del_tower_base / reference.del_tower_base - 1 > 3e-3
+    assert refined.added_frequencies == added.size  # onshore: no resonance narrower than the grid
 
 
 def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
@@ -610,13 +643,16 @@ def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
 
 
 def test_a_case_whose_resonance_outruns_the_refinements_says_so(deep, monkeypatch):
-    """With no refinement allowed, a case with a narrow resonance keeps the shared grid and says so
-    in its message; it is still a result (a warning, not a failure)."""
+    """With no refinement allowed, a case with a narrow resonance keeps the grid it started on (the
+    shared one with the 3P and 6P points) and says so in its message; it is still a result (a
+    warning, not a failure)."""
     import model.load_case as load_case
+    from model.environment import rotational_sampling_frequencies
 
     monkeypatch.setattr(load_case, "MAX_GRID_REFINEMENTS", 0)
     case = solve_wind_speed(deep, _cases(5.0)[:1]).cases[0]
-    assert case.converged and case.added_frequencies == 0
+    rotor = linear_model(deep, 5.0)[1].rotor_speed
+    assert case.converged and case.added_frequencies == rotational_sampling_frequencies(response_frequency_grid(), 5.0, rotor).size
     assert "a resonance is still narrower than the grid after 0 refinements" in case.message
 
 

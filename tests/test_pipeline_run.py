@@ -133,24 +133,23 @@ def test_study_completes_with_failed_design_stored(reference):
 
 
 def test_cases_store_the_points_they_added_and_their_spectra_on_the_shared_grid(reference):
-    """Each done case counts the points it added around narrow resonances (most cases of these
-    designs have a surge or heave mode narrower than the shared grid); its stored psd is on the
-    study's grid. A case that added nothing has its STDs equal to the trapezoid sums of that psd;
-    one that added points has them close (its peaks under-sampled on the stored grid: heave 1.4 %
-    off at most, measured; the deep drafts in small seas of the paper study up to 34 %), not equal."""
+    """Each done case counts the points it added (on the wind's 3P and 6P peaks, and around
+    resonances narrower than the shared grid); its stored psd is on the study's grid, so its STDs
+    are close to the trapezoid sums of that psd (its peaks under-sampled there: heave 1.4 % off at
+    most, measured before the 3P/6P points; the deep drafts in small seas of the paper study up to
+    34 %), not equal."""
     store, _ = reference
     ds = xr.open_zarr(store)
     ok = ds.sel(design=[1, 2])
     added = ok.added_frequencies.values
-    assert added.dtype.kind == "i" and np.all(added >= 0) and np.any(added > 0) and np.any(added == 0), added
+    assert added.dtype.kind == "i" and np.all(added > 0), added
     assert ok.psd.sizes["frequency"] == ds.sizes["frequency"]
     shared = np.sqrt(np.trapezoid(ok.psd.values, ds.frequency.values, axis=-2))  # (design, wind, sea, output)
     stored = ok["std"].values
-    np.testing.assert_allclose(shared[added == 0], stored[added == 0], rtol=1e-10, atol=1e-300)
-    np.testing.assert_allclose(shared[added > 0], stored[added > 0], rtol=0.05, atol=1e-300)
-    assert not np.allclose(shared[added > 0], stored[added > 0], rtol=1e-9, atol=0.0)
+    np.testing.assert_allclose(shared, stored, rtol=0.05, atol=1e-300)
+    assert not np.allclose(shared, stored, rtol=1e-9, atol=0.0)
     assert bool((ds.sel(design=0).added_frequencies == 0).all())  # the failed design: nothing solved
-    assert "onshore_added_frequencies" in ds and bool((ds.onshore_added_frequencies >= 0).all())
+    assert bool((ds.onshore_added_frequencies > 0).all())  # the 3P and 6P points
 
 
 def test_aggregates_follow_model_fatigue(reference):
