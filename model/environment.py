@@ -897,7 +897,8 @@ def rotor_effective_wind_spectrum(
 # measured against 0.00005 Hz steps over +-0.03 Hz of each peak (d = 15 m, h_hp = 8 m and onshore,
 # 5, 7.1 and 13.9 m/s; docs/response.md, "Narrow resonances: per-case grid refinement"):
 # the tower-base DEL within 2.0e-4 with 0.1 (0.0060 high on the 0.002 Hz grid alone at 5 m/s),
-# 3.1e-4 with 0.2, 3.1e-5 with 0.05 at 2.4x the points.
+# 4.1e-4 with 0.2, 3.1e-5 with 0.05 at 2.4x the points (but for the onshore DEL at 13.9 m/s,
+# 2.5-2.8e-4 from the reference with any step: not the peaks').
 ROTOR_HARMONIC_GRADING = 0.1
 
 

@@ -527,7 +527,8 @@ def under_resolved_modes(ds) -> list[str]:
             added = ds["added_frequencies"].values[narrow]
             added = added[np.isfinite(added)].astype(int)
             line += (f"; {int(np.sum(added > 0))} of these cases solved on a grid refined around their resonances "
-                     f"({added.min() if added.size else 0}-{added.max() if added.size else 0} points added)")
+                     f"({added.min() if added.size else 0}-{added.max() if added.size else 0} points added, those on the "
+                     f"wind's 3P and 6P peaks included)")
         lines.append(line)
     return lines
 

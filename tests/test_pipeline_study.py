@@ -857,7 +857,8 @@ def test_report_lists_modes_narrower_than_the_response_grid():
     added = np.array([[[120, 397]], [[250, 0]]], float)  # counted over the two narrow cases only
     lines = under_resolved_modes(ds.assign(added_frequencies=(("design", "wind_speed", "sea_state"), added)))
     assert len(lines) == 1 and lines[0].endswith("; 2 of these cases solved on a grid refined around their resonances "
-                                                  "(120-250 points added)"), lines
+                                                  "(120-250 points added, those on the wind's 3P and 6P peaks "
+                                                  "included)"), lines
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():
