@@ -916,8 +916,8 @@ def rotational_sampling_frequencies(
     (:func:`model.frequency_domain.resonance_frequencies`): f = k f_1P + w sinh(u), u in steps of
     :data:`ROTOR_HARMONIC_GRADING`, out to where their spacing reaches the grid's step there, with
     w = (2^(3/5) - 1) V / (6 L_1) = 0.086 V / L_1 the Kaimal spectrum's half-power frequency
-    (0.0013 Hz at 5 m/s), one point on the cusp. None where the grid is already finer than
-    that; none outside it."""
+    (0.0013 Hz at 5 m/s), one point on the cusp. None where the grid's step is already below
+    :data:`ROTOR_HARMONIC_GRADING` w; none for a peak outside the grid."""
     f = np.asarray(frequency, dtype=float)
     v = _wind_speed(wind_speed)
     omega = params.rotor_speed if rotor_speed is None else check_range("rotor_speed", rotor_speed, 0.0, low_inclusive=False,
@@ -931,7 +931,7 @@ def rotational_sampling_frequencies(
         if not (f[0] < centre < f[-1]):
             continue
         i = int(np.searchsorted(f, centre))
-        step = f[i] - f[max(i - 1, 0)]
+        step = f[i] - f[i - 1]
         if step <= ROTOR_HARMONIC_GRADING * width:
             continue
         n = math.ceil(math.acosh(step / (ROTOR_HARMONIC_GRADING * width)) / ROTOR_HARMONIC_GRADING)
