@@ -559,8 +559,9 @@ def test_cases_refine_their_grid_around_narrow_resonances(deep):
     """The deep-draft design at 5 m/s (heave 0.24-1.2 % damped, surge 2.7 %): every case adds
     points, and every output STD is within 5e-4 of the solution on a grid with 32 times the log
     points and fine steps over the 3P and 6P peaks (measured 2.1e-4), where the shared grid alone
-    has the heave STD 3.0 % off (measured; asserted > 1.5 %). The case's spectra on its own grid integrate to its STDs; psd_on gives
-    them at the shared grid's points, within 1 % of the shared grid's own solution there."""
+    has the heave STD 3.0 % off (measured; asserted > 1.5 %). The case's spectra on its own grid
+    integrate to its STDs; psd_on gives them at the shared grid's points, within 1 % of the
+    shared grid's own solution there."""
     cases = _cases(5.0)
     grid = response_frequency_grid()
     refined = solve_wind_speed(deep, cases)
@@ -614,8 +615,9 @@ def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
     points graded for it, among which a second, narrower resonance (gamma 3e-5 Hz) can fall into
     an interval far too coarse or, beside a response-grid point, a very short one: judged by the
     interval at its peak alone it passed unrefined at 37 of 2001 positions, up to +544 % off
-    (found in review), and without points of its own it is up to +950 % off. resonance_frequencies judges every interval of its band against its own
-    grading, and after its points the trapezoid sum of each is within 5e-4 (measured 4.2e-4). The
+    (found in review), and without points of its own it is up to +950 % off.
+    resonance_frequencies judges every interval of its band against its own grading, and after
+    its points the trapezoid sum of each is within 5e-4 (measured 4.2e-4). The
     first resonance on its own refined grid needs nothing; moved by half its half-width it needs
     nothing; moved by two, or twice as narrow, it is graded again."""
     from model.frequency_domain import resonance_frequencies
@@ -652,7 +654,8 @@ def test_a_case_whose_resonance_outruns_the_refinements_says_so(deep, monkeypatc
     monkeypatch.setattr(load_case, "MAX_GRID_REFINEMENTS", 0)
     case = solve_wind_speed(deep, _cases(5.0)[:1]).cases[0]
     rotor = linear_model(deep, 5.0)[1].rotor_speed
-    assert case.converged and case.added_frequencies == rotational_sampling_frequencies(response_frequency_grid(), 5.0, rotor).size
+    rotor_points = rotational_sampling_frequencies(response_frequency_grid(), 5.0, rotor)
+    assert case.converged and case.added_frequencies == rotor_points.size
     assert "a resonance is still narrower than the grid after 0 refinements" in case.message
 
 

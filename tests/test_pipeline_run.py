@@ -136,8 +136,7 @@ def test_cases_store_the_points_they_added_and_their_spectra_on_the_shared_grid(
     """Each done case counts the points it added (on the wind's 3P and 6P peaks, and around
     resonances narrower than the shared grid); its stored psd is on the study's grid, so its STDs
     are close to the trapezoid sums of that psd (its peaks under-sampled there: heave 1.4 % off at
-    most, measured before the 3P/6P points; the deep drafts in small seas of the paper study up to
-    34 %), not equal."""
+    most, measured; the deep drafts in small seas of the paper study up to 34 %), not equal."""
     store, _ = reference
     ds = xr.open_zarr(store)
     ok = ds.sel(design=[1, 2])
