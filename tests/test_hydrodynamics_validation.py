@@ -262,7 +262,7 @@ def _column_args(geometry):
 @pytest.fixture(scope="module")
 def optimum_column():
     """The optimum's column with its plate: the exact heave and surge solutions at 0.6 and 1.2 rad/s
-    and the default mesh's panel solution (968 panels), 130 m."""
+    and the default mesh's panel solution (1012 panels), 130 m."""
     from model.hydrodynamics.mesh import stepped_column_body
 
     geometry = geometry_of(design_platform(24.0, 4.5))
@@ -295,10 +295,10 @@ def test_stepped_cylinder_reference_converges_and_meets_its_limits(optimum_colum
 
 
 def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum_column):
-    """The optimum's column with its plate on the default mesh (968 panels), 130 m, against the exact
+    """The optimum's column with its plate on the default mesh (1012 panels), 130 m, against the exact
     solution: A33 within 2 % (measured -1.1 / -0.6 % at 0.6 / 1.2 rad/s); the pressure-integrated
-    B33 is -48 % / -7 %, while Haskind's relation on the default mesh's |X3| gives B33 within
-    -5.5 % / -0.15 %. So for a heave plate the pressure B33 is the under-resolved estimate and
+    B33 is -47 % / -7 %, while Haskind's relation on the default mesh's |X3| gives B33 within
+    -5.4 % / +0.01 %. So for a heave plate the pressure B33 is the under-resolved estimate and
     Haskind's the better one, as docs/hydrodynamics.md concludes for the hull."""
     _, exact, _, ds = optimum_column
     for w, ref in exact.items():
@@ -317,7 +317,7 @@ def test_stepped_column_heave_damping_against_the_eigenfunction_solution(optimum
 def test_stepped_column_surge_against_the_eigenfunction_solution(optimum_column):
     """The same column's surge on the default mesh against the exact solution: A11, B11 and |X1|
     (Haskind from the exact B11) within the acceptance's 3 % (measured +1.5 / +1.4 %, +2.6 / +0.4 %,
-    +0.3 / -0.8 % at 0.6 / 1.2 rad/s; the edge-refined 39,600-panel mesh +0.4 / +0.2 %, +0.8 / +0.3 %,
+    +0.3 / -0.7 % at 0.6 / 1.2 rad/s; the edge-refined 39,600-panel mesh +0.4 / +0.2 %, +0.8 / +0.3 %,
     +0.2 / -0.0 %)."""
     _, _, exact, ds = optimum_column
     for w, ref in exact.items():

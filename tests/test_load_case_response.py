@@ -214,7 +214,7 @@ def _pitch_resonance_peak(res, low: float, high: float):
 @pytest.mark.parametrize("which", ["optimum", "deep"])
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason="known disagreement, docs/response.md findings 2-3: above rated the "
                    "pitch resonance peaks at 0.028-0.036 Hz (optimum; 0.028-0.030 Hz at 13.9 m/s) and "
-                   "0.022-0.027 Hz (d = 15 m), not inside 0.03-0.05 Hz for every case")
+                   "0.022-0.026 Hz (d = 15 m), not inside 0.03-0.05 Hz for every case")
 def test_pitch_resonance_peak_in_the_paper_band(which, solved):
     """The acceptance's 'platform-pitch spectral peak near 0.04 Hz', read as the 0.03-0.05 Hz band
     of the pitch natural frequency, for every above-rated Table 6 case."""

@@ -194,7 +194,7 @@ def test_hawcstab2_section_induction_follows_the_hawc2_cubic():
 def test_with_hawcstab2_s_deformation_the_bem_is_hawcstab2_s():
     """Given HAWCStab2's deformed section angles at 8 m/s (its phi - alpha - twist, the elastic
     deformation's effect, added to the twist) and the HAWC2 cubic, this rigid-rotor BEM at the same
-    point reproduces HAWCStab2's induction within 0.005 from 42 to 81 m span (measured 0.004), its
+    point reproduces HAWCStab2's induction within 0.005 from 42 to 81 m span (measured 0.0025), its
     angle of attack within 0.1 deg from 40 to 84 m (0.05) and its Cp and Ct within 1.5 % (published
     0.47956, 0.87506; measured -1.0 %, -0.7 %). Without the deformation Ct is 2.5 % high; with
     Buhl's correction Cp is 6.2 % low: the elastic twist is second order, the induction relation
