@@ -223,6 +223,10 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--plot", str(bad_plot)]) == 2
     err = capsys.readouterr().err
     assert "--plot" in err and "'xyz'" in err and ".png" in err and not out.exists()  # refused before any solve
+    missing = tmp_path / "no_such_dir" / "hydro.png"  # a --plot in a missing directory, as --spectra and --cp-table
+    assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--plot", str(missing)]) == 2
+    err = capsys.readouterr().err
+    assert "--plot" in err and "does not exist" in err and not missing.parent.exists() and not out.exists()
     from pipeline.commands.hydro import summary
 
     s = summary(first)

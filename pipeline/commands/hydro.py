@@ -104,7 +104,7 @@ def run(args) -> int:
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if args.plot is not None:
-        check_figure_path("--plot", args.plot, create_parents=True)
+        check_figure_path("--plot", args.plot)  # as every --plot: its directory must exist
     if not args.no_cache:
         check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     from ..study import hull_parameters_from_options
@@ -140,7 +140,6 @@ def run(args) -> int:
     if args.plot is not None:
         from ..report import figure_hydrodynamics
 
-        Path(args.plot).absolute().parent.mkdir(parents=True, exist_ok=True)
         figure_hydrodynamics(ds, Path(args.plot), {"Heave": info["X3_min_omega"], "Pitch": info["X5_min_omega"]})
         info["plot"] = str(args.plot)
     if args.json:
