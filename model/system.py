@@ -131,6 +131,18 @@ def _rotor_for(turbine: DTU10MW, rotor: rotor_module.RotorAerodynamics | None) -
     return aero
 
 
+def passive_damping(damping: np.ndarray) -> np.ndarray:
+    """The nearest (Frobenius) positive semi-definite matrix to the symmetric part of a radiation
+    damping matrix [SI]: the mean power a body moving with velocity amplitudes v radiates in
+    waves, 1/2 v^T B v, is never negative, so negative eigenvalues are a panel model's numerical
+    error. Returns the symmetric part itself when it has none."""
+    sym = 0.5 * (np.asarray(damping, float) + np.asarray(damping, float).T)
+    values, vectors = np.linalg.eigh(sym)
+    if values.min() >= 0.0:
+        return sym
+    return (vectors * np.clip(values, 0.0, None)) @ vectors.T
+
+
 def design_model(
     design: PlatformDesign, hydro: HydroCoefficients, *, include_radiation_damping: bool = False,
     params: HullParameters = HullParameters(), turbine: DTU10MW = DTU10MW(),
@@ -140,7 +152,12 @@ def design_model(
     reference frequency; radiation damping neglected as in the paper unless requested (then the
     value solved at the same reference frequency, or, for data without it, at the grid frequency
     nearest 2 pi / 10 s). The hull's pressure-integrated B33 is under-resolved at the default mesh
-    (docs/hydrodynamics.md, "Haskind"), which matters only with this option."""
+    (docs/hydrodynamics.md, "Haskind"), which matters only with this option: near the heave
+    excitation's cancellation it can come out slightly negative (six of the paper's designs at
+    2 pi / 10 s, e.g. -8.4e4 N s/m for d = 24 m, h_hp = 1 m), which no passive body radiates. The
+    matrix taken is therefore the panel one's projection onto the positive semi-definite matrices
+    (its negative eigenvalues set to zero; :func:`passive_damping`), equal to it wherever it is
+    already passive."""
     tower = default_floating_tower()
     damping = None
     if include_radiation_damping:
@@ -149,6 +166,7 @@ def design_model(
         else:
             i = int(np.argmin(np.abs(hydro.omega - 2 * math.pi / 10.0)))
             damping = hydro.radiation_damping[i]
+        damping = passive_damping(damping)
     aero = _rotor_for(turbine, rotor)
     model = build_floating_turbine(design, hydro.reference_added_mass, tower_input(tower), aero.aero_loads, turbine, params, radiation_damping=damping)
     return DesignModel(design, hydro, model, drag_nodes(geometry_of(design, params)), tower, rotor=aero)

@@ -170,23 +170,51 @@ def test_linear_model_at_the_ends_of_the_wind_range():
 def test_optional_radiation_damping_is_the_reference_frequency_value():
     """Off by default (the paper neglects it); with the option the surge-heave-pitch block of
     B solved at the reference frequency 2 pi / 10 s, the frequency of the constant added mass
-    (its symmetric part)."""
+    (its symmetric part, made passive: here its surge-pitch block is a hair indefinite, an
+    eigenvalue of -6.9e3 against 1.6e9, which the projection lifts to zero)."""
     import numpy as np
 
     from hydro_fixtures import coarse_hydro_dataset
-    from model.system import HydroCoefficients, design_model
+    from model.system import HydroCoefficients, design_model, passive_damping
 
     ds = coarse_hydro_dataset(24.0, 4.5)
     hydro = HydroCoefficients.from_dataset(ds)
     design = design_platform(24.0, 4.5)
     dofs = ["Surge", "Heave", "Pitch"]
     raw = ds["reference_radiation_damping"].sel(influenced_dof=dofs, radiating_dof=dofs).values
-    expected = 0.5 * (raw + raw.T)  # the symmetric part (test_the_model_takes_the_symmetric_part...)
+    symmetric = 0.5 * (raw + raw.T)  # the symmetric part (test_the_model_takes_the_symmetric_part...)
     assert np.all(design_model(design, hydro).turbine.linear_damping == 0.0)
     damped = design_model(design, hydro, include_radiation_damping=True).turbine.linear_damping
-    np.testing.assert_allclose(damped, expected, rtol=1e-12)
+    np.testing.assert_allclose(damped, passive_damping(symmetric), rtol=1e-12)
+    assert np.abs(damped - symmetric).max() < 1e-5 * np.abs(symmetric).max()  # a round-off's correction
     assert ds.attrs["reference_omega"] == pytest.approx(2 * math.pi / 10.0)
     assert not np.any(np.isclose(hydro.omega, ds.attrs["reference_omega"]))  # not a grid point: solved there
+
+
+def test_optional_radiation_damping_is_made_passive_where_the_panel_b33_is_negative():
+    """Near the heave cancellation the panel B33 can be slightly negative (d = 24 m, h_hp = 1 m:
+    -8.4e4 N s/m at 2 pi / 10 s on the default mesh); the model takes the nearest positive
+    semi-definite matrix: no negative eigenvalue, the passive directions' energy unchanged, and a
+    matrix that is already passive taken as it is."""
+    import dataclasses
+
+    import numpy as np
+
+    from hydro_fixtures import coarse_hydro_dataset
+    from model.system import HydroCoefficients, design_model, passive_damping
+
+    b = np.array([[7.6e6, 0.0, -2.0e7], [0.0, -8.4e4, 0.0], [-2.0e7, 0.0, 1.6e9]])  # the measured B33, a passive rest
+    projected = passive_damping(b)
+    values = np.linalg.eigvalsh(projected)
+    assert values.min() >= -1e-9 * values.max()
+    assert projected[1, 1] == pytest.approx(0.0, abs=1e-6) and projected[1, 0] == 0.0 and projected[1, 2] == 0.0
+    np.testing.assert_allclose(projected[np.ix_([0, 2], [0, 2])], b[np.ix_([0, 2], [0, 2])], rtol=1e-12)
+    passive = np.array([[2.0, 0.5, 0.0], [0.5, 1.0, 0.0], [0.0, 0.0, 3.0]])
+    assert np.array_equal(passive_damping(passive), passive)
+    hydro = HydroCoefficients.from_dataset(coarse_hydro_dataset(24.0, 4.5))
+    negative = dataclasses.replace(hydro, reference_radiation_damping=b)
+    damped = design_model(design_platform(24.0, 4.5), negative, include_radiation_damping=True).turbine.linear_damping
+    np.testing.assert_allclose(damped, projected, rtol=1e-12)
 
 
 @pytest.mark.parametrize("wind", [3.5, 25.5, float("nan")])
