@@ -605,6 +605,13 @@ class SlowDrift:
         return out
 
 
+# Upper end of a nodal relative-velocity STD a user may prescribe [m/s]: the paper study's converged
+# ones stay near 1 m/s or below (its largest keel KC, 0.37, is about 1.1 m/s on the optimum's
+# plates); 5 m/s would be the orbital velocity of a sea far beyond Table 6. Beyond it the
+# linearised drag swamps the model (50 m/s gave overdamped pairs of real modes in review).
+MAX_VELOCITY_STD = 5.0
+
+
 @dataclass(frozen=True)
 class DragIteration:
     """Settings of the drag fixed point: under-relaxation on the nodal coefficients, tolerance
@@ -621,7 +628,7 @@ class DragIteration:
     def __post_init__(self):
         check_range("relaxation", self.relaxation, 0.0, 1.0, low_inclusive=False)
         check_range("tolerance", self.tolerance, 0.0, low_inclusive=False)
-        check_range("initial_velocity_std", self.initial_velocity_std, 0.0, low_inclusive=False, unit="m/s")
+        check_range("initial_velocity_std", self.initial_velocity_std, 0.0, MAX_VELOCITY_STD, low_inclusive=False, unit="m/s")
         n = self.max_iterations
         if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
             raise InputError("max_iterations", n, "a whole number >= 1")

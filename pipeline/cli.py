@@ -166,7 +166,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: controller: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # done results are in the store; submit resumes from them
-        resume = "; results already written are kept, submit again to resume" if args.command == "submit" else ""
+        resume = ""
+        if args.command == "submit":  # a Ctrl-C before the store was made leaves nothing to resume
+            resume = ("; results already written are kept, submit again to resume" if Path(args.store).exists()
+                      else f"; nothing was written yet ({args.store} was not created)")
         print(f"interrupted: {args.command} stopped{resume}", file=sys.stderr)
         return 130
     except BrokenPipeError:  # output piped into e.g. `head`, which closed early

@@ -40,7 +40,7 @@ STATUS_ATTRS = {"flag_values": [PENDING, DONE, FAILED], "flag_meanings": "pendin
 REGION_CODES = {"below": 1, "above": 2}
 REGION_ATTRS = {"flag_values": [0, 1, 2], "flag_meanings": "unknown below_rated above_rated",
                 "long_name": "controller region: 1 = below rated (torque law), 2 = above rated (PI pitch), 0 = unknown"}
-CUBE_FORMAT = 4  # bump when the layout changes (2: design indicators, 3: closed-loop modes, 4: controller limits, centre-of-rotation residual)
+CUBE_FORMAT = 5  # bump when the layout changes (2: design indicators, 3: closed-loop modes, 4: controller limits, centre-of-rotation residual, 5: added_frequencies)
 
 #: Units of model.hull.PlatformDesign's fields (its docstring: masses kg, lengths m, C55 N m/rad,
 #: cost EUR). tests/test_pipeline_study.py checks that every field has one.

@@ -644,43 +644,45 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
                    runs=n_td, designs=len(design_futures))
     bar.update(0, 0, force=True)
     completed = as_completed(futures + list(design_futures.values()) + ([] if before_runs else submit_runs()))
-    for fut in completed:
-        kind, i, j = tasks[fut.key]
-        if kind != "td":
-            before_runs -= 1
-            if before_runs == 0:
-                completed.update(submit_runs())
-        try:
-            r = fut.result()
-        except StoreReplacedError:
-            raise  # the store is not ours any more: stop, write nothing
-        except Exception as err:  # noqa: BLE001 - any task error: store its region as failed, carry on
-            r = _record_task_error(store, study, kind, i, j, design_futures, err)
-            if not r.pop("design_raised"):  # a dependent of a design task that raised: the design's error
-                summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
-                log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
-        summary.results.append(r)
-        summary.task_compute_s += r["seconds"]
-        if r["task"] == "design":
-            summary.hydro_solved += int(r["hydro_solved"])
-            summary.designs_failed += int(not r["ok"])
-            bar.design_done(bool(r["hydro_solved"]))
-            continue
-        if r["task"] == "indicators":
-            summary.indicators_failed += int(not r["ok"])
-            continue
-        if r["task"] == "td":
-            summary.time_domain_done += r["done"]
-            summary.time_domain_failed += r["failed"]
-        elif r["task"] == "wind":
-            summary.cases_done += r["done"]
-            summary.cases_failed += r["failed"]
-        else:
-            summary.onshore_failed += r["failed"]
-        bar.update(r["done"], r["failed"], run=r["task"] == "td")
-        fut.release()
-    bar.update(0, 0, force=True)
-    bar.close()
+    try:
+        for fut in completed:
+            kind, i, j = tasks[fut.key]
+            if kind != "td":
+                before_runs -= 1
+                if before_runs == 0:
+                    completed.update(submit_runs())
+            try:
+                r = fut.result()
+            except StoreReplacedError:
+                raise  # the store is not ours any more: stop, write nothing
+            except Exception as err:  # noqa: BLE001 - any task error: store its region as failed, carry on
+                r = _record_task_error(store, study, kind, i, j, design_futures, err)
+                if not r.pop("design_raised"):  # a dependent of a design task that raised: the design's error
+                    summary.task_errors.append(f"{fut.key.rsplit('-', 1)[0]}: {_message(err)}")
+                    log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
+            summary.results.append(r)
+            summary.task_compute_s += r["seconds"]
+            if r["task"] == "design":
+                summary.hydro_solved += int(r["hydro_solved"])
+                summary.designs_failed += int(not r["ok"])
+                bar.design_done(bool(r["hydro_solved"]))
+                continue
+            if r["task"] == "indicators":
+                summary.indicators_failed += int(not r["ok"])
+                continue
+            if r["task"] == "td":
+                summary.time_domain_done += r["done"]
+                summary.time_domain_failed += r["failed"]
+            elif r["task"] == "wind":
+                summary.cases_done += r["done"]
+                summary.cases_failed += r["failed"]
+            else:
+                summary.onshore_failed += r["failed"]
+            bar.update(r["done"], r["failed"], run=r["task"] == "td")
+            fut.release()
+    finally:  # a last line with what is done, also when Ctrl-C stops the run (it showed the state of up to 5 s before)
+        bar.update(0, 0, force=True)
+        bar.close()
     # Aggregates are cheap and always recomputed from the store's current contents.
     onshore = client.submit(aggregate_onshore_task, study, store, key=f"aggregate-onshore-{run}")
     aggs = {client.submit(aggregate_design_task, onshore, study, store, i, key=f"aggregate-{i}-{run}"): i

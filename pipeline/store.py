@@ -218,6 +218,30 @@ def store_study(path: str | os.PathLike) -> Study:
     return study_from_json(g.attrs["study_json"], f"{path} (study_json)")
 
 
+def _differences(path, study: Study, shown: int = 4) -> str:
+    """', differing: FIELD (store X, this study Y), ...' between the store's study and ``study``,
+    by the TOML fields that enter the digest; empty if the stored study cannot be read."""
+    try:
+        stored = json.loads(store_study(path).canonical_json())
+    except Exception:  # noqa: BLE001 - only an aid to the message; the refusal stands without it
+        return ""
+    given = json.loads(study.canonical_json())
+
+    def leaves(d, prefix=""):
+        for key, value in d.items():
+            if isinstance(value, dict):
+                yield from leaves(value, f"{prefix}{key}.")
+            else:
+                yield f"{prefix}{key}", value
+
+    a, b = dict(leaves(stored)), dict(leaves(given))
+    fields = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    if not fields:
+        return ""
+    text = ", ".join(f"{k} (store {a.get(k, 'default')!r}, this study {b.get(k, 'default')!r})" for k in fields[:shown])
+    return f"; differing: {text}" + (f" and {len(fields) - shown} more" if len(fields) > shown else "")
+
+
 def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     """Check that ``path`` is a study store (of ``study`` if given); returns the stored study."""
     path = Path(path)
@@ -234,10 +258,13 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     except (ValueError, OSError) as err:
         raise UserError(f"{path} is not a study store made by `python -m pipeline submit` ({err})") from None
     if fmt != cube.CUBE_FORMAT:
-        raise UserError(f"{path} has cube format {fmt}, this pipeline writes {cube.CUBE_FORMAT}")
+        age = "an older" if isinstance(fmt, int) and fmt < cube.CUBE_FORMAT else "another"
+        raise UserError(f"{path} was written by {age} version of the pipeline (cube format {fmt}; this one reads and "
+                        f"writes {cube.CUBE_FORMAT}): submit its study into a new --store to compute it with this code")
     if study is not None and digest != study.digest():
         raise UserError(f"{path} was made from a different study definition (digest {digest[:12]}, this study "
-                        f"{study.digest()[:12]}, stored name {g.attrs.get('study_name')!r}); use another --store")
+                        f"{study.digest()[:12]}, stored name {g.attrs.get('study_name')!r}{_differences(path, study)}); "
+                        "use another --store")
     if study is not None and g.attrs.get("model_digest") != model_digest():
         raise UserError(f"{path} was computed with other model code (model digest "
                         f"{str(g.attrs.get('model_digest'))[:12]}, this code {model_digest()[:12]}): resuming would mix "

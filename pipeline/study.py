@@ -99,7 +99,7 @@ import numpy as np
 
 from model.control import CONTROLLER_RULES
 from model.environment import SIGNIFICANT_WAVE_HEIGHT_RANGE, LoadCase, check_sea_state
-from model.frequency_domain import DragIteration, check_response_grid, response_frequency_grid
+from model.frequency_domain import MAX_VELOCITY_STD, DragIteration, check_response_grid, response_frequency_grid
 from model.hull import check_free_variables, column_radius, heave_plate_radius
 from model.hydrodynamics import check_depth_for, check_frequencies, check_water_depth
 from model.hydrodynamics.mesh import MESH_SIZE_MIN
@@ -569,7 +569,8 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
     relax = c.number("iteration.drag_relaxation", it["drag_relaxation"], low=0.0, high=1.0, low_open=True)
     tol = c.number("iteration.drag_tolerance", it["drag_tolerance"], low=0.0, low_open=True)
     n_drag = c.number("iteration.drag_max_iterations", it["drag_max_iterations"], integer=True, low=1)
-    v0 = c.number("iteration.drag_initial_velocity_std", it["drag_initial_velocity_std"], low=0.0, low_open=True, unit="m/s")
+    v0 = c.number("iteration.drag_initial_velocity_std", it["drag_initial_velocity_std"], low=0.0, low_open=True,
+                  high=MAX_VELOCITY_STD, unit="m/s")
     n_outer = c.number("iteration.max_outer", it["max_outer"], integer=True, low=1)
     gtol = c.number("iteration.gain_tolerance", it["gain_tolerance"], low=0.0, low_open=True)
 

@@ -221,6 +221,11 @@ def test_query_formats(reference, capsys):
     rows = json.loads(p.stdout)
     assert len(rows) == 3 and len({r["onshore_lifetime_del"] for r in rows}) == 1
     assert [r["design"] for r in rows] == [0, 1, 2]
+    assert "note: onshore_lifetime_del does not depend on design: its value repeats" in p.stderr, p.stderr
+    assert "note: lifetime_del" not in p.stderr  # it has a value per row
+    # the spectra's unit is the selected output's (it read "(output unit)^2/Hz"; walkthrough 2026-12-25)
+    p = cli_here(capsys, "query", store, "--var", "psd", "--sel", "output=pitch", "--sel", "design=1", "--sel", "wind_speed=13.9")
+    assert p.returncode == 0 and "psd [(rad)^2/Hz]" in p.stdout.splitlines()[0], p.stdout.splitlines()[0]
     p = cli_here(capsys, "query", store, "--sel", "design=0")
     assert p.returncode == 2 and "--sel needs --var" in p.stderr
     # one name repeated selects each value (it was "no such value", user-level review 2026-12-24)
@@ -252,6 +257,7 @@ def test_other_study_refused(reference, tmp_path):
     before = sorted(p.stat().st_mtime_ns for p in Path(store).rglob("*") if p.is_file())
     p = submit(other, store, tmp_path / "h")
     assert p.returncode == 2 and "different study definition" in p.stderr
+    assert "differing: iteration.max_outer (store 10, this study 9))" in p.stderr, p.stderr  # names what changed
     assert sorted(p.stat().st_mtime_ns for p in Path(store).rglob("*") if p.is_file()) == before
 
 
@@ -361,6 +367,33 @@ def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, cap
     assert not (tmp_path / "r").exists()
     p = submit(tiny[0], broken, tiny[1])
     assert p.returncode == 2 and "is damaged" in p.stderr and "Traceback" not in p.stderr, p.stderr
+
+
+def test_a_store_of_an_older_cube_format_is_refused_as_older_not_damaged(reference, tmp_path, capsys):
+    """A store written before a layout change (cube format below this code's) is named as
+    written by an older version, with what to do; and status shows the store's model digest
+    and whether it is this code's (a walkthrough of 2026-12-25 found a format-4 store called
+    damaged, its new arrays missing, and no model digest in status)."""
+    import shutil
+    import warnings
+
+    from pipeline import cube
+
+    p = cli_here(capsys, "status", reference[0], "--json")
+    info = json.loads(p.stdout)
+    assert p.returncode == 0 and info["model_digest_matches_this_code"] is True and len(info["model_digest"]) == 64
+    old = tmp_path / "old.zarr"
+    shutil.copytree(reference[0], old)
+    group = zarr.open_group(str(old), mode="r+")
+    group.attrs["cube_format"] = cube.CUBE_FORMAT - 1
+    with warnings.catch_warnings():  # zarr's note that consolidated metadata is not in the v3 spec
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(old))  # readers open the consolidated copy, as the pipeline writes it
+    for args in (("status", old), ("query", old, "--var", "lifetime_del"), ("report", old, "--out", tmp_path / "r")):
+        p = cli_here(capsys, *args)
+        assert p.returncode == 2 and "Traceback" not in p.stderr and "damaged" not in p.stderr, (args, p.stderr)
+        assert f"written by an older version of the pipeline (cube format {cube.CUBE_FORMAT - 1}" in p.stderr, p.stderr
+        assert "new --store" in p.stderr, p.stderr
 
 
 def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(reference, tiny, tmp_path, capsys):
@@ -1043,6 +1076,27 @@ def test_ctrl_c_is_one_line_and_the_study_resumes(reference, tiny, tmp_path):
     assert_identical(reference[0], store)
 
 
+def test_ctrl_c_before_the_store_exists_says_nothing_was_written(tiny, tmp_path, monkeypatch, capsys):
+    """A Ctrl-C while the local cluster starts (before the store is made) says nothing was
+    written, not that results are kept (found in a user walkthrough, 2026-12-25)."""
+    import contextlib
+
+    from pipeline.cli import main
+    from pipeline.commands import submit as submit_command
+
+    @contextlib.contextmanager
+    def interrupted_start(workers=None, scheduler=None):
+        raise KeyboardInterrupt
+        yield  # a generator, as dask_client
+
+    monkeypatch.setattr(submit_command, "dask_client", interrupted_start)
+    study, _ = tiny
+    store = tmp_path / "never.zarr"
+    assert main(["submit", str(study), "--store", str(store), "--no-progress"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert not store.exists() and "nothing was written yet" in err and "kept" not in err, err
+
+
 def test_the_sync_cancel_race_traceback_is_dropped_and_nothing_else():
     """The traceback distributed logs when Ctrl-C lands before sync()'s coroutine started (a
     NameError on 'future' in distributed/utils.py; CI 2026-12-23) is filtered; other errors are not."""
@@ -1439,6 +1493,38 @@ def test_design_options_with_onshore_are_noted_not_silently_ignored(capsys):
     assert json.loads(captured.out)["std"]["rotor_speed"] > 0
 
 
+def _numeric_leaves(value, path=""):
+    """Dotted paths of the numbers (and lists of numbers) in a JSON object."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield from _numeric_leaves(item, f"{path}{key}.")
+    elif (isinstance(value, (int, float)) and not isinstance(value, bool)) or (
+            isinstance(value, list) and value and all(isinstance(v, (int, float)) for v in value)):
+        yield path[:-1]
+
+
+@pytest.mark.parametrize("command", [["linearize", "--onshore", "--wind-speed", "13.9"],
+                                     ["case", "--onshore", "--wind-speed", "13.9"]])
+def test_json_carries_a_unit_for_every_number(command, capsys):
+    """`linearize --json` and `case --json` name a unit for every number they print: by its
+    dotted path, a parent's, or (per-output maps such as std.NAME) its own name. `linearize` had no
+    units block, `case`'s lacked the DEL and the drift force (walkthrough 2026-12-25)."""
+    from pipeline.cli import main
+
+    assert main([*command, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    units = data.pop("units")
+
+    def has_unit(leaf):
+        parts = leaf.split(".")
+        return any(".".join(parts[:n]) in units for n in range(1, len(parts) + 1)) or parts[-1] in units
+
+    missing = [leaf for leaf in _numeric_leaves(data) if not has_unit(leaf)]
+    assert not missing, missing
+    if command[0] == "case":
+        assert units["del_tower_base"].startswith("N m") and units["pitch"] == "rad"
+
+
 def test_case_spectra_file_integrates_to_the_reported_variances(tmp_path, capsys):
     """`case --spectra FILE` writes the one-sided output spectra the reported STDs come from (their
     trapezoid integrals are the variances, to round-off) with the case in its attributes (onshore:
@@ -1452,7 +1538,13 @@ def test_case_spectra_file_integrates_to_the_reported_variances(tmp_path, capsys
     out = json.loads(capsys.readouterr().out)
     with xr.open_dataset(path) as ds:
         assert ds.attrs["onshore"] == 1 and ds.attrs["wind_speed"] == 8.0
-        assert "significant_wave_height" not in ds.attrs and "peak_period" not in ds.attrs
+        assert "significant_wave_height" not in ds.attrs and "peak_period" not in ds.attrs and "spacing" not in ds.attrs
+        # what set the spectra travels with them (the controller, its gains, the rotor, the code)
+        assert ds.attrs["controller"] == "tuned" and ds.attrs["kp"] == out["controller"]["kp"]
+        assert ds.attrs["ki"] == out["controller"]["ki"] and ds.attrs["induction_correction"] == "buhl"
+        from pipeline.store import model_digest
+
+        assert ds.attrs["model_digest"] == model_digest()
         for name in ("rotor_speed", "tower_base_moment", "electrical_power"):  # below rated: no blade-pitch motion
             variance = np.trapezoid(ds[name].values, ds["frequency"].values)
             assert out["std"][name] > 0 and variance == pytest.approx(out["std"][name] ** 2, rel=1e-9), name

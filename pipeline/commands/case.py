@@ -112,7 +112,11 @@ def run(args) -> int:
         "peak_period": None if args.onshore else case.peak_period,
         "std": dict(zip(names, res.std.tolist())),
         "mean": dict(zip(names, res.mean.tolist())),
-        "units": OUTPUT_UNITS,
+        # the outputs' units (for std.NAME and mean.NAME), then the case's other numbers
+        "units": {**OUTPUT_UNITS, "del_tower_base": "N m (1 Hz equivalent, Woehler m = 4, Dirlik)",
+                  "mean_drift_force": "N (surge)", "drag_residual": "- (largest relative change of a nodal C_D)",
+                  "wind_speed": "m/s", "significant_wave_height": "m", "peak_period": "s", "iterations": "- (counts)",
+                  "added_frequencies": "- (count of grid points)", "controller.kp": "rad/(rad/s)", "controller.ki": "rad/rad"},
         "del_tower_base": res.del_tower_base,
         "mean_drift_force": res.mean_drift_force,
         "iterations": {"drag": res.drag_iterations, "drag_controller": result.outer_iterations},
@@ -156,13 +160,22 @@ def run(args) -> int:
                 "kp": pitch_gains.kp, "ki": pitch_gains.ki, "bandwidth": pitch_gains.bandwidth,
                 "limited_by": pitch_gains.limited_by, "sensitivity_peak": pitch_gains.sensitivity_peak}
     if args.spectra is not None:
+        from ..store import model_digest
+
         ds = xr.Dataset(
             {n: ("frequency", res.psd[:, i], {"units": f"({OUTPUT_UNITS[n]})^2/Hz", "long_name": f"one-sided PSD of {n}, one-hour record window applied"}) for i, n in enumerate(names)},
             coords={"frequency": ("frequency", res.frequency, {"units": "Hz"})},
             # onshore: no sea state (the load case's is a placeholder the solve does not use)
             attrs={"wind_speed": case.wind_speed, **({} if args.onshore else {
+                   "spacing": args.spacing, "heave_plate_height": args.heave_plate_height,
+                   "hull_parameters": " ".join(getattr(args, "hull", None) or ()) or "defaults",
                    "significant_wave_height": case.significant_wave_height, "peak_period": case.peak_period}),
                    "onshore": int(args.onshore),
+                   # what else set these spectra: the controller and its gains, the rotor, the code
+                   "controller": args.controller, "kp": res.gains.kp, "ki": res.gains.ki,
+                   "induction_correction": dm.rotor.induction_correction,
+                   "tracking_tsr": "the Cp optimum" if dm.rotor.tracking_tsr is None else dm.rotor.tracking_tsr,
+                   "model_digest": model_digest(),
                    "second_order_aero": int(args.second_order_aero),
                    "added_frequencies": res.added_frequencies,
                    "frequency_grid": "the study's response grid (model.frequency_domain.response_frequency_grid) and the "

@@ -16,6 +16,17 @@ from .case import load_case_for
 from .linearize import CACHE_DIR_HELP, add_controller_argument, add_design_arguments, model_for, rotor_choice
 
 
+INDICATOR_UNITS = {
+    "spacing": "m", "heave_plate_height": "m", "wind_speed": "m/s", "wave_periods": "s",
+    "centre_of_rotation_z": "m (z, up from still water)", "surge_pitch_phase_deg": "deg",
+    "centre_of_rotation_residual": "- (amplitude left there / amplitude at still water level)",
+    "u_min_wave": "- (scaled, paper Eq. 4)", "u_min_bound_wave": "- (scaled)", "wind_frequencies_hz": "Hz",
+    "wind_centre_of_rotation_z": "m", "u_min_wind": "-", "u_min_bound_wind": "-", "system_cog_z": "m",
+    "buoyancy_centre_z": "m", "controller.kp": "rad/(rad/s)", "controller.ki": "rad/rad",
+    "drag_linearisation_case.significant_wave_height": "m", "drag_linearisation_case.peak_period": "s",
+}
+
+
 def register(sub) -> None:
     p = sub.add_parser("indicators", help="harmonic centre-line response and minimum required control action")
     add_design_arguments(p, onshore=False)
@@ -75,7 +86,7 @@ def run(args) -> int:
                                  f"Tp {case.peak_period:g} s)")
         print(f"written: {args.plot} (indicators figure)", file=sys.stderr)
     if args.json:
-        print_json(out)
+        print_json({**out, "units": INDICATOR_UNITS})
     else:
         print(f"d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m, v = {args.wind_speed:g} m/s")
         print(f"  harmonic response (drag linearised in Hs {case.significant_wave_height:g} m, Tp {case.peak_period:g} s)")

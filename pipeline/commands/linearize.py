@@ -12,7 +12,7 @@ from model.control import (
 )
 from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
-from model.frequency_domain import DragIteration, with_linear_damping
+from model.frequency_domain import MAX_VELOCITY_STD, DragIteration, with_linear_damping
 from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform
 from model.load_case import controller_region
 from model.rotor import INDUCTION_CORRECTIONS, TRACKING_TSR_RANGE
@@ -135,7 +135,7 @@ def run(args) -> int:
     from model.system import check_operating_wind_speed
 
     check_operating_wind_speed(args.wind_speed, "--wind-speed")
-    check_range("--drag-velocity-std", args.drag_velocity_std, 0.0, low_inclusive=False, unit="m/s")
+    check_range("--drag-velocity-std", args.drag_velocity_std, 0.0, MAX_VELOCITY_STD, low_inclusive=False, unit="m/s")
     if args.plot is not None:
         from ..cli import check_figure_path
 
@@ -191,7 +191,7 @@ def run(args) -> int:
     if args.plot is not None:
         _plot(args, dm, lin, op, region, gains, node_damping, out)
     if args.json:
-        print_json(out)
+        print_json({**out, "units": LINEARIZE_UNITS})  # as `turbine --json` and `case --json` carry theirs
     else:
         print("\n".join(format_fields(out, LINEARIZE_UNITS)))
     return 0 if out["controller_status"] in ("tuned", "reference gains") else 1

@@ -128,6 +128,12 @@ def run(args) -> int:
     with damaged_store_errors(args.store):
         sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var).load()
     rows = rows_of(sub, args.var)
+    all_dims = {d for n in args.var for d in sub[n].dims}
+    repeated = [n for n in args.var if set(sub[n].dims) < all_dims]
+    if repeated and len(rows) > 1:  # joined on one table: a sum over its rows would count them again
+        for n in repeated:
+            print(f"note: {n} does not depend on {', '.join(sorted(all_dims - set(sub[n].dims)))}: its value repeats "
+                  "over them in these rows (query it alone for one value per row)", file=sys.stderr)
     columns = list(rows[0]) if rows else args.var
     units = {c: str(sub[c].attrs.get("units", "")) for c in columns if c in sub.variables}
     return _emit(rows, columns, args.format, units)
@@ -150,7 +156,14 @@ def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] 
         # else none in the header (the column shows each row's)
         shared = {r.get("output_unit") for r in rows}
         per_output = shared.pop() if len(shared) == 1 and None not in shared else ""
-        units = {c: (per_output if u == "see output_unit" else u) for c, u in units.items()}
+        def resolved(unit: str) -> str:  # e.g. psd's "(output unit)^2/Hz" -> "(rad)^2/Hz" for output=pitch
+            if unit == "see output_unit":
+                return per_output
+            if "output unit" in unit:
+                return unit.replace("output unit", per_output) if per_output else ""
+            return unit
+
+        units = {c: resolved(u) for c, u in units.items()}
         headers = [f"{c} [{units[c]}]" if units.get(c) and units[c] not in ("1", "-") else c for c in columns]
         print(format_table([{k: ("NaN" if r.get(k) is None else r.get(k)) for k in columns} for r in rows],
                            [(c, h, ".6g") for c, h in zip(columns, headers)]))

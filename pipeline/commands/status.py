@@ -17,7 +17,7 @@ def register(sub) -> None:
 def collect(path: str) -> dict:
     """Counts and failure list of a store (reads only the small status/message arrays)."""
     from .. import cube
-    from ..store import damaged_store_errors, open_dataset, open_store
+    from ..store import damaged_store_errors, model_digest, open_dataset, open_store
 
     study = open_store(path)
     names = ["case_status", "case_message", "design_status", "design_message", "onshore_status", "onshore_message",
@@ -26,7 +26,9 @@ def collect(path: str) -> dict:
         names += ["td_status", "td_message", "td_aggregate_status"]
     with damaged_store_errors(path):
         # through xarray: zarr's own concurrent reads printed pages of event-loop noise after a bad chunk
-        ds = open_dataset(path)[names].load()
+        full = open_dataset(path)
+        ds = full[names].load()
+    stored_model = full.attrs.get("model_digest")
     a = {n: ds[n].values for n in names}
     cs, os_ = a["case_status"], a["onshore_status"]
     designs = study.designs
@@ -66,6 +68,8 @@ def collect(path: str) -> dict:
                                 "message": str(t["td_message"][i, j, k, r])})
     return {
         "store": str(path), "study": study.name, "study_digest": study.digest(),
+        # the code that computed the store, and whether this checkout is that code (submit resumes only then)
+        "model_digest": stored_model, "model_digest_matches_this_code": stored_model == model_digest(),
         "cases": {"total": int(cs.size), "done": count(cs, cube.DONE), "failed": count(cs, cube.FAILED),
                   "pending": count(cs, cube.PENDING)},
         "onshore_cases": {"total": int(os_.size), "done": count(os_, cube.DONE), "failed": count(os_, cube.FAILED),
@@ -90,6 +94,9 @@ def run(args) -> int:
         return 0
     c, o, d = info["cases"], info["onshore_cases"], info["designs"]
     print(f"store {info['store']}: study {info['study']!r} (digest {info['study_digest'][:12]})")
+    same = ("this code's" if info["model_digest_matches_this_code"] else
+            "not this code's: submit will not resume it, `python -m pipeline --version` prints this code's")
+    print(f"model:   digest {str(info['model_digest'])[:12]} ({same})")
     print(f"cases:   {c['done']} done, {c['failed']} failed, {c['pending']} pending of {c['total']}")
     print(f"onshore: {o['done']} done, {o['failed']} failed, {o['pending']} pending of {o['total']}")
     print(f"designs: {d['total']}, {d['failed']} failed, {d['aggregated']} with lifetime aggregates, "
