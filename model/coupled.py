@@ -276,7 +276,10 @@ def dominant_modes(a: np.ndarray, state_names: tuple[str, ...], mass_diagonal: n
     eigenvector by MODE_SCALES, this finds every structural mode whatever the controller does:
     the platform-pitch damping margin of the tuner and the store's natural frequencies use it.
     An overdamped (real) mode has damping ratio 1. A DoF without a state is left out (the
-    onshore model has only "tower")."""
+    onshore model has only "tower"). The blade-pitch actuator's states carry no energy in the
+    total, so give ``a`` without them (as :func:`model.control.structural_modes` does): with
+    them, below rated the 1 Hz actuator mode can take the "tower" label (8 m/s: 93.5 % tower by
+    this measure against the true 0.62 Hz tower mode's 66 %; physics review 2026-12-25)."""
     eigvals, eigvecs = np.linalg.eig(a)
     present = [p for p in POSITION_DOFS if p in state_names]
     positions = [state_names.index(p) for p in present]

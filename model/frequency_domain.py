@@ -439,21 +439,26 @@ def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hes
     1/2 sum H_a,ij H_b,kl (S_ik * S_jl)(f), a convolution of the two-sided cross-spectra: the sum-
     and difference-frequency content of the quadratic term (as Newman's second-order wave force,
     Bendat & Piersol, Random Data, ch. 14 on square-law systems). Evaluated by FFT on a uniform
-    grid of step ``resolution`` (the record's 1/3600 Hz by default) up to the last frequency, to
-    which the cross-spectra are interpolated linearly; sum frequencies beyond it are dropped."""
+    grid of step ``resolution`` (the record's 1/3600 Hz by default) from 0 up to the last
+    frequency, to which the cross-spectra are interpolated linearly and below the first one held
+    at their first value (a spectrum flat towards f = 0, as the wind's; its value at f = 0 real,
+    as a real process's); sum frequencies beyond the last one are dropped. (Until 2026-12-25 the
+    uniform grid started at ``resolution`` with zero at f = 0, which dropped about 4 % of the
+    rotor-effective wind's variance at 5 m/s from the argument: physics review.)"""
     f = np.asarray(frequency, float)
     g = np.asarray(argument_csd, complex)
     h = np.asarray(hessian, float)
     n_uniform = int(math.floor(f[-1] / resolution + 1e-9))
-    fu = resolution * np.arange(1, n_uniform + 1)
+    fu = resolution * np.arange(0, n_uniform + 1)  # f = 0 first
     m = g.shape[1]
     flat = g.reshape(f.size, m * m)
-    gu = np.stack([np.interp(fu, f, c.real, left=0.0, right=0.0) + 1j * np.interp(fu, f, c.imag, left=0.0, right=0.0)
-                   for c in flat.T])  # (m m, n_u)
-    # two-sided on -n_u..n_u (zero at f = 0): S(f) = G(f) / 2, S(-f) = conj(S(f))
+    gu = np.stack([np.interp(fu, f, c.real, right=0.0) + 1j * np.interp(fu, f, c.imag, right=0.0)
+                   for c in flat.T])  # (m m, n_u + 1); np.interp holds the first value below f[0]
+    gu[:, 0] = gu[:, 0].real
+    # two-sided on -n_u..n_u: S(f) = G(f) / 2, S(-f) = conj(S(f)), S(0) = G(0) / 2
     two = np.zeros((m * m, 2 * n_uniform + 1), complex)
-    two[:, n_uniform + 1 :] = 0.5 * gu
-    two[:, :n_uniform] = 0.5 * np.conj(gu[:, ::-1])
+    two[:, n_uniform:] = 0.5 * gu
+    two[:, :n_uniform] = 0.5 * np.conj(gu[:, :0:-1])
     # A circular convolution of length > 3 n_u leaves the wanted indices 2 n_u + 1 .. 3 n_u of
     # the linear one (length 4 n_u + 1) free of wrap-around.
     size = 1 << int(math.ceil(math.log2(3 * n_uniform + 2)))
@@ -464,7 +469,7 @@ def quadratic_form_spectrum(frequency: np.ndarray, argument_csd: np.ndarray, hes
     left = [np.tensordot(transform, ha, axes=([1], [1])).transpose(0, 2, 1) for ha in h]  # H_a A
     product = 0.5 * np.array([[np.sum(la * rb, axis=(1, 2)) for rb in right] for la in left])  # (p, p, size)
     convolved = np.fft.ifft(product, axis=2) * resolution  # index n <-> frequency (n - 2 n_u) resolution
-    positive = convolved[:, :, 2 * n_uniform + 1 : 3 * n_uniform + 1]  # (p, p, n_u) at fu
+    positive = convolved[:, :, 2 * n_uniform : 3 * n_uniform + 1]  # (p, p, n_u + 1) at fu
     one_sided = 2.0 * np.moveaxis(positive, 2, 0)
     out = np.empty((f.size,) + one_sided.shape[1:], complex)
     for a in range(h.shape[0]):

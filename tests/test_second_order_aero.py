@@ -48,6 +48,23 @@ def test_quadratic_form_variance_is_isserlis_closed_form():
     assert np.allclose(q, np.conj(np.transpose(q, (0, 2, 1))))  # Hermitian cross-spectra
 
 
+@pytest.mark.parametrize("corner, tolerance", [(0.01, 0.005), (0.002, 0.015)])
+def test_quadratic_form_keeps_a_spectrum_flat_towards_zero_frequency(corner, tolerance):
+    """A low-pass argument spectrum G = 1/(1 + (f/a)^2), flat towards f = 0 as the rotor-effective
+    wind, on the study's response grid (from 5.6e-5 Hz): the variance of q = 1/2 h xi^2 against
+    the closed form h^2 sigma^4 / 2 of the whole process (sigma^2 = a arctan(f_max / a)), within
+    0.5 % (a = 0.01 Hz, measured -0.16 %) and 1.5 % (a = 0.002 Hz, measured -0.85 %). With a zero at
+    f = 0 on the convolution's grid (until 2026-12-25) they were -2.6 % and -12.4 %."""
+    from model.frequency_domain import response_frequency_grid
+
+    f = response_frequency_grid()
+    g = 1.0 / (1.0 + (f / corner) ** 2)
+    q = quadratic_form_spectrum(f, g[:, None, None].astype(complex), np.array([[[2.0]]]))
+    variance = float(np.real(trapezoid_weights(f) @ q[:, 0, 0]))
+    sigma2 = corner * math.atan(f[-1] / corner)
+    assert variance == pytest.approx(0.5 * 2.0 ** 2 * sigma2 ** 2, rel=tolerance)
+
+
 def test_quadratic_form_spectrum_is_the_direct_double_sum():
     """Per frequency, with the cross-spectra's phases: the FFT evaluation against the direct sum
     S_q,ab(f) = 1/2 sum_ijkl H_a,ij H_b,kl sum_m S_ik(f_m) S_jl(f - f_m) df over the two-sided
