@@ -187,6 +187,8 @@ def test_optional_radiation_damping_is_the_reference_frequency_value():
     damped = design_model(design, hydro, include_radiation_damping=True).turbine.linear_damping
     np.testing.assert_allclose(damped, passive_damping(symmetric), rtol=1e-12)
     assert np.abs(damped - symmetric).max() < 1e-5 * np.abs(symmetric).max()  # a round-off's correction
+    values = np.linalg.eigvalsh(damped)
+    assert values.min() >= -1e-9 * values.max()  # passive: the indefinite surge-pitch block lifted
     assert ds.attrs["reference_omega"] == pytest.approx(2 * math.pi / 10.0)
     assert not np.any(np.isclose(hydro.omega, ds.attrs["reference_omega"]))  # not a grid point: solved there
 
@@ -211,6 +213,14 @@ def test_optional_radiation_damping_is_made_passive_where_the_panel_b33_is_negat
     np.testing.assert_allclose(projected[np.ix_([0, 2], [0, 2])], b[np.ix_([0, 2], [0, 2])], rtol=1e-12)
     passive = np.array([[2.0, 0.5, 0.0], [0.5, 1.0, 0.0], [0.0, 0.0, 3.0]])
     assert np.array_equal(passive_damping(passive), passive)
+    # a coupled indefinite surge-pitch block (positive diagonal): the projection keeps the positive
+    # eigen-direction only, lambda_1 v_1 v_1^T (clipping the diagonal would change nothing here)
+    angle, positive, negative = 0.3, 5.0e6, -0.4e6
+    v1, v2 = np.array([math.cos(angle), 0.0, math.sin(angle)]), np.array([-math.sin(angle), 0.0, math.cos(angle)])
+    coupled = positive * np.outer(v1, v1) + negative * np.outer(v2, v2) + np.diag([0.0, 2.0e5, 0.0])
+    assert np.all(np.diag(coupled) > 0)
+    expected = positive * np.outer(v1, v1) + np.diag([0.0, 2.0e5, 0.0])
+    np.testing.assert_allclose(passive_damping(coupled), expected, atol=1e-9 * positive)
     hydro = HydroCoefficients.from_dataset(coarse_hydro_dataset(24.0, 4.5))
     negative = dataclasses.replace(hydro, reference_radiation_damping=b)
     damped = design_model(design_platform(24.0, 4.5), negative, include_radiation_damping=True).turbine.linear_damping

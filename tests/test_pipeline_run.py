@@ -148,7 +148,13 @@ def test_cases_store_the_points_they_added_and_their_spectra_on_the_shared_grid(
     np.testing.assert_allclose(shared, stored, rtol=0.05, atol=1e-300)
     assert not np.allclose(shared, stored, rtol=1e-9, atol=0.0)
     assert bool((ds.sel(design=0).added_frequencies == 0).all())  # the failed design: nothing solved
-    assert bool((ds.onshore_added_frequencies > 0).all())  # the 3P and 6P points
+    # onshore (no narrow resonance) the points are exactly the graded 3P and 6P ones at its rotor speed
+    from model.environment import rotational_sampling_frequencies
+
+    speed = ds.onshore_mean.sel(output="rotor_speed").values
+    for j, v in enumerate(ds.wind_speed.values):
+        expected = rotational_sampling_frequencies(ds.frequency.values, float(v), float(speed[j, 0])).size
+        assert expected > 0 and np.all(ds.onshore_added_frequencies.values[j] == expected), (v, expected)
 
 
 def test_aggregates_follow_model_fatigue(reference):
@@ -394,6 +400,21 @@ def test_a_store_of_an_older_cube_format_is_refused_as_older_not_damaged(referen
         assert p.returncode == 2 and "Traceback" not in p.stderr and "damaged" not in p.stderr, (args, p.stderr)
         assert f"written by an older version of the pipeline (cube format {cube.CUBE_FORMAT - 1}" in p.stderr, p.stderr
         assert "new --store" in p.stderr, p.stderr
+    group.attrs["cube_format"] = cube.CUBE_FORMAT + 1  # a newer one is not called older
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(old))
+    p = cli_here(capsys, "status", old)
+    assert p.returncode == 2 and "written by another version" in p.stderr, p.stderr
+    # a store of other code: status shows the store's digest, not this code's, and says so
+    group.attrs["cube_format"] = cube.CUBE_FORMAT
+    group.attrs["model_digest"] = "0" * 64
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        zarr.consolidate_metadata(str(old))
+    info = json.loads(cli_here(capsys, "status", old, "--json").stdout)
+    assert info["model_digest"] == "0" * 64 and info["model_digest_matches_this_code"] is False
+    assert "model:   digest 000000000000 (not this code's" in cli_here(capsys, "status", old).stdout
 
 
 def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(reference, tiny, tmp_path, capsys):
@@ -1521,8 +1542,34 @@ def test_json_carries_a_unit_for_every_number(command, capsys):
 
     missing = [leaf for leaf in _numeric_leaves(data) if not has_unit(leaf)]
     assert not missing, missing
-    if command[0] == "case":
+    if command[0] == "case":  # and the units are the right ones
         assert units["del_tower_base"].startswith("N m") and units["pitch"] == "rad"
+        assert units["mean_drift_force"].startswith("N ") and units["wind_speed"] == "m/s"
+        assert units["controller.kp"] == "rad/(rad/s)" and units["controller.ki"] == "rad/rad"
+    else:
+        assert units["mean_pitch_deg"] == "deg" and units["frequencies_hz"] == "Hz" and units["kp"] == "rad/(rad/s)"
+
+
+def test_case_spectra_file_records_the_floating_design(reference, tiny, tmp_path, monkeypatch, capsys):
+    """A floating `case --spectra` file names its design, hull parameters, sea state and gains, so
+    files of different designs can be told apart (walkthrough 2026-12-25)."""
+    import xarray as xr
+
+    import pipeline.commands.case as case_cmd
+    from pipeline.cli import main
+    from pipeline.schedule import _design_model
+
+    dm = _design_model(_tiny_study(tiny), 2, str(tiny[1]))  # d = 24 m, h_hp = 1 m from the session cache
+    monkeypatch.setattr(case_cmd, "model_for", lambda args: dm)
+    path = tmp_path / "floating.nc"
+    assert main(["case", "--spacing", "24", "--heave-plate-height", "1", "--wind-speed", "13.9", "--tp", "9.5",
+                 "--hull", "target_c55=2.255e9", "--spectra", str(path), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    with xr.open_dataset(path) as ds:
+        assert ds.attrs["spacing"] == 24.0 and ds.attrs["heave_plate_height"] == 1.0
+        assert ds.attrs["hull_parameters"] == "target_c55=2.255e9" and ds.attrs["onshore"] == 0
+        assert ds.attrs["peak_period"] == 9.5 and ds.attrs["significant_wave_height"] == out["significant_wave_height"]
+        assert ds.attrs["kp"] == out["controller"]["kp"] and ds.attrs["ki"] == out["controller"]["ki"]
 
 
 def test_case_spectra_file_integrates_to_the_reported_variances(tmp_path, capsys):

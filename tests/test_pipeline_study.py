@@ -859,6 +859,9 @@ def test_report_lists_modes_narrower_than_the_response_grid():
     assert len(lines) == 1 and lines[0].endswith("; 2 of these cases solved on a grid refined around their resonances "
                                                   "(120-250 points added, those on the wind's 3P and 6P peaks "
                                                   "included)"), lines
+    added[1, 0, 0] = 0  # one narrow case without added points is not counted as refined
+    lines = under_resolved_modes(ds.assign(added_frequencies=(("design", "wind_speed", "sea_state"), added)))
+    assert "; 1 of these cases solved on a grid refined around their resonances" in lines[0], lines
 
 
 def test_deep_water_is_accepted_and_negative_infinity_is_not():
