@@ -644,6 +644,41 @@ def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
     assert max(before) > 1.0 and max(after) < 5e-4
 
 
+def test_a_resonance_that_moved_a_little_on_its_refined_grid_is_resolved_at_the_band_edges():
+    """The drag fixed point re-solved on a refined grid moves a resonance by a fraction of its
+    half-width. Over 0.01-0.07 Hz (61 positions), gamma 2e-4 to 1.5e-3 Hz and moves of +-1/2 and
+    +1/4 half-width (732 cases), a resonance on the grid refined for its first position is judged
+    resolved in at least 99 % of them (measured 729), and each judged resolved is within 1e-3 in
+    its Lorentzian's trapezoid sum (measured 5.9e-4). Where the band's edge meets the log grid's
+    coarser step above the peak, the grading asks for more than the step it grades down from; the
+    check leaves those intervals to the grid. Judged without that exemption, 51 of the 732 (7 %)
+    would never count as resolved, as three paper-study cases did after three refinements
+    (2026-12-25, commit daccccb; mutation review)."""
+    from model.frequency_domain import resonance_frequencies
+
+    def resonance(fd, gamma):
+        w = 2 * math.pi
+        return np.array([[-w * gamma, -w * fd], [w * fd, -w * gamma]])
+
+    def error(grid, fd, gamma):
+        exact = (math.atan((grid[-1] - fd) / gamma) - math.atan((grid[0] - fd) / gamma)) / gamma
+        return np.trapezoid(1.0 / (gamma**2 + (grid - fd) ** 2), grid) / exact - 1
+
+    base = response_frequency_grid()
+    resolved, total, worst = 0, 0, 0.0
+    for fd in np.linspace(0.01, 0.07, 61):
+        for gamma in (2e-4, 5e-4, 1e-3, 1.5e-3):
+            refined = np.union1d(base, resonance_frequencies(base, resonance(fd, gamma)))
+            for move in (0.25, 0.5, -0.5):
+                moved = fd + move * gamma
+                total += 1
+                if resonance_frequencies(refined, resonance(moved, gamma), base).size == 0:
+                    resolved += 1
+                    worst = max(worst, abs(error(refined, moved, gamma)))
+    assert total == 732 and resolved >= 0.99 * total, resolved
+    assert worst < 1e-3, worst
+
+
 def test_a_case_whose_resonance_outruns_the_refinements_says_so(deep, monkeypatch):
     """With no refinement allowed, a case with a narrow resonance keeps the grid it started on (the
     shared one with the 3P and 6P points) and says so in its message; it is still a result (a
