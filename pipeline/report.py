@@ -748,6 +748,7 @@ def claims(ds) -> list[Claim]:
         for name, key in _CONTROL_ACTION_READINGS:
             if f"{key}_wave" in ds:
                 out.append(Claim(_WAVE_CLAIM.format(name), "d = 24 m (largest spacing)", why, "not available"))
+                out.append(Claim(_PREDICTS_CLAIM.format(name), _PREDICTS_PAPER, why, "not available"))
             if f"{key}_wind" in ds:
                 out.append(Claim(_WIND_CLAIM.format(name), _WIND_PAPER, why, "not available"))
     elif status.any():
@@ -832,6 +833,10 @@ _WAVE_CLAIM = "Design with the smallest wave {} (mean over 5-20 s)"
 _WIND_CLAIM = ("Wind {}: spread over the designs, (max - min) / min per frequency "
                f"(small = median at most {WIND_SPREAD_SMALL:.0%}; apart somewhere = largest above it)")
 _WIND_PAPER = "small, except near the eigenfrequencies"
+PREDICTS = 0.8  # [-] "can well predict the optimality": Spearman rank correlation with the lifetime DEL at least 0.8
+_PREDICTS_CLAIM = ("Wave {} as a predictor of the lifetime DEL: Spearman rank correlation of each design's mean "
+                   f"(5-20 s) with its lifetime tower-base DEL (well = at least {PREDICTS:g})")
+_PREDICTS_PAPER = "can well predict the optimality of the semi-submersibles (Sec. 6.2)"
 
 
 def _control_action_claims(ds, status, label) -> list[Claim]:
@@ -856,6 +861,7 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
             i_u = int(np.flatnonzero(status)[np.nanargmin(np.where(np.isfinite(mean_u), mean_u, np.nan))])
             out.append(Claim(claim, "d = 24 m (largest spacing)", label(i_u),
                              "reproduced" if np.isclose(ds["spacing"].values[i_u], np.nanmax(ds["spacing"].values)) else "not reproduced"))
+            out.append(_predictor_claim(ds, status, mean_u, name))
         if f"{key}_wind" not in ds:
             continue
         w = ds[f"{key}_wind"].values[status]
@@ -881,6 +887,22 @@ def _control_action_claims(ds, status, label) -> list[Claim]:
         both = median <= WIND_SPREAD_SMALL and spread[k] > WIND_SPREAD_SMALL
         out.append(Claim(claim, _WIND_PAPER, text, "reproduced" if both else "not reproduced"))
     return out
+
+
+def _predictor_claim(ds, status, mean_u, name) -> Claim:
+    """Sec. 6.2's "the assessment of the minimum required control input can well predict the
+    optimality ..., seen in Figure BruteForceWeighted": the rank correlation over the designs with
+    both a finite mean wave U*min and a lifetime DEL (an infinite U*min ranks last)."""
+    from scipy.stats import spearmanr
+
+    dels = ds["lifetime_del"].values[status]
+    both = ~np.isnan(mean_u) & np.isfinite(dels)
+    claim = _PREDICTS_CLAIM.format(name)
+    if both.sum() < 3:
+        return Claim(claim, _PREDICTS_PAPER, "fewer than three designs with both", "not available")
+    rho = float(spearmanr(mean_u[both], dels[both]).statistic)
+    return Claim(claim, _PREDICTS_PAPER, f"{rho:.2f} over {int(both.sum())} designs",
+                 "reproduced" if rho >= PREDICTS else "not reproduced")
 
 
 def _phase_across_180(phase_deg) -> np.ndarray:

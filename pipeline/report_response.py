@@ -124,7 +124,13 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
                ("Shallow against deep draft at the pitch eigenfrequency (peak of the pitch spectrum in 0.8-1.25 f_pitch of "
                 "each design's closed loop; smaller = ratio below 1)", "visibly smaller"),
                (f"Shallow against deep draft in surge below {LOW_END:g} Hz (larger = ratio above 1)",
-                "larger difference-frequency and wind-induced surge response")]
+                "larger difference-frequency and wind-induced surge response"),
+               # Conclusions: "the hub is almost stationary and the fluctuations of the power, the rotor
+               # speed, generator torque and blade pitch angle can be significantly reduced"; power and
+               # rotor speed are in the first row, the torque is constant above rated (no spectrum)
+               ("Shallow against deep draft, blade pitch at the first-order wave frequency (variance in 0.8-1.25/Tp2; "
+                "reduced = ratio below 1 at every wind speed)", "reduced (conclusions: the blade pitch's fluctuations, "
+                "with the power's, rotor speed's and generator torque's)")]
     if _absent(ds, ("psd", "peak_period"), ("output", "frequency", "wind_speed")):
         return [(c, p, "not in this store", "not available") for c, p in claims_]
     deep, shallow = _design_index(ds, *DEEP), _design_index(ds, *SHALLOW)
@@ -144,14 +150,18 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
     outputs = list(ds["output"].values)
     modes = list(ds["mode"].values) if "mode" in ds.coords else []
     psd = lambda i, j, name: ds["psd"].values[i, j, s, :, outputs.index(name)]
-    wave, pitch, surge = [], [], []
+    wave, pitch, surge, blade = [], [], [], []
     for j in columns:
         tp = float(ds["peak_period"].values[j, s])
         ratios = {}
+        lo, hi = WAVE_BAND[0] / tp, WAVE_BAND[1] / tp
         for name, _ in WAVE_OUTPUTS:
-            lo, hi = WAVE_BAND[0] / tp, WAVE_BAND[1] / tp
             ratios[name] = _band_variance(f, psd(shallow, j, name), lo, hi) / _band_variance(f, psd(deep, j, name), lo, hi)
         wave.append((winds[j], tp, ratios))
+        if "blade_pitch" in outputs:
+            with np.errstate(divide="ignore", invalid="ignore"):  # a blade pitch at rest (below rated) has no variance
+                blade.append((winds[j], tp, _band_variance(f, psd(shallow, j, "blade_pitch"), lo, hi)
+                              / _band_variance(f, psd(deep, j, "blade_pitch"), lo, hi)))
         if "pitch" in modes and "natural_frequency" in ds:
             fn = [float(ds["natural_frequency"].values[i, j, s, modes.index("pitch")]) for i in (shallow, deep)]
             peak = [_band_peak(f, psd(i, j, "pitch"), PITCH_BAND[0] * fn_i, PITCH_BAND[1] * fn_i) for i, fn_i in zip((shallow, deep), fn)]
@@ -172,4 +182,10 @@ def _spectra_claims(ds) -> list[tuple[str, str, str, str]]:
         out.append((*claims_[1], "the store has no closed-loop modes", "not available"))
     values = [r for _, r in surge]
     out.append((*claims_[2], "; ".join(f"{v:g} m/s: {r:.2f}" for v, r in surge), _verdict(values, np.all(np.asarray(values) > 1))))
+    if blade:
+        values = [r for *_, r in blade]
+        out.append((*claims_[3], "; ".join(f"{v:g} m/s (Tp {tp:g} s): {r:.2f}" for v, tp, r in blade),
+                    _verdict(values, np.all(np.asarray(values) < 1))))
+    else:
+        out.append((*claims_[3], "the store has no blade-pitch output", "not available"))
     return out

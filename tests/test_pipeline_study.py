@@ -294,11 +294,12 @@ def _claims_store(centre_of_rotation, phase, del_24=6.0e7, onshore_ratio=1.5):
 
 def _response_claims_store(wave_ratio=0.2, pitch_ratio=0.5, surge_ratio=3.0, rotor_std=(1.2, 1.0, 1.05),
                            pitch_std=(0.5, 0.4, 0.3), blade_std=(1.00, 1.05, 1.02), cost=(10.0e6, 10.5e6, 10.2e6),
-                           pending_case=None):
+                           pending_case=None, blade_ratio=None):
     """Designs (15, 4.5), (24, 4.5), (24, 1) m with what pipeline.report_response reads: the
     shallow (24, 4.5) design's spectra are the deep (15, 4.5) one's times ``wave_ratio`` in the
-    wave band (pitch there times ``pitch_ratio`` instead), times ``pitch_ratio`` around its pitch
-    mode and times ``surge_ratio`` in surge below 0.02 Hz."""
+    wave band (pitch there times ``pitch_ratio`` instead, blade pitch times ``blade_ratio`` if
+    given), times ``pitch_ratio`` around its pitch mode and times ``surge_ratio`` in surge below
+    0.02 Hz."""
     import xarray as xr
 
     from pipeline import cube
@@ -312,6 +313,8 @@ def _response_claims_store(wave_ratio=0.2, pitch_ratio=0.5, surge_ratio=3.0, rot
         band = (f >= 0.8 / tp[j, 1]) & (f <= 1.25 / tp[j, 1])
         psd[1, j, :, band, :] *= wave_ratio
         psd[1, j, :, band, outputs.index("pitch")] *= pitch_ratio / wave_ratio
+        if blade_ratio is not None:
+            psd[1, j, :, band, outputs.index("blade_pitch")] *= blade_ratio / wave_ratio
         around = (f >= 0.8 * fn["shallow"]) & (f <= 1.25 * fn["shallow"])
         psd[1, j, :, around, outputs.index("pitch")] *= pitch_ratio
         psd[1, j, :, f <= 0.02, outputs.index("surge")] *= surge_ratio
@@ -357,6 +360,13 @@ def test_report_weighted_response_cost_and_spectra_claims_follow_the_store():
     pitch = good["Shallow against deep draft at the pitch eigenfrequency"]
     assert pitch[1] == "reproduced" and pitch[0].startswith("17.9 m/s: 0.50 (f_pitch 0.035 Hz shallow, 0.025 Hz deep)"), pitch
     assert good["Shallow against deep draft in surge below 0.02 Hz"] == ("17.9 m/s: 3.00; 25 m/s: 3.00", "reproduced")
+    blade = "Shallow against deep draft, blade pitch at the first-order wave frequency"
+    assert good[blade] == ("17.9 m/s (Tp 10 s): 0.20; 25 m/s (Tp 12 s): 0.20", "reproduced"), good[blade]
+    more = verdicts(_response_claims_store(blade_ratio=2.5))[blade]  # the paper store's finding (2.48, 21.8)
+    assert more == ("17.9 m/s (Tp 10 s): 2.50; 25 m/s (Tp 12 s): 2.50", "not reproduced"), more
+    no_blade = _response_claims_store()
+    no_blade = no_blade.sel(output=[o for o in no_blade.output.values if o != "blade_pitch"])
+    assert verdicts(no_blade)[blade] == ("the store has no blade-pitch output", "not available")
 
     bad = verdicts(_response_claims_store(wave_ratio=0.7, pitch_ratio=1.5, surge_ratio=0.5, rotor_std=(0.9, 1.0, 1.05),
                                           pitch_std=(0.5, 0.3, 0.4), blade_std=(1.0, 1.2, 1.1), cost=(10.0e6, 11.5e6, 10.2e6)))
@@ -502,7 +512,33 @@ def test_report_control_action_claims_for_both_readings():
     # a feasible design without indicators: all four rows are not available
     ds["indicator_status"][0] = cube.FAILED
     rows = [c for c in claims(ds) if "U*min" in c.claim]
-    assert len(rows) == 4 and all(c.verdict == "not available" and "without indicators" in c.store for c in rows)
+    assert len(rows) == 6 and all(c.verdict == "not available" and "without indicators" in c.store for c in rows)
+
+
+def test_report_u_min_as_a_predictor_of_the_lifetime_del():
+    """Sec. 6.2 "can well predict the optimality": the Spearman rank correlation of the designs'
+    mean wave U*min with their lifetime DEL, reproduced from 0.8; hand-computed ranks: equal order
+    1.0, reversed -1.0, one swap of five 0.9, two 0.8; a design without a value is left out;
+    fewer than three is not available."""
+    import xarray as xr
+
+    from pipeline.report import _predictor_claim
+
+    ds = xr.Dataset({"lifetime_del": ("design", [4.0e7, 5.0e7, 6.0e7, 7.0e7])})
+    status = np.ones(4, bool)
+    same = _predictor_claim(ds, status, np.array([1.0, 2.0, 3.0, 4.0]), "U*min")
+    assert same.store == "1.00 over 4 designs" and same.verdict == "reproduced"
+    reversed_ = _predictor_claim(ds, status, np.array([4.0, 3.0, 2.0, 1.0]), "U*min")
+    assert reversed_.store == "-1.00 over 4 designs" and reversed_.verdict == "not reproduced"
+    five = xr.Dataset({"lifetime_del": ("design", [4.0e7, 5.0e7, 6.0e7, 7.0e7, 8.0e7])})
+    swapped = _predictor_claim(five, np.ones(5, bool), np.array([2.0, 1.0, 3.0, 4.0, 5.0]), "U*min")  # 1 - 6 * 2 / (5 * 24)
+    assert swapped.store == "0.90 over 5 designs" and swapped.verdict == "reproduced"
+    two_swaps = _predictor_claim(five, np.ones(5, bool), np.array([2.0, 1.0, 3.0, 5.0, 4.0]), "U*min")  # 1 - 6 * 4 / 120
+    assert two_swaps.store == "0.80 over 5 designs"
+    missing = _predictor_claim(ds, status, np.array([1.0, np.nan, 3.0, 2.0]), "U*min")  # ranks (1, 3, 2) vs (1, 2, 3)
+    assert missing.store == "0.50 over 3 designs" and missing.verdict == "not reproduced"
+    few = _predictor_claim(ds, status, np.array([1.0, np.nan, np.nan, 2.0]), "U*min")
+    assert few.verdict == "not available"
 
 
 def test_report_centre_of_rotation_claims_for_wind_and_deep_drafts():
