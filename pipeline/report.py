@@ -274,9 +274,12 @@ def figure_weighted(ds, path: Path) -> None:
     _save(fig, path)
 
 
-SPECTRA_OUTPUTS = (("pitch", "platform pitch [rad^2/Hz]"), ("tower_deflection", "tower-top deflection [m^2/Hz]"),
+# The paper's Fig. d15vsd24 (surge first: its low-frequency claim), and the blade pitch the
+# conclusions' claim is about (the report judges both)
+SPECTRA_OUTPUTS = (("surge", "surge [m^2/Hz]"), ("pitch", "platform pitch [rad^2/Hz]"),
+                   ("tower_deflection", "tower-top deflection [m^2/Hz]"),
                    ("tower_base_moment", "tower-base moment [(N m)^2/Hz]"), ("rotor_speed", "rotor speed [(rad/s)^2/Hz]"),
-                   ("electrical_power", "electrical power [W^2/Hz]"))
+                   ("blade_pitch", "blade pitch [rad^2/Hz]"), ("electrical_power", "electrical power [W^2/Hz]"))
 
 
 def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
@@ -305,7 +308,11 @@ def figure_spectra(ds, path: Path, wind_speeds=(17.9, 25.0)) -> list[str]:
             for key, i in pick.items():
                 psd = ds["psd"].values[i, j, s, :, outputs.index(name)]
                 d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
+                if not np.any(psd > 0):  # e.g. the blade pitch below rated: nothing to draw on a log axis
+                    continue
                 ax.loglog(f, psd, color=colours[key], label=f"{key}: d = {d:g} m, h_hp = {h:g} m")
+            if not ax.lines:
+                ax.text(0.5, 0.5, "no motion (e.g. blade pitch below rated)", transform=ax.transAxes, ha="center", fontsize=8)
             ax.set_ylabel(label, fontsize=8)
             ax.grid(alpha=0.3, which="both")
             if r == 0:
@@ -755,6 +762,9 @@ def claims(ds) -> list[Claim]:
         out.extend(_control_action_claims(ds, status, label))
     if td.has_time_domain(ds):
         out.extend(Claim(*c) for c in td.claims(ds))
+    out.append(Claim("Shallow draft's absolute tower-top acceleration in DLC 6.1 (50-year: 44 m/s, Hs 10.9 m, Tp 15 s)",
+                     "below 0.3 g (Sec. 5.3, FAST)", "not modelled here: a parked rotor in a 50-year storm is outside "
+                     "this model's operating range (4-25 m/s), as it was outside the paper's low-order model", "not available"))
     return out
 
 
