@@ -515,8 +515,8 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert "| Design with the minimum lifetime tower-base DEL |" in page
     # every claims row has its four cells: the bars of a norm (||g_d||) are escaped
     import re
-    rows = [l for l in page.splitlines() if l.startswith("| ") and "U*min" in l]
-    assert len(rows) == 4 and any("\\|\\|g_d\\|\\|" in l for l in rows)
+    rows = [l for l in page.splitlines() if l.startswith("| ") and "U*min" in l]  # per reading: wave, predictor, wind
+    assert len(rows) == 6 and any("\\|\\|g_d\\|\\|" in l for l in rows)
     assert all(len(re.findall(r"(?<!\\)\|", l)) == 5 for l in rows), rows
     # The controller section: per above-rated wind speed, the store's limits counted.
     limit, = _arrays(store, "controller_limit").values()
