@@ -369,35 +369,53 @@ def figure_case_spectra(frequency, psd: dict, units: dict, path: Path, title: st
     return drawn
 
 
-def _centre_line_panel(ax, amplitude, z, labels, fmt: str, unit: str, cog_z: float, cob_z: float, title: str) -> None:
-    """Centre-line amplitude |Phi(z)| (paper Fig. HarmonicResponse) for six of the ``labels``
-    (frequencies or periods), with the centre of mass, the centre of buoyancy and the hub."""
-    picks = np.unique(np.linspace(0, len(labels) - 1, 6).astype(int))
+# Wave periods drawn in the centre-line figures: the claims' 7-12 s and the ends of the range
+CENTRE_LINE_PERIODS = (5.0, 7.0, 8.0, 9.0, 10.0, 12.0, 15.0, 20.0)
+
+
+def _centre_line_panel(ax, amplitude, z, labels, fmt: str, unit: str, cog_z: float, cob_z: float, title: str,
+                       picks=None, platform_cog_z: float | None = None, legend: bool = True) -> None:
+    """Centre-line amplitude |Phi(z)| (paper Fig. HarmonicResponse) for the ``picks`` of the
+    ``labels`` (frequencies or periods; default six spread over them), with the system's centre of
+    mass, the centre of buoyancy, the hub and, if given, the platform's centre of mass."""
+    if picks is None:
+        picks = np.unique(np.linspace(0, len(labels) - 1, 6).astype(int))
     for k, colour in zip(picks, _shades(len(picks), "viridis")):
         ax.plot(amplitude[k], z, color=colour, label=fmt.format(labels[k]))
-    ax.axhline(cog_z, color="k", lw=1.5, label="centre of mass")
+    ax.axhline(cog_z, color="k", lw=1.5, label="centre of mass (system)")
+    if platform_cog_z is not None:
+        ax.axhline(platform_cog_z, color="k", ls="-.", lw=1, label="centre of mass (platform)")
     ax.axhline(cob_z, color="k", ls="--", lw=1, label="centre of buoyancy")
     ax.axhline(HUB_HEIGHT, color="grey", ls=":", lw=1, label="hub")
     ax.set_xlabel(f"amplitude |Phi| [{unit}]")
     ax.set_title(title, fontsize=9)
     ax.grid(alpha=0.3)
-    _legend(ax, fontsize=7, framealpha=0.5)  # see-through: nine entries cover curves (user review 2026-12-24)
+    if legend:
+        _legend(ax, fontsize=7, framealpha=0.5)  # see-through: nine entries cover curves (user review 2026-12-24)
 
 
 def figure_harmonic(ds, path: Path) -> None:
     plt = _plt()
     refs = _reference_designs(ds)
     z = ds["elevation"].values
-    fig, axes = plt.subplots(2, max(len(refs), 1), figsize=(4.5 * max(len(refs), 1), 9), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(2, max(len(refs), 1), figsize=(4.5 * max(len(refs), 1) + 2.0, 9), squeeze=False, sharey=True)
+    periods = ds["wave_period"].values
+    wave_picks = [int(k) for k in np.flatnonzero(np.isin(periods, CENTRE_LINE_PERIODS))]
+    platform = ds["hull_platform_cog_z"].values if "hull_platform_cog_z" in ds else None
     for c, (key, i) in enumerate(refs.items()):
         for r, (var, coord, fmt, unit) in enumerate((("wind_centre_line_amplitude", "wind_frequency", "{:.3g} Hz", "m/(m/s)"),
                                                      ("wave_centre_line_amplitude", "wave_period", "{:g} s", "m/m"))):
             d, h = ds["spacing"].values[i], ds["heave_plate_height"].values[i]
             _centre_line_panel(axes[r, c], ds[var].values[i], z, ds[coord].values, fmt, unit,
                                float(ds["hull_system_cog_z"].values[i]), float(ds["hull_buoyancy_centre_z"].values[i]),
-                               f"{'wind' if r == 0 else 'waves'}: {key} (d = {d:g} m, h_hp = {h:g} m)")
+                               f"{'wind' if r == 0 else 'waves'}: {key} (d = {d:g} m, h_hp = {h:g} m)",
+                               picks=(wave_picks or None) if r == 1 else None,
+                               platform_cog_z=None if platform is None else float(platform[i]), legend=False)
             if c == 0:
                 axes[r, c].set_ylabel("elevation z [m]")
+    for r in range(2):  # one legend per row, beside it: inside, the entries covered curves (report review 2026-12-25)
+        if axes[r, -1].get_legend_handles_labels()[0]:
+            axes[r, -1].legend(fontsize=7, loc="center left", bbox_to_anchor=(1.02, 0.5))
     fig.suptitle("Harmonic centre-line response at the analysis wind speed (closed loop)")
     _save(fig, path, dpi=110)
 
