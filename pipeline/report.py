@@ -737,6 +737,7 @@ def claims(ds) -> list[Claim]:
         out.append(Claim("Optimum's lifetime DEL relative to onshore", "about 1.5",
                          _why_missing(ds, opt, ("aggregate_status", "onshore_aggregate_status")), "not available"))
     out.extend(Claim(*c) for c in response_claims(ds))
+    out.append(_optimum_parameters_claim(ds, opt))
     if opt is not None and int(ds["indicator_status"].values[opt]) == cube.DONE:
         tp = ds["wave_period"].values
         cor_all = ds["centre_of_rotation_z"].values[opt]
@@ -784,6 +785,35 @@ def claims(ds) -> list[Claim]:
                      "below 0.3 g (Sec. 5.3, FAST)", "not modelled here: a parked rotor in a 50-year storm is outside "
                      "this model's operating range (4-25 m/s), as it was outside the paper's low-order model", "not available"))
     return out
+
+
+# Paper Sec. 6, "Parameters of optimum design" (and r_hp, Sec. 5.1): (store variable, paper value,
+# tolerance of issue 2's acceptance, unit scale, unit, a calibration target of model.calibration)
+OPTIMUM_PARAMETERS = (("hull_column_radius", 10.81, 0.01, 1.0, "m", False),
+                      ("hull_heave_plate_radius", 17.4, 0.1, 1.0, "m", False),
+                      ("hull_draft", 21.94, 0.5, 1.0, "m", True),
+                      ("hull_platform_mass", 3.115e7, 0.03 * 3.115e7, 1e-3, "t", True),
+                      ("hull_platform_cog_z", -13.36, 0.7, 1.0, "m", False))
+
+
+def _optimum_parameters_claim(ds, opt) -> Claim:
+    """The optimum's hull against the paper's parameters, within issue 2's tolerances; the draft and
+    the platform mass are the hull calibration's targets (model.calibration), so they hold by
+    construction: the text says which values are checks."""
+    claim = ("Optimum's hull: column radius, heave-plate radius, draft, platform mass, platform CoG "
+             "(within 0.01 m, 0.1 m, 0.5 m, 3 %, 0.7 m)")
+    paper = "10.81 m, 17.4 m, 21.94 m, 31,150 t, 13.36 m below still water"
+    if opt is None or any(name not in ds for name, *_ in OPTIMUM_PARAMETERS):
+        return Claim(claim, paper, "the paper's optimum or its hull is not in this store", "not available")
+    values = [float(ds[name].values[opt]) for name, *_ in OPTIMUM_PARAMETERS]
+    if not np.all(np.isfinite(values)):
+        return Claim(claim, paper, "the optimum's hull failed (see Gaps)", "not available")
+    parts, passed = [], True
+    for (name, value, tolerance, scale, unit, target), v in zip(OPTIMUM_PARAMETERS, values):
+        parts.append((f"{v * scale:,.0f}" if unit == "t" else f"{v * scale:.2f}") + f" {unit}"
+                     + (" (calibrated to it)" if target else ""))
+        passed &= abs(v - value) <= tolerance
+    return Claim(claim, paper, ", ".join(parts), "reproduced" if passed else "not reproduced")
 
 
 def _figure_height(ds) -> float:

@@ -515,6 +515,28 @@ def test_report_control_action_claims_for_both_readings():
     assert len(rows) == 6 and all(c.verdict == "not available" and "without indicators" in c.store for c in rows)
 
 
+def test_report_optimum_parameters_claim():
+    """The optimum's hull against the paper's Sec. 6 parameters within issue 2's tolerances, the
+    calibration targets (draft, platform mass) marked; a CoG 1 m off fails it; a store without the
+    hull variables has it not available."""
+    import xarray as xr
+
+    from pipeline.report import _optimum_parameters_claim
+
+    values = {"hull_column_radius": 10.808, "hull_heave_plate_radius": 17.41, "hull_draft": 21.94,
+              "hull_platform_mass": 3.115e7, "hull_platform_cog_z": -13.69}
+    ds = xr.Dataset({k: ("design", [np.nan, v]) for k, v in values.items()})
+    claim = _optimum_parameters_claim(ds, 1)
+    assert claim.verdict == "reproduced", claim
+    assert claim.store == ("10.81 m, 17.41 m, 21.94 m (calibrated to it), 31,150 t (calibrated to it), -13.69 m"), claim.store
+    off = ds.copy()
+    off["hull_platform_cog_z"] = ("design", [np.nan, -14.37])  # 1.01 m deeper than the paper's
+    assert _optimum_parameters_claim(off, 1).verdict == "not reproduced"
+    assert _optimum_parameters_claim(ds, 0).verdict == "not available"  # a failed hull
+    assert _optimum_parameters_claim(ds.drop_vars("hull_draft"), 1).verdict == "not available"
+    assert _optimum_parameters_claim(ds, None).verdict == "not available"
+
+
 def test_report_u_min_as_a_predictor_of_the_lifetime_del():
     """Sec. 6.2 "can well predict the optimality": the Spearman rank correlation of the designs'
     mean wave U*min with their lifetime DEL, reproduced from 0.8; hand-computed ranks: equal order
