@@ -97,7 +97,7 @@ _MISSED = pytest.mark.xfail(strict=True, raises=AssertionError, reason="known di
                             "1.215, tower-base moment 1.215, rotor speed 1.282 (coarse mesh, with the start-up ramp and the "
                             "one-hour record window of 2026-12-24; default mesh 1.211, 1.214, 1.280): the "
                             "nonlinear response to turbulence near rated (thrust curvature); with the second-order aerodynamic "
-                            "response added to the FD: 1.092, 1.111, 1.191 (test below)")
+                            "response added to the FD: 1.089, 1.108, 1.189 (test below)")
 
 
 @pytest.mark.slow
@@ -135,7 +135,9 @@ def test_one_hour_std_within_20_percent_of_the_second_order_frequency_domain(one
     pitch 1.113, moment 1.094, rotor speed 1.076, measured 2026-12-23) and the TD/FD ratios
     above: pitch 1.10, moment 1.12, rotor speed 1.19; measured (2026-12-23) coarse 1.102, 1.116,
     1.186, default mesh 1.100, 1.115, 1.185; with the start-up ramp and the one-hour record window
-    (2026-12-24) coarse 1.092, 1.111, 1.191, default mesh 1.089, 1.110, 1.189."""
+    (2026-12-24) coarse 1.092, 1.111, 1.191, default mesh 1.089, 1.110, 1.189; with the
+    convolution's low-frequency fix (2026-12-25: FD2 +0.27 / +0.25 / +0.19 %, the time domain
+    unchanged) coarse 1.089, 1.108, 1.189, default mesh 1.086, 1.107, 1.187."""
     fd, fd2, ts = one_hour_second_order
     i = fd.output_names.index(name)
     assert fd2.std[i] > fd.std[i], name
