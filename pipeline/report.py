@@ -43,6 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
+from model import calibration
 from model.load_case import WOHLER_EXPONENT
 from model.turbine import DTU10MW
 
@@ -791,9 +792,10 @@ def claims(ds) -> list[Claim]:
 # tolerance of issue 2's acceptance, unit scale, unit, a calibration target of model.calibration)
 OPTIMUM_PARAMETERS = (("hull_column_radius", 10.81, 0.01, 1.0, "m", False),
                       ("hull_heave_plate_radius", 17.4, 0.1, 1.0, "m", False),
-                      ("hull_draft", 21.94, 0.5, 1.0, "m", True),
-                      ("hull_platform_mass", 3.115e7, 0.03 * 3.115e7, 1e-3, "t", True),
-                      ("hull_platform_cog_z", -13.36, 0.7, 1.0, "m", False))
+                      ("hull_draft", calibration.OPTIMUM_DRAFT, 0.5, 1.0, "m", True),
+                      ("hull_platform_mass", calibration.OPTIMUM_PLATFORM_MASS, 0.03 * calibration.OPTIMUM_PLATFORM_MASS,
+                       1e-3, "t", True),
+                      ("hull_platform_cog_z", calibration.OPTIMUM_PLATFORM_COG_Z, 0.7, 1.0, "m", False))
 
 
 def _optimum_parameters_claim(ds, opt) -> Claim:
@@ -802,7 +804,8 @@ def _optimum_parameters_claim(ds, opt) -> Claim:
     construction: the text says which values are checks."""
     claim = ("Optimum's hull: column radius, heave-plate radius, draft, platform mass, platform CoG "
              "(within 0.01 m, 0.1 m, 0.5 m, 3 %, 0.7 m)")
-    paper = "10.81 m, 17.4 m, 21.94 m, 31,150 t, 13.36 m below still water"
+    paper = ", ".join((f"{value * scale:,.0f}" if unit == "t" else f"{value * scale:g}") + f" {unit}"
+                      for _, value, _, scale, unit, _ in OPTIMUM_PARAMETERS)
     if opt is None or any(name not in ds for name, *_ in OPTIMUM_PARAMETERS):
         return Claim(claim, paper, "the paper's optimum or its hull is not in this store", "not available")
     values = [float(ds[name].values[opt]) for name, *_ in OPTIMUM_PARAMETERS]
