@@ -610,6 +610,18 @@ def test_the_rotationally_sampled_peaks_get_graded_points():
     assert refined.added_frequencies == added.size  # onshore: no resonance narrower than the grid
 
 
+def _resonance(fd, gamma):
+    """The state matrix with eigenvalues -2 pi gamma +- 2 pi i fd [Hz]."""
+    w = 2 * math.pi
+    return np.array([[-w * gamma, -w * fd], [w * fd, -w * gamma]])
+
+
+def _lorentzian_error(grid, fd, gamma):
+    """Trapezoid sum of the Lorentzian 1 / (gamma^2 + (f - fd)^2) over ``grid`` against its exact integral, - 1."""
+    exact = (math.atan((grid[-1] - fd) / gamma) - math.atan((grid[0] - fd) / gamma)) / gamma
+    return np.trapezoid(1.0 / (gamma**2 + (grid - fd) ** 2), grid) / exact - 1
+
+
 def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
     """A grid refined around one resonance (0.046 Hz, gamma 1e-4 Hz) holds, 0.025 Hz either side,
     points graded for it, among which a second, narrower resonance (gamma 3e-5 Hz) can fall into
@@ -622,13 +634,7 @@ def test_a_resonance_inside_another_s_refined_band_is_graded_for_itself():
     nothing; moved by two, or twice as narrow, it is graded again."""
     from model.frequency_domain import resonance_frequencies
 
-    def resonance(fd, gamma):  # the state matrix with eigenvalues -2 pi gamma +- 2 pi i fd
-        w = 2 * math.pi
-        return np.array([[-w * gamma, -w * fd], [w * fd, -w * gamma]])
-
-    def error(grid, fd, gamma):  # trapezoid sum of the Lorentzian over its exact integral, - 1
-        exact = (math.atan((grid[-1] - fd) / gamma) - math.atan((grid[0] - fd) / gamma)) / gamma
-        return np.trapezoid(1.0 / (gamma**2 + (grid - fd) ** 2), grid) / exact - 1
+    resonance, error = _resonance, _lorentzian_error
 
     base = response_frequency_grid()
     refined = np.union1d(base, resonance_frequencies(base, resonance(0.046, 1e-4)))
@@ -656,13 +662,7 @@ def test_a_resonance_that_moved_a_little_on_its_refined_grid_is_resolved_at_the_
     (2026-12-25, commit daccccb; mutation review)."""
     from model.frequency_domain import resonance_frequencies
 
-    def resonance(fd, gamma):
-        w = 2 * math.pi
-        return np.array([[-w * gamma, -w * fd], [w * fd, -w * gamma]])
-
-    def error(grid, fd, gamma):
-        exact = (math.atan((grid[-1] - fd) / gamma) - math.atan((grid[0] - fd) / gamma)) / gamma
-        return np.trapezoid(1.0 / (gamma**2 + (grid - fd) ** 2), grid) / exact - 1
+    resonance, error = _resonance, _lorentzian_error
 
     base = response_frequency_grid()
     resolved, total, worst = 0, 0, 0.0
