@@ -1147,7 +1147,7 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
     lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]
     lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]
-    ranking.write_csv(ranked, out / "ranking.csv")
+    ranking.write_csv(ranked, out / "ranking.csv", left_out)
     lines += ["## Designs ranked by lifetime tower-base DEL", ""] + ranking.section(ranked, left_out) + [""]
     if ranked:
         ranking.figure_tradeoff(ranked, out / "tradeoff.png", study_hull_parameters(raw))

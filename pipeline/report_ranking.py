@@ -19,12 +19,12 @@ from . import cube
 
 # (csv column, table header, store variable, (weighted_std, output) or f(ds, i), scale, table format)
 COLUMNS = (
-    ("spacing", "d [m]", "spacing", 1.0, "{:g}"),
-    ("heave_plate_height", "h_hp [m]", "heave_plate_height", 1.0, "{:g}"),
-    ("draft", "draft [m]", "hull_draft", 1.0, "{:.1f}"),
+    ("spacing_m", "d [m]", "spacing", 1.0, "{:g}"),
+    ("heave_plate_height_m", "h_hp [m]", "heave_plate_height", 1.0, "{:g}"),
+    ("draft_m", "draft [m]", "hull_draft", 1.0, "{:.1f}"),
     # How far the heave plates' tops lie below still water: near the edge of the design space
     # they come up to within a few metres, where the linear wave model is least safe (docs/response.md).
-    ("heave_plate_top_depth", "plate top depth [m]", lambda ds, i: _value(ds, i, "hull_draft", 1.0) - float(ds["heave_plate_height"].values[i]),
+    ("heave_plate_top_depth_m", "plate top depth [m]", lambda ds, i: _value(ds, i, "hull_draft", 1.0) - float(ds["heave_plate_height"].values[i]),
      1.0, "{:.1f}"),
     ("platform_mass_t", "platform [t]", "hull_platform_mass", 1e-3, "{:,.0f}"),
     ("material_cost_meur", "cost [MEUR]", "hull_material_cost", 1e-6, "{:.2f}"),
@@ -61,9 +61,10 @@ def pareto_front(dels: np.ndarray, costs: np.ndarray) -> np.ndarray:
     return front
 
 
-def ranking(ds) -> tuple[list[dict], list[str]]:
+def ranking(ds) -> tuple[list[dict], list[dict]]:
     """(rows of the ranked designs, least lifetime DEL first, each with ``rank`` and
-    ``pareto``; lines naming the designs left out and why). ``ds`` masked."""
+    ``pareto``; rows of the designs left out, in store order, with what the store has of them
+    (NaN where nothing) and ``reason``). ``ds`` masked."""
     from .report import _feasible
 
     n = ds.sizes["design"]
@@ -73,14 +74,13 @@ def ranking(ds) -> tuple[list[dict], list[str]]:
     feasible = _feasible(ds)
     rows, left_out = [], []
     for i in range(n):
-        label = f"d = {ds['spacing'].values[i]:g} m, h_hp = {ds['heave_plate_height'].values[i]:g} m"
+        row = {key: _value(ds, i, source, scale) for key, _, source, scale, _ in COLUMNS}
         if not feasible[i]:
-            left_out.append(f"{label}: infeasible (no hull within the design bounds)")
+            left_out.append(row | {"reason": "infeasible (no hull within the design bounds)"})
         elif not np.isfinite(dels[i]):
             status = int(ds["aggregate_status"].values[i]) if "aggregate_status" in ds else cube.PENDING
-            left_out.append(f"{label}: no lifetime aggregates ({'a case failed' if status == cube.FAILED else 'cases pending or failed'}, see Gaps)")
+            left_out.append(row | {"reason": f"no lifetime aggregates ({'a case failed' if status == cube.FAILED else 'cases pending or failed'}, see Gaps)"})
         else:
-            row = {key: _value(ds, i, source, scale) for key, _, source, scale, _ in COLUMNS}
             row["pareto"] = bool(front[i])
             rows.append(row)
     rows.sort(key=lambda r: r["lifetime_del_mnm"])
@@ -89,14 +89,26 @@ def ranking(ds) -> tuple[list[dict], list[str]]:
     return rows, left_out
 
 
-def write_csv(rows: list[dict], path: Path) -> None:
-    """The ranking with full precision, one design per line."""
-    keys = ["rank"] + [key for key, *_ in COLUMNS] + ["pareto"]
+def _label(row: dict) -> str:
+    return f"d = {row['spacing_m']:g} m, h_hp = {row['heave_plate_height_m']:g} m"
+
+
+def write_csv(rows: list[dict], path: Path, left_out: list[dict] = ()) -> None:
+    """The ranking with full precision, one design per line, every column's unit in its name
+    (``_m``, ``_t``, ``_meur``, ``_mnm``, ``_deg``, ``_rpm``, ``_mps2``; ``normalised_lifetime_del``
+    is a ratio); then the designs left out, with an empty ``rank`` and ``pareto``, what the
+    store has of them (empty where nothing) and ``not_ranked`` saying why, so that the file
+    lists every design of the store."""
+    keys = ["rank"] + [key for key, *_ in COLUMNS] + ["pareto", "not_ranked"]
+    cell = lambda v: ("" if math.isnan(v) else repr(v)) if isinstance(v, float) else v
     with open(path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=keys)
         writer.writeheader()
         for row in rows:
-            writer.writerow({k: (repr(row[k]) if isinstance(row[k], float) else row[k]) for k in keys})
+            writer.writerow({k: cell(row[k]) for k in keys[:-1]} | {"not_ranked": ""})
+        for row in left_out:
+            writer.writerow({"rank": "", "pareto": "", "not_ranked": row["reason"]}
+                            | {key: cell(row[key]) for key, *_ in COLUMNS})
 
 
 # [-] designs whose lifetime DEL lies within this of the best are not told apart by the study, a
@@ -119,7 +131,7 @@ def conclusion(rows: list[dict], spacings, heights, rule: str) -> list[str]:
 
     if not rows:
         return ["No design has lifetime aggregates, so there is nothing to conclude yet (see Gaps)."]
-    label = lambda r: f"d = {r['spacing']:g} m, h_hp = {r['heave_plate_height']:g} m"
+    label = _label
     best = rows[0]
     over = lambda r: 100 * (r["lifetime_del_mnm"] / best["lifetime_del_mnm"] - 1)
     text = (f"**Least lifetime tower-base DEL: {label(best)}**, {best['lifetime_del_mnm']:.1f} MN m "
@@ -134,19 +146,19 @@ def conclusion(rows: list[dict], spacings, heights, rule: str) -> list[str]:
                      f"tell {_count(len(close), 'design')} apart from it: " + "; ".join(label(r) for r in close) + ".")
     spacings, heights = np.unique(np.asarray(spacings, float)), np.unique(np.asarray(heights, float))
     edges = []
-    if spacings.size > 1 and best["spacing"] in (spacings[0], spacings[-1]):
-        inner = spacings[1] if best["spacing"] == spacings[0] else spacings[-2]
-        neighbour = next((r for r in rows if r["spacing"] == inner and r["heave_plate_height"] == best["heave_plate_height"]), None)
-        edge = f"the {'smallest' if best['spacing'] == spacings[0] else 'largest'} spacing of the grid"
+    if spacings.size > 1 and best["spacing_m"] in (spacings[0], spacings[-1]):
+        inner = spacings[1] if best["spacing_m"] == spacings[0] else spacings[-2]
+        neighbour = next((r for r in rows if r["spacing_m"] == inner and r["heave_plate_height_m"] == best["heave_plate_height_m"]), None)
+        edge = f"the {'smallest' if best['spacing_m'] == spacings[0] else 'largest'} spacing of the grid"
         if neighbour is not None:
             edge += (f" (from d = {inner:g} m at the same h_hp the DEL changes by "
                      f"{100 * (best['lifetime_del_mnm'] / neighbour['lifetime_del_mnm'] - 1):+.1f} %)")
         edges.append(edge)
-    if heights.size > 1 and best["heave_plate_height"] in (heights[0], heights[-1]):
-        edges.append(f"the {'lowest' if best['heave_plate_height'] == heights[0] else 'highest'} heave-plate height of the grid")
+    if heights.size > 1 and best["heave_plate_height_m"] in (heights[0], heights[-1]):
+        edges.append(f"the {'lowest' if best['heave_plate_height_m'] == heights[0] else 'highest'} heave-plate height of the grid")
     if edges:
         text = "It lies on " + " and on ".join(edges) + ": a design beyond the grid may be better still"
-        if spacings.size > 1 and best["spacing"] == spacings[-1] and best["spacing"] <= PAPER_LARGEST_SPACING:
+        if spacings.size > 1 and best["spacing_m"] == spacings[-1] and best["spacing_m"] <= PAPER_LARGEST_SPACING:
             text += (" (`workflows/feasible_edge.toml` walks from d = 23 m to where no hull meets the C55 target; beyond "
                      "the paper's d = 24 m it found lower DELs: docs/response.md, \"Beyond the paper's grid\")")
         lines.append(text + ".")
@@ -167,7 +179,7 @@ def conclusion(rows: list[dict], spacings, heights, rule: str) -> list[str]:
     return lines
 
 
-def section(rows: list[dict], left_out: list[str]) -> list[str]:
+def section(rows: list[dict], left_out: list[dict]) -> list[str]:
     """Markdown lines of the ranking table."""
     lines = ["Least lifetime tower-base DEL first; the weighted STDs are sqrt(sum p std^2) over the load "
              "cases; P: on the DEL-cost Pareto front (no design both cheaper and of lower DEL). "
@@ -181,7 +193,7 @@ def section(rows: list[dict], left_out: list[str]) -> list[str]:
             cells = [fmt.format(row[key]) if np.isfinite(row[key]) else "n/a" for key, _, _, _, fmt in COLUMNS]
             lines.append(f"| {row['rank']} | " + " | ".join(cells) + f" | {'P' if row['pareto'] else ''} |")
     if left_out:
-        lines += ["", "Not ranked:", ""] + [f"- {m}" for m in left_out]
+        lines += ["", "Not ranked:", ""] + [f"- {_label(row)}: {row['reason']}" for row in left_out]
     return lines
 
 
@@ -196,14 +208,14 @@ def figure_tradeoff(rows: list[dict], path: Path, params=None) -> None:
 
     plt = _plt()
     fig, ax = plt.subplots(figsize=(8, 5.5))
-    heights = sorted({r["heave_plate_height"] for r in rows})
+    heights = sorted({r["heave_plate_height_m"] for r in rows})
     y_key = "normalised_lifetime_del" if any(np.isfinite(r["normalised_lifetime_del"]) for r in rows) else "lifetime_del_mnm"
     for h, colour in zip(heights, _shades(len(heights), "Greys")):
-        mine = [r for r in rows if r["heave_plate_height"] == h]
+        mine = [r for r in rows if r["heave_plate_height_m"] == h]
         ax.plot([r["material_cost_meur"] for r in mine], [r[y_key] for r in mine], "o", color=colour, mec="k",
                 label=f"h_hp = {h:g} m")
         for r in mine:
-            ax.annotate(f"{r['spacing']:g}", (r["material_cost_meur"], r[y_key]), textcoords="offset points",
+            ax.annotate(f"{r['spacing_m']:g}", (r["material_cost_meur"], r[y_key]), textcoords="offset points",
                         xytext=(4, 3), fontsize=7)
     front = sorted((r for r in rows if r["pareto"]), key=lambda r: r["material_cost_meur"])
     if front:

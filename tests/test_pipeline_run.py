@@ -536,7 +536,10 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     import csv
 
     with open(out / "ranking.csv") as fh:
-        ranked = list(csv.DictReader(fh))
+        listed = list(csv.DictReader(fh))
+    ranked = [r for r in listed if r["rank"]]
+    assert [(r["spacing_m"], r["heave_plate_height_m"], r["not_ranked"]) for r in listed if not r["rank"]] == [
+        ("15.0", "1.0", "infeasible (no hull within the design bounds)")]
     dels = [float(r["lifetime_del_mnm"]) for r in ranked]
     assert len(ranked) >= 2 and dels == sorted(dels)
     stored = _arrays(store, "lifetime_del")["lifetime_del"]

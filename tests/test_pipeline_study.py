@@ -423,7 +423,7 @@ def test_ranking_orders_by_lifetime_del_and_marks_the_pareto_front(tmp_path):
     import xarray as xr
 
     from pipeline import cube
-    from pipeline.report_ranking import pareto_front, ranking, write_csv
+    from pipeline.report_ranking import pareto_front, ranking, section, write_csv
 
     assert pareto_front([3.0, 2.0, 1.0, 2.5, 1.0, np.nan], [1.0, 2.0, 3.0, 2.5, 3.0, 0.5]).tolist() == [
         True, True, True, False, True, False]
@@ -440,18 +440,27 @@ def test_ranking_orders_by_lifetime_del_and_marks_the_pareto_front(tmp_path):
         coords={"spacing": ("design", [15.0, 24.0, 23.0, 16.0, 15.0]), "heave_plate_height": ("design", [4.5, 4.5, 4.5, 4.5, 1.0]),
                 "output": ["pitch", "rotor_speed"]})
     rows, left_out = ranking(ds)
-    assert [(r["rank"], r["spacing"], r["pareto"]) for r in rows] == [(1, 24.0, True), (2, 23.0, False), (3, 15.0, True)]
+    assert [(r["rank"], r["spacing_m"], r["pareto"]) for r in rows] == [(1, 24.0, True), (2, 23.0, False), (3, 15.0, True)]
     assert rows[0]["lifetime_del_mnm"] == pytest.approx(60.0) and rows[0]["material_cost_meur"] == pytest.approx(12.0)
     assert rows[0]["pitch_std_deg"] == pytest.approx(1.0) and rows[0]["rotor_speed_std_rpm"] == pytest.approx(np.radians(1.0) * 30 / np.pi)
     assert np.isnan(rows[0]["tower_top_acceleration_std_mps2"])  # not among the store's outputs
-    assert rows[0]["heave_plate_top_depth"] == pytest.approx(22.0 - 4.5)  # draft - h_hp
-    assert left_out == ["d = 16 m, h_hp = 4.5 m: no lifetime aggregates (a case failed, see Gaps)",
-                        "d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)"]
-    write_csv(rows, tmp_path / "ranking.csv")
+    assert rows[0]["heave_plate_top_depth_m"] == pytest.approx(22.0 - 4.5)  # draft - h_hp
+    assert [(r["spacing_m"], r["heave_plate_height_m"], r["reason"]) for r in left_out] == [
+        (16.0, 4.5, "no lifetime aggregates (a case failed, see Gaps)"),
+        (15.0, 1.0, "infeasible (no hull within the design bounds)")]
+    assert "- d = 16 m, h_hp = 4.5 m: no lifetime aggregates (a case failed, see Gaps)" in section(rows, left_out)
+    write_csv(rows, tmp_path / "ranking.csv", left_out)
     with open(tmp_path / "ranking.csv") as fh:
         back = list(csv.DictReader(fh))
-    assert [float(r["lifetime_del_mnm"]) for r in back] == [r["lifetime_del_mnm"] for r in rows]
-    assert [r["pareto"] for r in back] == ["True", "False", "True"]
+    # every design of the store, the ranked ones first; units in the column names
+    assert len(back) == 5 and {"spacing_m", "draft_m", "material_cost_meur", "lifetime_del_mnm", "not_ranked"} <= set(back[0])
+    assert [float(r["lifetime_del_mnm"]) for r in back[:3]] == [r["lifetime_del_mnm"] for r in rows]
+    assert [r["pareto"] for r in back] == ["True", "False", "True", "", ""]
+    assert [r["rank"] for r in back] == ["1", "2", "3", "", ""] and back[0]["not_ranked"] == ""
+    # what the store has of a design left out (its hull), nothing where it has nothing
+    assert float(back[3]["draft_m"]) == 60.0 and back[3]["lifetime_del_mnm"] == "" and back[4]["draft_m"] == ""
+    assert back[4]["not_ranked"] == "infeasible (no hull within the design bounds)"
+    assert back[0]["tower_top_acceleration_std_mps2"] == ""  # not among the store's outputs
 
 
 def test_which_hull_conclusion_from_the_ranking():
@@ -462,7 +471,7 @@ def test_which_hull_conclusion_from_the_ranking():
     from pipeline.report_ranking import NOT_TOLD_APART, conclusion
 
     def row(d, h, dl, cost, pareto):
-        return {"spacing": d, "heave_plate_height": h, "lifetime_del_mnm": dl, "normalised_lifetime_del": dl / 25.0,
+        return {"spacing_m": d, "heave_plate_height_m": h, "lifetime_del_mnm": dl, "normalised_lifetime_del": dl / 25.0,
                 "material_cost_meur": cost, "pareto": pareto}
 
     rows = [row(24, 4.5, 46.0, 11.5, True), row(24, 1.0, 46.6, 11.2, True), row(23, 4.5, 53.0, 11.7, False),
