@@ -374,6 +374,8 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
         else:
             drift, drift_omega = sol.drift_coefficient, sol.drift_omega
         drift_force = mean_drift_force(case, hydro, drift_coefficient=drift, drift_omega=drift_omega)
+        # The mean drift (0.09-0.12 MN on the optimum) moves the mean through the linear model's
+        # static gain; the mooring is not re-linearised at that offset (K11 +1.8-2.4 %, review 2026-12-25).
         dc = -cl.c @ np.linalg.solve(cl.a, cl.bd) + cl.dd
         mean = mean + dc[:, FORCE_INPUTS][:, 0] * drift_force
     k = resp.output_names.index("tower_base_moment")

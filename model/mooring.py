@@ -4,7 +4,10 @@ Three chain lines (two upwind, one downwind) with fairleads 8.7 m above still wa
 from the centreline (paper) in the site's 130 m of water. The fairlead radius is the paper's
 for every design, so it is not on a column's outer wall: the columns (centres at radius d, radius
 0.45 d) reach 26 m only from d = 17.9 m, and for d < 17.9 m the fairleads sit up to 4.2 m outboard
-of them (d = 15 m); the lines' loads act at those points (review 2026-12-22). The line is an
+of them (d = 15 m); the lines' loads act at those points (review 2026-12-22). For d > 17.9 m they
+lie inside the column's footprint (d = 24 m: 8.8 m inboard of the outer wall, 0.55 m below the
+column top), where a real line would pass through the concrete; the quasi-static loads do not
+depend on where the line runs above the fairlead (review 2026-12-25). The line is an
 estimate: the paper's mooring (TripleSpar, Lemmer 2016) is not public. The optimum's buoyancy surplus leaves
 ``HullParameters.mooring_vertical_load`` = 1.706 MN for the three lines (model.calibration),
 0.569 MN each. The public LIFES50+ proxy chain (facts.md: 3200.6 N/m) cannot hang that little at
@@ -27,15 +30,23 @@ upwind lines take the load), from ``mooring_stiffness`` and the line tensions:
 | 40 m | 4.4e5 N/m | 0.28 / 6.94 MN |
 
 An 84 mm R3 studless chain breaks at about 5.9 MN (0.0223 d^2 (44 - 0.08 d) kN, d in mm), which
-the upwind lines reach near 37 m. Fine for the operational DLC 1.2 cases of the study; an
-extreme-load case (DLC 6.1) needs a real mooring design. (Until 2026-12-16 this note quoted
+the upwind lines reach near 37 m. The stiffening reaches into the operational band (review
+2026-12-25): the upwind lines leave the seabed entirely near 24 m of surge, and the optimum's mean
+surge +- 2 STD in the frequency domain (``case``, Tp 10 s) is 14.2 +- 9.0 m at 10.3 m/s and
+11.9 +- 11.0 m at 13.9 m/s; K11 is 1.42e5 N/m at 23.6 m against 9.3e4 N/m at 14.6 m. The linear model takes K at the mean
+offset, so it overstates the far tail of the surge excursion; the nonlinear time domain has the
+catenary itself. An extreme-load case (DLC 6.1) needs a real mooring design. (Until 2026-12-16 this note quoted
 7.1e5 / 8.0e5 N/m and ~6 MN at 20 / 30 m: one line's values with its span lengthened by the
 whole offset, where an upwind line's span grows by about half of it.)
 
 Each line is solved by MoorPy's quasi-static catenary (elastic, with seabed contact). The
 fairlead forces over a grid of fairlead-to-anchor spans are tabulated once with smooth bicubic
 splines, so the nonlinear model can evaluate the mooring thousands of times per second; the
-tabulation error is checked against direct MoorPy solves in the tests.
+tabulation error is checked against direct MoorPy solves in the tests. Against a central
+difference of direct MoorPy solves at the optimum's rated offset (16.2 m, 3 deg) the tabulated
+stiffness is within 1.4e-4 of the largest entry; K11 is 0.35 % off and the small surge-heave
+coupling is 1.8 % asymmetric (K12 / K21 = 0.982, direct 1.000). Twice as many spans bring that
+to 0.2 % for twice the tabulation time per process (0.6 -> 1.3 s); not worth it (review 2026-12-25).
 """
 
 from __future__ import annotations
@@ -50,6 +61,7 @@ from scipy.interpolate import RectBivariateSpline
 
 from .hull import COLUMN_AZIMUTHS_DEG
 from .parameters import HullParameters
+from .validation import check_range
 
 
 @dataclass(frozen=True)
@@ -64,6 +76,12 @@ class MooringDesign:
     weight_per_length: float = 1195.0  # [N/m] submerged, 84 mm studless chain (estimate)
     axial_stiffness: float = 6.0e8  # [N] EA of that chain (estimate)
     azimuths_deg: tuple[float, ...] = COLUMN_AZIMUTHS_DEG
+
+    def __post_init__(self):
+        for name in ("water_depth", "anchor_radius", "line_length", "weight_per_length", "axial_stiffness"):
+            check_range(f"mooring.{name}", getattr(self, name), 0.0, low_inclusive=False)
+        check_range("mooring.fairlead_radius", self.fairlead_radius, 0.0, self.anchor_radius, high_inclusive=False, unit="m")
+        check_range("mooring.fairlead_z", self.fairlead_z, -self.water_depth, None, low_inclusive=False, unit="m")
 
     @property
     def neutral_span(self) -> float:
@@ -161,8 +179,10 @@ def mooring_loads(
 def mooring_stiffness(
     surge: float = 0.0, heave: float = 0.0, pitch: float = 0.0, mooring: MooringDesign = MooringDesign()
 ) -> np.ndarray:
-    """Linear mooring stiffness K = -d(Fx, Fz, My)/d(surge, heave, pitch) [N/m, N, N m/rad]
-    about the given offset, by central differences (1 cm, 1 mrad)."""
+    """Linear mooring stiffness K = -d(Fx, Fz, My)/d(surge, heave, pitch) about the given offset,
+    by central differences (1 cm, 1 mrad). Units by block: force per translation [N/m] (K11, K12,
+    K21, K22), force per rotation [N/rad] (K13, K23), moment per translation [N m/m] (K31, K32),
+    moment per rotation [N m/rad] (K33)."""
     steps = np.array([0.01, 0.01, 1e-3])
     q0 = np.array([surge, heave, pitch], dtype=float)
     k = np.empty((3, 3))

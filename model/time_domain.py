@@ -1,13 +1,15 @@
 """Nonlinear time-domain simulation of one load case (paper Section 5.2: the nonlinear SLOW model).
 
-The nonlinear equations of :mod:`model.structure` (large-angle kinematics, quadratic Morison drag
+The nonlinear equations of :mod:`model.structure` (large-angle kinematics, except the drag nodes,
+which stay at the upright hull as in the frequency domain, docs/response.md; quadratic Morison drag
 on the relative velocity at every node, catenary mooring, aerodynamic surfaces) are driven by
 
 - a rotor-effective wind series with the spectrum of :func:`model.environment.rotor_effective_wind_spectrum`
   (rotational sampling included), synthesised by random phases (:func:`model.fatigue.synthesize_gaussian`);
 - an irregular sea with the JONSWAP spectrum: random-phase components give the first-order wave
   forces through the panel-code excitation X(omega) and the water velocity at every drag node
-  (Airy kinematics at the mean node position); the slow-drift surge force is Newman's
+  (Airy kinematics at the node's position with the body at rest, consistent with X(omega) about
+  the still-water origin); the slow-drift surge force is Newman's
   difference-frequency sum F(t) = sum_ij a_i a_j (D_i + D_j)/2 cos(theta_i - theta_j)
   = Re[(sum_i a_i D_i e^{i theta_i}) (sum_j a_j e^{i theta_j})^*], theta = omega t + phi: the
   arithmetic-mean QTF of the frequency domain (:func:`model.environment.slow_drift_force_spectrum`),

@@ -108,3 +108,14 @@ def test_three_line_assembly_against_direct_catenary_solves():
     np.testing.assert_allclose(loads[:2], expected[:2], atol=2e-3 * np.abs(expected[:2]).max())
     assert loads[2] == pytest.approx(expected[2], abs=2e-3 * scale)
     assert abs(total_force[1]) < 1e-6 * scale
+
+
+@pytest.mark.parametrize("field, value", [("water_depth", -5.0), ("line_length", 0.0), ("weight_per_length", float("nan")),
+                                          ("axial_stiffness", -1.0), ("fairlead_radius", 800.0), ("fairlead_z", -140.0)])
+def test_bad_mooring_input_names_the_field(field, value):
+    """A mooring that cannot exist is refused where it is made, naming the field (review
+    2026-12-25: a negative depth was only caught later as a vertical-pull mismatch)."""
+    from model.validation import InputError
+
+    with pytest.raises(InputError, match=f"mooring.{field}"):
+        MooringDesign(**{field: value})
