@@ -718,6 +718,40 @@ class Claim:
     verdict: str  # "reproduced", "not reproduced", "not available"
 
 
+# Where the docs discuss each claim (the reasons found when it was not reproduced on the paper
+# study, the readings of its words): (the claim's opening words, doc section), first match wins.
+# A report review asked for this beside the verdicts; test_every_claim_says_where_it_is_discussed
+# keeps it complete.
+CLAIM_DOCS = (
+    ("Optimum's lifetime DEL relative to onshore", "docs/response.md finding 6"),
+    ("Spacing of the minimum lifetime", "docs/response.md finding 6"),
+    ("Design with the minimum lifetime", "docs/response.md finding 6"),
+    ("Variation of the lifetime DEL", "docs/response.md finding 6"),
+    ("Design with the minimum weighted", "docs/pipeline.md \"Design indicators and the report\""),
+    ("Blade-pitch activity", "docs/pipeline.md \"Design indicators and the report\""),
+    ("Optimum's material cost", "docs/hull.md; docs/pipeline.md \"Design indicators and the report\""),
+    ("Shallow against deep draft, blade pitch", "docs/response.md finding 7"),
+    ("Shallow against deep draft", "docs/pipeline.md \"Design indicators and the report\""),
+    ("Optimum's hull", "docs/hull.md (calibration)"),
+    ("Optimum's centre of rotation", "docs/response.md finding 4"),
+    ("Optimum's amplitude", "docs/response.md finding 4"),
+    ("Optimum's surge and pitch", "docs/response.md finding 4"),
+    ("Centre of rotation under harmonic wind", "docs/response.md finding 4"),
+    ("Deep drafts' centre of rotation", "docs/response.md finding 4"),
+    ("Design with the smallest wave U*min", "docs/response.md finding 4"),
+    ("Wave U*min", "docs/response.md finding 4"),
+    ("Wind U*min", "docs/response.md finding 4"),
+    ("Linear vs nonlinear model", "docs/response.md \"Time domain over the design space\""),
+    ("Qualitative optimum of the nonlinear time domain", "docs/response.md \"Time domain over the design space\""),
+    ("Shallow draft's absolute tower-top acceleration in DLC 6.1", "not modelled (docs/pipeline.md \"Design indicators and the report\")"),
+)
+
+
+def discussed_in(claim: str) -> str:
+    """The doc section of :data:`CLAIM_DOCS` for a claim's text ("" if none)."""
+    return next((where for start, where in CLAIM_DOCS if claim.startswith(start)), "")
+
+
 def claims(ds) -> list[Claim]:
     """The paper's claims and what this store says; every value is read from the (masked) store.
     Comparisons over the grid need every feasible design's aggregates (and indicators): with one
@@ -1143,10 +1177,12 @@ def write_report(ds, out_dir: str | os.PathLike) -> Path:
     lines += ["## The paper's claims", "",
              f"\"Optimum\" below is the paper's optimum, d = {PAPER_OPTIMUM[0]:g} m, h_hp = {PAPER_OPTIMUM[1]:g} m, "
              "not necessarily the design with this store's lowest DEL (the ranking further down).", "",
-             "| claim | paper | this store | verdict |", "|---|---|---|---|"]
+             "| claim | paper | this store | verdict | discussed in |", "|---|---|---|---|---|"]
     cell = lambda text: str(text).replace("|", "\\|")  # a norm's bars must not split the table's cells
-    lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} |" for c in claims(raw)]
-    lines += ["", "Where a claim is not reproduced, docs/response.md gives the reasons found.", ""]
+    lines += [f"| {cell(c.claim)} | {cell(c.paper)} | {cell(c.store)} | {cell(c.verdict)} | {cell(discussed_in(c.claim))} |"
+              for c in claims(raw)]
+    lines += ["", "The last column names where the docs discuss a claim: its reading, and the reasons found where "
+                  "the paper study does not reproduce it.", ""]
     ranking.write_csv(ranked, out / "ranking.csv", left_out)
     lines += ["## Designs ranked by lifetime tower-base DEL", ""] + ranking.section(ranked, left_out) + [""]
     if ranked:

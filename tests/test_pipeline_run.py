@@ -531,6 +531,10 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert (out / "tradeoff.png").stat().st_size > 10_000
     page = (out / "report.md").read_text()
     assert "design d = 15 m, h_hp = 1 m: failed" in page
+    # every claim row says where the docs discuss it (the table's last column)
+    table = page.split("## The paper's claims")[1].split("\n\n")[2].splitlines()[2:]
+    assert len(table) > 10
+    assert [row for row in table if not row.rstrip(" |").rsplit("| ", 1)[1].startswith(("docs/", "not modelled"))] == []
     assert "The turbulence is rotationally sampled at each operating point's rotor speed" in page  # the default
     # the ranking: every design with aggregates, least DEL first, the infeasible one not ranked
     import csv
@@ -546,13 +550,13 @@ def test_report_renders_with_failed_design_and_marks_gaps(reference, tmp_path):
     assert sorted(dels) == pytest.approx(sorted(v / 1e6 for v in stored if np.isfinite(v)), rel=1e-12)  # MN m
     assert "- d = 15 m, h_hp = 1 m: infeasible (no hull within the design bounds)" in page
     assert ("| Optimum's lifetime DEL relative to onshore | about 1.5 | the paper's optimum (d = 24 m, h_hp = 4.5 m) is "
-            "not in this study's grid | not available |") in page
+            "not in this study's grid | not available | docs/response.md finding 6 |") in page
     assert "| Design with the minimum lifetime tower-base DEL |" in page
-    # every claims row has its four cells: the bars of a norm (||g_d||) are escaped
+    # every claims row has its five cells: the bars of a norm (||g_d||) are escaped
     import re
     rows = [l for l in page.splitlines() if l.startswith("| ") and "U*min" in l]  # per reading: wave, predictor, wind
     assert len(rows) == 6 and any("\\|\\|g_d\\|\\|" in l for l in rows)
-    assert all(len(re.findall(r"(?<!\\)\|", l)) == 5 for l in rows), rows
+    assert all(len(re.findall(r"(?<!\\)\|", l)) == 6 for l in rows), rows
     # The controller section: per above-rated wind speed, the store's limits counted.
     limit, = _arrays(store, "controller_limit").values()
     import xarray as xr

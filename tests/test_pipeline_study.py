@@ -1259,3 +1259,17 @@ def test_case_and_hydro_refuse_before_any_solve(args, needle, tmp_path, capsys):
     err = capsys.readouterr().err
     assert needle in err and err.count("\n") == 1, err
     assert not list(tmp_path.iterdir())
+
+
+def test_every_claim_says_where_it_is_discussed():
+    """The claims table's "discussed in" column: the time-domain claims (which a store without a
+    time domain does not list; the end-to-end report test checks the others) name their doc
+    section, and an unknown claim gets none rather than a wrong one."""
+    from pipeline import report_time_domain as td
+    from pipeline.report import discussed_in
+
+    for name in ("_OPTIMUM_CLAIM", "_ROTOR_CLAIM", "_PITCH_CLAIM", "_PARTICULAR_CLAIM", "_DISTINCT_CLAIM"):
+        assert discussed_in(getattr(td, name)) == 'docs/response.md "Time domain over the design space"', name
+    assert discussed_in("Shallow against deep draft, blade pitch at the first-order wave frequency") == "docs/response.md finding 7"
+    assert discussed_in("Shallow against deep draft in surge below 0.02 Hz").startswith("docs/pipeline.md")
+    assert discussed_in("A claim nobody wrote") == ""
