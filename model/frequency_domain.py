@@ -95,13 +95,17 @@ def response_frequency_grid(f_min: float = 0.2 / RECORD_DURATION, f_split: float
 
 
 def check_response_grid(frequency: np.ndarray, rotor_speed: float) -> None:
-    """Raise InputError if the grid cannot resolve the 3P peak (spacing near 3P > 1 % of 3P)."""
+    """Raise InputError if the grid does not reach beyond 6P (the rotationally sampled wind's
+    second harmonic, which the tower-base DEL feels; the floating tower mode, 0.59-0.62 Hz, lies
+    below it) or cannot resolve the 3P peak (spacing near 3P > 1 % of 3P). Until 2026-12-25 only
+    3P was required, so a grid of the API ending between 3P and 6P silently dropped the 6P peak
+    (frequency-domain review)."""
     f3p = 3 * rotor_speed / (2 * math.pi)
     f = np.asarray(frequency, float)
     if f.ndim != 1 or f.size < 10 or np.any(np.diff(f) <= 0) or f[0] <= 0:
         raise InputError("frequency", f"{f.size} points", "a strictly increasing positive grid of >= 10 points")
-    if f[-1] < 1.05 * f3p:
-        raise InputError("frequency", f"max {f[-1]:.3g} Hz", f"a grid reaching beyond 3P = {f3p:.3g} Hz")
+    if f[-1] < 1.05 * 2 * f3p:
+        raise InputError("frequency", f"max {f[-1]:.3g} Hz", f"a grid reaching beyond 6P = {2 * f3p:.3g} Hz")
     near = np.abs(f - f3p) < 0.05 * f3p
     spacing = np.max(np.diff(f[near])) if near.sum() >= 2 else np.inf
     if spacing > 0.01 * f3p:

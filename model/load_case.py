@@ -337,6 +337,31 @@ def linearisation_warning(resp, mean: np.ndarray, region: str, min_pitch: float 
             "above the fine-pitch limit: outside the linearisation's range (near rated wind)")
 
 
+#: [-] rotor-speed STD over the operating speed above which a case is flagged: the DTU
+#: controller's overspeed margin, 10 % of rated (as model.indicators.IndicatorScaling). The paper
+#: study's cases reach at most 8.7 % (onshore 6.4 %; store of 2026-12-25).
+ROTOR_SPEED_STD_LIMIT = 0.10
+
+
+def rotor_speed_warning(resp, mean: np.ndarray, gains: ControllerGains) -> str:
+    """A warning (else "") where the rotor-speed STD exceeds :data:`ROTOR_SPEED_STD_LIMIT` of the
+    mean rotor speed above rated. Found in review (2026-12-25): in calm seas the drag that damps
+    the platform-pitch mode is gone and the tuned PI drops to K_p = 0 to keep the sensitivity
+    peak |S| <= 2 near that lightly damped mode (optimum, 13.9 m/s, Tp 9.5 s: Hs 0.01-1 m,
+    omega_c 0.058 rad/s limited by the sensitivity, rotor-speed STD 13.7-14.0 % of rated, against
+    5.1 % at Hs 2 m and 4.7 % at the Table 6 row's 3 m); the statistics are the model's, a turbine
+    would trip on overspeed long before."""
+    if gains.region != "above" or "rotor_speed" not in resp.output_names:
+        return ""
+    k = resp.output_names.index("rotor_speed")
+    ratio = float(resp.std[k]) / max(abs(float(mean[k])), 1e-12)
+    if ratio <= ROTOR_SPEED_STD_LIMIT:
+        return ""
+    limited = f", limited by {gains.limited_by}" if gains.limited_by else ""
+    return (f"rotor-speed STD {100 * ratio:.3g} % of the operating speed exceeds the {100 * ROTOR_SPEED_STD_LIMIT:.0f} % "
+            f"overspeed margin: the tuned PI is slow here (omega_c {gains.bandwidth:.3g} rad/s{limited})")
+
+
 def controller_region(op: rotor_module.OperatingPoint, rated_wind: float) -> str:
     """'above' (PI blade pitch) above the rated wind speed with the blades pitched, else 'below'."""
     return "above" if op.wind_speed > rated_wind and op.pitch > 1e-4 else "below"
@@ -388,6 +413,8 @@ def _case_result(case, lin, sol: CaseSolution, hydro, message="", settled=True, 
     elif margins is not None and (violated := margin_violations(damped, sol.gains, margins)):
         # A warning, not a failure: the response is the model's, the controller is below its margins here.
         message = (message + "; " if message else "") + f"controller margin not met with this case's drag: {violated}"
+    if (warning := rotor_speed_warning(resp, mean, sol.gains)):
+        message = (message + "; " if message else "") + warning
     if (warning := linearisation_warning(resp, mean, sol.gains.region, min_pitch)):
         message = (message + "; " if message else "") + warning
     if not sol.converged:

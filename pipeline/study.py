@@ -435,7 +435,7 @@ def _check_unique_increasing(c: _Checker, field: str, values: tuple[float, ...])
 def _check_spectral(c: _Checker, spectral: dict) -> None:
     """The response grid's keys in order and its size bounded (checked before it is built: a
     1e-8 Hz spacing took 2 GB to validate and would give 12 GB spectra per case), then the
-    grid checked as every case checks it (model.frequency_domain.check_response_grid: beyond and
+    grid checked as every case checks it (model.frequency_domain.check_response_grid: beyond 6P and
     around 3P) at the DTU 10 MW's lowest and rated rotor speeds, so a grid the model rejects is
     refused here rather than failing every case at run time (review 2026-12-16)."""
     defaults = _spectral_defaults()

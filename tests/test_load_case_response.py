@@ -312,6 +312,10 @@ def test_bad_sea_state_and_coarse_grid_are_errors(optimum):
     coarse = np.geomspace(0.002, 1.2, 60)
     with pytest.raises(InputError, match="frequency"):
         check_response_grid(coarse, 9.6 * math.pi / 30)
+    short = response_frequency_grid(f_max=0.8)  # beyond 3P (0.48 Hz), short of 6P (0.96 Hz)
+    with pytest.raises(InputError, match="beyond 6P = 0.96 Hz"):
+        check_response_grid(short, 9.6 * math.pi / 30)
+    check_response_grid(response_frequency_grid(), 9.6 * math.pi / 30)  # the default reaches 1.2 Hz
     with pytest.raises(InputError, match="frequency"):
         solve_wind_speed(optimum, _cases(13.9), frequency=coarse)
 
@@ -761,6 +765,23 @@ def test_a_pitch_response_past_the_fine_pitch_limit_is_flagged():
     assert "outside the linearisation's range" in near.message
     far = solve_wind_speed(onshore, _cases(13.9)[:1]).cases[0]
     assert far.std[k] < far.mean[k] and "linearisation" not in far.message
+
+
+def test_a_calm_sea_s_slow_controller_is_flagged_by_its_rotor_speed_std(optimum):
+    """In a calm sea the plates' drag no longer damps the platform-pitch mode, the sensitivity
+    margin holds only for a slow PI (K_p = 0) and the rotor-speed STD passes the 10 % overspeed
+    margin: the case says so (a warning: it stays converged); in the Table 6 sea (Hs 3 m) the
+    PI is three times faster and the STD under 5 % (review 2026-12-25)."""
+    from model.load_case import ROTOR_SPEED_STD_LIMIT
+
+    calm = solve_wind_speed(optimum, [LoadCase(13.9, 0.05, 9.5, 1.0)])
+    table6 = solve_wind_speed(optimum, [LoadCase(13.9, 3.0, 9.5, 1.0)])
+    k = calm.cases[0].output_names.index("rotor_speed")
+    ratio = lambda r: r.cases[0].std[k] / r.cases[0].mean[k]
+    assert calm.gains.kp == 0.0 and calm.gains.bandwidth < table6.gains.bandwidth / 2
+    assert ratio(calm) > ROTOR_SPEED_STD_LIMIT and calm.cases[0].converged
+    assert "exceeds the 10 % overspeed margin" in calm.cases[0].message and "limited by sensitivity" in calm.cases[0].message
+    assert ratio(table6) < 0.05 and "overspeed" not in table6.cases[0].message
 
 
 def test_drag_iterations_count_every_pass(optimum, monkeypatch):

@@ -104,6 +104,7 @@ BAD = [
     # they passed and failed every case at run time, or took gigabytes to validate)
     (lambda r: r["spectral"].__setitem__("f_max", 0.001), "spectral.f_max"),
     (lambda r: r["spectral"].__setitem__("f_max", 0.2), "spectral.f_max"),  # below 3P
+    (lambda r: r["spectral"].__setitem__("f_max", 0.8), "spectral.f_max"),  # below 6P at rated speed
     (lambda r: r["spectral"].__setitem__("spacing", 0.01), "spectral.spacing"),  # too coarse at 3P
     (lambda r: r["spectral"].__setitem__("spacing", 1e-8), "spectral.spacing"),
     (lambda r: r["spectral"].__setitem__("n_low", 10**7), "spectral.n_low"),
