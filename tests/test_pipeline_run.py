@@ -999,6 +999,32 @@ def test_query_sel_peak_period_prints_only_matching_rows(shared_tp_store, capsys
         ("7.1", "2", "8.0", "1"), ("13.9", "1", "8.0", "1")]  # only the matching rows; ints stay ints
 
 
+def test_query_masks_results_that_are_not_done_unless_raw(shared_tp_store, capsys):
+    """A failed case's payload (kept in the store for diagnosis) reads NaN with a note, as the
+    report masks it, and --raw prints it; a value read off the table's six digits selects, and a
+    value on no coordinate names the nearest ones (user review 2026-12-25)."""
+    from pipeline import cube
+    from pipeline.store import write_region
+
+    status = np.ones((3, 2, 3), "i1")
+    status[1, 0, 2] = cube.FAILED
+    write_region(shared_tp_store, {"case_status": ((slice(None),) * 3, status)})
+    args = ("query", shared_tp_store, "--var", "del_tower_base", "--sel", "design=1", "--sel", "wind_speed=7.1", "--format", "json")
+    p = cli_here(capsys, *args)
+    assert p.returncode == 0, p.stderr
+    assert [r["del_tower_base"] for r in json.loads(p.stdout)] == [100.0, 101.0, None]
+    assert "note: 1 value(s) of results not done (failed or pending) read NaN; --raw" in p.stderr
+    p = cli_here(capsys, *args, "--raw")
+    assert [r["del_tower_base"] for r in json.loads(p.stdout)] == [100.0, 101.0, 102.0] and "note" not in p.stderr
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "probability", "--format", "json")
+    probability = json.loads(p.stdout)[0]["probability"]
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "del_tower_base", "--sel", f"probability={probability:.6g}",
+                 "--sel", "design=0", "--format", "json")
+    assert p.returncode == 0 and len(json.loads(p.stdout)) >= 1, p.stderr
+    p = cli_here(capsys, "query", shared_tp_store, "--var", "psd", "--sel", "frequency=0.10001", "--sel", "design=0")
+    assert p.returncode == 2 and "no such value (" in p.stderr and "nearest: " in p.stderr, p.stderr
+
+
 def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store, capsys):
     p = cli_here(capsys, "query", shared_tp_store, "--var", "onshore_lifetime_del", "--sel", "design=0")
     assert p.returncode == 2 and "Traceback" not in p.stderr

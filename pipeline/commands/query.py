@@ -6,9 +6,15 @@ plain names). ``--sel`` takes dimension or coordinate names: design,
 wind_speed, sea_state, output, frequency, and also spacing / heave_plate_height (select designs)
 and peak_period (with wind_speed; only the matching (wind speed, sea state) rows are printed).
 One name given several times selects each of its values (``--sel output=pitch --sel
-output=surge``); different names all apply. Numeric values match the nearest coordinate within
-1e-9 relative; strings match exactly. A dimension the selected variables do not have (e.g.
-``design`` of ``onshore_lifetime_del``) is an error naming the variables' dimensions.
+output=surge``); different names all apply. Numeric values match a coordinate within 1e-5
+relative (a value read off the table's six digits matches); strings match exactly; a value that
+matches nothing is an error naming the nearest values. A dimension the selected variables do not
+have (e.g. ``design`` of ``onshore_lifetime_del``) is an error naming the variables' dimensions.
+
+Results whose status is not done (a failed or pending case, indicator, onshore case, time-domain
+run or aggregate) read NaN, as the report masks them, with a note saying how many; ``--raw``
+prints the stored payloads (a failed case keeps its numbers for diagnosis; ``--var case_status``
+and ``case_message`` say why).
 """
 
 from __future__ import annotations
@@ -34,6 +40,8 @@ def register(sub) -> None:
                    help="output format (default table, whose headers carry the units; CSV and JSON keep the plain names "
                         "for programs, `query STORE` lists the units; a missing or non-finite value is NaN in the table, "
                         "empty in CSV, null in JSON)")
+    p.add_argument("--raw", action="store_true",
+                   help="print the stored values of results that are not done (failed or pending) instead of NaN")
     p.set_defaults(func=run)
 
 
@@ -54,11 +62,17 @@ def _match(coord, text: str, name: str) -> np.ndarray:
             x = float(text)
         except ValueError:
             raise UserError(f"--sel {name}={text}: not a number") from None
-        mask = np.isclose(values.astype(float), x, rtol=1e-9, atol=1e-12)
+        # 1e-5: the table prints six significant digits (rounding is at most 5e-6 relative)
+        mask = np.isclose(values.astype(float), x, rtol=1e-5, atol=1e-12)
     else:
         mask = np.array([str(v) for v in values.ravel()]).reshape(values.shape) == text
     if not mask.any():
         unique = np.unique(values)
+        if values.dtype.kind in "fiu" and unique.size > 20:  # e.g. 818 frequencies: the neighbours of the value
+            k = int(np.searchsorted(unique, x))
+            near = ", ".join(f"{v:.6g}" for v in unique[max(k - 2, 0):k + 2])
+            raise UserError(f"--sel {name}={text}: no such value ({unique.size} values from {unique[0]:.6g} to "
+                            f"{unique[-1]:.6g}; nearest: {near})")
         shown = ", ".join(map(str, unique[:20])) + (f", ... ({unique.size} values)" if unique.size > 20 else "")
         raise UserError(f"--sel {name}={text}: no such value (available: {shown})")
     return mask
@@ -125,8 +139,15 @@ def run(args) -> int:
     for name in args.var:
         if name not in ds.variables:
             raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
+    sel = _parse_sel(args.sel)
     with damaged_store_errors(args.store):
-        sub = select(ds[args.var], _parse_sel(args.sel), ds, args.var).load()
+        stored = select(ds[args.var], sel, ds, args.var).load()
+        sub = stored if args.raw else select(_masked(ds)[args.var], sel, ds, args.var).load()
+    hidden = sum(int(np.sum(np.isnan(sub[n].values) & ~np.isnan(stored[n].values)))
+                 for n in args.var if sub[n].dtype.kind == "f")
+    if hidden:
+        print(f"note: {hidden} value(s) of results not done (failed or pending) read NaN; --raw prints what the store "
+              "holds, --var case_status (or the variable's own *_status) says which", file=sys.stderr)
     rows = rows_of(sub, args.var)
     all_dims = {d for n in args.var for d in sub[n].dims}
     repeated = [n for n in args.var if set(sub[n].dims) < all_dims]
@@ -137,6 +158,14 @@ def run(args) -> int:
     columns = list(rows[0]) if rows else args.var
     units = {c: str(sub[c].attrs.get("units", "")) for c in columns if c in sub.variables}
     return _emit(rows, columns, args.format, units)
+
+
+def _masked(ds):
+    """The store with every result that is not done set to NaN (:func:`pipeline.report.masked`,
+    which needs the status variables alongside)."""
+    from ..report import masked
+
+    return masked(ds)
 
 
 def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] | None = None) -> int:
@@ -152,15 +181,15 @@ def _emit(rows: list[dict], columns: list[str], fmt: str, units: dict[str, str] 
         w.writerows(rows)
         sys.stdout.write(buf.getvalue())
     else:
-        # per-output variables: the unit of the rows' output_unit column if they share one,
-        # else none in the header (the column shows each row's)
+        # per-output variables: the unit of the rows' output_unit column if they share one, else
+        # the header names that column (a bare "psd" beside output_unit "m" read as metres; review 2026-12-25)
         shared = {r.get("output_unit") for r in rows}
-        per_output = shared.pop() if len(shared) == 1 and None not in shared else ""
+        per_output = shared.pop() if len(shared) == 1 and None not in shared else "output_unit"
         def resolved(unit: str) -> str:  # e.g. psd's "(output unit)^2/Hz" -> "(rad)^2/Hz" for output=pitch
             if unit == "see output_unit":
                 return per_output
             if "output unit" in unit:
-                return unit.replace("output unit", per_output) if per_output else ""
+                return unit.replace("output unit", per_output)
             return unit
 
         units = {c: resolved(u) for c, u in units.items()}
