@@ -212,6 +212,14 @@ def create_store(path: str | os.PathLike, study: Study) -> bool:
 SUBMIT_LOCK = ".submit-lock"  # inside the store directory: zarr lists only its arrays and groups
 
 
+def _node_type(path: Path) -> str:
+    """The ``node_type`` of a zarr v3 node's metadata ("group", "array"; "" if unreadable)."""
+    try:
+        return str(json.loads((path / "zarr.json").read_text()).get("node_type", ""))
+    except (OSError, ValueError, AttributeError):
+        return ""
+
+
 @contextlib.contextmanager
 def submit_lock(path: str | os.PathLike):
     """Hold the store's submit lock while a submit computes into it: a second submit of the same
@@ -305,6 +313,10 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     except KeyError as err:
         raise UserError(f"{path} is not a study store made by `python -m pipeline submit` (no {err} attribute)") from None
     except (ValueError, OSError) as err:
+        if _node_type(path) == "array":
+            # e.g. STORE/std: zarr's own message ("An array already exists ... at path .") says nothing to a user
+            raise UserError(f"{path} is one array of a store, not a study store: give the store's directory "
+                            f"({path.parent})") from None
         raise UserError(f"{path} is not a study store made by `python -m pipeline submit` ({err})") from None
     if fmt != cube.CUBE_FORMAT:
         age = "an older" if isinstance(fmt, int) and fmt < cube.CUBE_FORMAT else "another"
@@ -337,7 +349,8 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
             unreadable.append(f"{name}: not an array")
     for what, names in (("missing", missing), ("unreadable", unreadable)):
         if names:
-            raise UserError(f"{path} is damaged: {len(names)} of its arrays are {what} ({', '.join(names[:5])}"
+            verb = "is" if len(names) == 1 else "are"
+            raise UserError(f"{path} is damaged: {len(names)} of its arrays {verb} {what} ({', '.join(names[:5])}"
                             f"{' ...' if len(names) > 5 else ''}); it cannot be read or resumed, submit into a new --store")
     return stored
 

@@ -375,6 +375,15 @@ def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, cap
     assert not (tmp_path / "r").exists()
     p = submit(tiny[0], broken, tiny[1])
     assert p.returncode == 2 and "is damaged" in p.stderr and "Traceback" not in p.stderr, p.stderr
+    # one array for the store: the store's directory is named (zarr's "An array already exists" before)
+    shutil.rmtree(broken / "lifetime_del")
+    p = cli_here(capsys, "query", reference[0] / "lifetime_del", "--var", "lifetime_del")
+    assert p.returncode == 2 and f"is one array of a store, not a study store: give the store's directory ({reference[0]})" in p.stderr
+    p = cli_here(capsys, "status", broken)
+    assert "is damaged: 3 of its arrays are missing" in p.stderr
+    shutil.copytree(reference[0], tmp_path / "one.zarr")
+    shutil.rmtree(tmp_path / "one.zarr" / "std")
+    assert "is damaged: 1 of its arrays is missing (std)" in cli_here(capsys, "status", tmp_path / "one.zarr").stderr
 
 
 def test_a_store_of_an_older_cube_format_is_refused_as_older_not_damaged(reference, tmp_path, capsys):
