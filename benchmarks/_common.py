@@ -6,6 +6,11 @@ interpolated onto the response grid), so a 4 m mesh with 16 frequencies is used 
 from __future__ import annotations
 
 import os
+import sys
+from pathlib import Path
+
+# The checkout the benchmark lies in, not whichever copy of the project is installed.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 # One BLAS thread: the small dense algebra of the low-order model is slower when threads
 # oversubscribe the 2 cores (measured ~6x); the pipeline's workers use the same setting.
@@ -23,4 +28,4 @@ def coarse_model(spacing=24.0, heave_plate_height=4.5):
     design = design_platform(spacing, heave_plate_height)
     ds = solve_hydrodynamics(design, np.linspace(0.05, 2.5, 16), mesh_size=4.0)
     return design_model(design, HydroCoefficients.from_dataset(ds))
-from _timing import median_time, peak_alloc_mb  # noqa: E402,F401  (re-exported for the benchmarks)
+from _timing import machine, median_time, peak_alloc_mb  # noqa: E402,F401  (re-exported for the benchmarks)

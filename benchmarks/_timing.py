@@ -1,7 +1,9 @@
-"""The measuring helpers of the benchmarks: median wall time of repeated calls, peak allocation."""
+"""The measuring helpers of the benchmarks: median wall time of repeated calls, peak allocation,
+and what the machine was doing (the figures of a loaded machine are not a quiet one's)."""
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 import tracemalloc
@@ -27,3 +29,10 @@ def peak_alloc_mb(fn) -> float:
         return (tracemalloc.get_traced_memory()[1] - base) / 2**20
     finally:
         tracemalloc.stop()
+
+
+def machine() -> dict:
+    """The load the figures were measured under: the 1-minute load average (at the end of the run),
+    the CPU count and the BLAS/OpenMP thread setting."""
+    return {"load_avg_1min": round(os.getloadavg()[0], 2), "cpu_count": os.cpu_count(),
+            "omp_num_threads": os.environ.get("OMP_NUM_THREADS", "")}

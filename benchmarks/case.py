@@ -24,7 +24,7 @@ import json
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from _common import coarse_model, median_time, peak_alloc_mb  # noqa: E402
+from _common import coarse_model, machine, median_time, peak_alloc_mb  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -97,7 +97,7 @@ def main() -> None:
         "peak_alloc_ratio": round(case_peak / loop_peak, 2), "drag_iterations": sol.iterations,
         "frequencies": int(f.size), "converged": bool(sol.converged),
         "wind_speed_median_s": round(refined, 4), "wind_speed_unrefined_median_s": round(unrefined, 4),
-        "refinement_ratio": round(refined / unrefined, 2), "added_frequencies": int(added),
+        "refinement_ratio": round(refined / unrefined, 2), "added_frequencies": int(added), "machine": machine(),
     }))
 
 

@@ -1,6 +1,7 @@
 """Benchmark: one design on the default mesh and frequency grid (acceptance: < 90 s on 2 cores).
 
-Prints ONE JSON line. ``--repeat N`` runs the full solve N times (median reported); the
+Prints ONE JSON line. ``--repeat N`` runs the full solve N times (median reported; the default
+is one run, 50-90 s each on this machine; docs/acceptance.md's median of three is ``--repeat 3``); the
 Green-function tabulations are warmed up first so that they are not counted. The baseline, in the
 same run and interleaved with it (alternating which runs first), is the same solve in double precision (``--baseline float64``,
 the default; ``--baseline none`` skips it): ``speedup_vs_baseline`` and the largest difference of
@@ -21,6 +22,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import machine  # noqa: E402
 
 from model.hull import design_platform, geometry_of  # noqa: E402
 from model.hydrodynamics import GREEN_FUNCTION_PRECISION, default_frequency_grid, solve_hydrodynamics  # noqa: E402
@@ -75,7 +78,7 @@ def main() -> None:
         "wall_seconds": walls[GREEN_FUNCTION_PRECISION],
         "seconds_per_frequency": median / (default_frequency_grid().size + 1),
         "warmup_seconds": warm, "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-        "limit_seconds": 90.0, **baseline,
+        "limit_seconds": 90.0, **baseline, "machine": machine(),
     }))
 
 

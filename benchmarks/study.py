@@ -2,7 +2,8 @@
 
 Runs the study twice on a LocalCluster of ``--workers`` single-threaded workers, into two fresh
 temporary stores: first with an empty hydrodynamics cache (cold, unless --hydro-cache points at a
-warm one), then with the cache the first run filled. Prints ONE JSON line:
+warm one), then with the cache the first run filled; each once (a cold run takes minutes), so its
+figures are single runs, not medians. Prints ONE JSON line:
 
   wall_s_cold, wall_s_cached   wall time of submit (store allocation + tasks + aggregation) [s]
   task_compute_s               sum over tasks of their compute time in the cached run [s]
@@ -31,6 +32,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+from _timing import machine  # noqa: E402
 
 from pipeline.commands.submit import dask_client  # noqa: E402
 from pipeline.schedule import run_study  # noqa: E402
@@ -97,6 +100,7 @@ def main(argv=None) -> int:
                    store_kb_per_case=round(store_mb * 1024 / out["cases"], 1))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+    out["machine"] = machine()
     print(json.dumps(out))
     return 0
 

@@ -19,7 +19,7 @@ import json
 import sys
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from _common import coarse_model, median_time, peak_alloc_mb  # noqa: E402
+from _common import coarse_model, machine, median_time, peak_alloc_mb  # noqa: E402
 
 import numpy as np  # noqa: E402
 
@@ -75,6 +75,7 @@ def main() -> None:
         "wave_components": n, "peak_alloc_200s_mb": round(peak_200, 2), "peak_alloc_400s_mb": round(peak_400, 2),
         "hour_peak_alloc_mb": None if hour is None else round(hour, 1),
         "max_relative_difference": float(np.max(np.abs(fast_series.values - direct_series.values) / scale)),
+        "machine": machine(),
     }))
 
 

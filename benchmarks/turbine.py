@@ -5,7 +5,13 @@
   and ``hawc2_over_buhl``, its ratio to ``surface_s`` measured in the same run;
 - ``operating_table_s``: the 23-point steady operating table with gradients (cached surfaces);
 - ``aero_loads_10k_s``: one vectorised ``aero_loads`` call on 10,000 points;
-- ``tower_modes_s``: onshore + floating tower modes.
+- ``tower_modes_s``: onshore + floating tower modes;
+- baseline of the surface, same run: ``point_loop_s``, the BEM solved one (TSR, pitch) point per
+  call over ``point_loop_points`` points spread over the grid, and ``loop_ratio``, that time per
+  point times the grid's points over ``surface_s`` (what the vectorised surface saves);
+- ``machine``: the load the figures were measured under.
+
+Targets (issue 3): surface < 10 s, operating table < 1 s (docs/acceptance.md).
 
 Usage: ``.venv/bin/python benchmarks/turbine.py [--repeat N]``.
 """
@@ -19,13 +25,14 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import machine  # noqa: E402
 from _timing import median_time as _median_time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from model import rotor, tower  # noqa: E402
 
-
+LOOP_POINTS = 60  # (TSR, pitch) points of the per-point baseline (the full 73 x 71 grid would take minutes)
 
 
 def main() -> None:
@@ -46,8 +53,14 @@ def main() -> None:
 
     surface = _median_time(lambda: rotor.compute_surfaces(model), n)
     surface_hawc2 = _median_time(lambda: rotor.compute_surfaces(hawc2), n)
+    grid = [(t, p) for t in rotor.DEFAULT_TSR for p in np.radians(rotor.DEFAULT_PITCH_DEG)]
+    points = [grid[k] for k in np.linspace(0, len(grid) - 1, LOOP_POINTS).astype(int)]
+    loop = _median_time(lambda: [rotor.bem_coefficients(model, t, p) for t, p in points], max(1, n // 2))
     figures = {
         "surface_s": surface,
+        "point_loop_s": loop,
+        "point_loop_points": LOOP_POINTS,
+        "loop_ratio": loop / LOOP_POINTS * len(grid) / surface,
         "surface_hawc2_s": surface_hawc2,
         "hawc2_over_buhl": surface_hawc2 / surface,
         "surface_grid": [int(rotor.DEFAULT_TSR.size), int(rotor.DEFAULT_PITCH_DEG.size), int(model.r.size)],
@@ -56,6 +69,8 @@ def main() -> None:
         "tower_modes_s": _median_time(lambda: (tower.onshore_tower_mode(), tower.floating_tower_mode()), n),
         "repeat": n,
     }
+    figures = {k: (round(v, 4) if isinstance(v, float) else v) for k, v in figures.items()}
+    figures["machine"] = machine()
     print(json.dumps(figures))
 
 
