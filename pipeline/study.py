@@ -364,7 +364,8 @@ class _Checker:
     def number(self, field: str, value, *, integer: bool = False, low=None, high=None, low_open=False,
                unit: str = "") -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and not isinstance(value, int)):
-            self.fail(field, f"{value!r} is not {'an integer' if integer else 'a number'}")
+            shown = ("true" if value else "false") if isinstance(value, bool) else repr(value)  # as TOML writes it
+            self.fail(field, f"{shown} is not {'an integer' if integer else 'a number'}")
         try:
             finite = math.isfinite(value)
         except OverflowError:  # an int beyond a float's range (TOML integers are unbounded)

@@ -827,6 +827,9 @@ def test_rotor_section_is_optional_and_sets_the_design_models_rotor():
         r["rotor"] = table
         with pytest.raises(StudyError, match=re.escape(message)):
             study_from_dict(r)
+    r["rotor"] = {"tracking_tsr": True}  # shown as TOML writes it (it read "True is not a number")
+    with pytest.raises(StudyError, match=re.escape("rotor.tracking_tsr: true is not a number")):
+        study_from_dict(r)
 
 
 def test_time_domain_section_is_optional_and_selects_grid_designs():

@@ -208,7 +208,7 @@ def allocate_store(study, store: str):
     if not created:
         log(f"resuming store {store} (allocated by another submit meanwhile)")
         return _checked_ref(path, study)
-    log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} designs x "
+    log(f"allocated store {store} for study {study.name!r} ({len(study.designs)} design{'s' if len(study.designs) != 1 else ''} x "
         f"{len(study.wind_speed)} wind speed{'s' if len(study.wind_speed) != 1 else ''} x {study.n_sea_states} sea "
         f"state{'s' if study.n_sea_states != 1 else ''})")
     return _checked_ref(path, study)
