@@ -6,7 +6,7 @@ dependencies:
   - python=3.11
   - numpy>=1.26,<3
   - scipy>=1.11,<2
-  - xarray>=2024.6
+  - xarray>=2025.6
   - dask>=2024.8
   - distributed>=2024.8
   - zarr>=3.1,<3.2
