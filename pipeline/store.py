@@ -79,6 +79,36 @@ def model_digest() -> str:
     return h.hexdigest()
 
 
+def code_versions() -> dict[str, str]:
+    """The versions behind :func:`model_digest`, readable: this project's, Python's and those of
+    :data:`DIGESTED_LIBRARIES` (a store records them, so a store refused as "other model code"
+    says what wrote it; user review 2026-12-25)."""
+    from importlib import metadata
+
+    def version(name: str) -> str:
+        try:
+            return metadata.version(name)
+        except metadata.PackageNotFoundError:
+            return "absent"
+
+    return {"fowt-hullshape": version("fowt-hullshape"), "python": ".".join(map(str, sys.version_info[:3])),
+            **{lib: version(lib) for lib in DIGESTED_LIBRARIES}}
+
+
+def _version_differences(stored) -> str:
+    """'; written with numpy 2.4.5 (here 2.4.6)', or '; the same versions: the model's source
+    differs', from a store's ``code_versions`` attribute ("" without one)."""
+    try:
+        then = dict(json.loads(stored)) if stored else {}
+    except (TypeError, ValueError):
+        return ""
+    if not then:
+        return ""
+    now = code_versions()
+    changed = [f"{k} {then.get(k, 'absent')} (here {v})" for k, v in now.items() if then.get(k) != v]
+    return "; written with " + ", ".join(changed) if changed else "; the same versions: the model's source differs"
+
+
 def template(study: Study) -> xr.Dataset:
     """The empty cube of ``study`` (lazy dask arrays of fill values, chunks aligned with tasks)."""
     coords = {name: xr.Variable(dims, values, attrs) for name, (dims, values, attrs) in cube.coordinates(study).items()}
@@ -108,6 +138,7 @@ def template(study: Study) -> xr.Dataset:
         "study_json": json.dumps(study.to_dict(), sort_keys=True),
         "cube_format": cube.CUBE_FORMAT,
         "model_digest": model_digest(),
+        "code_versions": json.dumps(code_versions()),  # in its order: this project, Python, the libraries
         "status_flags": "0 pending, 1 done, 2 failed (case_status, design_status, onshore_status, indicator_status, td_status)",
         "weighted_std": "sqrt(sum_cases probability * std^2): the lifetime RMS of the fluctuation about each case's mean",
         "lifetime_del": "model.fatigue.lifetime_del(del_tower_base, probability, wohler_exponent=4)",
@@ -328,7 +359,8 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
                         "use another --store")
     if study is not None and g.attrs.get("model_digest") != model_digest():
         raise UserError(f"{path} was computed with other model code (model digest "
-                        f"{str(g.attrs.get('model_digest'))[:12]}, this code {model_digest()[:12]}): resuming would mix "
+                        f"{str(g.attrs.get('model_digest'))[:12]}, this code {model_digest()[:12]}"
+                        f"{_version_differences(g.attrs.get('code_versions'))}): resuming would mix "
                         "its results with new ones; use another --store")
     stored = store_study(path)
     on_disk = zarr.open_group(str(path), mode="r", use_consolidated=False)  # not as consolidated

@@ -132,6 +132,13 @@ def test_study_completes_with_failed_design_stored(reference):
     assert [f["spacing"] for f in info["failed_designs"]] == [15.0]
     text = cli("status", store)
     assert text.returncode == 0 and "failed design 0 (d=15 m, h_hp=1 m)" in text.stdout
+    # the store says what wrote it, readably (its digest hashes these)
+    import platform
+    from importlib import metadata
+
+    assert info["code_versions"]["python"] == platform.python_version()
+    assert info["code_versions"]["numpy"] == metadata.version("numpy")
+    assert f"written by fowt-hullshape {metadata.version('fowt-hullshape')}, python {platform.python_version()}" in text.stdout
 
 
 def test_cases_store_the_points_they_added_and_their_spectra_on_the_shared_grid(reference):
@@ -1749,9 +1756,14 @@ def test_store_of_other_model_code_is_not_resumed(reference, tiny, monkeypatch):
     study = _tiny_study(tiny)
     assert store_module.open_store(store, study).digest() == study.digest()
     monkeypatch.setattr(store_module, "model_digest", lambda: "0" * 64)
-    with pytest.raises(UserError, match="other model code"):
+    with pytest.raises(UserError, match="other model code.*; the same versions: the model's source differs"):
         store_module.open_store(store, study)
     store_module.open_store(store)  # reading is fine
+    # the error names the versions that differ from the store's record
+    here = store_module.code_versions()
+    monkeypatch.setattr(store_module, "code_versions", lambda: {**here, "numpy": "0.0.1"})
+    with pytest.raises(UserError, match=re.escape(f"; written with numpy {here['numpy']} (here 0.0.1))")):
+        store_module.open_store(store, study)
 
 
 def test_onshore_reference_controller_reaches_the_store_and_the_report(tiny, tmp_path):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 
 from ..output import print_json
@@ -70,6 +72,7 @@ def collect(path: str) -> dict:
         "store": str(path), "study": study.name, "study_digest": study.digest(),
         # the code that computed the store, and whether this checkout is that code (submit resumes only then)
         "model_digest": stored_model, "model_digest_matches_this_code": stored_model == model_digest(),
+        "code_versions": _versions(full.attrs.get("code_versions")),
         "cases": {"total": int(cs.size), "done": count(cs, cube.DONE), "failed": count(cs, cube.FAILED),
                   "pending": count(cs, cube.PENDING)},
         "onshore_cases": {"total": int(os_.size), "done": count(os_, cube.DONE), "failed": count(os_, cube.FAILED),
@@ -87,6 +90,14 @@ def collect(path: str) -> dict:
     }
 
 
+def _versions(text) -> dict:
+    """The store's ``code_versions`` attribute ({} for a store written before it existed, or unreadable)."""
+    try:
+        return dict(json.loads(text)) if text else {}
+    except (TypeError, ValueError):
+        return {}
+
+
 def run(args) -> int:
     info = collect(args.store)
     if args.json:
@@ -97,6 +108,8 @@ def run(args) -> int:
     same = ("this code's" if info["model_digest_matches_this_code"] else
             "not this code's: submit will not resume it, `python -m pipeline --version` prints this code's")
     print(f"model:   digest {str(info['model_digest'])[:12]} ({same})")
+    if info["code_versions"]:
+        print("written by " + ", ".join(f"{k} {v}" for k, v in info["code_versions"].items()))
     print(f"cases:   {c['done']} done, {c['failed']} failed, {c['pending']} pending of {c['total']}")
     print(f"onshore: {o['done']} done, {o['failed']} failed, {o['pending']} pending of {o['total']}")
     print(f"designs: {d['total']}, {d['failed']} failed, {d['aggregated']} with lifetime aggregates, "
