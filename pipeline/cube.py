@@ -50,9 +50,12 @@ HULL_UNITS = {
     "waterplane_inertia": "m^4", "c33": "N/m", "c55": "N m/rad", "concrete_mass": "kg", "concrete_cog_z": "m",
     "tripod_mass": "kg", "tripod_strut_width": "m", "tripod_wall_thickness": "m", "ballast_mass": "kg",
     "ballast_top_z": "m", "platform_mass": "kg", "platform_cog_z": "m",
-    "platform_pitch_inertia": "kg m^2 (about the platform CoG)", "system_mass": "kg", "system_cog_z": "m",
-    "system_pitch_inertia": "kg m^2 (about the system CoG)", "mooring_vertical_load": "N", "material_cost": "EUR",
+    "platform_pitch_inertia": "kg m^2", "system_mass": "kg", "system_cog_z": "m",
+    "system_pitch_inertia": "kg m^2", "mooring_vertical_load": "N", "material_cost": "EUR",
 }
+#: What a hull field's value is about, where its unit alone does not say (in its long_name, not
+#: in its units: a units attribute holds a unit only; review 2026-12-25).
+HULL_ABOUT = {"platform_pitch_inertia": "about the platform CoG", "system_pitch_inertia": "about the system CoG"}
 DESIGN_COORDS = ("spacing", "heave_plate_height")
 HULL_FIELDS = tuple(f.name for f in dataclasses.fields(PlatformDesign) if f.name not in DESIGN_COORDS)
 
@@ -78,7 +81,8 @@ def variables(study=None) -> dict[str, dict]:
     v["design_status"] = _v((D,), "i1", "", "design task status", **STATUS_ATTRS)
     v["design_message"] = _v((D,), "str", "", "why the design failed (empty when done)")
     for name in HULL_FIELDS:
-        v[f"hull_{name}"] = _v((D,), "f8", HULL_UNITS[name], f"model.hull.PlatformDesign.{name}")
+        about = f" ({HULL_ABOUT[name]})" if name in HULL_ABOUT else ""
+        v[f"hull_{name}"] = _v((D,), "f8", HULL_UNITS[name], f"model.hull.PlatformDesign.{name}{about}")
     v["controller_region"] = _v((D, W), "i1", "", **REGION_ATTRS)
     v["kp"] = _v((D, W), "f8", "rad/(rad/s)", "PI pitch proportional gain")
     v["ki"] = _v((D, W), "f8", "rad/rad", "PI pitch integral gain")
@@ -205,11 +209,11 @@ def coordinates(study) -> dict:
         S: ((S,), np.arange(1, n_s + 1, dtype="i4"), {"long_name": "sea state (peak period) index within a wind speed"}),
         "peak_period": ((W, S), np.array(study.peak_period), {"units": "s", "long_name": "JONSWAP peak period Tp"}),
         "significant_wave_height": ((W,), np.array(study.significant_wave_height), {"units": "m", "long_name": "Hs"}),
-        "wind_probability": ((W,), np.array(study.wind_probability), {"units": "-"}),
-        "sea_state_probability": ((W, S), np.array(study.sea_state_probability), {"units": "-"}),
+        "wind_probability": ((W,), np.array(study.wind_probability), {"units": "-", "long_name": "probability of the wind-speed bin (paper Table 6)"}),
+        "sea_state_probability": ((W, S), np.array(study.sea_state_probability), {"units": "-", "long_name": "probability of the sea state given the wind speed"}),
         "probability": ((W, S), study.case_probability(), {"units": "-", "long_name": "case probability (sums to 1)"}),
         O: ((O,), np.array(OUTPUT_NAMES, dtype=object), {"long_name": "model.coupled.OUTPUT_NAMES"}),
-        "output_unit": ((O,), np.array([OUTPUT_UNITS[n] for n in OUTPUT_NAMES], dtype=object), {}),
+        "output_unit": ((O,), np.array([OUTPUT_UNITS[n] for n in OUTPUT_NAMES], dtype=object), {"long_name": "SI unit of each output (of std, mean; psd in its square per Hz)"}),
         F: ((F,), study.frequency(), {"units": "Hz", "long_name": "response frequency grid"}),
         TP: ((TP,), WAVE_PERIODS, {"units": "s", "long_name": "regular wave period of the indicators"}),
         WF: ((WF,), WIND_FREQUENCIES, {"units": "Hz", "long_name": "harmonic wind frequency of the indicators"}),

@@ -133,9 +133,11 @@ def run(args) -> int:
     if not args.var:
         if args.sel:
             raise UserError("--sel needs --var (without --var, query lists the variables)")
-        rows = [{"variable": n, "dims": ",".join(ds[n].dims) or "()", "units": ds[n].attrs.get("units", ""),
-                 "description": ds[n].attrs.get("long_name", "")} for n in sorted(ds.data_vars)]
-        return _emit(rows, ["variable", "dims", "units", "description"], args.format)
+        # the data variables, then the coordinates (also --var and --sel names, e.g. probability, output_unit)
+        rows = [{"variable": n, "kind": kind, "dims": ",".join(ds[n].dims) or "()", "units": ds[n].attrs.get("units", ""),
+                 "description": ds[n].attrs.get("long_name", "")}
+                for kind, names in (("data", sorted(ds.data_vars)), ("coordinate", sorted(ds.coords))) for n in names]
+        return _emit(rows, ["variable", "kind", "dims", "units", "description"], args.format)
     for name in args.var:
         if name not in ds.variables:
             raise UserError(f"--var {name}: unknown variable; `query {args.store}` lists them")
