@@ -139,6 +139,8 @@ def test_study_completes_with_failed_design_stored(reference):
     assert info["code_versions"]["python"] == platform.python_version()
     assert info["code_versions"]["numpy"] == metadata.version("numpy")
     assert f"written by fowt-hullshape {metadata.version('fowt-hullshape')}, python {platform.python_version()}" in text.stdout
+    # --check for scripts: complete, and the only failure is the infeasible design
+    assert cli("status", store, "--check").returncode == 0 and cli("status", store, "--check", "--json").returncode == 0
 
 
 def test_cases_store_the_points_they_added_and_their_spectra_on_the_shared_grid(reference):
@@ -1039,6 +1041,22 @@ def test_query_masks_results_that_are_not_done_unless_raw(shared_tp_store, capsy
     assert p.returncode == 0 and len(json.loads(p.stdout)) >= 1, p.stderr
     p = cli_here(capsys, "query", shared_tp_store, "--var", "psd", "--sel", "frequency=0.10001", "--sel", "design=0")
     assert p.returncode == 2 and "no such value (" in p.stderr and "nearest: " in p.stderr, p.stderr
+
+
+def test_status_check_exit_status():
+    """status --check: 0 complete (an infeasible design's failures do not count), 1 incomplete,
+    3 complete with any other failure (review 2026-12-25: scripts could not tell them apart)."""
+    from pipeline.commands.status import FAILED, INCOMPLETE, check_status
+
+    infeasible = {"design": 0, "message": "InfeasibleDesignError: d = 15 m needs a draft beyond 80 m"}
+    followed = {"design": 0, "message": "design failed: InfeasibleDesignError: ..."}
+    info = {"complete": True, "failed_designs": [infeasible], "failed_cases": [followed], "failed_indicators": [followed],
+            "failed_time_domain_runs": [], "failed_onshore_cases": []}
+    assert check_status(info) == 0
+    assert check_status({**info, "complete": False}) == INCOMPLETE
+    assert check_status({**info, "failed_cases": [followed, {"design": 1, "message": "drag fixed point not converged"}]}) == FAILED
+    assert check_status({**info, "failed_designs": [{"design": 0, "message": "RuntimeError: hydro"}]}) == FAILED
+    assert check_status({**info, "failed_onshore_cases": [{"message": "unstable"}]}) == FAILED
 
 
 def test_query_sel_of_a_dimension_the_variable_lacks_is_named(shared_tp_store, capsys):

@@ -13,7 +13,25 @@ def register(sub) -> None:
     p = sub.add_parser("status", help="cases done/failed/pending of a study store, failures with reasons")
     p.add_argument("store", help="Zarr store written by `submit`")
     p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--check", action="store_true",
+                   help="exit status for scripts: 0 complete with no failure but infeasible designs (which the design "
+                        "routines reject by the paper's bounds), 1 incomplete (submit again), 3 complete with failures")
     p.set_defaults(func=run)
+
+
+INCOMPLETE, FAILED = 1, 3  # --check's exit statuses (2 is a user error)
+
+
+def check_status(info: dict) -> int:
+    """--check's exit status of :func:`collect`'s ``info``: a failed design only counts (with the
+    cases, indicators and runs it failed) when it is not an infeasible design."""
+    if not info["complete"]:
+        return INCOMPLETE
+    infeasible = {f["design"] for f in info["failed_designs"] if "InfeasibleDesignError" in f["message"]}
+    followed = lambda f: f["design"] in infeasible and f["message"].startswith("design failed")  # noqa: E731
+    others = [f for key in ("failed_cases", "failed_indicators", "failed_time_domain_runs") for f in info[key] if not followed(f)]
+    real = [f for f in info["failed_designs"] if f["design"] not in infeasible]
+    return FAILED if others or real or info["failed_onshore_cases"] else 0
 
 
 def collect(path: str) -> dict:
@@ -102,7 +120,7 @@ def run(args) -> int:
     info = collect(args.store)
     if args.json:
         print_json(info)
-        return 0
+        return check_status(info) if args.check else 0
     c, o, d = info["cases"], info["onshore_cases"], info["designs"]
     print(f"store {info['store']}: study {info['study']!r} (digest {info['study_digest'][:12]})")
     same = ("this code's" if info["model_digest_matches_this_code"] else
@@ -157,4 +175,4 @@ def run(args) -> int:
                   f"v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s seed {f['seed']}: {f['message']}")
     for f in info["failed_onshore_cases"]:
         print(f"failed onshore case v={f['wind_speed']:g} m/s Tp={f['peak_period']:g} s: {f['message']}")
-    return 0
+    return check_status(info) if args.check else 0
