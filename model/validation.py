@@ -21,6 +21,11 @@ class InfeasibleDesignError(ValueError):
     """The design routines cannot produce a hull for these free variables."""
 
 
+class NonFiniteResultError(ValueError):
+    """A numerical solver returned NaN or infinite values (e.g. a panel solve on a degenerate
+    mesh): reported, never passed on or cached."""
+
+
 def check_range(
     field: str,
     value: float,

@@ -19,7 +19,7 @@ import threading
 from pathlib import Path
 
 from model.control import TuningError
-from model.validation import InfeasibleDesignError, InputError
+from model.validation import InfeasibleDesignError, InputError, NonFiniteResultError
 
 # Commands in the order shown by --help; a module that is not there yet is skipped.
 COMMAND_MODULES = ("design", "turbine", "hydro", "linearize", "case", "submit", "status", "query", "indicators", "report")
@@ -186,6 +186,27 @@ def _sigterm_as_interrupt(active: bool):
         signal.signal(signal.SIGTERM, previous)
 
 
+@contextlib.contextmanager
+def _one_line_warnings():
+    """This project's own warnings (e.g. ``pipeline.hydro_cache.CacheWriteWarning``) as one
+    ``warning: ...`` line on stderr, like the errors; other libraries' keep Python's format."""
+    import warnings
+
+    previous = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if category.__module__.split(".")[0] in ("model", "pipeline"):
+            print(f"warning: {message}", file=sys.stderr if file is None else file)
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+    try:
+        yield
+    finally:
+        warnings.showwarning = previous
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()  # imports every command module: Ctrl-C may land here too
@@ -199,13 +220,16 @@ def main(argv: list[str] | None = None) -> int:
         (args.command_parsers[args.command] if after_command else parser).error(
             f"unrecognized arguments: {' '.join(unknown)}")
     try:
-        with _sigterm_as_interrupt(args.command == "submit"):
+        with _sigterm_as_interrupt(args.command == "submit"), _one_line_warnings():
             return int(args.func(args) or 0)
     except USER_ERRORS as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     except TuningError as err:  # a model outcome, not bad input: one line, status 1
         print(f"error: controller: {err}", file=sys.stderr)
+        return 1
+    except NonFiniteResultError as err:  # a solver's failure, not bad input: status 1
+        print(f"error: {err}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:  # done results are in the store; submit resumes from them
         resume = ""

@@ -5,9 +5,17 @@ enter the drift RAO, water depth, frequency grid, mesh size, reference frequency
 drift damping ratio, the dataset format version, the Capytaine version, the solver's numerical
 settings (``model.hydrodynamics.NUMERICS``) and the code of ``model.hydrodynamics`` itself
 (:func:`solver_source_digest`: a code change re-solves, a comment or docstring edit does not).
-Entries are written atomically (temporary file + rename) together with a ``.sha256`` digest of
-the file bytes; an entry whose digest, key or content does not check out is recomputed and
-overwritten, never used.
+The key also holds the code of this module (:func:`cache_source_digest`), which reads and writes
+the entries. Entries are written atomically (temporary file + rename) together with a ``.sha256``
+digest of the file bytes; an entry whose digest, key or content does not check out is recomputed
+and overwritten, never used. A process that finds no valid entry takes an exclusive lock on the
+entry (``fcntl.flock`` on ``<entry>.lock``) before solving, and looks again once it holds it, so
+two processes that want the same design (two Dask workers, two CLI runs) solve it once; the
+lock files stay (empty; removing them would race a waiting process). A solve whose result
+holds non-finite values raises :class:`model.validation.NonFiniteResultError` and is not cached. A cache that
+cannot be written (read-only, disk full) warns (:class:`CacheWriteWarning`) and returns the
+solve's result uncached; temporary files a killed writer left are removed by the next write
+once they are an hour old.
 
 netCDF3 (scipy backend, no extra dependency) has no complex type: complex variables are stored
 as real arrays with a leading ``complex`` = (re, im) dimension (as Capytaine's
@@ -17,12 +25,15 @@ as real arrays with a leading ``complex`` = (re, im) dimension (as Capytaine's
 from __future__ import annotations
 
 import ast
+import contextlib
 import functools
 import hashlib
 import json
 import math
 import os
 import tempfile
+import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -34,27 +45,30 @@ from model.hydrodynamics import (
     check_frequencies, check_water_depth, default_frequency_grid, solve_hydrodynamics,
 )
 from model.parameters import GRAVITY, WATER_DENSITY
+from model.validation import NonFiniteResultError
 
-# an empty $FOWT_HYDRO_CACHE is unset (Path("") would be the working directory)
-DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE") or Path.home() / ".cache" / "fowt-hullshape" / "hydro")
+# an empty $FOWT_HYDRO_CACHE is unset (Path("") would be the working directory); "~" is expanded
+# and a relative path made absolute here, so Dask workers started elsewhere use the same directory
+DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE") or Path.home() / ".cache" / "fowt-hullshape" / "hydro"
+                         ).expanduser().absolute()
+
+NOT_SOLVER_MODULES = ("references.py",)  # analytic references for the tests; a solve never runs them
 
 
-SOLVER_MODULES = ("__init__.py", "drift.py", "mesh.py", "solve.py")  # what a solve runs (not references.py)
-
-
-@functools.lru_cache(maxsize=8)
-def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
-    """SHA-256 of the code of the hydrodynamics solve (:data:`SOLVER_MODULES` of
-    ``model/hydrodynamics`` by default): each module's syntax tree without docstrings
-    (``ast.dump``, no line numbers), so a change to the meshing or the solve gives new cache keys
-    while comments, docstrings and layout do not. The dump's format belongs to the Python minor
-    version: another interpreter re-solves once. Computed at this module's import (the code a
-    worker loads then), not when the files on disk change later."""
+def solver_modules(package_dir: str | os.PathLike | None = None) -> tuple[str, ...]:
+    """The modules of ``model/hydrodynamics`` whose code enters the key: every one but
+    :data:`NOT_SOLVER_MODULES`, so a module added to the package is in the key unless it is
+    listed there (a hand-kept list of what is in would silently leave a new module out)."""
     import model.hydrodynamics
 
     root = Path(package_dir) if package_dir is not None else Path(model.hydrodynamics.__file__).resolve().parent
+    return tuple(sorted(p.name for p in root.glob("*.py") if p.name not in NOT_SOLVER_MODULES))
+
+
+def _source_digest(paths) -> str:
+    """SHA-256 of the modules' syntax trees without docstrings (:func:`solver_source_digest`)."""
     h = hashlib.sha256()
-    for path in sorted(root / name for name in SOLVER_MODULES):
+    for path in sorted(Path(p) for p in paths):
         tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
         for node in ast.walk(tree):
             body = getattr(node, "body", None)
@@ -66,11 +80,43 @@ def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
     return h.hexdigest()
 
 
+@functools.lru_cache(maxsize=8)
+def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
+    """SHA-256 of the code of the hydrodynamics solve (:func:`solver_modules` of
+    ``model/hydrodynamics`` by default): each module's syntax tree without docstrings
+    (``ast.dump``, no line numbers), so a change to the meshing or the solve gives new cache keys
+    while comments, docstrings and layout do not. The dump's format belongs to the Python minor
+    version: another interpreter re-solves once. Computed at this module's import (the code a
+    worker loads then), not when the files on disk change later."""
+    import model.hydrodynamics
+
+    root = Path(package_dir) if package_dir is not None else Path(model.hydrodynamics.__file__).resolve().parent
+    return _source_digest(root / name for name in solver_modules(root))
+
+
+@functools.lru_cache(maxsize=1)
+def cache_source_digest() -> str:
+    """SHA-256 of this module's own code (as :func:`solver_source_digest`): how an entry is
+    split, merged and checked is part of what it means (review 2026-12-25: flipping the sign of
+    the imaginary part in :func:`_merge_complex` served the old entries as hits)."""
+    return _source_digest([Path(__file__).resolve()])
+
+
 solver_source_digest()  # at import: the solver code this process has loaded
+cache_source_digest()
 
 
 class CorruptCacheEntry(Exception):
     """A cache file that cannot be read back or fails its checks."""
+
+
+class CacheWriteWarning(UserWarning):
+    """The cache could not be written; the result was returned uncached."""
+
+
+STALE_TEMPORARY_SECONDS = 3600.0
+"""Age after which a writer's temporary file counts as left by a killed process (a temporary
+exists only while one entry is written, well under a second)."""
 
 
 def _split_complex(ds: xr.Dataset) -> xr.Dataset:
@@ -111,11 +157,18 @@ def _write_atomically(path: Path, write) -> None:
             os.remove(tmp)
 
 
-def write_dataset(ds: xr.Dataset, path: str | os.PathLike) -> Path:
-    """Write ``ds`` to ``path`` as netCDF3 (complex split into re/im), atomically."""
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike, on_written=None) -> Path:
+    """Write ``ds`` to ``path`` as netCDF3 (complex split into re/im), atomically.
+    ``on_written(tmp)`` is called with the complete temporary file before it is renamed."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    _write_atomically(path, lambda tmp: _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT"))
+
+    def write(tmp):
+        _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        if on_written is not None:
+            on_written(Path(tmp))
+
+    _write_atomically(path, write)
     return path
 
 
@@ -151,6 +204,7 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "mesh_scheme": MESH_SCHEME,  # also in NUMERICS; kept so the key of the mesh rule stays where it was
         "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
         "solver_source": solver_source_digest(),
+        "cache_source": cache_source_digest(),
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),
@@ -173,21 +227,71 @@ def load_entry(path: Path, key: str) -> xr.Dataset:
         raise
     except Exception as err:  # unreadable/truncated netCDF, missing digest, ...
         raise CorruptCacheEntry(f"{path}: {err}") from err
-    # every variable the model reads: an entry without one (an older or hand-edited file) is re-solved,
-    # not read with a silent fallback (review 2026-12-24: reference_radiation_damping fell back to None)
-    required = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass",
-                "reference_radiation_damping", "reference_excitation_force", "mean_drift_force",
-                "mean_drift_quadratic_form", "drift_motion_rao", "hydrostatic_stiffness")
-    if ds.attrs.get("cache_key") != key or any(v not in ds for v in required):
+    if ds.attrs.get("cache_key") != key or any(v not in ds for v in REQUIRED_VARIABLES) \
+            or any(a not in ds.attrs for a in REQUIRED_ATTRIBUTES):
         raise CorruptCacheEntry(f"{path}: wrong key or missing variables")
-    if not all(np.all(np.isfinite(ds[v].values)) for v in required):
+    if non_finite_variables(ds):
         raise CorruptCacheEntry(f"{path}: non-finite values")
     return ds
 
 
+# every variable the model reads: an entry without one (an older or hand-edited file) is re-solved,
+# not read with a silent fallback (review 2026-12-24: reference_radiation_damping fell back to None)
+REQUIRED_VARIABLES = ("added_mass", "radiation_damping", "excitation_force", "reference_added_mass",
+                      "reference_radiation_damping", "reference_excitation_force", "mean_drift_force",
+                      "mean_drift_quadratic_form", "drift_motion_rao", "hydrostatic_stiffness")
+# the attributes `pipeline hydro` prints (a missing one was a KeyError traceback: review 2026-12-25)
+REQUIRED_ATTRIBUTES = ("nb_hull_faces", "nb_lid_faces", "solve_seconds", "reference_omega", "largest_panel_radius",
+                       "resolved_wave_omega")
+
+
+def non_finite_variables(ds: xr.Dataset) -> list[str]:
+    """The :data:`REQUIRED_VARIABLES` of ``ds`` holding NaN or infinite values."""
+    return [v for v in REQUIRED_VARIABLES if v in ds and not np.all(np.isfinite(ds[v].values))]
+
+
+@contextlib.contextmanager
+def _entry_lock(path: Path):
+    """Hold an exclusive ``flock`` on ``<path>.lock`` (blocking) while the block runs; without
+    one where the lock file cannot be made (a read-only cache: nothing will be written there)."""
+    import fcntl
+
+    try:
+        fd = os.open(path.with_suffix(path.suffix + ".lock"), os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError:
+        yield
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
+
+
+def _remove_stale_temporaries(directory: Path) -> None:
+    """Remove writers' temporary files older than :data:`STALE_TEMPORARY_SECONDS`."""
+    now = time.time()
+    for tmp in directory.glob("hydro-*.tmp"):
+        try:
+            if now - tmp.stat().st_mtime > STALE_TEMPORARY_SECONDS:
+                tmp.unlink()
+        except OSError:  # gone already, or not ours to remove
+            pass
+
+
+def _write_entry(ds: xr.Dataset, path: Path) -> None:
+    """Write one entry and its digest; the digest is of the bytes written (hashed before the
+    rename, so it can never describe another process's file)."""
+    digest: list[str] = []
+    write_dataset(ds, path, on_written=lambda tmp: digest.append(_digest(tmp)))
+    _write_atomically(path.with_suffix(path.suffix + ".sha256"), lambda tmp: Path(tmp).write_text(digest[0] + "\n"))
+    _remove_stale_temporaries(path.parent)
+
+
 def cache_directory(cache_dir=None) -> Path:
-    """The cache directory: ``cache_dir`` or, if None, DEFAULT_CACHE_DIR ($FOWT_HYDRO_CACHE)."""
-    return Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir)
+    """The cache directory: ``cache_dir`` or, if None, DEFAULT_CACHE_DIR ($FOWT_HYDRO_CACHE);
+    "~" expanded, made absolute."""
+    return Path(DEFAULT_CACHE_DIR if cache_dir is None else cache_dir).expanduser().absolute()
 
 
 def _entry(design, omegas, water_depth, mesh_size, cache_dir, reference_omega=REFERENCE_OMEGA, rho=WATER_DENSITY,
@@ -231,18 +335,35 @@ def cached_hydrodynamics(
         raise InputError("design", type(design).__name__, "a model.hull.PlatformDesign")
     omegas, key, path = _entry(design, omegas, water_depth, mesh_size, cache_dir, reference_omega, rho, g,
                                drift_damping_ratio)
-    if path.exists():
-        try:
-            ds = load_entry(path, key)
-            ds.attrs["cache_hit"] = 1
+    if (ds := _valid_entry(path, key)) is not None:
+        return ds
+    with _entry_lock(path):
+        # another process may have written it while this one waited for the lock
+        if (ds := _valid_entry(path, key)) is not None:
             return ds
-        except CorruptCacheEntry:
-            pass  # recompute below and overwrite
-    ds = solve_hydrodynamics(design, omegas, water_depth, mesh_size, reference_omega=reference_omega, rho=rho, g=g,
-                             drift_damping_ratio=drift_damping_ratio, progress=progress)
-    ds.attrs["cache_key"] = key
-    write_dataset(ds, path)
-    digest = _digest(path) + "\n"
-    _write_atomically(path.with_suffix(path.suffix + ".sha256"), lambda tmp: Path(tmp).write_text(digest))
+        ds = solve_hydrodynamics(design, omegas, water_depth, mesh_size, reference_omega=reference_omega, rho=rho, g=g,
+                                 drift_damping_ratio=drift_damping_ratio, progress=progress)
+        if (bad := non_finite_variables(ds)):
+            raise NonFiniteResultError(
+                f"panel solve of d = {design.spacing:g} m, h_hp = {design.heave_plate_height:g} m at {mesh_size:g} m panels "
+                f"returned non-finite {', '.join(bad)} (not cached): try another mesh size")
+        ds.attrs["cache_key"] = key
+        try:
+            _write_entry(ds, path)
+        except OSError as err:  # read-only cache, disk full: the solve is still good
+            warnings.warn(f"hydrodynamics cache {path.parent}: could not write {path.name} ({err.strerror or err}); "
+                          "the result is used but not cached", CacheWriteWarning, stacklevel=2)
     ds.attrs["cache_hit"] = 0
+    return ds
+
+
+def _valid_entry(path: Path, key: str) -> xr.Dataset | None:
+    """The entry at ``path`` marked as a hit, or None if there is none or it fails its checks."""
+    if not path.exists():
+        return None
+    try:
+        ds = load_entry(path, key)
+    except CorruptCacheEntry:
+        return None  # recomputed and overwritten
+    ds.attrs["cache_hit"] = 1
     return ds

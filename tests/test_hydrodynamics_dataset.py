@@ -200,6 +200,121 @@ def test_entry_without_the_drift_quadratic_form_is_recomputed(design, cache_dir,
     assert redone.attrs["cache_hit"] == 0 and variable in redone
 
 
+def _fake_solver(result, calls, delay=0.0, spoil=None):
+    """A stand-in for the panel solve that returns ``result`` (optionally spoiled) and counts its calls."""
+    import time
+
+    def solve(*args, **kwargs):
+        calls.append(1)
+        time.sleep(delay)
+        ds = result.copy(deep=True)
+        ds.attrs.pop("cache_key", None)
+        return ds if spoil is None else spoil(ds)
+
+    return solve
+
+
+def test_two_processes_wanting_one_design_solve_it_once(design, first, tmp_path, monkeypatch):
+    """The second caller waits on the entry's lock and reads what the first wrote; the digest on
+    disk is the file's (review 2026-12-25: both solved, and a late digest could describe the
+    other writer's file)."""
+    import threading
+
+    import pipeline.hydro_cache as hc
+
+    calls = []
+    monkeypatch.setattr(hc, "solve_hydrodynamics", _fake_solver(first, calls, delay=0.5))
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(
+        cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path))) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(calls) == 1 and sorted(r.attrs["cache_hit"] for r in results) == [0, 1]
+    (path,) = tmp_path.glob("hydro-*.nc")
+    assert path.with_suffix(".nc.sha256").read_text().strip() == hc._digest(path)
+    np.testing.assert_allclose(results[0].added_mass.values, results[1].added_mass.values, rtol=1e-12)
+
+
+def test_a_non_finite_solve_is_an_error_and_not_cached(design, first, tmp_path, monkeypatch):
+    import pipeline.hydro_cache as hc
+    from model.validation import NonFiniteResultError
+
+    def spoil(ds):
+        ds["mean_drift_force"][0] = np.nan
+        return ds
+
+    calls = []
+    monkeypatch.setattr(hc, "solve_hydrodynamics", _fake_solver(first, calls, spoil=spoil))
+    with pytest.raises(NonFiniteResultError, match="mean_drift_force"):
+        cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)
+    assert not list(tmp_path.glob("hydro-*.nc"))
+
+
+def test_a_cache_that_cannot_be_written_warns_and_returns_the_solve(design, first, tmp_path, monkeypatch):
+    """A full disk or a read-only cache keeps the finished solve (it raised after it until 2026-12-25)."""
+    import pipeline.hydro_cache as hc
+
+    def full(ds, path):
+        raise OSError(28, "No space left on device")
+
+    calls = []
+    monkeypatch.setattr(hc, "solve_hydrodynamics", _fake_solver(first, calls))
+    monkeypatch.setattr(hc, "_write_entry", full)
+    with pytest.warns(hc.CacheWriteWarning, match="No space left on device"):
+        ds = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)
+    assert ds.attrs["cache_hit"] == 0 and len(calls) == 1
+    np.testing.assert_allclose(ds.added_mass.values, first.added_mass.values)
+
+
+def test_a_killed_writer_s_old_temporary_is_removed_by_the_next_write(first, tmp_path):
+    import os
+    import time
+
+    import pipeline.hydro_cache as hc
+
+    old, fresh = tmp_path / "hydro-aaaa.nc1234.tmp", tmp_path / "hydro-bbbb.nc5678.tmp"
+    for p in (old, fresh):
+        p.write_bytes(b"partial")
+    two_hours_ago = time.time() - 2 * 3600
+    os.utime(old, (two_hours_ago, two_hours_ago))
+    hc._write_entry(first, tmp_path / "hydro-cccc.nc")
+    assert not old.exists() and fresh.exists()  # a temporary younger than an hour may be being written
+
+
+def test_key_depends_on_the_cache_s_own_code_and_on_every_solver_module(design, tmp_path, monkeypatch):
+    """How an entry is read back is part of its meaning (review 2026-12-25: a flipped sign in the
+    complex merge served old entries as hits); a module added to model/hydrodynamics enters the
+    key without anyone listing it."""
+    import shutil
+
+    import model.hydrodynamics
+    import pipeline.hydro_cache as hc
+
+    base = dict(omegas=OMEGAS, water_depth=math.inf, mesh_size=MESH, reference_omega=0.6283, rho=1025.0, g=9.81,
+                drift_damping_ratio=0.05)
+    k0 = hc.cache_key(design, **base)
+    monkeypatch.setattr(hc, "cache_source_digest", lambda: "0" * 64)
+    assert hc.cache_key(design, **base) != k0
+    package = tmp_path / "hydrodynamics"
+    shutil.copytree(Path(model.hydrodynamics.__file__).parent, package, ignore=shutil.ignore_patterns("__pycache__"))
+    hc.solver_source_digest.cache_clear()
+    d0 = hc.solver_source_digest(package)
+    (package / "new_module.py").write_text("FACTOR = 2.0\n")
+    hc.solver_source_digest.cache_clear()
+    assert "new_module.py" in hc.solver_modules(package) and hc.solver_source_digest(package) != d0
+    assert "references.py" not in hc.solver_modules(package)
+
+
+def test_cache_directory_expands_the_home_directory(tmp_path, monkeypatch):
+    from pipeline.hydro_cache import cache_directory
+
+    monkeypatch.chdir(tmp_path)
+    assert cache_directory("~/hydro-cache") == Path.home() / "hydro-cache"
+    assert cache_directory("relative") == tmp_path / "relative"  # absolute: workers elsewhere find it
+
+
 def test_netcdf_roundtrip(first, tmp_path):
     path = write_dataset(first, tmp_path / "h.nc")
     back = read_dataset(path)

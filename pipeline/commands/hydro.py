@@ -105,11 +105,12 @@ def run(args) -> int:
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
     if args.plot is not None:
         check_figure_path("--plot", args.plot)  # as every --plot: its directory must exist
-    if not args.no_cache:
-        check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     from ..study import hull_parameters_from_options
 
     design = design_platform(args.spacing, args.heave_plate_height, hull_parameters_from_options(args.hull))
+    if not args.no_cache and not is_cached(design, None, depth, args.mesh_size, cache_dir=args.cache_dir):
+        # a read-only cache that holds the entry serves it (review 2026-12-25: it was refused)
+        check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
     check_mesh_size(geometry_of(design), args.mesh_size)  # before announcing a solve
     # the depth against this hull's draft too (it was refused after the announcement; user review 2026-12-24)
     try:
