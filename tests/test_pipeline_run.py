@@ -449,7 +449,7 @@ def test_a_store_with_unreadable_metadata_or_chunks_is_refused_with_one_line(ref
     for args in (("status", bad_metadata), ("query", bad_metadata, "--var", "std")):
         p = cli_here(capsys, *args)
         assert p.returncode == 2 and "Traceback" not in p.stderr, (args, p.stderr)
-        assert "is damaged: 1 of its arrays are unreadable (std: JSONDecodeError)" in p.stderr, p.stderr
+        assert "is damaged: 1 of its arrays is unreadable (std: JSONDecodeError)" in p.stderr, p.stderr
     bad_chunk = tmp_path / "chunk.zarr"
     shutil.copytree(reference[0], bad_chunk)
     chunks = sorted(p for p in (bad_chunk / "lifetime_del").rglob("*") if p.is_file() and p.name != "zarr.json")
@@ -2182,7 +2182,7 @@ def test_time_domain_status_report_and_resume(time_domain_store, tiny, tmp_path,
     info = collect(str(store))
     assert info["complete"] and {k: info["time_domain"][k] for k in ("total", "done", "failed", "pending")} == {
         "total": 24, "done": 12, "failed": 12, "pending": 0}
-    status_cmd.run(argparse.Namespace(store=str(store), json=False))
+    status_cmd.run(argparse.Namespace(store=str(store), json=False, check=False))
     text = capsys.readouterr().out
     assert "time domain: 12 done, 12 failed, 0 pending of 24 runs" in text
     # the infeasible design's cases, indicators and runs on its own line, not 19 lines of one reason
