@@ -164,7 +164,14 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike, on_written=None) -> P
     path.parent.mkdir(parents=True, exist_ok=True)
 
     def write(tmp):
-        _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        import dask
+
+        # xarray asks dask which scheduler runs (for its file locks); inside a Dask task that
+        # made the worker open a Client to the scheduler, which fails once the run is
+        # interrupted and was stored as the design's failure ("RuntimeError: ConnectionPool is
+        # closed", CLI review 2026-12-25). The data is in memory: no scheduler is needed.
+        with dask.config.set(scheduler="synchronous"):
+            _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
         if on_written is not None:
             on_written(Path(tmp))
 
@@ -257,6 +264,7 @@ def _entry_lock(path: Path):
     import fcntl
 
     try:
+        path.parent.mkdir(parents=True, exist_ok=True)
         fd = os.open(path.with_suffix(path.suffix + ".lock"), os.O_RDWR | os.O_CREAT, 0o644)
     except OSError:
         yield

@@ -315,6 +315,22 @@ def test_cache_directory_expands_the_home_directory(tmp_path, monkeypatch):
     assert cache_directory("relative") == tmp_path / "relative"  # absolute: workers elsewhere find it
 
 
+def test_writing_an_entry_in_a_dask_task_opens_no_client(first, tmp_path):
+    """xarray's to_netcdf asks dask for the running scheduler; in a task that made the worker open a
+    Client to the scheduler, which fails once submit is interrupted and was stored as the design's
+    failure ("RuntimeError: ConnectionPool is closed", CLI review 2026-12-25)."""
+    from distributed import Client, LocalCluster, get_worker
+
+    def task(path):
+        write_dataset(first, path)
+        return get_worker()._client is None
+
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        assert client.submit(task, tmp_path / "entry.nc").result()
+    np.testing.assert_allclose(read_dataset(tmp_path / "entry.nc").added_mass.values, first.added_mass.values)
+
+
 def test_netcdf_roundtrip(first, tmp_path):
     path = write_dataset(first, tmp_path / "h.nc")
     back = read_dataset(path)
