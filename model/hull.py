@@ -360,14 +360,21 @@ def _evaluate(spacing: float, heave_plate_height: float, draft: float, params: H
 def check_free_variables(spacing: float, heave_plate_height: float, params: HullParameters = HullParameters()):
     """Validate (d, h_hp); returns them as floats or raises :class:`InputError`."""
     d = check_range("spacing", spacing, *SPACING_RANGE, unit="m")
-    h = check_range(
-        "heave_plate_height",
-        heave_plate_height,
-        2 * params.heave_plate_lid_thickness,
-        HEAVE_PLATE_HEIGHT_MAX,
-        low_inclusive=False,
-        unit="m",
-    )
+    try:
+        h = check_range(
+            "heave_plate_height",
+            heave_plate_height,
+            2 * params.heave_plate_lid_thickness,
+            HEAVE_PLATE_HEIGHT_MAX,
+            low_inclusive=False,
+            unit="m",
+        )
+    except InputError as err:
+        if params.heave_plate_lid_thickness == HullParameters().heave_plate_lid_thickness:
+            raise
+        # a bound the user moved says so (CLI review 2026-12-25: "(6, 12] m" without why)
+        raise InputError(err.field, err.value, f"{err.allowed} (its lower bound is twice heave_plate_lid_thickness = "
+                                               f"{params.heave_plate_lid_thickness:g} m)") from None
     return d, h
 
 

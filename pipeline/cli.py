@@ -58,10 +58,19 @@ def _cannot_write_in(directory: Path) -> str | None:
     return None
 
 
+def check_not_empty(option: str, path) -> None:
+    """An empty path (``--out ''``) is refused: ``Path("")`` is the working directory, where
+    `report --out ''` wrote its files and `--plot ''` was called a directory (CLI review
+    2026-12-25)."""
+    if not str(path).strip():
+        raise UserError(f"{option}: the path is empty; give a file or directory name")
+
+
 def check_output_path(option: str, path, *, create_parents: bool = False) -> Path:
     """Check before computing that ``path`` can be written as a file: not a directory, its parent
     an existing writable directory (or, with ``create_parents``, creatable). Raises UserError
     naming ``option``."""
+    check_not_empty(option, path)
     p = Path(path)
     if str(path).endswith(os.sep) or p.is_dir():
         raise UserError(f"{option} {path}: is a directory, give a file name")
@@ -101,6 +110,7 @@ def check_figure_path(option: str, path, *, create_parents: bool = False) -> Pat
 
 def check_directory(option: str, path) -> Path:
     """Check before computing that ``path`` is a writable directory or can be created as one."""
+    check_not_empty(option, path)
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise UserError(f"{option} {path}: exists and is not a directory")
@@ -207,6 +217,27 @@ def _one_line_warnings():
         warnings.showwarning = previous
 
 
+# A model field and the command-line option that sets it: (field, args attribute, option)
+FIELD_OPTIONS = (("spacing", "spacing", "--spacing"), ("heave_plate_height", "heave_plate_height", "--heave-plate-height"),
+                 ("peak_period", "tp", "--tp"), ("significant_wave_height", "hs", "--hs"),
+                 ("mesh_size", "mesh_size", "--mesh-size"), ("wind_speed", "wind_speed", "--wind-speed"))
+
+
+def as_option(err: BaseException, args) -> BaseException:
+    """An :class:`InputError` raised by the model on a value the user gave as an option, renamed
+    after that option (``--tp = -1.0 is not allowed``, ``--hull max_draft = 5.0 ...``; CLI review
+    2026-12-25: they named the model's field, ``peak_period``); other errors unchanged."""
+    if not isinstance(err, InputError):
+        return err
+    for field, attribute, option in FIELD_OPTIONS:
+        if err.field == field and getattr(args, attribute, None) is not None:
+            return InputError(option, err.value, err.allowed)
+    hull = getattr(args, "hull", None) or []
+    if any(text.partition("=")[0].strip() == err.field for text in hull):
+        return InputError(f"--hull {err.field}", err.value, err.allowed)
+    return err
+
+
 def main(argv: list[str] | None = None) -> int:
     try:
         parser = build_parser()  # imports every command module: Ctrl-C may land here too
@@ -223,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
         with _sigterm_as_interrupt(args.command == "submit"), _one_line_warnings():
             return int(args.func(args) or 0)
     except USER_ERRORS as err:
-        print(f"error: {err}", file=sys.stderr)
+        print(f"error: {as_option(err, args)}", file=sys.stderr)
         return 2
     except TuningError as err:  # a model outcome, not bad input: one line, status 1
         print(f"error: controller: {err}", file=sys.stderr)

@@ -251,6 +251,15 @@ def _node_type(path: Path) -> str:
         return ""
 
 
+def _is_study_group(path: Path) -> bool:
+    """Whether ``path`` holds a zarr v3 group with a study's ``study_digest`` attribute."""
+    try:
+        meta = json.loads((path / "zarr.json").read_text())
+        return meta.get("node_type") == "group" and "study_digest" in meta.get("attributes", {})
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
 @contextlib.contextmanager
 def submit_lock(path: str | os.PathLike):
     """Hold the store's submit lock while a submit computes into it: a second submit of the same
@@ -332,6 +341,8 @@ def _differences(path, study: Study, shown: int = 4) -> str:
 
 def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     """Check that ``path`` is a study store (of ``study`` if given); returns the stored study."""
+    if not str(path).strip():  # Path("") is the working directory
+        raise UserError("the store path is empty; give a study store's directory")
     path = Path(path)
     if not path.exists():
         raise UserError(f"{path} does not exist")
@@ -346,8 +357,11 @@ def open_store(path: str | os.PathLike, study: Study | None = None) -> Study:
     except (ValueError, OSError) as err:
         if _node_type(path) == "array":
             # e.g. STORE/std: zarr's own message ("An array already exists ... at path .") says nothing to a user
-            raise UserError(f"{path} is one array of a store, not a study store: give the store's directory "
-                            f"({path.parent})") from None
+            if _is_study_group(path.parent):
+                raise UserError(f"{path} is one array of a store, not a study store: give the store's directory "
+                                f"({path.parent})") from None
+            # a zarr array on its own: its directory is no store either (CLI review 2026-12-25)
+            raise UserError(f"{path} is a zarr array, not a study store made by `python -m pipeline submit`") from None
         raise UserError(f"{path} is not a study store made by `python -m pipeline submit` ({err})") from None
     if fmt != cube.CUBE_FORMAT:
         age = "an older" if isinstance(fmt, int) and fmt < cube.CUBE_FORMAT else "another"

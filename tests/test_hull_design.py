@@ -347,9 +347,9 @@ def test_cli_design_grid_json():
 @pytest.mark.parametrize(
     "args,needle",
     [
-        (["--spacing", "50", "--heave-plate-height", "4.5"], "spacing"),
-        (["--spacing", "20", "--heave-plate-height", "-2"], "heave_plate_height"),
-        (["--spacing", "20", "--heave-plate-height", "nan"], "heave_plate_height"),
+        (["--spacing", "50", "--heave-plate-height", "4.5"], "--spacing = 50.0"),  # the option, not the field
+        (["--spacing", "20", "--heave-plate-height", "-2"], "--heave-plate-height = -2.0"),
+        (["--spacing", "20", "--heave-plate-height", "nan"], "--heave-plate-height = nan"),
         (["--spacing", "15", "--heave-plate-height", "1.0"], "max_draft"),
     ],
 )

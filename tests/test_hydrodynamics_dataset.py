@@ -347,7 +347,7 @@ def test_cli_writes_dataset_and_summary(tmp_path, capsys, cache_dir, first):
     assert main(["hydro", "--spacing", "15", "--heave-plate-height", "1.0", "--out", str(out)]) == 2
     assert "d=15" in capsys.readouterr().err
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--mesh-size", "9"]) == 2
-    assert "mesh_size" in capsys.readouterr().err
+    assert "--mesh-size = 9.0 is not allowed" in capsys.readouterr().err  # the option, not the model's mesh_size
     assert main(["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", str(out), "--water-depth", "-3"]) == 2
     assert "--water-depth = '-3' is not allowed" in capsys.readouterr().err  # the option, as given
     bad_plot = tmp_path / "hydro.xyz"

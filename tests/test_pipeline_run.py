@@ -388,6 +388,12 @@ def test_a_damaged_store_is_refused_with_one_line(reference, tiny, tmp_path, cap
     shutil.rmtree(broken / "lifetime_del")
     p = cli_here(capsys, "query", reference[0] / "lifetime_del", "--var", "lifetime_del")
     assert p.returncode == 2 and f"is one array of a store, not a study store: give the store's directory ({reference[0]})" in p.stderr
+    # a zarr array on its own: its directory is not named, it is no store either (CLI review 2026-12-25)
+    import zarr
+
+    zarr.open_array(str(tmp_path / "alone.zarr"), mode="w", shape=(3,), dtype="f8")
+    p = cli_here(capsys, "status", tmp_path / "alone.zarr")
+    assert p.returncode == 2 and "alone.zarr is a zarr array, not a study store" in p.stderr, p.stderr
     p = cli_here(capsys, "status", broken)
     assert "is damaged: 3 of its arrays are missing" in p.stderr
     shutil.copytree(reference[0], tmp_path / "one.zarr")

@@ -937,7 +937,7 @@ def test_hull_section_sets_the_design_routines_parameters(tmp_path):
     with pytest.raises(StudyError, match=re.escape("hull.max_draft: 5 m must exceed the largest heave_plate_height + 0.05 m")):
         study_from_dict(r)
     r["hull"] = {"heave_plate_lid_thickness": 3.0}
-    with pytest.raises(StudyError, match=re.escape("(twice hull.heave_plate_lid_thickness = 3 m)")):
+    with pytest.raises(StudyError, match=re.escape("(its lower bound is twice heave_plate_lid_thickness = 3 m)")):
         study_from_dict(r)
     # the water-depth check uses the study's hull: a stiffer C55 needs deeper drafts (d = 18 m: 55.9 m
     # by default, 58.4 m with 2.6e9 N m/rad)
@@ -1277,3 +1277,37 @@ def test_every_claim_says_where_it_is_discussed():
     assert discussed_in("Shallow against deep draft, blade pitch at the first-order wave frequency") == "docs/response.md finding 7"
     assert discussed_in("Shallow against deep draft in surge below 0.02 Hz").startswith("docs/pipeline.md")
     assert discussed_in("A claim nobody wrote") == ""
+
+
+@pytest.mark.parametrize("argv,expected", [
+    # a model field named after the option the user gave (it read peak_period, mesh_size, max_draft)
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--tp", "-1"],
+     "error: --tp = -1.0 is not allowed"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--hs", "-1"],
+     "error: --hs = -1.0 is not allowed"),
+    (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/h.nc", "--mesh-size", "0"],
+     "error: --mesh-size = 0.0 is not allowed"),
+    (["design", "--spacing", "24", "--heave-plate-height", "8", "--hull", "max_draft=5"],
+     "error: --hull max_draft = 5.0 is not allowed"),
+    (["design", "--spacing", "24", "--heave-plate-height", "4.5", "--hull", "heave_plate_lid_thickness=3"],
+     "(6, 12] m (its lower bound is twice heave_plate_lid_thickness = 3 m)"),
+    # an empty path is not the working directory (report --out '' wrote its files there)
+    (["report", "{tmp}/no.zarr", "--out", ""], "error: --out: the path is empty"),
+    (["status", ""], "error: the store path is empty"),
+    (["submit", "workflows/ci.toml", "--store", ""], "error: --store: the path is empty"),
+    (["design", "--spacing", "24", "--heave-plate-height", "4.5", "--plot", ""], "error: --plot: the path is empty"),
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--cache-dir", ""],
+     "error: --cache-dir: the path is empty"),
+    # two outputs into one file: the figure overwrote the spectra
+    (["case", "--spacing", "24", "--heave-plate-height", "4.5", "--wind-speed", "13.9", "--spectra", "{tmp}/s.png",
+      "--plot", "{tmp}/s.png"], "error: --spectra and --plot are the same file"),
+])
+def test_cli_errors_name_the_option_and_refuse_empty_or_clashing_paths(argv, expected, tmp_path, capsys, monkeypatch):
+    """CLI review of 2026-12-25; each is refused before any computation (status 2, one line)."""
+    from pipeline.cli import main
+
+    monkeypatch.chdir(Path(__file__).resolve().parents[1])
+    assert main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert not list(tmp_path.iterdir())  # nothing written

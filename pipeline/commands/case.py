@@ -110,6 +110,9 @@ def run(args) -> int:
         check_output_path("--spectra", args.spectra)  # before the solve
     if args.plot is not None:
         check_figure_path("--plot", args.plot)
+    if args.spectra is not None and args.plot is not None and Path(args.spectra).resolve() == Path(args.plot).resolve():
+        # the figure overwrote the spectra's netCDF (CLI review 2026-12-25)
+        raise UserError(f"--spectra and --plot are the same file ({args.plot}); give each its own")
     dm = model_for(args)  # checks the design and --cache-dir before any solve
     result = solve_wind_speed(dm, [case], controller=args.controller, second_order_aero=args.second_order_aero,
                               rotational_sampling=args.rotational_sampling)

@@ -92,7 +92,7 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 
 def run(args) -> int:
-    from ..cli import check_directory, check_figure_path, check_output_path
+    from ..cli import check_directory, check_figure_path, check_not_empty, check_output_path
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
 
     try:
@@ -103,6 +103,11 @@ def run(args) -> int:
         # a number too large for a float (1e400) is not a request for deep water
         raise InputError("--water-depth", args.water_depth, "a finite depth [m] or 'inf' for deep water")
     check_output_path("--out", args.out, create_parents=True)  # before the solve (write_dataset makes parents)
+    if args.cache_dir is not None:
+        check_not_empty("--cache-dir", args.cache_dir)
+        if args.no_cache:  # accepted silently until the CLI review of 2026-12-25
+            print("note: --cache-dir ignored with --no-cache (the solve is neither read from nor written to a cache)",
+                  file=sys.stderr)
     if args.plot is not None:
         check_figure_path("--plot", args.plot)  # as every --plot: its directory must exist
     from ..study import hull_parameters_from_options
@@ -163,7 +168,11 @@ def run(args) -> int:
     print(f"mesh resolves waves to {info['resolved_omega']:.2f} rad/s (largest panel radius {info['largest_panel_radius']:.2f} m, "
           f"wavelength >= 8 radii)" + (f"; {above} of {info['frequencies']} frequencies above it" if above else ""))
     precision = f"Green function in {info['green_function_precision']}"
-    if info["deep_water_green_function_from_omega"] is not None:
+    if info["deep_water_green_function_from_omega"] is not None and info["deep_water_green_function_from_omega"] <= float(
+            np.min(ds["omega"].values)):  # e.g. --water-depth 1e300: "finite depth below" the grid's start said nothing
+        print(f"{precision}: deep water at every frequency (k0 h >= 4 and k0 (h - draft) >= 3 from the lowest, "
+              f"{info['deep_water_green_function_from_omega']:.3f} rad/s)")
+    elif info["deep_water_green_function_from_omega"] is not None:
         print(f"{precision}: finite depth below {info['deep_water_green_function_from_omega']:.3f} rad/s, deep water from there "
               "(k0 h >= 4 and k0 (h - draft) >= 3)")
     else:

@@ -115,8 +115,11 @@ def model_for(args):
             print(f"note: {' and '.join(ignored)} ignored with --onshore (the fixed-base turbine has no platform)",
                   file=sys.stderr)
         return onshore_design_model(rotor=rotor_for(args))
-    from ..cli import UserError, check_directory
+    from ..cli import UserError, check_directory, check_not_empty
     from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached
+
+    if args.cache_dir is not None:
+        check_not_empty("--cache-dir", args.cache_dir)
 
     missing = [flag for flag, value in (("--spacing", args.spacing), ("--heave-plate-height", args.heave_plate_height))
                if value is None]

@@ -11,10 +11,11 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..cli import check_directory
+    from ..cli import check_directory, check_not_empty
     from ..report import write_report
     from ..store import damaged_store_errors, open_dataset, open_store
 
+    check_not_empty("--out", args.out)  # the option itself first (an empty path is the working directory)
     open_store(args.store)  # a study store of this pipeline's format, else a one-line error
     check_directory("--out", args.out)  # before the store is read
     from pathlib import Path

@@ -32,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("study", help="study definition, e.g. workflows/ci.toml")
     p.add_argument("--store", required=True, help="Zarr store directory (created, or resumed if it exists)")
     g = p.add_mutually_exclusive_group()
-    g.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    g.add_argument("--workers", type=int, default=None, help=f"local worker processes (default: CPU count; at most {LOCAL_WORKERS_PER_CPU} per CPU)")
     g.add_argument("--scheduler", help="existing Dask scheduler: tcp://HOST:PORT or a scheduler JSON file")
     p.add_argument("--hydro-cache", default=None,
                    help="hydrodynamics cache directory (default $FOWT_HYDRO_CACHE or ~/.cache/fowt-hullshape/hydro)")
@@ -320,6 +320,11 @@ def run(args) -> int:
     from ..schedule import RunInterrupted, run_study
     from ..store import StoreReplacedError, check_worker_code, damaged_store_errors, submit_lock
 
+    from ..cli import check_not_empty
+
+    check_not_empty("--store", args.store)  # before abspath makes '' the working directory
+    if args.hydro_cache is not None:
+        check_not_empty("--hydro-cache", args.hydro_cache)
     # Workers resolve paths in their own working directory (a remote worker's is not ours).
     args.store = os.path.abspath(os.path.expanduser(args.store))  # absolute and normalised (no "..")
     if args.hydro_cache is not None:
