@@ -1095,7 +1095,7 @@ def _no_compute(*args, **kwargs):
      "--plot {tmp}/x.pgf: unknown figure format 'pgf'; give a file name ending in one of " + FIGURE_SUFFIXES),
     (["case", "--onshore", "--wind-speed", "17.9", "--plot", "{tmp}/spectra"],
      "--plot {tmp}/spectra: has no suffix; give a file name ending in one of " + FIGURE_SUFFIXES),
-    (["case", "--onshore", "--wind-speed", "17.9", "--plot", ""], "--plot : is a directory, give a file name"),
+    (["case", "--onshore", "--wind-speed", "17.9", "--plot", ""], "--plot: the path is empty; give a file or directory name"),
     (["indicators", "--spacing", "24", "--heave-plate-height", "4.5", "--plot", "{tmp}/u.dat"],
      "--plot {tmp}/u.dat: unknown figure format 'dat'; give a file name ending in one of " + FIGURE_SUFFIXES),
     (["hydro", "--spacing", "24", "--heave-plate-height", "4.5", "--out", "{tmp}/x.nc", "--plot", "{tmp}/x.dat"],

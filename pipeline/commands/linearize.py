@@ -126,10 +126,11 @@ def model_for(args):
     if missing:
         raise UserError(f"{' and '.join(missing)} {'is' if len(missing) == 1 else 'are'} required (the design)")
     design = design_platform(args.spacing, args.heave_plate_height, params)
-    rotor = rotor_for(args)  # --tracking-tsr before the panel solve (it was refused after it: review 2026-12-25)
-    if not is_cached(design, cache_dir=args.cache_dir):
-        # checked only when a solve will write (a read-only cache holding the entry serves it)
+    solve = not is_cached(design, cache_dir=args.cache_dir)
+    if solve:  # checked only when a solve will write (a read-only cache holding the entry serves it)
         directory = check_directory(cache_dir_flag(args.cache_dir), cache_directory(args.cache_dir))
+    rotor = rotor_for(args)  # --tracking-tsr before the panel solve (it was refused after it: review 2026-12-25)
+    if solve:
         print(f"solving the hydrodynamics of d = {args.spacing:g} m, h_hp = {args.heave_plate_height:g} m (no entry in "
               f"{directory}; about 1-3 min on 2 cores, cached afterwards) ...", file=sys.stderr, flush=True)
     ds = cached_hydrodynamics(design, cache_dir=args.cache_dir, progress=panel_solve_progress("panel solve"))
