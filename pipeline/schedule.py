@@ -32,6 +32,7 @@ read; memoised per worker process), so futures never carry arrays.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import sys
@@ -75,6 +76,10 @@ BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREAD
 MESSAGE_LIMIT = 500  # characters kept of a failure message
 _MODELS: dict = {}  # per worker process: (study digest, design index, cache dir) -> DesignModel
 _WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cache dir) -> WindSpeedResult of the time domain's runs
+# per worker process: panel solves a dependent task ran because its design's cache entry was not
+# there (a cache the workers do not share, or one that cannot be written); one thread per worker,
+# so the difference around a task is that task's
+_DEPENDENT_SOLVES = [0]
 
 
 def _memoised(cache: dict, key, make, size: int = 4):
@@ -163,6 +168,8 @@ def _design_model(study: Study, i: int, cache_dir):
         params = study.hull_parameters()
         design = design_platform(*study.designs[i], params)
         ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
+        if not ds.attrs.get("cache_hit", 0):  # it was not there for this worker: counted, said at the end
+            _DEPENDENT_SOLVES[0] += 1
         return design_model(design, HydroCoefficients.from_dataset(ds), params=params, rotor=study.rotor_aerodynamics())
 
     return _memoised(_MODELS, (study.digest(), i, cache_dir), make)
@@ -251,6 +258,20 @@ def _check_outputs(result) -> None:
             raise ValueError(f"case outputs {c.output_names} differ from model.coupled.OUTPUT_NAMES")
 
 
+def _counting_dependent_solves(task):
+    """``task``'s result dict with ``hydro_resolved``: the panel solves it ran itself (0 when the
+    design task's cache entry served it, as it should)."""
+    @functools.wraps(task)
+    def run(*args, **kwargs):
+        before = _DEPENDENT_SOLVES[0]
+        result = task(*args, **kwargs)
+        result["hydro_resolved"] = _DEPENDENT_SOLVES[0] - before
+        return result
+
+    return run
+
+
+@_counting_dependent_solves
 def wind_speed_task(design_result: dict, study: Study, store: str, i: int, j: int, cache_dir: str | None) -> dict:
     """All sea states of wind speed ``j`` for design ``i``; writes region (design=i, wind_speed=j)."""
     require_store_code(store)
@@ -311,6 +332,7 @@ def onshore_task(study: Study, store: str, j: int) -> dict:
     return {"task": "onshore", "wind": j, "done": done, "failed": n_s - done, "seconds": time.perf_counter() - t0}
 
 
+@_counting_dependent_solves
 def indicators_task(design_result: dict, study: Study, store: str, i: int, cache_dir: str | None) -> dict:
     """Design indicators of design ``i`` at the study's analysis case; writes region design = i."""
     require_store_code(store)
@@ -349,6 +371,7 @@ def indicators_task(design_result: dict, study: Study, store: str, i: int, cache
     return {"task": "indicators", "design": i, "ok": bool(res.converged), "seconds": time.perf_counter() - t0}
 
 
+@_counting_dependent_solves
 def time_domain_task(design_result: dict, study: Study, store: str, i: int, j: int, k: int, r: int,
                      cache_dir: str | None) -> dict:
     """Time-domain run of design ``i``, wind speed ``j``, sea state ``k`` with seed index ``r``
@@ -464,6 +487,7 @@ class RunSummary:
     cases_done: int = 0
     cases_failed: int = 0
     hydro_solved: int = 0
+    hydro_resolved: int = 0  # panel solves dependent tasks ran again (the design task's entry not seen)
     designs_failed: int = 0
     onshore_failed: int = 0
     indicators_failed: int = 0
@@ -722,6 +746,7 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
                     log(f"task {fut.key.rsplit('-', 1)[0]} raised {_message(err)}; stored as failed")
             summary.results.append(r)
             summary.task_compute_s += r["seconds"]
+            summary.hydro_resolved += int(r.get("hydro_resolved", 0))
             if r["task"] == "design":
                 summary.hydro_solved += int(r["hydro_solved"])
                 summary.designs_failed += int(not r["ok"])
@@ -767,6 +792,10 @@ def run_study(client, study: Study, store: str | StoreRef, *, cache_dir: str | N
         summary.results.append(r)
         summary.task_compute_s += r["seconds"]
     summary.wall_s = time.perf_counter() - t0
+    if summary.hydro_resolved:  # silent until the cache review of 2026-12-25
+        log(f"warning: {summary.hydro_resolved} dependent task(s) found no cache entry of their design and ran the panel "
+            "solve again (minutes each): do all workers see the same writable hydrodynamics cache (--hydro-cache on a "
+            "shared filesystem, environments/cluster/README.md)?")
     return summary
 
 

@@ -857,6 +857,38 @@ def test_task_exception_is_stored_as_failed_and_the_study_carries_on(reference, 
     assert info["complete"] and info["cases"] == {"total": 18, "done": 6, "failed": 12, "pending": 0}
 
 
+def test_dependent_tasks_that_solve_the_panel_model_again_are_counted_and_said(reference, tiny, tmp_path, monkeypatch):
+    """Workers that do not see the design task's cache entry (an unshared or unwritable cache)
+    solve the hydrodynamics again in their wind-speed, indicator and time-domain tasks: minutes
+    each, silent until the cache review of 2026-12-25. Simulated by every lookup reporting a
+    solve; one worker builds each feasible design's model once (memoised), so 2 re-solves."""
+    from distributed import Client
+
+    from pipeline import schedule
+    from pipeline.store import create_store
+
+    study, cache = _tiny_study(tiny), str(tiny[1])
+    store = tmp_path / "unshared.zarr"
+    create_store(store, study)
+    real = schedule._hydro
+
+    def hydro(s, design, cache_dir):
+        ds = real(s, design, cache_dir).copy()
+        ds.attrs["cache_hit"] = 0
+        return ds
+
+    monkeypatch.setattr(schedule, "_hydro", hydro)
+    monkeypatch.setattr(schedule, "_MODELS", {})
+    logs = []
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=":0") as client:
+        summary = schedule.run_study(client, study, str(store), cache_dir=cache, progress=False, log=logs.append)
+    assert summary.hydro_resolved == 2 and summary.hydro_solved == 2  # design 0 (d = 15 m, h_hp = 1 m) is infeasible
+    assert sum(r.get("hydro_resolved", 0) for r in summary.results if r["task"] in ("wind", "indicators")) == 2
+    assert any(m.startswith("warning: 2 dependent task(s) found no cache entry") for m in logs), logs
+    ref = xr.open_zarr(reference[0])
+    np.testing.assert_allclose(xr.open_zarr(store).del_tower_base.values[1:], ref.del_tower_base.values[1:], rtol=1e-12)
+
+
 def test_an_interrupted_resume_leaves_the_recomputed_designs_aggregates_pending(reference, tiny, tmp_path, monkeypatch):
     """A store whose design 2 had a failed wind speed (so its aggregates failed) is resumed and
     stopped after the cases, before the aggregation: the aggregates of design 2 (and of the
