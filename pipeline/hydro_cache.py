@@ -270,7 +270,10 @@ def _entry_lock(path: Path):
         yield
         return
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+        except OSError:  # a filesystem without locks (ENOLCK): solve unlocked, as before the lock existed
+            pass
         yield
     finally:
         os.close(fd)  # releases the lock
