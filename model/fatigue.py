@@ -98,8 +98,10 @@ def dirlik_parameters(frequency: object, psd: object) -> DirlikParameters:
     x_m = (m1/m0) sqrt(m2/m4), gamma = m2 / sqrt(m0 m4),
     D1 = 2 (x_m - gamma^2) / (1 + gamma^2), R = (gamma - x_m - D1^2) / (1 - gamma - D1 + D1^2),
     D2 = (1 - gamma - D1 + D1^2) / (1 - R), D3 = 1 - D1 - D2, Q = 1.25 (gamma - D3 - D2 R) / D1
-    (Dirlik 1985; Halfpenny 1999, Eq. 9). For a PSD with m0 = 0 all entries are 0; for a
-    (numerically) narrow band, 1 - gamma < 1e-6, D3 = 1 and D1 = D2 = 0 (the Rayleigh limit).
+    (Dirlik 1985; Halfpenny 1999, Eq. 9). For a PSD with m0 = 0 the moments and rates are 0 and
+    the coefficients those of the narrow band (gamma = x_m = 1, D3 = Q = R = 1, D1 = D2 = 0: the
+    DEL is 0 either way); for a (numerically) narrow band, 1 - gamma < 1e-6, D3 = 1 and
+    D1 = D2 = 0 (the Rayleigh limit).
     """
     grid, values = _psd(frequency, psd)
     m0, m1, m2, m4 = _moments(grid, values)
@@ -194,9 +196,19 @@ def dirlik_del(
     """
     m = _exponent(wohler_exponent)
     T, n_eq = _equivalent_cycles(duration, equivalent_cycles)
-    p = dirlik_parameters(frequency, psd)
-    moment = dirlik_range_moment(frequency, psd, m)
-    return (p.peak_rate * T * moment / n_eq) ** (1.0 / m)
+    scale, unit = _unit_variance(frequency, psd)
+    p = dirlik_parameters(frequency, unit)
+    moment = dirlik_range_moment(frequency, unit, m)
+    return scale * (p.peak_rate * T * moment / n_eq) ** (1.0 / m)
+
+
+def _unit_variance(frequency, psd) -> tuple[np.ndarray, np.ndarray]:
+    """(sqrt(m0), psd / m0): a DEL is sqrt(m0) times that of the unit-variance spectrum, which
+    keeps (2 sqrt(m0))^m inside floating point (fatigue review 2026-12-25: at m = 20 a 1e15 scale
+    overflowed to inf, and a 1e-85 one underflowed to 0 without a word). A zero PSD stays zero."""
+    grid, values = _psd(frequency, psd)
+    m0 = _moments(grid, values)[0]
+    return np.sqrt(m0), values / np.where(m0 > 0, m0, 1.0)
 
 
 def narrow_band_del(
@@ -213,12 +225,13 @@ def narrow_band_del(
     """
     m = _exponent(wohler_exponent)
     T, n_eq = _equivalent_cycles(duration, equivalent_cycles)
-    grid, values = _psd(frequency, psd)
+    scale, unit = _unit_variance(frequency, psd)  # m0 = 1 (or a zero PSD) from here
+    grid, values = _psd(frequency, unit)
     m0, _, m2, _ = _moments(grid, values)
     with np.errstate(divide="ignore", invalid="ignore"):
         nu0 = np.where(m0 > 0, np.sqrt(m2 / m0), 0.0)
     moment = (2.0 * np.sqrt(2.0 * m0)) ** m * gamma_function(1.0 + m / 2.0)
-    return (nu0 * T * moment / n_eq) ** (1.0 / m)
+    return scale * (nu0 * T * moment / n_eq) ** (1.0 / m)
 
 
 def spectral_del(

@@ -178,7 +178,7 @@ def sea_and_wind(
     drift = np.zeros((f.size, 3, 3))
     if slow_drift:
         s_newman = newman_wave_spectrum(case, peak_enhancement)
-        coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)
+        coefficient = np.interp(NEWMAN_GRID, hydro.omega, hydro.mean_drift)  # held beyond the panel grid (NEWMAN_GRID)
         drift[:, 0, 0] = 2 * math.pi * environment.slow_drift_force_spectrum(omega, NEWMAN_GRID, s_newman, coefficient)
     return SeaAndWind(f, wind, wave_psd, unit.wave_force, unit.node_water_velocity, drift)
 

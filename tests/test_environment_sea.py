@@ -90,9 +90,18 @@ def test_breaking_steepness_limit():
 
 @pytest.mark.parametrize("gamma", [1.0, 3.3, 7.0])
 def test_wave_spectrum_reproduces_hs_on_grid(gamma):
+    """The grid normalisation only rescales the continuous spectrum (its shape, checked against
+    the closed forms elsewhere, is kept) by the inverse of the energy fraction the grid holds, so
+    4 sqrt(m0) = Hs on the grid. (Until review 2026-12-25 only the last, which the normalisation
+    sets by construction, was checked.)"""
     for case in env.paper_load_cases():
-        S = env.jonswap_spectrum(OMEGA, case.significant_wave_height, case.peak_period, gamma)
-        assert env.significant_wave_height(OMEGA, S) == pytest.approx(case.significant_wave_height, rel=1e-12)
+        hs, tp = case.significant_wave_height, case.peak_period
+        S = env.jonswap_spectrum(OMEGA, hs, tp, gamma)
+        continuous = env.jonswap_spectrum(OMEGA, hs, tp, gamma, normalise_on_grid=False)
+        held = env.spectral_moment(OMEGA, continuous) / (hs**2 / 16)  # energy fraction on the grid
+        assert 0.95 < held < 1.0
+        np.testing.assert_allclose(S, continuous / held, rtol=1e-9, atol=1e-30 * S.max())  # denormals near 0
+        assert env.significant_wave_height(OMEGA, S) == pytest.approx(hs, rel=1e-12)
 
 
 def test_pierson_moskowitz_continuous_normalisation_truncation_is_analytic():

@@ -180,6 +180,13 @@ def test_spectral_del_scaling_and_vectorisation():
     nb = fat.spectral_del(F, stacked, method="narrow_band")
     np.testing.assert_allclose(nb[0], fat.narrow_band_del(F, S), rtol=1e-12)
     assert float(fat.dirlik_del(F, np.zeros_like(F))) == 0.0
+    # linear over the whole floating-point range, at the steepest S-N slope too (review 2026-12-25:
+    # (2 sqrt(m0))^m overflowed to inf at a 1e15 scale with m = 20, and a 1e-85 scale read 0)
+    for method in ("dirlik", "narrow_band"):
+        for m in (4.0, 20.0):
+            unit = float(fat.spectral_del(F, S, m, method=method))
+            for scale in (1e-85, 1e-40, 1e15, 1e60):
+                assert float(fat.spectral_del(F, scale**2 * S, m, method=method)) == pytest.approx(scale * unit, rel=1e-9)
 
 
 # ------------------------------------------------------------------------------- lifetime
