@@ -22,7 +22,8 @@ from model.control import TuningError
 from model.validation import InfeasibleDesignError, InputError, NonFiniteResultError
 
 # Commands in the order shown by --help; a module that is not there yet is skipped.
-COMMAND_MODULES = ("design", "turbine", "hydro", "linearize", "case", "submit", "status", "query", "indicators", "report")
+COMMAND_MODULES = ("design", "turbine", "hydro", "linearize", "case", "submit", "status", "query", "indicators", "report",
+                   "cache")
 
 
 class UserError(Exception):

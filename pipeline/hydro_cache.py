@@ -192,16 +192,28 @@ def read_dataset(path: str | os.PathLike) -> xr.Dataset:
     return ds
 
 
-def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_omega, rho, g,
-              drift_damping_ratio) -> str:
-    """Hex SHA-256 identifying one solve (module docstring)."""
+def code_identity() -> str:
+    """The code-dependent part of every key (format version, Capytaine version, numerical
+    settings, solver and cache code digests) as JSON. Written into each entry (attribute
+    ``cache_code``), so :func:`list_entries` can tell an entry this code can never hit again."""
     import capytaine
 
+    return json.dumps({
+        "format_version": FORMAT_VERSION,
+        "capytaine": capytaine.__version__,
+        "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
+        "solver_source": solver_source_digest(),
+        "cache_source": cache_source_digest(),
+    }, sort_keys=True)
+
+
+def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_omega, rho, g,
+              drift_damping_ratio) -> str:
+    """Hex SHA-256 identifying one solve (module docstring): the inputs and :func:`code_identity`."""
     geom = geometry_of(design)
     depth = check_water_depth(water_depth)
     payload = {
-        "format_version": FORMAT_VERSION,
-        "capytaine": capytaine.__version__,
+        **json.loads(code_identity()),
         "geometry": [repr(float(v)) for v in (geom.spacing, geom.heave_plate_height, geom.draft, geom.column_radius,
                                               geom.heave_plate_radius, geom.freeboard)],
         "mass": [repr(float(v)) for v in (design.system_mass, design.system_cog_z, design.system_pitch_inertia)],
@@ -209,9 +221,6 @@ def cache_key(design: PlatformDesign, omegas, water_depth, mesh_size, reference_
         "omegas": [repr(float(w)) for w in check_frequencies(omegas)],
         "mesh_size": repr(float(mesh_size)),
         "mesh_scheme": MESH_SCHEME,  # also in NUMERICS; kept so the key of the mesh rule stays where it was
-        "numerics": {k: (repr(v) if isinstance(v, float) else v) for k, v in NUMERICS.items()},
-        "solver_source": solver_source_digest(),
-        "cache_source": cache_source_digest(),
         "reference_omega": repr(float(reference_omega)),
         "rho": repr(float(rho)), "g": repr(float(g)),
         "drift_damping_ratio": repr(float(drift_damping_ratio)),
@@ -359,6 +368,7 @@ def cached_hydrodynamics(
                 f"panel solve of d = {design.spacing:g} m, h_hp = {design.heave_plate_height:g} m at {mesh_size:g} m panels "
                 f"returned non-finite {', '.join(bad)} (not cached): try another mesh size")
         ds.attrs["cache_key"] = key
+        ds.attrs["cache_code"] = code_identity()
         try:
             _write_entry(ds, path)
         except OSError as err:  # read-only cache, disk full: the solve is still good
@@ -378,3 +388,59 @@ def _valid_entry(path: Path, key: str) -> xr.Dataset | None:
         return None  # recomputed and overwritten
     ds.attrs["cache_hit"] = 1
     return ds
+
+
+ENTRY_GLOB = "hydro-*.nc"
+
+
+def list_entries(cache_dir=None) -> list[dict]:
+    """One dict per entry of the cache directory: ``file``, ``bytes`` (the entry and its digest),
+    ``modified`` (UTC, ISO 8601), the design and resolution it holds (``spacing``,
+    ``heave_plate_height``, ``draft`` [m], ``mesh_size`` [m], ``water_depth`` [m, inf: deep],
+    ``frequencies``) and ``state``: ``current`` (written by this code: a solve with the same
+    inputs reads it), ``other code`` (another code version, Capytaine or numerical settings
+    wrote it, or it predates the ``cache_code`` attribute of 2026-12-25: this code never reads it)
+    or ``unreadable``. Reads attributes only; the digest is not checked here."""
+    directory = cache_directory(cache_dir)
+    current = code_identity()
+    rows = []
+    for path in sorted(directory.glob(ENTRY_GLOB)):
+        digest = path.with_suffix(path.suffix + ".sha256")
+        stat = path.stat()
+        row = {"file": path.name, "bytes": stat.st_size + (digest.stat().st_size if digest.exists() else 0),
+               "modified": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(stat.st_mtime))}
+        try:
+            with xr.open_dataset(path, engine="scipy", mmap=False) as ds:
+                attrs, n = dict(ds.attrs), int(ds.sizes.get("omega", 0))
+        except Exception:  # noqa: BLE001 - truncated, garbage, not netCDF: reported, never raised
+            rows.append({**row, "state": "unreadable"})
+            continue
+        row.update({k: float(attrs[k]) if k in attrs else None
+                    for k in ("spacing", "heave_plate_height", "draft", "mesh_size", "water_depth")})
+        row["frequencies"] = n
+        row["state"] = "current" if attrs.get("cache_code") == current else "other code"
+        rows.append(row)
+    return rows
+
+
+def prune(cache_dir=None) -> list[str]:
+    """Remove the entries :func:`list_entries` calls ``other code`` or ``unreadable`` (with their
+    digests and locks) and writers' temporaries older than :data:`STALE_TEMPORARY_SECONDS`;
+    returns the entry files removed. An entry of another code version that another checkout
+    sharing this cache still uses is solved again there."""
+    directory = cache_directory(cache_dir)
+    removed = []
+    for row in list_entries(directory):
+        if row["state"] == "current":
+            continue
+        path = directory / row["file"]
+        with _entry_lock(path):  # not under a writer that is replacing it right now
+            for p in (path, path.with_suffix(path.suffix + ".sha256")):
+                with contextlib.suppress(FileNotFoundError):
+                    p.unlink()
+        with contextlib.suppress(FileNotFoundError):
+            path.with_suffix(path.suffix + ".lock").unlink()
+        removed.append(row["file"])
+    if directory.is_dir():
+        _remove_stale_temporaries(directory)
+    return removed

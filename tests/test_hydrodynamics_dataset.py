@@ -331,6 +331,41 @@ def test_writing_an_entry_in_a_dask_task_opens_no_client(first, tmp_path):
     np.testing.assert_allclose(read_dataset(tmp_path / "entry.nc").added_mass.values, first.added_mass.values)
 
 
+def test_cache_command_lists_entries_and_prunes_those_no_code_of_this_version_reads(design, first, tmp_path, capsys,
+                                                                                    monkeypatch):
+    """`pipeline cache` lists each entry with its design and whether this code reads it;
+    `--prune` removes entries of other code (here: written under another solver digest) and
+    unreadable ones, never an entry this code reads (cache review 2026-12-25: no way to see or
+    bound the cache's growth)."""
+    import json as json_module
+
+    import pipeline.hydro_cache as hc
+    from pipeline.cli import main
+
+    calls = []
+    monkeypatch.setattr(hc, "solve_hydrodynamics", _fake_solver(first, calls))
+    cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)  # current
+    real_digest = hc.solver_source_digest()
+    monkeypatch.setattr(hc, "solver_source_digest", lambda: "0" * 64)  # another code version writes one
+    cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)
+    monkeypatch.setattr(hc, "solver_source_digest", lambda: real_digest)
+    (tmp_path / "hydro-garbage.nc").write_bytes(b"not a netcdf file")
+    rows = hc.list_entries(tmp_path)
+    assert sorted(r["state"] for r in rows) == ["current", "other code", "unreadable"]
+    current = next(r for r in rows if r["state"] == "current")
+    assert (current["spacing"], current["heave_plate_height"], current["mesh_size"], current["frequencies"]) == (
+        24.0, 4.5, MESH, len(OMEGAS)) and math.isinf(current["water_depth"])
+    assert main(["cache", "--cache-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "3 entries" in out and "2 of other code or unreadable" in out and "deep" in out
+    assert main(["cache", "--cache-dir", str(tmp_path), "--prune", "--json"]) == 0
+    report = json_module.loads(capsys.readouterr().out)
+    assert len(report["removed"]) == 2 and [r["state"] for r in report["entries"]] == ["current"]
+    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".lock", ".nc", ".sha256"]  # the current entry's
+    hit = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)
+    assert hit.attrs["cache_hit"] == 1 and len(calls) == 2
+
+
 def test_netcdf_roundtrip(first, tmp_path):
     path = write_dataset(first, tmp_path / "h.nc")
     back = read_dataset(path)
