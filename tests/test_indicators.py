@@ -223,6 +223,69 @@ def test_square_plant_is_the_scaled_state_space_response():
     assert np.ptp(u_wind) < 1e-2 * u_wind.mean()
 
 
+def test_wave_control_action_and_tower_term_against_an_independent_rebuild():
+    """u_min_wave rebuilt outside the module: python-control's open-loop response to the case's
+    whole wave excitation (first-order force plus the fixed point's drag excitation, paper Sec.
+    3.4), scaled by hand and solved with np.linalg.solve; and the centre line at the tower top
+    (phi = 1 there) equal to the closed loop's tower_top_displacement output, which the model
+    forms as surge + z_top pitch + tower. Review 2026-12-25: the wave disturbance's output scaling,
+    its force columns, its drag part and the tower term of Eq. 3 could each be broken with every
+    other test passing."""
+    import math
+
+    import control
+
+    from hydro_fixtures import coarse_design_model
+    from model.control import closed_loop
+    from model.drag import drag_wave_excitation, wave_particle_velocity
+    from model.environment import paper_load_cases
+    from model.frequency_domain import FORCE_INPUTS, with_linear_damping
+    from model.indicators import IndicatorScaling, centre_line_response, design_indicators, mode_shape_along
+    from model.load_case import interpolate_complex, solve_wind_speed
+    from model.system import linear_model
+
+    case = [c for c in paper_load_cases() if c.wind_speed == 13.9][1]
+    dm = coarse_design_model(24.0, 4.5)
+    res = solve_wind_speed(dm, [case]).cases[0]
+    lin, _ = linear_model(dm, 13.9)
+    lin = with_linear_damping(lin, res.platform_damping)
+    cl = closed_loop(lin, res.gains)
+    ind = design_indicators(dm, lin, cl, node_damping=res.node_damping)
+
+    omega = 2 * math.pi / ind.wave_periods
+    force = interpolate_complex(omega, dm.hydro.omega, dm.hydro.excitation) + drag_wave_excitation(
+        dm.nodes, res.node_damping, wave_particle_velocity(dm.nodes, omega, dm.hydro.water_depth))
+    out = [lin.output_names.index("rotor_speed"), lin.output_names.index("tower_deflection")]
+    inputs = np.hstack([lin.b, lin.bd[:, FORCE_INPUTS]])
+    plant = control.ss(lin.a, inputs, lin.c[out], np.hstack([lin.d[out], lin.dd[out][:, FORCE_INPUTS]]))
+    h = np.moveaxis(plant(1j * omega), -1, 0)  # (n, 2 outputs, 2 controls + 3 wave forces)
+    s = IndicatorScaling()
+    y_max = np.array([s.rotor_speed, s.tower_deflection])
+    g = h[:, :, :2] / y_max[:, None] * np.array([s.generator_torque, s.blade_pitch])
+    g_wave = np.einsum("nij,nj->ni", h[:, :, 2:], force) / y_max * s.wave
+    expected = np.linalg.norm(np.linalg.solve(g, g_wave[..., None])[..., 0], axis=-1)
+    np.testing.assert_allclose(ind.u_min_wave, expected, rtol=1e-8)
+
+    t = dm.turbine
+    z_top = np.array([t.tower_top_z])
+    phi_top = mode_shape_along(z_top, t.tower_base_z, t.tower_node_z, t.tower_node_phi)
+    assert phi_top[0] == pytest.approx(1.0)
+    wave_in = np.zeros((omega.size, cl.bd.shape[1]), complex)
+    wave_in[:, FORCE_INPUTS] = force
+    top = centre_line_response(cl, wave_in, omega, z_top, phi_top).amplitude[:, 0]
+    h = cl.frequency_response(omega)
+    g = {name: np.einsum("nj,nj->n", h[:, cl.output_names.index(name)], wave_in)
+         for name in ("surge", "pitch", "tower_deflection", "tower_top_displacement")}
+    # Eq. 3 at the top: surge + z_top pitch + phi(top) tower, from the model's output channels
+    np.testing.assert_allclose(top, np.abs(g["surge"] + t.tower_top_z * g["pitch"] + g["tower_deflection"]), rtol=1e-9)
+    # the model's tower-top output is the same point linearised about the mean tilt theta_0 and
+    # deflection q_0 (x = q0 + q3 cos(theta) + z_top sin(theta)): Eq. 3 is its upright form
+    theta0, q0 = (lin.output_at_operating[lin.output_names.index(n)] for n in ("pitch", "tower_deflection"))
+    tilted = g["surge"] + math.cos(theta0) * g["tower_deflection"] + (
+        t.tower_top_z * math.cos(theta0) - q0 * math.sin(theta0)) * g["pitch"]
+    np.testing.assert_allclose(g["tower_top_displacement"], tilted, rtol=1e-9)
+
+
 def test_indicators_plot_draws_the_design_figure(tmp_path, monkeypatch, capsys):
     """`indicators --plot` on the coarse optimum (the CLI's default-mesh solve replaced by the
     coarse model): the figure is written and the JSON on stdout stays one object."""
@@ -250,3 +313,11 @@ def test_indicators_plot_draws_the_design_figure(tmp_path, monkeypatch, capsys):
     assert f"written: {path} (indicators figure)" in captured.err
     image = imread(path)
     assert image.shape[0] > 800 and image.shape[1] > 1000 and image[..., :3].std() > 0.05
+
+
+def test_every_scaling_limit_in_the_json_has_a_unit():
+    """`indicators --json` gives a unit for each of its fields, the scaling limits too (review 2026-12-25)."""
+    from model.indicators import IndicatorScaling
+    from pipeline.commands.indicators import INDICATOR_UNITS
+
+    assert all(INDICATOR_UNITS.get(f"scaling.{name}") for name in vars(IndicatorScaling()))

@@ -27,6 +27,9 @@ INDICATOR_UNITS = {
     "elevations": "m (z, up from still water)",
     "wave_amplitude": "m per m of wave amplitude (wave period x elevation; null below the keel)",
     "wind_amplitude": "m per m/s of wind (wind frequency x elevation; null below the keel)",
+    # the largest allowed deviations that scale the plant (model.indicators.IndicatorScaling)
+    "scaling.generator_torque": "N m (low-speed shaft)", "scaling.blade_pitch": "rad", "scaling.rotor_speed": "rad/s",
+    "scaling.tower_deflection": "m", "scaling.wind": "m/s", "scaling.wave": "m (wave amplitude)",
 }
 
 
