@@ -370,8 +370,10 @@ def check_free_variables(spacing: float, heave_plate_height: float, params: Hull
             unit="m",
         )
     except InputError as err:
-        if params.heave_plate_lid_thickness == HullParameters().heave_plate_lid_thickness:
-            raise
+        low = 2 * params.heave_plate_lid_thickness
+        if params.heave_plate_lid_thickness == HullParameters().heave_plate_lid_thickness or not (
+                isinstance(heave_plate_height, (int, float)) and heave_plate_height <= low):
+            raise  # the default bound, or a value beyond the upper one
         # a bound the user moved says so (CLI review 2026-12-25: "(6, 12] m" without why)
         raise InputError(err.field, err.value, f"{err.allowed} (its lower bound is twice heave_plate_lid_thickness = "
                                                f"{params.heave_plate_lid_thickness:g} m)") from None

@@ -32,6 +32,7 @@ import json
 import math
 import os
 import tempfile
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -48,7 +49,8 @@ from model.parameters import GRAVITY, WATER_DENSITY
 from model.validation import NonFiniteResultError
 
 # an empty $FOWT_HYDRO_CACHE is unset (Path("") would be the working directory); "~" is expanded
-# and a relative path made absolute here, so Dask workers started elsewhere use the same directory
+# and a relative path made absolute at import (a later chdir does not move it; a worker started in
+# another directory resolves a relative $FOWT_HYDRO_CACHE there: give workers an absolute one)
 DEFAULT_CACHE_DIR = Path(os.environ.get("FOWT_HYDRO_CACHE") or Path.home() / ".cache" / "fowt-hullshape" / "hydro"
                          ).expanduser().absolute()
 
@@ -65,19 +67,33 @@ def solver_modules(package_dir: str | os.PathLike | None = None) -> tuple[str, .
     return tuple(sorted(p.name for p in root.glob("*.py") if p.name not in NOT_SOLVER_MODULES))
 
 
+def _without_docstrings(tree: ast.AST) -> ast.AST:
+    """``tree`` with the docstrings of its module, classes and functions removed (in place)."""
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
+                and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
+                and isinstance(body[0].value.value, str)):
+            node.body = body[1:] or [ast.Pass()]
+    return tree
+
+
 def _source_digest(paths) -> str:
     """SHA-256 of the modules' syntax trees without docstrings (:func:`solver_source_digest`)."""
     h = hashlib.sha256()
     for path in sorted(Path(p) for p in paths):
-        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-        for node in ast.walk(tree):
-            body = getattr(node, "body", None)
-            if (isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)) and body
-                    and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant)
-                    and isinstance(body[0].value.value, str)):
-                node.body = body[1:] or [ast.Pass()]
+        tree = _without_docstrings(ast.parse(path.read_text(encoding="utf-8"), filename=str(path)))
         h.update(path.name.encode() + b"\0" + ast.dump(tree).encode() + b"\0")
     return h.hexdigest()
+
+
+# The parts of this module that say what an entry's bytes mean: the file format, the complex
+# split and merge, the read-back and its checks. Only they enter the key (cache_source_digest):
+# the lock, the listing, pruning or a message can change without making every entry a miss
+# (diff review 2026-12-25: the whole module's code was hashed).
+ENTRY_FORMAT_CODE = ("NETCDF_FORMAT", "_split_complex", "_merge_complex", "read_dataset", "load_entry",
+                     "non_finite_variables", "REQUIRED_VARIABLES", "REQUIRED_ATTRIBUTES")
+NETCDF_FORMAT = {"engine": "scipy", "format": "NETCDF3_64BIT"}  # netCDF3: no extra dependency
 
 
 @functools.lru_cache(maxsize=8)
@@ -94,12 +110,27 @@ def solver_source_digest(package_dir: str | os.PathLike | None = None) -> str:
     return _source_digest(root / name for name in solver_modules(root))
 
 
-@functools.lru_cache(maxsize=1)
-def cache_source_digest() -> str:
-    """SHA-256 of this module's own code (as :func:`solver_source_digest`): how an entry is
-    split, merged and checked is part of what it means (review 2026-12-25: flipping the sign of
-    the imaginary part in :func:`_merge_complex` served the old entries as hits)."""
-    return _source_digest([Path(__file__).resolve()])
+@functools.lru_cache(maxsize=4)
+def cache_source_digest(module_file: str | os.PathLike | None = None) -> str:
+    """SHA-256 of the code of this module that gives an entry its meaning
+    (:data:`ENTRY_FORMAT_CODE`, syntax trees without docstrings): how an entry is written,
+    split, merged and checked (review 2026-12-25: flipping the sign of the imaginary part in
+    :func:`_merge_complex` served the old entries as hits). ``module_file``: another copy of
+    this module (tests)."""
+    path = Path(__file__).resolve() if module_file is None else Path(module_file)
+    tree = _without_docstrings(ast.parse(path.read_text(encoding="utf-8")))
+    parts = {}
+    for node in tree.body:
+        names = ([node.name] if isinstance(node, (ast.FunctionDef, ast.ClassDef)) else
+                 [t.id for t in getattr(node, "targets", []) if isinstance(t, ast.Name)]
+                 + ([node.target.id] if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name) else []))
+        for name in names:
+            if name in ENTRY_FORMAT_CODE:
+                parts[name] = ast.dump(node)
+    missing = set(ENTRY_FORMAT_CODE) - set(parts)
+    if missing:  # a renamed function would silently leave the key
+        raise RuntimeError(f"pipeline.hydro_cache: ENTRY_FORMAT_CODE names {sorted(missing)}, which the module lacks")
+    return hashlib.sha256(json.dumps(parts, sort_keys=True).encode()).hexdigest()
 
 
 solver_source_digest()  # at import: the solver code this process has loaded
@@ -113,6 +144,8 @@ class CorruptCacheEntry(Exception):
 class CacheWriteWarning(UserWarning):
     """The cache could not be written; the result was returned uncached."""
 
+
+_CONFIG_LOCK = threading.Lock()
 
 STALE_TEMPORARY_SECONDS = 3600.0
 """Age after which a writer's temporary file counts as left by a killed process (a temporary
@@ -170,8 +203,10 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike, on_written=None) -> P
         # made the worker open a Client to the scheduler, which fails once the run is
         # interrupted and was stored as the design's failure ("RuntimeError: ConnectionPool is
         # closed", CLI review 2026-12-25). The data is in memory: no scheduler is needed.
-        with dask.config.set(scheduler="synchronous"):
-            _split_complex(ds).to_netcdf(tmp, engine="scipy", format="NETCDF3_64BIT")
+        # dask.config.set is process-global: one write at a time, so overlapping threads cannot
+        # restore each other's setting out of order (diff review 2026-12-25).
+        with _CONFIG_LOCK, dask.config.set(scheduler="synchronous"):
+            _split_complex(ds).to_netcdf(tmp, **NETCDF_FORMAT)
         if on_written is not None:
             on_written(Path(tmp))
 
@@ -183,7 +218,7 @@ def read_dataset(path: str | os.PathLike) -> xr.Dataset:
     """Read a file written by :func:`write_dataset` (fully loaded, file closed)."""
     # mmap=False: the arrays are read into memory, so closing the file cannot warn about live
     # memory-mapped views.
-    with xr.open_dataset(path, engine="scipy", mmap=False) as raw:
+    with xr.open_dataset(path, engine=NETCDF_FORMAT["engine"], mmap=False) as raw:
         ds = raw.load()
     ds = _merge_complex(ds)
     for name in ("radiating_dof", "influenced_dof", "drift_dof", "drift_term_i", "drift_term_j", "space_coordinate"):
@@ -258,7 +293,7 @@ REQUIRED_VARIABLES = ("added_mass", "radiation_damping", "excitation_force", "re
                       "mean_drift_quadratic_form", "drift_motion_rao", "hydrostatic_stiffness")
 # the attributes `pipeline hydro` prints (a missing one was a KeyError traceback: review 2026-12-25)
 REQUIRED_ATTRIBUTES = ("nb_hull_faces", "nb_lid_faces", "solve_seconds", "reference_omega", "largest_panel_radius",
-                       "resolved_wave_omega")
+                       "resolved_wave_omega", "panels_around", "mesh_size")
 
 
 def non_finite_variables(ds: xr.Dataset) -> list[str]:
@@ -266,26 +301,41 @@ def non_finite_variables(ds: xr.Dataset) -> list[str]:
     return [v for v in REQUIRED_VARIABLES if v in ds and not np.all(np.isfinite(ds[v].values))]
 
 
+def check_finite(ds: xr.Dataset, design: PlatformDesign, mesh_size: float) -> None:
+    """Raise :class:`model.validation.NonFiniteResultError` naming the variables of a solve that
+    hold NaN or infinite values (never cached, never written by `hydro --no-cache`)."""
+    if (bad := non_finite_variables(ds)):
+        raise NonFiniteResultError(
+            f"panel solve of d = {design.spacing:g} m, h_hp = {design.heave_plate_height:g} m at {mesh_size:g} m panels "
+            f"returned non-finite {', '.join(bad)} (not cached): try another mesh size")
+
+
 @contextlib.contextmanager
 def _entry_lock(path: Path):
     """Hold an exclusive ``flock`` on ``<path>.lock`` (blocking) while the block runs; without
     one where the lock file cannot be made (a read-only cache: nothing will be written there)."""
-    import fcntl
-
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd = os.open(path.with_suffix(path.suffix + ".lock"), os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError:
-        yield
-        return
-    try:
+        import fcntl
+    except ImportError:  # no fcntl (Windows): solve unlocked, as store.submit_lock
+        fcntl = None
+    fd = None
+    if fcntl is not None:
         try:
-            fcntl.flock(fd, fcntl.LOCK_EX)
-        except OSError:  # a filesystem without locks (ENOLCK): solve unlocked, as before the lock existed
-            pass
+            path.parent.mkdir(parents=True, exist_ok=True)
+            # read-only is enough for flock, so another user's lock file of a shared cache locks too
+            fd = os.open(path.with_suffix(path.suffix + ".lock"), os.O_RDONLY | os.O_CREAT, 0o644)
+        except OSError:
+            fd = None
+    try:
+        if fd is not None:
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX)
+            except OSError:  # a filesystem without locks (ENOLCK): solve unlocked, as before the lock existed
+                pass
         yield
     finally:
-        os.close(fd)  # releases the lock
+        if fd is not None:
+            os.close(fd)  # releases the lock
 
 
 def _remove_stale_temporaries(directory: Path) -> None:
@@ -363,10 +413,7 @@ def cached_hydrodynamics(
             return ds
         ds = solve_hydrodynamics(design, omegas, water_depth, mesh_size, reference_omega=reference_omega, rho=rho, g=g,
                                  drift_damping_ratio=drift_damping_ratio, progress=progress)
-        if (bad := non_finite_variables(ds)):
-            raise NonFiniteResultError(
-                f"panel solve of d = {design.spacing:g} m, h_hp = {design.heave_plate_height:g} m at {mesh_size:g} m panels "
-                f"returned non-finite {', '.join(bad)} (not cached): try another mesh size")
+        check_finite(ds, design, mesh_size)
         ds.attrs["cache_key"] = key
         ds.attrs["cache_code"] = code_identity()
         try:
@@ -406,13 +453,15 @@ def list_entries(cache_dir=None) -> list[dict]:
     rows = []
     for path in sorted(directory.glob(ENTRY_GLOB)):
         digest = path.with_suffix(path.suffix + ".sha256")
-        stat = path.stat()
-        row = {"file": path.name, "bytes": stat.st_size + (digest.stat().st_size if digest.exists() else 0),
-               "modified": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(stat.st_mtime))}
         try:
-            with xr.open_dataset(path, engine="scipy", mmap=False) as ds:
-                attrs, n = dict(ds.attrs), int(ds.sizes.get("omega", 0))
-        except Exception:  # noqa: BLE001 - truncated, garbage, not netCDF: reported, never raised
+            stat = path.stat()
+            digest_bytes = digest.stat().st_size if digest.exists() else 0
+        except FileNotFoundError:  # removed since the listing (a prune elsewhere)
+            continue
+        row = {"file": path.name, "bytes": stat.st_size + digest_bytes,
+               "modified": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(stat.st_mtime))}
+        attrs, n = _entry_attributes(path)
+        if attrs is None:
             rows.append({**row, "state": "unreadable"})
             continue
         row.update({k: float(attrs[k]) if k in attrs else None
@@ -423,10 +472,28 @@ def list_entries(cache_dir=None) -> list[dict]:
     return rows
 
 
+def _entry_attributes(path: Path) -> tuple[dict | None, int]:
+    """(global attributes, number of frequencies) of an entry file, (None, 0) if unreadable."""
+    try:
+        with xr.open_dataset(path, engine=NETCDF_FORMAT["engine"], mmap=False) as ds:
+            return dict(ds.attrs), int(ds.sizes.get("omega", 0))
+    except Exception:  # noqa: BLE001 - truncated, garbage, not netCDF, gone: reported, never raised
+        return None, 0
+
+
+def _entry_state(path: Path, current: str) -> str:
+    """``current``, ``other code`` or ``unreadable`` (:func:`list_entries`) of one entry file."""
+    attrs, _ = _entry_attributes(path)
+    if attrs is None:
+        return "unreadable"
+    return "current" if attrs.get("cache_code") == current else "other code"
+
+
 def prune(cache_dir=None) -> list[str]:
     """Remove the entries :func:`list_entries` calls ``other code`` or ``unreadable`` (with their
-    digests and locks) and writers' temporaries older than :data:`STALE_TEMPORARY_SECONDS`;
-    returns the entry files removed. An entry of another code version that another checkout
+    digests; each looked at again under its lock), digests without an entry and writers'
+    temporaries older than :data:`STALE_TEMPORARY_SECONDS`; returns the entry files removed. Lock
+    files stay (removing one would race a process waiting on it). An entry of another code version that another checkout
     sharing this cache still uses is solved again there."""
     directory = cache_directory(cache_dir)
     removed = []
@@ -435,12 +502,18 @@ def prune(cache_dir=None) -> list[str]:
             continue
         path = directory / row["file"]
         with _entry_lock(path):  # not under a writer that is replacing it right now
+            # looked at again once the lock is held: a writer may have just replaced an
+            # unreadable file with a good entry (diff review 2026-12-25)
+            if _entry_state(path, code_identity()) == "current":
+                continue
             for p in (path, path.with_suffix(path.suffix + ".sha256")):
                 with contextlib.suppress(FileNotFoundError):
                     p.unlink()
-        with contextlib.suppress(FileNotFoundError):
-            path.with_suffix(path.suffix + ".lock").unlink()
         removed.append(row["file"])
     if directory.is_dir():
+        for digest in directory.glob(ENTRY_GLOB + ".sha256"):  # a digest whose entry is gone
+            if not digest.with_suffix("").exists():
+                with contextlib.suppress(FileNotFoundError):
+                    digest.unlink()
         _remove_stale_temporaries(directory)
     return removed

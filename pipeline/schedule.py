@@ -76,10 +76,10 @@ BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREAD
 MESSAGE_LIMIT = 500  # characters kept of a failure message
 _MODELS: dict = {}  # per worker process: (study digest, design index, cache dir) -> DesignModel
 _WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cache dir) -> WindSpeedResult of the time domain's runs
-# per worker process: panel solves a dependent task ran because its design's cache entry was not
-# there (a cache the workers do not share, or one that cannot be written); one thread per worker,
-# so the difference around a task is that task's
-_DEPENDENT_SOLVES = [0]
+# per worker thread: panel solves a dependent task ran because its design's cache entry was not
+# there (a cache the workers do not share, or one that cannot be written); per thread, so tasks
+# running side by side (--nthreads > 1, an in-process cluster) do not count each other's
+_DEPENDENT_SOLVES = threading.local()
 
 
 def _memoised(cache: dict, key, make, size: int = 4):
@@ -169,7 +169,7 @@ def _design_model(study: Study, i: int, cache_dir):
         design = design_platform(*study.designs[i], params)
         ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
         if not ds.attrs.get("cache_hit", 0):  # it was not there for this worker: counted, said at the end
-            _DEPENDENT_SOLVES[0] += 1
+            _DEPENDENT_SOLVES.count = getattr(_DEPENDENT_SOLVES, "count", 0) + 1
         return design_model(design, HydroCoefficients.from_dataset(ds), params=params, rotor=study.rotor_aerodynamics())
 
     return _memoised(_MODELS, (study.digest(), i, cache_dir), make)
@@ -263,9 +263,9 @@ def _counting_dependent_solves(task):
     design task's cache entry served it, as it should)."""
     @functools.wraps(task)
     def run(*args, **kwargs):
-        before = _DEPENDENT_SOLVES[0]
+        before = getattr(_DEPENDENT_SOLVES, "count", 0)
         result = task(*args, **kwargs)
-        result["hydro_resolved"] = _DEPENDENT_SOLVES[0] - before
+        result["hydro_resolved"] = getattr(_DEPENDENT_SOLVES, "count", 0) - before
         return result
 
     return run

@@ -496,7 +496,9 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
                 check_free_variables(d, h, params)
             except InputError as err:
                 which = f"heave_plate_height[{k}]" if err.field == "heave_plate_height" else f"spacing[{i}]"
-                c.fail(f"design_grid.{which}", str(err))  # a moved lower bound names hull.heave_plate_lid_thickness
+                # a moved lower bound names the [hull] key that moved it
+                c.fail(f"design_grid.{which}", str(err).replace("twice heave_plate_lid_thickness",
+                                                                 "twice hull.heave_plate_lid_thickness"))
     if heights and not params.max_draft > max(heights) + 0.05:
         c.fail("hull.max_draft", f"{params.max_draft:g} m must exceed the largest heave_plate_height + 0.05 m "
                                  f"({max(heights) + 0.05:g} m)")

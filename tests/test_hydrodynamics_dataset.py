@@ -217,7 +217,8 @@ def _fake_solver(result, calls, delay=0.0, spoil=None):
 def test_two_processes_wanting_one_design_solve_it_once(design, first, tmp_path, monkeypatch):
     """The second caller waits on the entry's lock and reads what the first wrote; the digest on
     disk is the file's (review 2026-12-25: both solved, and a late digest could describe the
-    other writer's file)."""
+    other writer's file). Two threads stand for two processes: each opens the lock file itself,
+    and flock locks conflict between open file descriptions, as between processes."""
     import threading
 
     import pipeline.hydro_cache as hc
@@ -307,6 +308,30 @@ def test_key_depends_on_the_cache_s_own_code_and_on_every_solver_module(design, 
     assert "references.py" not in hc.solver_modules(package)
 
 
+def test_only_the_code_that_gives_an_entry_its_meaning_enters_the_key(tmp_path):
+    """A change to the complex merge (what an entry's numbers mean) changes the cache code's digest;
+    a change to a message, the lock or the listing does not, so it costs no re-solve (diff review
+    2026-12-25: every edit of the module made every entry a miss)."""
+    import pipeline.hydro_cache as hc
+
+    source = Path(hc.__file__).read_text()
+    d0 = hc.cache_source_digest()
+
+    def digest_of(text, name):
+        path = tmp_path / name
+        path.write_text(text)
+        return hc.cache_source_digest(path)
+
+    assert digest_of(source, "same.py") == d0
+    assert "+ 1j * da.sel" in source and "the result is used but not cached" in source
+    assert digest_of(source.replace("+ 1j * da.sel", "- 1j * da.sel", 1), "merge.py") != d0
+    assert digest_of(source.replace('"engine": "scipy"', '"engine": "netcdf4"', 1), "format.py") != d0
+    assert digest_of(source.replace("the result is used but not cached", "kept uncached", 1), "message.py") == d0
+    assert digest_of(source.replace("fcntl.LOCK_EX", "fcntl.LOCK_EX | 0", 1), "lock.py") == d0
+    with pytest.raises(RuntimeError, match="_merge_complex"):  # a renamed part cannot drop out of the key
+        digest_of(source.replace("def _merge_complex(", "def _merge_complex_values("), "renamed.py")
+
+
 def test_cache_directory_expands_the_home_directory(tmp_path, monkeypatch):
     from pipeline.hydro_cache import cache_directory
 
@@ -361,9 +386,13 @@ def test_cache_command_lists_entries_and_prunes_those_no_code_of_this_version_re
     assert main(["cache", "--cache-dir", str(tmp_path), "--prune", "--json"]) == 0
     report = json_module.loads(capsys.readouterr().out)
     assert len(report["removed"]) == 2 and [r["state"] for r in report["entries"]] == ["current"]
-    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".lock", ".nc", ".sha256"]  # the current entry's
+    kept = sorted(p.name for p in tmp_path.iterdir() if p.suffix != ".lock")  # lock files stay (a waiter may hold one)
+    assert kept == [current["file"], current["file"] + ".sha256"]
     hit = cached_hydrodynamics(design, OMEGAS, math.inf, MESH, cache_dir=tmp_path)
     assert hit.attrs["cache_hit"] == 1 and len(calls) == 2
+    # an entry a writer replaced after the listing is looked at again under its lock and kept
+    monkeypatch.setattr(hc, "list_entries", lambda cache_dir=None: [{"file": current["file"], "state": "unreadable"}])
+    assert hc.prune(tmp_path) == [] and (tmp_path / current["file"]).exists()
 
 
 def test_netcdf_roundtrip(first, tmp_path):

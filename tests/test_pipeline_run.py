@@ -889,6 +889,31 @@ def test_dependent_tasks_that_solve_the_panel_model_again_are_counted_and_said(r
     np.testing.assert_allclose(xr.open_zarr(store).del_tower_base.values[1:], ref.del_tower_base.values[1:], rtol=1e-12)
 
 
+def test_dependent_solves_are_counted_per_task_with_threads_side_by_side():
+    """Two tasks running at once in one worker process (--nthreads 2) each report their own
+    re-solve, not each other's (diff review 2026-12-25: 2 + 2 for 2 solves)."""
+    import threading
+
+    from pipeline import schedule
+
+    started = threading.Barrier(2)
+
+    @schedule._counting_dependent_solves
+    def task():
+        started.wait()  # both inside their task before either solves
+        schedule._DEPENDENT_SOLVES.count = getattr(schedule._DEPENDENT_SOLVES, "count", 0) + 1
+        started.wait()  # both solved before either returns
+        return {}
+
+    results = []
+    threads = [threading.Thread(target=lambda: results.append(task())) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert [r["hydro_resolved"] for r in results] == [1, 1]
+
+
 def test_an_interrupted_resume_leaves_the_recomputed_designs_aggregates_pending(reference, tiny, tmp_path, monkeypatch):
     """A store whose design 2 had a failed wind speed (so its aggregates failed) is resumed and
     stopped after the cases, before the aggregation: the aggregates of design 2 (and of the

@@ -937,7 +937,7 @@ def test_hull_section_sets_the_design_routines_parameters(tmp_path):
     with pytest.raises(StudyError, match=re.escape("hull.max_draft: 5 m must exceed the largest heave_plate_height + 0.05 m")):
         study_from_dict(r)
     r["hull"] = {"heave_plate_lid_thickness": 3.0}
-    with pytest.raises(StudyError, match=re.escape("(its lower bound is twice heave_plate_lid_thickness = 3 m)")):
+    with pytest.raises(StudyError, match=re.escape("(its lower bound is twice hull.heave_plate_lid_thickness = 3 m)")):
         study_from_dict(r)
     # the water-depth check uses the study's hull: a stiffer C55 needs deeper drafts (d = 18 m: 55.9 m
     # by default, 58.4 m with 2.6e9 N m/rad)
@@ -1291,6 +1291,8 @@ def test_every_claim_says_where_it_is_discussed():
      "error: --hull max_draft = 5.0 is not allowed"),
     (["design", "--spacing", "24", "--heave-plate-height", "4.5", "--hull", "heave_plate_lid_thickness=3"],
      "(6, 12] m (its lower bound is twice heave_plate_lid_thickness = 3 m)"),
+    (["design", "--spacing", "24", "--heave-plate-height", "13", "--hull", "heave_plate_lid_thickness=3"],
+     "expected a finite value in (6, 12] m\n"),  # beyond the upper bound: the lid is not the reason
     # an empty path is not the working directory (report --out '' wrote its files there)
     (["report", "{tmp}/no.zarr", "--out", ""], "error: --out: the path is empty"),
     (["status", ""], "error: the store path is empty"),
@@ -1309,5 +1311,5 @@ def test_cli_errors_name_the_option_and_refuse_empty_or_clashing_paths(argv, exp
     monkeypatch.chdir(Path(__file__).resolve().parents[1])
     assert main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == 2
     err = capsys.readouterr().err
-    assert expected in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err
+    assert expected in err and "Traceback" not in err and len(err.strip().splitlines()) == 1, err  # one line
     assert not list(tmp_path.iterdir())  # nothing written

@@ -30,8 +30,10 @@ def run(args) -> int:
         raise UserError(f"--cache-dir {directory}: exists and is not a directory")
     removed = prune(directory) if args.prune else []
     rows = list_entries(directory) if directory.is_dir() else []
-    if args.json:
-        print_json({"cache_dir": str(directory), "entries": rows, "removed": removed})
+    if args.json:  # deep water as "inf" (JSON has no infinity; null is a missing attribute)
+        rows_out = [{**r, "water_depth": "inf"} if isinstance(r.get("water_depth"), float) and math.isinf(r["water_depth"])
+                    else r for r in rows]
+        print_json({"cache_dir": str(directory), "entries": rows_out, "removed": removed})
         return 0
     print(f"hydrodynamics cache {directory}" + ("" if directory.is_dir() else " (does not exist yet)"))
     if removed:

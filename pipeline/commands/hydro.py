@@ -93,7 +93,7 @@ def cancellation_frequency(ds, dof: str) -> float | None:
 
 def run(args) -> int:
     from ..cli import check_directory, check_figure_path, check_not_empty, check_output_path
-    from ..hydro_cache import cache_directory, cached_hydrodynamics, is_cached, write_dataset
+    from ..hydro_cache import cache_directory, cached_hydrodynamics, check_finite, is_cached, write_dataset
 
     try:
         depth = check_water_depth(args.water_depth)
@@ -133,6 +133,7 @@ def run(args) -> int:
         from model.hydrodynamics import solve_hydrodynamics
 
         ds = solve_hydrodynamics(design, None, depth, args.mesh_size, progress=progress)
+        check_finite(ds, design, args.mesh_size)  # as a cached solve (it was written with status 0)
         ds.attrs["cache_hit"] = 0
     else:
         ds = cached_hydrodynamics(design, None, depth, args.mesh_size, cache_dir=args.cache_dir, progress=progress)
