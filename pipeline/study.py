@@ -560,7 +560,9 @@ def study_from_dict(raw: dict, source: str = "study") -> Study:
         c.fail("hydrodynamics.mesh_size", f"{mesh!r} m exceeds the heave-plate overhang r_hp - r = {overhang:.3f} m "
                                           f"of the smallest spacing {min(spacing):g} m")
     w_min = c.number("hydrodynamics.omega_min", hy["omega_min"], low=0.0, low_open=True, unit="rad/s")
-    w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=w_min, low_open=True, unit="rad/s")
+    w_max = c.number("hydrodynamics.omega_max", hy["omega_max"], low=0.0, low_open=True, unit="rad/s")
+    if w_max <= w_min:  # both named (the range alone blamed omega_max: CLI review 2026-12-25)
+        c.fail("hydrodynamics.omega_max", f"{w_max:g} rad/s must exceed hydrodynamics.omega_min = {w_min:g} rad/s")
     n_w = c.number("hydrodynamics.n_omega", hy["n_omega"], integer=True, low=2, high=1000)
     omegas = np.linspace(w_min, w_max, n_w)  # the panel-code grid (Study.omegas)
     c.model("hydrodynamics.omega_min", check_frequencies, omegas)

@@ -75,6 +75,7 @@ BAD = [
     (lambda r: r["hydrodynamics"].__setitem__("omega_max", 1.5), "load_cases.peak_period[0][0]"),  # 7 s: 15 % above
     (lambda r: r.setdefault("analysis", {}).update(significant_wave_height=0.1, peak_period=3.0), "analysis.peak_period"),
     (lambda r: r["hydrodynamics"].__setitem__("mesh_size", 5.0), "hydrodynamics.mesh_size"),
+    (lambda r: r["hydrodynamics"].update(omega_min=3.0, omega_max=2.5), "hydrodynamics.omega_max"),
     # a panel-code grid that cannot sample the seas: accepted and "done", 9 % and 4.6x off (review 2026-12-25)
     (lambda r: r["hydrodynamics"].update(omega_min=2.0, n_omega=3), "load_cases.peak_period[0][0]"),  # Tp 5 s: 82 % below
     (lambda r: r["hydrodynamics"].__setitem__("n_omega", 2), "load_cases.peak_period[0][0]"),  # 1 point in Tp 5 s's band
@@ -139,6 +140,13 @@ def test_bad_field_is_named(mutate, field):
         study_from_dict(r, "x.toml")
     assert err.value.field == field
     assert field in str(err.value)
+
+
+def test_a_frequency_grid_upside_down_names_both_ends():
+    r = raw()
+    r["hydrodynamics"].update(omega_min=3.0, omega_max=2.5)
+    with pytest.raises(StudyError, match=re.escape("2.5 rad/s must exceed hydrodynamics.omega_min = 3 rad/s")):
+        study_from_dict(r, "x.toml")
 
 
 def _write(tmp_path, text):
