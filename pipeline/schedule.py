@@ -82,6 +82,12 @@ _WIND_RESULTS: dict = {}  # per worker process: (study, design, wind speed, cach
 _DEPENDENT_SOLVES = threading.local()
 
 
+def _dependent_solve_count() -> int:
+    """This thread's count of :data:`_DEPENDENT_SOLVES` (a function, so that a task wrapper that
+    Dask pickles by value refers to it by name: a threading.local cannot be pickled)."""
+    return getattr(_DEPENDENT_SOLVES, "count", 0)
+
+
 def _memoised(cache: dict, key, make, size: int = 4):
     """``cache[key]``, built by ``make()`` on a miss; the oldest entry goes beyond ``size``."""
     if key not in cache:
@@ -169,7 +175,7 @@ def _design_model(study: Study, i: int, cache_dir):
         design = design_platform(*study.designs[i], params)
         ds = _hydro(study, design, cache_dir)  # a cache hit: design_task solved it
         if not ds.attrs.get("cache_hit", 0):  # it was not there for this worker: counted, said at the end
-            _DEPENDENT_SOLVES.count = getattr(_DEPENDENT_SOLVES, "count", 0) + 1
+            _DEPENDENT_SOLVES.count = _dependent_solve_count() + 1
         return design_model(design, HydroCoefficients.from_dataset(ds), params=params, rotor=study.rotor_aerodynamics())
 
     return _memoised(_MODELS, (study.digest(), i, cache_dir), make)
@@ -263,9 +269,9 @@ def _counting_dependent_solves(task):
     design task's cache entry served it, as it should)."""
     @functools.wraps(task)
     def run(*args, **kwargs):
-        before = getattr(_DEPENDENT_SOLVES, "count", 0)
+        before = _dependent_solve_count()
         result = task(*args, **kwargs)
-        result["hydro_resolved"] = getattr(_DEPENDENT_SOLVES, "count", 0) - before
+        result["hydro_resolved"] = _dependent_solve_count() - before
         return result
 
     return run
