@@ -14,7 +14,8 @@ def register(sub) -> None:
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--prune", action="store_true",
                    help="remove entries written by other code (another version of this project's solver or cache code, "
-                        "of Capytaine or of the numerical settings), unreadable ones and stale temporary files")
+                        "of Capytaine or of the numerical settings) and unreadable ones, with their digests, and writers' "
+                        "temporary files older than an hour; lock files stay")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 

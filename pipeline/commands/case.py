@@ -113,6 +113,10 @@ def run(args) -> int:
     if args.spectra is not None and args.plot is not None and Path(args.spectra).resolve() == Path(args.plot).resolve():
         # the figure overwrote the spectra's netCDF (CLI review 2026-12-25)
         raise UserError(f"--spectra and --plot are the same file ({args.plot}); give each its own")
+    if args.spectra is not None and Path(args.spectra).suffix.lower() not in (".nc", ".nc4", ".cdf", ".netcdf"):
+        # new-user review 2026-12-25: a spectra.csv held netCDF
+        print(f"note: --spectra {args.spectra}: written as netCDF whatever its suffix (read it with "
+              "xarray.open_dataset); name it .nc", file=sys.stderr)
     dm = model_for(args)  # checks the design and --cache-dir before any solve
     result = solve_wind_speed(dm, [case], controller=args.controller, second_order_aero=args.second_order_aero,
                               rotational_sampling=args.rotational_sampling)

@@ -157,7 +157,8 @@ def run(args) -> int:
     print(f"panels: {info['panels']} ({info['hull_panels']} hull + {info['lid_panels']} lid), "
           f"{ds.attrs['panels_around']} around each column, mesh size {ds.attrs['mesh_size']:g} m")
     src = "read from cache" if info["cache_hit"] else "solved"
-    print(f"solve time: {info['solve_seconds']:.1f} s for {info['frequencies']} + 1 frequencies ({src}; wall {wall:.1f} s)")
+    print(f"solve time: {info['solve_seconds']:.1f} s for {info['frequencies']} + 1 frequencies (the grid and the "
+          f"reference 2 pi / {REFERENCE_PERIOD:g} s; {src}; wall {wall:.1f} s)")
     print(f"A33(w_ref = {info['reference_omega']:.4f} rad/s) = {info['A33_ref']:.4e} kg")
     print(f"A55(w_ref) = {info['A55_ref']:.4e} kg m^2")
     print(f"|X1|, |X3|, |X5| at T = {REFERENCE_PERIOD:g} s: {info['X1_abs_10s']:.4e} N/m, {info['X3_abs_10s']:.4e} N/m, "

@@ -14,6 +14,7 @@ from model.coupled import modal_analysis
 from model.drag import borgman_coefficients
 from model.frequency_domain import MAX_VELOCITY_STD, DragIteration, with_linear_damping
 from model.hull import HEAVE_PLATE_HEIGHT_MAX, SPACING_RANGE, design_platform
+from model.parameters import HullParameters
 from model.load_case import controller_region
 from model.rotor import INDUCTION_CORRECTIONS, TRACKING_TSR_RANGE
 from model.system import HydroCoefficients, design_model, linear_model, onshore_design_model
@@ -29,8 +30,9 @@ def register(sub) -> None:
     p.add_argument("--onshore", action="store_true", help="the fixed-base DTU 10 MW instead of a floating design")
     add_controller_argument(p)
     p.add_argument("--drag-velocity-std", type=float, default=DragIteration().initial_velocity_std,
-                   help="nodal relative-velocity STD for the Borgman drag linearisation [m/s] (the load-case "
-                        "command iterates it to a fixed point)")
+                   help="nodal relative-velocity STD for the Borgman drag linearisation [m/s]; the tuned gains depend "
+                        "strongly on it (the plates' drag damps the platform-pitch mode); the load-case command "
+                        "iterates it to a sea's fixed point (default: the iteration's starting value)")
     p.add_argument("--cache-dir", default=None, help=CACHE_DIR_HELP)
     p.add_argument("--plot", metavar="FILE", help="draw the transfer functions from wind and waves to platform pitch, "
                    "rotor speed, tower-base moment and blade pitch (tuned and with the pitch loop open), the modes and "
@@ -40,7 +42,8 @@ def register(sub) -> None:
 
 
 SPACING_HELP = f"column spacing d from the centreline [m], {SPACING_RANGE[0]:g}-{SPACING_RANGE[1]:g}"
-HEIGHT_HELP = f"heave-plate height h_hp [m], above twice the lid thickness, at most {HEAVE_PLATE_HEIGHT_MAX:g}"
+HEIGHT_HELP = (f"heave-plate height h_hp [m], above twice the lid thickness ({2 * HullParameters().heave_plate_lid_thickness:g} m "
+               f"by default), at most {HEAVE_PLATE_HEIGHT_MAX:g}")
 
 
 def add_design_arguments(p, onshore: bool = True) -> None:
@@ -78,8 +81,14 @@ def rotor_for(args):
     return rotor_aerodynamics(getattr(args, "induction", "buhl"), tracking)
 
 
-HULL_HELP = ("a hull parameter other than the default, as a study's [hull] section sets it (repeatable; e.g. "
-             "target_c55=2.0e9; keys: pipeline.study.HULL_OVERRIDES)")
+def _hull_help() -> str:
+    from ..study import HULL_OVERRIDES
+
+    return ("a hull parameter other than the default, as a study's [hull] section sets it (repeatable; e.g. "
+            f"target_c55=2.0e9; keys: {', '.join(HULL_OVERRIDES)})")
+
+
+HULL_HELP = _hull_help()
 
 
 def add_controller_argument(p) -> None:
@@ -163,8 +172,12 @@ def run(args) -> int:
         "rotor": rotor_choice(dm) | {"rotor_speed_rpm": op.rotor_speed * 30 / math.pi,
                                      "blade_pitch_deg": math.degrees(op.pitch), "thrust": op.thrust},
         "drag_velocity_std": args.drag_velocity_std,
-        "note": ("gains tuned with the drag linearised at drag_velocity_std; `case` iterates drag and gains to the "
-                 "load case's fixed point, so its gains (and the store's) differ" if args.controller == "tuned" else
+        # how far apart, measured (new-user review 2026-12-25): the plates' drag damps the pitch mode
+        # the sensitivity margin limits, so the tuned bandwidth follows the drag input closely
+        "note": ("gains tuned with the drag linearised at drag_velocity_std, the iteration's starting value, not a "
+                 "sea's: the tuned bandwidth follows the plates' drag closely, so they can be several times off a "
+                 "load case's (docs/response.md, 'The tuning leans on the plates' drag'); `case --json` iterates drag "
+                 "and gains to the sea's fixed point, as the study does" if args.controller == "tuned" else
                  "the DTU 10 MW controller's gains at this operating point's blade pitch, not tuned; margins "
                  "checked with the drag linearised at drag_velocity_std"),
         "mean_pitch_deg": math.degrees(lin.operating.mean_pitch),

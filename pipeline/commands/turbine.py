@@ -28,7 +28,7 @@ TABLE_COLUMNS = [
     ("wind_speed", "v [m/s]", ".3f"),
     ("pitch_deg", "pitch [deg]", ".2f"),
     ("rotor_speed_rpm", "rotor [rpm]", ".3f"),
-    ("power_mw", "P [MW]", ".3f"),
+    ("power_mw", "P_el [MW]", ".3f"),
     ("thrust_kn", "T [kN]", ".0f"),
     ("cp", "Cp", ".4f"),
     ("ct", "Ct", ".4f"),
