@@ -493,8 +493,8 @@ def prune(cache_dir=None) -> list[str]:
     """Remove the entries :func:`list_entries` calls ``other code`` or ``unreadable`` (with their
     digests; each looked at again under its lock), digests without an entry and writers'
     temporaries older than :data:`STALE_TEMPORARY_SECONDS`; returns the entry files removed. Lock
-    files stay (removing one would race a process waiting on it). An entry of another code version that another checkout
-    sharing this cache still uses is solved again there."""
+    files stay (removing one would race a process waiting on it). An entry of another code
+    version that another checkout sharing this cache still uses is solved again there."""
     directory = cache_directory(cache_dir)
     removed = []
     for row in list_entries(directory):
