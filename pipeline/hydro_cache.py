@@ -467,7 +467,7 @@ def list_entries(cache_dir=None) -> list[dict]:
         row.update({k: float(attrs[k]) if k in attrs else None
                     for k in ("spacing", "heave_plate_height", "draft", "mesh_size", "water_depth")})
         row["frequencies"] = n
-        row["state"] = "current" if attrs.get("cache_code") == current else "other code"
+        row["state"] = _state_of(attrs, current)
         rows.append(row)
     return rows
 
@@ -483,7 +483,11 @@ def _entry_attributes(path: Path) -> tuple[dict | None, int]:
 
 def _entry_state(path: Path, current: str) -> str:
     """``current``, ``other code`` or ``unreadable`` (:func:`list_entries`) of one entry file."""
-    attrs, _ = _entry_attributes(path)
+    return _state_of(_entry_attributes(path)[0], current)
+
+
+def _state_of(attrs: dict | None, current: str) -> str:
+    """An entry's state from its attributes (None: unreadable) and this code's :func:`code_identity`."""
     if attrs is None:
         return "unreadable"
     return "current" if attrs.get("cache_code") == current else "other code"
